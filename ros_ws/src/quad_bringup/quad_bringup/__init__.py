@@ -1,0 +1,1 @@
+"""Scenarios, offline lock-step runner, flight orchestration, reports and benchmarks."""

@@ -1,0 +1,171 @@
+"""Starting and stopping node processes as ``ros2 run`` would (no launch on PyPI machines).
+
+:func:`node_command` uses ``ros2 run <pkg> <exe>`` when the ``ros2`` command exists (a machine
+with ROS installed), else the executable that colcon installed in ``<prefix>/lib/<pkg>/``, which
+is exactly what ``ros2 run`` executes. Every process gets its own process group so that
+:func:`stop_all` can end it and its children, politely first.
+"""
+
+import os
+import shutil
+import signal
+import subprocess
+import time
+
+
+def executable_path(package, executable):
+    """Return the installed executable of a package.
+
+    :param package: package name.
+    :param executable: executable name.
+    :returns: absolute path.
+    """
+    from ament_index_python.packages import get_package_prefix
+    return os.path.join(get_package_prefix(package), 'lib', package, executable)
+
+
+def node_command(package, executable, ros_args=(), use_ros2=None):
+    """Return the argv that starts a node.
+
+    :param package: package name.
+    :param executable: executable name.
+    :param ros_args: arguments after ``--ros-args``.
+    :param use_ros2: force (True) or avoid (False) ``ros2 run``; None: use it when present.
+    :returns: list of str.
+    """
+    if use_ros2 is None:
+        use_ros2 = shutil.which('ros2') is not None and not os.environ.get('QUAD_NO_ROS2_CLI')
+    head = (['ros2', 'run', package, executable] if use_ros2
+            else [executable_path(package, executable)])
+    return head + (['--ros-args'] + list(ros_args) if ros_args else [])
+
+
+def ros_args(name=None, namespace=None, params_files=(), params=None, use_sim_time=True,
+             log_level=None):
+    """Build the ``--ros-args`` part of a node command.
+
+    :param name: node name remap.
+    :param namespace: namespace, e.g. ``/quad1``.
+    :param params_files: YAML parameter files.
+    :param params: dict of parameter overrides (values formatted as YAML).
+    :param use_sim_time: set ``use_sim_time``.
+    :param log_level: optional log level.
+    :returns: list of str.
+    """
+    out = []
+    if name:
+        out += ['-r', '__node:=' + name]
+    if namespace:
+        out += ['-r', '__ns:=' + namespace]
+    for f in params_files:
+        out += ['--params-file', f]
+    if use_sim_time:
+        out += ['-p', 'use_sim_time:=true']
+    for k, v in (params or {}).items():
+        out += ['-p', '%s:=%s' % (k, format_param(v))]
+    if log_level:
+        out += ['--log-level', log_level]
+    return out
+
+
+def format_param(v):
+    """Format a parameter value for ``-p name:=value``.
+
+    :param v: bool, number, str or list.
+    :returns: str.
+    """
+    if isinstance(v, bool):
+        return 'true' if v else 'false'
+    if isinstance(v, (list, tuple)):
+        return '[' + ','.join(format_param(x) for x in v) + ']'
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return "'%s'" % v if v == '' else v
+    return str(v)
+
+
+def isolated_env(domain_id, base=None):
+    """Return an environment for a graph in its own ROS domain, discovery kept to this host.
+
+    :param domain_id: ROS_DOMAIN_ID.
+    :param base: environment to start from (default: this process's).
+    :returns: dict.
+    """
+    env = dict(os.environ if base is None else base)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['PYTHONUNBUFFERED'] = '1'
+    env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
+    return env
+
+
+class Process:
+    """A started node process with its log file.
+
+    :param argv: command.
+    :param env: environment.
+    :param log_path: file receiving stdout and stderr.
+    """
+
+    def __init__(self, argv, env, log_path):
+        self.argv = argv
+        self.log_path = log_path
+        self._log = open(log_path, 'wb')
+        self.popen = subprocess.Popen(argv, env=env, stdout=self._log,
+                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                      start_new_session=True)
+
+    @property
+    def pid(self):
+        """Process id."""
+        return self.popen.pid
+
+    def poll(self):
+        """Return the exit status or None while running."""
+        return self.popen.poll()
+
+    def signal(self, sig):
+        """Send a signal to the process group."""
+        try:
+            os.killpg(self.popen.pid, sig)
+        except ProcessLookupError:
+            pass
+
+    def log_text(self):
+        """Return what the process printed so far."""
+        if not self._log.closed:
+            self._log.flush()
+        with open(self.log_path, 'rb') as f:
+            return f.read().decode('utf-8', 'replace')
+
+    def close(self):
+        """Close the log file."""
+        self._log.close()
+
+
+def stop_all(procs, timeout_s=5.0):
+    """Stop processes: SIGINT, then SIGTERM, then SIGKILL, each with a timeout.
+
+    :param procs: iterable of :class:`Process`.
+    :param timeout_s: wait per stage.
+    :returns: dict pid -> exit status.
+    """
+    procs = list(procs)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [p for p in procs if p.poll() is None]
+        if not alive:
+            break
+        for p in alive:
+            p.signal(sig)
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and any(p.poll() is None for p in alive):
+            time.sleep(0.05)
+    out = {}
+    for p in procs:
+        try:
+            out[p.pid] = p.popen.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            out[p.pid] = None
+        p.close()
+    return out

@@ -1,0 +1,31 @@
+"""Install script of the quad_bringup package (ament_python)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'quad_bringup'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='Quadrotor tracking maintainers',
+    maintainer_email='maintainers@quadrotor-tracking.org',
+    description=(
+        'Scenario configs, the offline lock-step runner, the flight '
+        'orchestrator, reports and benchmarks.'),
+    license='Apache-2.0',
+    entry_points={'console_scripts': [
+        'flight = quad_bringup.flight:main',
+        'offline = quad_bringup.offline:main',
+        'benchmark = quad_bringup.benchmark:main',
+    ]},
+)

@@ -1,0 +1,27 @@
+"""The Chapter 2 scenario offline meets its floors (issue 2, item 6a)."""
+
+import os
+
+import numpy as np
+
+from quad_bringup.metrics import flight_summary
+from quad_bringup.offline import run_scenario
+
+CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config')
+
+
+def _files():
+    src = os.path.join(os.path.dirname(__file__), '..', '..')
+    return [os.path.join(src, 'quad_sim', 'config', 'sim.yaml'),
+            os.path.join(src, 'quad_control', 'config', 'lqr.yaml'),
+            os.path.join(CONFIG, 'chapter2.yaml')]
+
+
+def test_chapter2_offline_floors():
+    log, traj = run_scenario('chapter2', 60.0, _files())
+    s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj)
+    assert s['max_error_after_20s_m'] < 1e-3
+    assert s['thrust_min_n'] > 0.0
+    assert abs(s['final_yaw_error_rad']) < 1e-3
+    assert s['error_at_60s_m'] < s['error_at_20s_m'] < 1e-3
+    assert not np.any(log['limited'])

@@ -1,0 +1,1 @@
+"""Tracking controllers (pure cores) and the controller node."""

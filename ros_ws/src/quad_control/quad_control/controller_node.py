@@ -1,0 +1,206 @@
+"""Controller node: tracks a reference with a selectable controller core.
+
+Subscribes ``odom`` (nav_msgs/Odometry) and, with ``reference_source: topic``, ``reference``
+(trajectory_msgs/MultiDOFJointTrajectory, first point: position and yaw quaternion, velocity and
+yaw rate, acceleration and yaw acceleration, world frame). Publishes ``cmd_wrench``
+(geometry_msgs/WrenchStamped) stamped with the time of the state it was computed from.
+
+Scheduling: the command is computed when an odometry message reaches the next control instant
+(multiples of ``1 / control_rate_hz`` in the message's sim time), so the control rate is exact
+in simulated time and the result does not depend on the machine's load. If odometry stops for
+``odom_timeout_s`` the node stops commanding (the vehicle's failsafe takes over) and says so; a
+non-finite odometry message is rejected and counted. A topic reference older than
+``reference_timeout_s`` is replaced by a hold at its last position, with a warning.
+"""
+
+import math
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+import numpy as np
+
+from quad_core.msgs import fill_wrench, odometry_to_state, reference_from_msg
+from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
+from quad_core.qos import COMMAND_QOS, STATE_QOS
+from quad_core.trajectories import RefSample, make_trajectory
+
+from .lqr import LqrParams, LqrTrackingController
+
+CONTROLLERS = ('lqr',)
+
+
+def make_lqr(node):
+    """Declare the Chapter 2 parameters on ``node`` and build the controller.
+
+    :param node: rclpy node.
+    :returns: LqrTrackingController.
+    """
+    d = LqrParams()
+    p = LqrParams(
+        mass_kg=declare(node, 'mass_kg', d.mass_kg, 'nominal mass used by the law (kg)',
+                        lo=1e-3),
+        inertia_kgm2=tuple(declare_vector(node, 'inertia_kgm2', d.inertia_kgm2,
+                                          'nominal diagonal inertia (kg m^2)', 3,
+                                          positive=True)),
+        q_pos=declare(node, 'lqr.q_pos', d.q_pos, 'Q1 weight per position error', lo=1e-9),
+        q_vel=declare(node, 'lqr.q_vel', d.q_vel, 'Q1 weight per velocity error', lo=0.0),
+        r_pos=declare(node, 'lqr.r_pos', d.r_pos, 'R1 weight per virtual input', lo=1e-9),
+        q_att=declare(node, 'lqr.q_att', d.q_att, 'Q2 weight per angle error', lo=1e-9),
+        q_rate=declare(node, 'lqr.q_rate', d.q_rate, 'Q2 weight per angle-rate error',
+                       lo=0.0),
+        r_att=declare(node, 'lqr.r_att', d.r_att, 'R2 weight per attitude input', lo=1e-9),
+        thrust_min_n=declare(node, 'thrust_min_n', d.thrust_min_n, 'smallest thrust (N)',
+                             lo=0.0),
+        thrust_max_n=declare(node, 'thrust_max_n', d.thrust_max_n, 'largest thrust (N)',
+                             lo=1e-6),
+        max_tilt_rad=declare(node, 'max_tilt_rad', d.max_tilt_rad,
+                             'largest commanded tilt (rad)', lo=1e-3, hi=1.5))
+    try:
+        return LqrTrackingController(p)
+    except ValueError as exc:
+        raise ConfigError(str(exc))
+
+
+class ControllerNode(Node):
+    """The controller node; see the module docstring."""
+
+    def __init__(self):
+        super().__init__('quad_controller')
+        kind = declare(self, 'controller', 'lqr', 'controller core: %s' % ', '.join(CONTROLLERS))
+        if kind not in CONTROLLERS:
+            raise ConfigError('parameter controller must be one of %s (got %r)'
+                              % (CONTROLLERS, kind))
+        self.controller = make_lqr(self)
+        rate = declare(self, 'control_rate_hz', 100.0, 'control rate in sim time (Hz)',
+                       lo=0.1, hi=1e5)
+        self.period_ns = int(round(1e9 / rate))
+        self.source = declare(self, 'reference_source', 'trajectory',
+                              'trajectory (built-in, by name) or topic')
+        name = declare(self, 'trajectory', 'chapter2', 'built-in trajectory name')
+        self.odom_timeout_s = declare(self, 'odom_timeout_s', 0.5,
+                                      'odometry age (sim s) after which commanding stops',
+                                      lo=0.0)
+        self.ref_timeout_s = declare(self, 'reference_timeout_s', 0.5,
+                                     'reference age (sim s) after which the vehicle holds',
+                                     lo=0.0)
+        self.frame = declare(self, 'body_frame_id', 'base_link', 'frame of the command')
+        if self.source == 'trajectory':
+            try:
+                self.trajectory = make_trajectory(name)
+            except ValueError as exc:
+                raise ConfigError('parameter trajectory: %s' % exc)
+        elif self.source == 'topic':
+            self.trajectory = None
+            self.create_subscription(MultiDOFJointTrajectory, 'reference', self.on_reference,
+                                     STATE_QOS)
+        else:
+            raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
+                              '(got %r)' % (self.source,))
+        self.ref_msg = None
+        self.ref_ns = None
+        self.hold = None
+        self.pub = self.create_publisher(WrenchStamped, 'cmd_wrench', COMMAND_QOS)
+        self.create_subscription(Odometry, 'odom', self.on_odom, STATE_QOS)
+        self.create_timer(0.1, self.check_stale)
+        self.cmd = WrenchStamped()
+        self.next_ns = None
+        self.last_odom_ns = None
+        self.rejected = 0
+        self.limit_steps = 0
+        self.active_limits = ()
+        self.stale = False
+        self.get_logger().info('controller %s at %.1f Hz, reference %s'
+                               % (kind, rate, name if self.trajectory else 'topic'))
+
+    def on_reference(self, msg):
+        """Keep the newest valid reference message."""
+        ref = reference_from_msg(msg)
+        if ref is None:
+            self.rejected += 1
+            self.get_logger().warn('rejected malformed reference (%d so far)' % self.rejected,
+                                   throttle_duration_sec=1.0)
+            return
+        self.ref_ns, self.ref_msg = ref
+        self.hold = None
+
+    def reference(self, t_ns):
+        """Return the reference at ``t_ns``, or None if there is none yet.
+
+        :param t_ns: time in ns.
+        :returns: RefSample or None.
+        """
+        if self.trajectory is not None:
+            return self.trajectory.sample(t_ns * 1e-9)
+        if self.ref_msg is None:
+            return None
+        if (t_ns - self.ref_ns) * 1e-9 > self.ref_timeout_s:
+            if self.hold is None:
+                self.get_logger().warn('reference stale: holding at its last position')
+                z = np.zeros(3)
+                r = self.ref_msg
+                self.hold = RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0)
+            return self.hold
+        return self.ref_msg
+
+    def on_odom(self, msg):
+        """Compute and publish a command at each control instant."""
+        parsed = odometry_to_state(msg)
+        if parsed is None:
+            self.rejected += 1
+            self.get_logger().warn('rejected non-finite odometry (%d so far)' % self.rejected,
+                                   throttle_duration_sec=1.0)
+            return
+        t_ns, state = parsed
+        self.last_odom_ns = t_ns
+        if self.stale:
+            self.get_logger().info('odometry back at t=%.3f s' % (t_ns * 1e-9))
+            self.stale = False
+        if self.next_ns is not None and t_ns < self.next_ns:
+            return
+        ref = self.reference(t_ns)
+        if ref is None:
+            self.get_logger().warn('no reference yet', throttle_duration_sec=1.0)
+            return
+        out = self.controller.compute(t_ns * 1e-9, state, ref)
+        if not (math.isfinite(out.thrust) and np.all(np.isfinite(out.torque))):
+            self.get_logger().error('controller produced a non-finite command; not sent')
+            return
+        if out.limits:
+            self.limit_steps += 1
+        if out.limits != self.active_limits:
+            self.get_logger().warn('limits active: %s (t=%.3f s, %d limited steps so far)'
+                                   % (', '.join(out.limits) or 'none', t_ns * 1e-9,
+                                      self.limit_steps))
+            self.active_limits = out.limits
+        fill_wrench(self.cmd, t_ns, out.thrust, out.torque, self.frame)
+        self.pub.publish(self.cmd)
+        base = t_ns - t_ns % self.period_ns
+        self.next_ns = base + self.period_ns
+
+    def check_stale(self):
+        """Warn once when odometry stops (commands stop with it)."""
+        if self.last_odom_ns is None or self.stale:
+            return
+        now = self.get_clock().now().nanoseconds
+        if (now - self.last_odom_ns) * 1e-9 > self.odom_timeout_s:
+            self.stale = True
+            self.get_logger().warn('odometry stale for %.2f s: no commands are sent'
+                                   % ((now - self.last_odom_ns) * 1e-9))
+
+    def destroy_node(self):
+        """Log counters, then destroy."""
+        self.get_logger().info('limited steps %d, rejected inputs %d'
+                               % (self.limit_steps, self.rejected))
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Entry point of ``ros2 run quad_control controller_node``."""
+    return run_node(ControllerNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,94 @@
+"""The Chapter 2 controller core: gains against closed forms, attitude, closed loop."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quad_control.lqr import LqrParams, LqrTrackingController, double_integrator, lqr_gain
+from quad_core.rotations import euler_to_rot, rot_to_quat
+from quad_core.state import QuadState
+from quad_core.trajectories import make_trajectory
+from quad_sim.dynamics import QuadSimulator, VehicleParams
+from quad_bringup.offline import run_lockstep
+
+
+@pytest.mark.parametrize('q1,q2,r', [(10.0, 1.0, 1.0), (400.0, 10.0, 2.0), (1.0, 0.0, 0.1)])
+def test_lqr_gain_double_integrator_closed_form(q1, q2, r):
+    A, B = double_integrator(1)
+    K, P = lqr_gain(A, B, np.diag([q1, q2]), np.array([[r]]))
+    k1 = math.sqrt(q1 / r)
+    k2 = math.sqrt(q2 / r + 2.0 * k1)
+    assert np.allclose(K, [[k1, k2]], rtol=1e-9)
+    assert np.all(np.linalg.eigvals(A - B @ K).real < 0)
+
+
+def test_gains_are_blockwise():
+    c = LqrTrackingController()
+    assert np.allclose(c.K1[:, :3], np.eye(3) * math.sqrt(10.0))
+    assert np.allclose(c.K2[:, :3], np.eye(3) * 20.0)
+
+
+def test_desired_attitude_aligns_thrust():
+    c = LqrTrackingController()
+    ref = make_trajectory('chapter2').sample(3.0)
+    for alpha in ([1.0, 2.0, 30.0], [-5.0, 3.0, 20.0], [0.0, 0.0, 34.0]):
+        alpha = np.array(alpha)
+        th, _, _ = c.desired_attitude(alpha, np.zeros(3), np.zeros(3), ref)
+        R = euler_to_rot(*th)
+        assert np.allclose(R[:, 2] * np.linalg.norm(alpha), alpha, atol=1e-9)
+        assert th[2] == pytest.approx(ref.psi)
+
+
+def test_desired_attitude_derivatives_match_finite_differences():
+    c = LqrTrackingController()
+    tr = make_trajectory('chapter2')
+
+    def alpha(t):
+        return np.array([3.0 * math.sin(t), -2.0 * math.cos(0.7 * t), 35.0 + math.sin(2 * t)])
+
+    def dalpha(t, h=1e-4):
+        return ((alpha(t + h) - alpha(t - h)) / (2 * h),
+                (alpha(t + h) - 2 * alpha(t) + alpha(t - h)) / h ** 2)
+
+    t0, h = 1.3, 1e-4
+    d1, d2 = dalpha(t0)
+    _, th1, th2 = c.desired_attitude(alpha(t0), d1, d2, tr.sample(t0))
+    f = [c.desired_attitude(alpha(t), *dalpha(t), tr.sample(t))[0] for t in (t0 - h, t0, t0 + h)]
+    assert np.allclose(th1, (f[2] - f[0]) / (2 * h), atol=1e-6)
+    assert np.allclose(th2, (f[2] - 2 * f[1] + f[0]) / h ** 2, atol=1e-3)
+
+
+def _fly(traj, initial, duration, params=None, vehicle=None):
+    sim = QuadSimulator(vehicle or VehicleParams(), initial)
+    return run_lockstep(sim, LqrTrackingController(params), traj, duration, 100.0)
+
+
+def test_closed_loop_converges_to_hover():
+    init = QuadState(p=np.array([1.0, -1.0, 0.0]), q=rot_to_quat(euler_to_rot(0.2, -0.1, 0.5)))
+    log = _fly(make_trajectory('hover'), init, 15.0)
+    err = np.linalg.norm(log['p'] - log['pd'], axis=1)
+    assert err[0] > 1.0 and err[-1] < 1e-4
+    assert abs(log['psi'][-1]) < 1e-4
+
+
+def test_tilt_limit_keeps_pitch_away_from_singularity():
+    init = QuadState(p=np.array([30.0, 0.0, 1.0]))
+    p = LqrParams(max_tilt_rad=0.5)
+    tilts = []
+    sim = QuadSimulator(VehicleParams(), init)
+    run_lockstep(sim, LqrTrackingController(p), make_trajectory('hover'), 30.0, 100.0,
+                 on_step=lambda t, s, r, o: tilts.append(
+                     (math.acos(np.clip(1 - 2 * (s.q[1] ** 2 + s.q[2] ** 2), -1, 1)),
+                      bool(o.limits))))
+    tilts = np.array(tilts)
+    assert tilts[:, 1].any()                    # the limit was active
+    assert tilts[:, 0].max() < 0.5 + 0.1        # and respected (small transient overshoot)
+    assert np.linalg.norm(sim.state.p - [0.0, 0.0, 1.0]) < 0.05
+
+
+def test_bad_params_are_named():
+    with pytest.raises(ValueError, match='max_tilt_rad'):
+        LqrTrackingController(LqrParams(max_tilt_rad=2.0))
+    with pytest.raises(ValueError, match='mass_kg'):
+        LqrTrackingController(LqrParams(mass_kg=0.0))

@@ -1,0 +1,109 @@
+"""Helpers every node shares: parameter declaration with descriptors and the Jazzy main().
+
+The ``main()`` idiom follows ros2/demos on the ``jazzy`` branch: ``rclpy.init``, spin, catch
+``KeyboardInterrupt`` and ``ExternalShutdownException``, then ``destroy_node`` and
+``try_shutdown``. A configuration error found while the node is constructed is printed with the
+name of the offending parameter and the process exits with status 2.
+"""
+
+import math
+import sys
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterException)
+from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
+
+CONFIG_EXIT_CODE = 2
+
+
+class ConfigError(ValueError):
+    """A parameter or configuration file is malformed; the message names the key."""
+
+
+def declare(node, name, default, description, lo=None, hi=None, read_only=True):
+    """Declare a parameter with a descriptor and return its value.
+
+    :param node: rclpy node.
+    :param name: parameter name (units in the name or the description).
+    :param default: default value; its type is the parameter's type.
+    :param description: human description with units.
+    :param lo: optional inclusive lower bound (numbers only), enforced by rclpy.
+    :param hi: optional inclusive upper bound.
+    :param read_only: parameters are read at start; changing them later has no effect.
+    :returns: the value.
+    """
+    desc = ParameterDescriptor(description=description, read_only=read_only)
+    if lo is not None or hi is not None:
+        if isinstance(default, bool):
+            raise TypeError('no range for a bool parameter')
+        if isinstance(default, int):
+            desc.integer_range = [IntegerRange(
+                from_value=int(lo if lo is not None else -2 ** 62),
+                to_value=int(hi if hi is not None else 2 ** 62), step=0)]
+        else:
+            desc.floating_point_range = [FloatingPointRange(
+                from_value=float(lo if lo is not None else -1e300),
+                to_value=float(hi if hi is not None else 1e300), step=0.0)]
+    value = node.declare_parameter(name, default, desc).value
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError('parameter %r must be finite (got %r)' % (name, value))
+    return value
+
+
+def declare_vector(node, name, default, description, length, positive=False):
+    """Declare a float-array parameter and check its length and values.
+
+    :param node: rclpy node.
+    :param name: parameter name.
+    :param default: default list of floats.
+    :param description: description with units.
+    :param length: required length.
+    :param positive: require every element > 0.
+    :returns: list of floats.
+    :raises ConfigError: naming the parameter when the value is malformed.
+    """
+    value = list(declare(node, name, [float(v) for v in default], description))
+    if len(value) != length:
+        raise ConfigError('parameter %r must have %d elements (got %d)'
+                          % (name, length, len(value)))
+    if not all(math.isfinite(v) for v in value):
+        raise ConfigError('parameter %r must be finite (got %r)' % (name, value))
+    if positive and not all(v > 0.0 for v in value):
+        raise ConfigError('parameter %r must be > 0 (got %r)' % (name, value))
+    return [float(v) for v in value]
+
+
+def run_node(factory, args=None, spin=None):
+    """Run a node with the Jazzy ``main()`` idiom.
+
+    A configuration error raised while the node is constructed is reported with its message
+    (which names the key) and gives exit status :data:`CONFIG_EXIT_CODE`; errors while spinning
+    propagate as usual.
+
+    :param factory: callable returning the node (called after ``rclpy.init``).
+    :param args: command-line arguments for ``rclpy.init``.
+    :param spin: optional callable ``spin(node)`` replacing ``rclpy.spin``.
+    :returns: process exit status.
+    """
+    # SIGINT arrives as KeyboardInterrupt with the context still valid, so destroy_node can
+    # still log its final counters; SIGTERM keeps its default (immediate) meaning.
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        try:
+            node = factory()
+        except (ConfigError, InvalidParameterValueException, InvalidParameterTypeException,
+                ParameterException, ValueError) as exc:
+            print('[FATAL] configuration error: %s' % (exc,), file=sys.stderr, flush=True)
+            return CONFIG_EXIT_CODE
+        (spin or rclpy.spin)(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

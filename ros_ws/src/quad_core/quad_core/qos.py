@@ -1,0 +1,25 @@
+"""QoS profiles of every topic in the workspace, defined once.
+
+* ``/clock``: reliable, keep last 10. The simulators step on every tick, so ticks must not be
+  dropped; a reliable publisher still serves rclpy's best-effort time-source subscription.
+* State (Odometry) and commands (WrenchStamped): reliable, keep last 10, volatile. In lock-step
+  every message carries one control period, so none may be lost; a late joiner needs no
+  history.
+* Diagnostics and status: best effort would suffice, but recorders and ``ros2 topic echo``
+  default to reliable; reliable, keep last 10.
+* Latched configuration (current graph): reliable, transient local, keep last 1.
+"""
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+COMMAND_QOS = STATE_QOS
+STATUS_QOS = STATE_QOS
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)

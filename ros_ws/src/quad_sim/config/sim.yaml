@@ -1,0 +1,31 @@
+# Defaults of the simulator node (quad_sim/sim_node) and the clock (quad_sim/sim_clock).
+# The Chapter 2 vehicle: 3.5 kg, J = diag(0.13, 0.13, 0.13) kg m^2.
+/**/quad_sim:
+  ros__parameters:
+    quad_id: 1
+    mass_kg: 3.5
+    inertia_kgm2: [0.13, 0.13, 0.13]
+    initial_position_m: [0.0, 0.0, 0.0]
+    initial_yaw_rad: 0.0
+    physics_rate_hz: 1000.0
+    publish_rate_hz: 100.0
+    d1_bound_mps2: 0.0
+    d2_bound_nm: 0.0
+    disturbance_seed: 0
+    max_thrust_n: 200.0
+    max_torque_nm: 20.0
+    command_timeout_s: 0.5
+    motor_cutoff_s: 3.0
+    failsafe_rate_damping: 5.0
+    lockstep: true
+    lockstep_wait_s: 2.0
+    world_frame_id: world
+/**/sim_clock:
+  ros__parameters:
+    rate_hz: 100.0
+    real_time_factor: 1.0
+    lockstep: true
+    odom_topics: ["/quad1/odom"]
+    lockstep_wait_s: 2.0
+    duration_s: 0.0
+    report_period_s: 5.0

@@ -1,0 +1,144 @@
+"""The single /clock source of a simulated graph.
+
+Publishes rosgraph_msgs/Clock every ``1 / rate_hz`` of simulated time, paced at
+``real_time_factor`` times wall time (0 runs as fast as the graph allows). In lock-step mode
+it publishes the next tick only when every topic in ``odom_topics`` has delivered a message
+stamped at the current tick (each simulator's acknowledgement that it has reached it), or
+``lockstep_wait_s`` of wall time has passed (counted and logged). So simulated results do not
+depend on machine load: a slow node slows the clock instead of missing control periods.
+
+It starts once every topic in ``wait_for_topics`` has a publisher (or ``start_timeout_s``
+passes), logs the measured real-time factor every ``report_period_s`` of sim time, and exits
+by itself after ``duration_s`` of sim time (0: never).
+"""
+
+import time
+
+import rclpy
+from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from quad_core.msgs import ns_to_stamp, stamp_to_ns
+from quad_core.node_utils import declare, run_node
+from quad_core.qos import CLOCK_QOS, STATE_QOS
+
+
+class ClockNode(Node):
+    """The clock source; see the module docstring."""
+
+    def __init__(self):
+        super().__init__('sim_clock')
+        rate = declare(self, 'rate_hz', 100.0, 'ticks per simulated second (Hz)', lo=1.0,
+                       hi=1e5)
+        self.rtf = declare(self, 'real_time_factor', 1.0,
+                           'target sim seconds per wall second (0: as fast as possible)',
+                           lo=0.0)
+        self.lockstep = declare(self, 'lockstep', True,
+                                'wait for every odom topic to reach a tick before the next')
+        self.odom_topics = declare(self, 'odom_topics', ['/quad1/odom'],
+                                   'odometry topics that acknowledge ticks')
+        self.wait_topics = declare(self, 'wait_for_topics', [''],
+                                   'topics that need a publisher before the clock starts')
+        self.wait_topics = [t for t in self.wait_topics if t]
+        self.lockstep_wait_s = declare(self, 'lockstep_wait_s', 2.0,
+                                       'longest wall wait for acknowledgements (s)', lo=0.0)
+        self.start_timeout_s = declare(self, 'start_timeout_s', 60.0,
+                                       'longest wall wait for wait_for_topics (s)', lo=0.0)
+        self.duration_s = declare(self, 'duration_s', 0.0,
+                                  'sim time after which the clock stops and exits (0: never)',
+                                  lo=0.0)
+        self.report_s = declare(self, 'report_period_s', 5.0,
+                                'sim time between real-time-factor reports (s)', lo=0.0)
+        self.period_ns = int(round(1e9 / rate))
+        self.pub = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self.acked = {}
+        for topic in self.odom_topics:
+            self.acked[topic] = -1
+            self.create_subscription(Odometry, topic, self._ack_cb(topic), STATE_QOS)
+        self.late_ticks = 0
+        self.tick_ns = 0
+        self.msg = ClockMsg()
+
+    def _ack_cb(self, topic):
+        def cb(msg):
+            self.acked[topic] = max(self.acked[topic], stamp_to_ns(msg.header.stamp))
+        return cb
+
+    def _all_acked(self):
+        return all(v >= self.tick_ns for v in self.acked.values())
+
+    def _publish(self):
+        ns_to_stamp(self.tick_ns, self.msg.clock)
+        self.pub.publish(self.msg)
+
+    def spin(self, executor):
+        """Run the clock until the duration is reached or ROS shuts down.
+
+        :param executor: executor the node is added to.
+        """
+        log = self.get_logger()
+        t0 = time.monotonic()
+        while rclpy.ok() and self.wait_topics:
+            missing = [t for t in self.wait_topics if self.count_publishers(t) == 0]
+            if not missing:
+                break
+            if time.monotonic() - t0 > self.start_timeout_s:
+                log.warn('starting without publishers on %s' % missing)
+                break
+            executor.spin_once(timeout_sec=0.05)
+        log.info('clock starts: %.0f Hz, real_time_factor %s, lockstep %s, duration %s s'
+                 % (1e9 / self.period_ns, self.rtf or 'max', self.lockstep,
+                    self.duration_s or 'inf'))
+        wall0 = time.monotonic()
+        last_report = (wall0, 0)
+        end_ns = int(round(self.duration_s * 1e9)) if self.duration_s > 0 else None
+        self._publish()
+        tick_wall = time.monotonic()
+        while rclpy.ok():
+            now = time.monotonic()
+            if self.lockstep and not self._all_acked():
+                if now - tick_wall < self.lockstep_wait_s:
+                    executor.spin_once(timeout_sec=0.05)
+                    continue
+                self.late_ticks += 1
+                log.warn('tick %.3f s not acknowledged by %s after %.1f s wall (%d so far)'
+                         % (self.tick_ns * 1e-9,
+                            [k for k, v in self.acked.items() if v < self.tick_ns],
+                            self.lockstep_wait_s, self.late_ticks))
+            if end_ns is not None and self.tick_ns >= end_ns:
+                break
+            next_ns = self.tick_ns + self.period_ns
+            if self.rtf > 0.0:
+                due = wall0 + next_ns * 1e-9 / self.rtf
+                if now < due:
+                    executor.spin_once(timeout_sec=min(due - now, 0.05))
+                    continue
+            self.tick_ns = next_ns
+            self._publish()
+            tick_wall = time.monotonic()
+            if self.report_s > 0 and self.tick_ns - last_report[1] >= self.report_s * 1e9:
+                rtf = (self.tick_ns - last_report[1]) * 1e-9 / (tick_wall - last_report[0])
+                log.info('sim t=%.2f s, real-time factor %.2f' % (self.tick_ns * 1e-9, rtf))
+                last_report = (tick_wall, self.tick_ns)
+            executor.spin_once(timeout_sec=0.0)
+        wall = time.monotonic() - wall0
+        log.info('clock done: sim %.3f s in %.3f s wall, real-time factor %.3f, late ticks %d'
+                 % (self.tick_ns * 1e-9, wall, self.tick_ns * 1e-9 / max(wall, 1e-9),
+                    self.late_ticks))
+
+
+def _spin(node):
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    node.spin(executor)
+
+
+def main(args=None):
+    """Entry point of ``ros2 run quad_sim sim_clock``."""
+    return run_node(ClockNode, args, spin=_spin)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

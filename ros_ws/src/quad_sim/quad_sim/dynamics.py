@@ -1,0 +1,261 @@
+"""6-DOF rigid-body quadrotor model and fixed-step RK4 integrator (no ROS imports).
+
+Model (thesis 2.2-2.5 with 3.1-3.4, SPEC.md)::
+
+    p' = v
+    v' = -g e3 + (f / m) R e3 + d1
+    q' = 1/2 q (x) (0, w)             (R = R(q), body to world)
+    J w' = -w x (J w) + tau + d2
+
+The attitude state is a unit quaternion (scalar first), renormalised after every step. The
+bounded disturbances d1 (m/s^2) and d2 (N m) are drawn uniformly in [-D, D] per component,
+once per physics step, from a seeded generator, so a run is reproducible bit for bit.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from quad_core.rotations import quat_to_rot
+from quad_core.state import GRAVITY, QuadState
+
+__all__ = ['GRAVITY', 'QuadState', 'QuadSimulator', 'VehicleParams', 'FailsafeParams',
+           'CommandStats', 'derivative', 'rk4_step']
+
+
+@dataclass
+class VehicleParams:
+    """True physical parameters of one simulated vehicle.
+
+    :param mass_kg: mass.
+    :param inertia_kgm2: diagonal of the inertia matrix.
+    :param max_thrust_n: largest thrust the rotors can make; larger commands are clamped.
+    :param max_torque_nm: largest absolute body torque per axis; larger ones are clamped.
+    """
+
+    mass_kg: float = 3.5
+    inertia_kgm2: tuple = (0.13, 0.13, 0.13)
+    max_thrust_n: float = 200.0
+    max_torque_nm: float = 20.0
+
+
+@dataclass
+class FailsafeParams:
+    """What the vehicle does when commands stop arriving.
+
+    While the newest valid command is younger than ``command_timeout_s`` it is held (zero-order
+    hold). After that the on-board failsafe holds thrust ``m g`` with zero-mean rate damping
+    ``tau = -rate_damping * J w`` (levels the rates, roughly holds altitude). After
+    ``motor_cutoff_s`` without a command the motors stop (``f = 0, tau = 0``). Before the
+    first command the failsafe applies as well.
+
+    :param command_timeout_s: command age after which the failsafe takes over.
+    :param motor_cutoff_s: command age after which the motors stop.
+    :param rate_damping: rate-damping gain in 1/s.
+    """
+
+    command_timeout_s: float = 0.5
+    motor_cutoff_s: float = 3.0
+    rate_damping: float = 5.0
+
+
+@dataclass
+class CommandStats:
+    """Counters of command handling.
+
+    :param accepted: commands accepted.
+    :param rejected_nonfinite: commands with NaN or inf, rejected and not applied.
+    :param clamped_negative_thrust: commands with negative thrust, clamped to 0.
+    :param clamped_limit: commands beyond the vehicle's thrust or torque limits, clamped.
+    """
+
+    accepted: int = 0
+    rejected_nonfinite: int = 0
+    clamped_negative_thrust: int = 0
+    clamped_limit: int = 0
+
+
+def derivative(x, thrust, tau, mass, inertia, d1, d2):
+    """Return the time derivative of the 13-vector state.
+
+    :param x: state ``[p, v, q, w]``.
+    :param thrust: collective thrust along body z (N).
+    :param tau: body torque (N m), 3-vector.
+    :param mass: mass (kg).
+    :param inertia: diagonal inertia (kg m^2), 3-vector.
+    :param d1: force disturbance per unit mass (m/s^2), 3-vector.
+    :param d2: torque disturbance (N m), 3-vector.
+    :returns: numpy array of 13.
+    """
+    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+    w1, w2, w3 = x[10], x[11], x[12]
+    a = thrust / mass
+    # third column of R(q)
+    b3x = 2.0 * (qx * qz + qw * qy)
+    b3y = 2.0 * (qy * qz - qw * qx)
+    b3z = 1.0 - 2.0 * (qx * qx + qy * qy)
+    j1, j2, j3 = inertia[0], inertia[1], inertia[2]
+    h1, h2, h3 = j1 * w1, j2 * w2, j3 * w3
+    return np.array([
+        x[3], x[4], x[5],
+        a * b3x + d1[0], a * b3y + d1[1], a * b3z - GRAVITY + d1[2],
+        0.5 * (-qx * w1 - qy * w2 - qz * w3),
+        0.5 * (qw * w1 + qy * w3 - qz * w2),
+        0.5 * (qw * w2 - qx * w3 + qz * w1),
+        0.5 * (qw * w3 + qx * w2 - qy * w1),
+        (tau[0] + d2[0] - (w2 * h3 - w3 * h2)) / j1,
+        (tau[1] + d2[1] - (w3 * h1 - w1 * h3)) / j2,
+        (tau[2] + d2[2] - (w1 * h2 - w2 * h1)) / j3])
+
+
+def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
+    """Advance the state by one classical Runge-Kutta step, inputs held over the step.
+
+    The quaternion is renormalised after the step.
+
+    :param x: state 13-vector.
+    :param dt: step in s.
+    :param thrust: thrust (N).
+    :param tau: torque (N m).
+    :param mass: mass (kg).
+    :param inertia: diagonal inertia.
+    :param d1: force disturbance per unit mass.
+    :param d2: torque disturbance.
+    :returns: new state 13-vector.
+    """
+    k1 = derivative(x, thrust, tau, mass, inertia, d1, d2)
+    k2 = derivative(x + 0.5 * dt * k1, thrust, tau, mass, inertia, d1, d2)
+    k3 = derivative(x + 0.5 * dt * k2, thrust, tau, mass, inertia, d1, d2)
+    k4 = derivative(x + dt * k3, thrust, tau, mass, inertia, d1, d2)
+    xn = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    xn[6:10] /= math.sqrt(xn[6] ** 2 + xn[7] ** 2 + xn[8] ** 2 + xn[9] ** 2)
+    return xn
+
+
+class QuadSimulator:
+    """One vehicle: state, held command, failsafe, disturbances and the integrator.
+
+    Time is kept as an integer count of nanoseconds so that many simulators driven by one clock
+    stay exactly in step.
+
+    :param vehicle: true physical parameters.
+    :param initial: initial state.
+    :param physics_rate_hz: RK4 rate; 1e9 / rate must be a whole number of ns.
+    :param d1_bound: bound D1 of the force disturbance per unit mass (m/s^2).
+    :param d2_bound: bound D2 of the torque disturbance (N m).
+    :param seed: seed of the disturbance generator.
+    :param failsafe: behaviour without commands.
+    """
+
+    def __init__(self, vehicle, initial, physics_rate_hz=1000.0, d1_bound=0.0, d2_bound=0.0,
+                 seed=0, failsafe=None):
+        self.vehicle = vehicle
+        self.failsafe = failsafe or FailsafeParams()
+        self.dt_ns = int(round(1e9 / physics_rate_hz))
+        if self.dt_ns <= 0 or abs(self.dt_ns - 1e9 / physics_rate_hz) > 1e-3:
+            raise ValueError('physics_rate_hz=%r does not give a whole number of ns per step'
+                             % (physics_rate_hz,))
+        self.dt = self.dt_ns * 1e-9
+        self.x = initial.to_vector()
+        self.t_ns = 0
+        self.mass = float(vehicle.mass_kg)
+        self.inertia = np.asarray(vehicle.inertia_kgm2, dtype=float)
+        self.d1_bound = float(d1_bound)
+        self.d2_bound = float(d2_bound)
+        self.rng = np.random.default_rng(seed)
+        self.cmd_thrust = 0.0
+        self.cmd_tau = np.zeros(3)
+        self.cmd_t_ns = None
+        self.stats = CommandStats()
+        self.mode = 'failsafe_hold'
+        self._zero3 = np.zeros(3)
+        self.last_d1 = np.zeros(3)
+        self.last_d2 = np.zeros(3)
+
+    @property
+    def t(self):
+        """Simulation time in s."""
+        return self.t_ns * 1e-9
+
+    @property
+    def state(self):
+        """Current :class:`QuadState` (a copy)."""
+        return QuadState.from_vector(self.x)
+
+    def set_command(self, thrust, tau, t_ns=None):
+        """Validate and hold a command.
+
+        NaN or inf anywhere: rejected and counted, the held command is kept. Negative thrust:
+        clamped to 0 and counted. Beyond the vehicle limits: clamped and counted.
+
+        :param thrust: collective thrust (N).
+        :param tau: body torque (N m), 3-vector.
+        :param t_ns: time stamp of the command in ns (defaults to the current time).
+        :returns: True if the command was accepted (possibly clamped).
+        """
+        tau = np.asarray(tau, dtype=float)
+        if not (math.isfinite(thrust) and np.all(np.isfinite(tau)) and tau.shape == (3,)):
+            self.stats.rejected_nonfinite += 1
+            return False
+        if thrust < 0.0:
+            thrust = 0.0
+            self.stats.clamped_negative_thrust += 1
+        lim_f, lim_t = self.vehicle.max_thrust_n, self.vehicle.max_torque_nm
+        if thrust > lim_f or np.any(np.abs(tau) > lim_t):
+            thrust = min(thrust, lim_f)
+            tau = np.clip(tau, -lim_t, lim_t)
+            self.stats.clamped_limit += 1
+        self.cmd_thrust = float(thrust)
+        self.cmd_tau = tau.copy()
+        self.cmd_t_ns = self.t_ns if t_ns is None else int(t_ns)
+        self.stats.accepted += 1
+        return True
+
+    def effective_input(self):
+        """Return the (thrust, torque) applied now, with the failsafe of :class:`FailsafeParams`.
+
+        Also sets :attr:`mode` to ``command``, ``failsafe_hold`` or ``motors_off``.
+
+        :returns: (thrust, tau).
+        """
+        fs = self.failsafe
+        age = None if self.cmd_t_ns is None else (self.t_ns - self.cmd_t_ns) * 1e-9
+        if age is not None and age <= fs.command_timeout_s:
+            self.mode = 'command'
+            return self.cmd_thrust, self.cmd_tau
+        if age is not None and age > fs.motor_cutoff_s:
+            self.mode = 'motors_off'
+            return 0.0, self._zero3
+        self.mode = 'failsafe_hold'
+        return self.mass * GRAVITY, -fs.rate_damping * self.inertia * self.x[10:13]
+
+    def step(self):
+        """Advance by one physics step."""
+        thrust, tau = self.effective_input()
+        if self.d1_bound > 0.0 or self.d2_bound > 0.0:
+            d = self.rng.uniform(-1.0, 1.0, 6)
+            self.last_d1 = d[:3] * self.d1_bound
+            self.last_d2 = d[3:] * self.d2_bound
+        self.x = rk4_step(self.x, self.dt, thrust, tau, self.mass, self.inertia,
+                          self.last_d1, self.last_d2)
+        self.t_ns += self.dt_ns
+
+    def advance_to(self, t_ns):
+        """Integrate in whole physics steps up to ``t_ns`` (never past it).
+
+        :param t_ns: target time in ns.
+        :returns: number of steps taken.
+        """
+        n = 0
+        while self.t_ns + self.dt_ns <= t_ns:
+            self.step()
+            n += 1
+        return n
+
+    def rotation(self):
+        """Return the current rotation matrix (body to world).
+
+        :returns: 3x3 numpy array.
+        """
+        return quat_to_rot(self.x[6:10])

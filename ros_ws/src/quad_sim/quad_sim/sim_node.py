@@ -1,0 +1,176 @@
+"""Simulator node: one 6-DOF quadrotor, stepped by /clock.
+
+Subscribes ``cmd_wrench`` (geometry_msgs/WrenchStamped, force.z = thrust N along body z,
+torque = body torque N m) and ``/clock``; publishes ``odom`` (nav_msgs/Odometry, pose in
+``world_frame_id`` ENU, twist in the body frame ``quad<id>/base_link``). All names are relative,
+so run it in a namespace (``-r __ns:=/quad1``).
+
+Stepping: on each /clock tick the vehicle is integrated with RK4 at ``physics_rate_hz`` up to
+the tick, and odometry is published at every multiple of ``1 / publish_rate_hz``. In lock-step
+mode (``lockstep: true``) the simulator does not integrate past a published state until it holds
+the command computed from that state (stamped with its time), or until ``lockstep_wait_s`` of
+wall time has passed, which is counted as a late command. Without a command publisher it does
+not wait. Command handling and the failsafe are those of :class:`quad_sim.dynamics`.
+"""
+
+import time
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
+from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
+from quad_core.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS
+from quad_core.rotations import yaw_quat
+from quad_core.state import QuadState
+
+from .dynamics import FailsafeParams, QuadSimulator, VehicleParams
+
+
+class SimNode(Node):
+    """The simulator node; see the module docstring."""
+
+    def __init__(self):
+        super().__init__('quad_sim')
+        quad_id = declare(self, 'quad_id', 1, 'vehicle number, used in frame names', lo=0)
+        mass = declare(self, 'mass_kg', 3.5, 'true mass (kg)', lo=1e-3, hi=1e3)
+        inertia = declare_vector(self, 'inertia_kgm2', [0.13, 0.13, 0.13],
+                                 'true diagonal inertia (kg m^2)', 3, positive=True)
+        pos0 = declare_vector(self, 'initial_position_m', [0.0, 0.0, 0.0],
+                              'initial position, world ENU (m)', 3)
+        yaw0 = declare(self, 'initial_yaw_rad', 0.0, 'initial yaw (rad)')
+        physics_hz = declare(self, 'physics_rate_hz', 1000.0, 'RK4 integration rate (Hz)',
+                             lo=1.0, hi=1e6)
+        pub_hz = declare(self, 'publish_rate_hz', 100.0, 'odometry rate in sim time (Hz)',
+                         lo=0.1, hi=1e5)
+        d1 = declare(self, 'd1_bound_mps2', 0.0,
+                     'bound D1 of the uniform force disturbance per unit mass (m/s^2)', lo=0.0)
+        d2 = declare(self, 'd2_bound_nm', 0.0,
+                     'bound D2 of the uniform torque disturbance (N m)', lo=0.0)
+        seed = declare(self, 'disturbance_seed', 0, 'seed of the disturbance generator', lo=0)
+        max_f = declare(self, 'max_thrust_n', 200.0, 'rotor thrust limit (N)', lo=0.0)
+        max_t = declare(self, 'max_torque_nm', 20.0, 'rotor torque limit per axis (N m)',
+                        lo=0.0)
+        fs = FailsafeParams(
+            command_timeout_s=declare(self, 'command_timeout_s', 0.5,
+                                      'command age (sim s) after which the failsafe holds '
+                                      'm g thrust and damps rates', lo=0.0),
+            motor_cutoff_s=declare(self, 'motor_cutoff_s', 3.0,
+                                   'command age (sim s) after which the motors stop', lo=0.0),
+            rate_damping=declare(self, 'failsafe_rate_damping', 5.0,
+                                 'failsafe body-rate damping gain (1/s)', lo=0.0))
+        if fs.motor_cutoff_s < fs.command_timeout_s:
+            raise ConfigError('motor_cutoff_s must be >= command_timeout_s')
+        self.lockstep = declare(self, 'lockstep', True,
+                                'wait for the command of each published state before stepping')
+        self.lockstep_wait_s = declare(self, 'lockstep_wait_s', 2.0,
+                                       'longest wall time to wait for a command (s)', lo=0.0)
+        self.world_frame = declare(self, 'world_frame_id', 'world', 'world frame (ENU)')
+        self.body_frame = 'quad%d/base_link' % quad_id
+        self.pub_period_ns = int(round(1e9 / pub_hz))
+        initial = QuadState(p=pos0, q=yaw_quat(yaw0))
+        try:
+            self.sim = QuadSimulator(VehicleParams(mass, tuple(inertia), max_f, max_t),
+                                     initial, physics_hz, d1, d2, seed, fs)
+        except ValueError as exc:
+            raise ConfigError(str(exc))
+        if self.pub_period_ns % self.sim.dt_ns:
+            raise ConfigError('publish_rate_hz must divide physics_rate_hz')
+        self.odom_msg = Odometry()
+        self.pub = self.create_publisher(Odometry, 'odom', STATE_QOS)
+        self.cmd_sub = self.create_subscription(WrenchStamped, 'cmd_wrench', self.on_command,
+                                                COMMAND_QOS)
+        self.create_subscription(ClockMsg, '/clock', self.on_clock, CLOCK_QOS)
+        self.create_timer(0.01, self.advance, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.target_ns = None
+        self.last_pub_ns = None
+        self.wait_started = None
+        self.late_commands = 0
+        self.last_mode = None
+        self.get_logger().info(
+            'quad%d: m=%.3f kg, J=%s, physics %.0f Hz, odom %.1f Hz, lockstep=%s'
+            % (quad_id, mass, inertia, physics_hz, pub_hz, self.lockstep))
+
+    def on_command(self, msg):
+        """Validate and hold a command."""
+        t_ns, thrust, torque = wrench_to_command(msg)
+        before = self.sim.stats.rejected_nonfinite, self.sim.stats.clamped_negative_thrust
+        if not self.sim.set_command(thrust, torque, t_ns):
+            self.get_logger().warn('rejected non-finite command (%d so far)'
+                                   % self.sim.stats.rejected_nonfinite)
+        elif self.sim.stats.clamped_negative_thrust != before[1]:
+            self.get_logger().warn('negative thrust clamped to 0 (%d so far)'
+                                   % self.sim.stats.clamped_negative_thrust,
+                                   throttle_duration_sec=1.0)
+        self.advance()
+
+    def on_clock(self, msg):
+        """Take a tick of simulated time."""
+        t_ns = stamp_to_ns(msg.clock)
+        if self.target_ns is None:
+            self.sim.t_ns = t_ns
+            self.publish()
+        self.target_ns = t_ns if self.target_ns is None else max(self.target_ns, t_ns)
+        self.advance()
+
+    def _command_ready(self):
+        if not self.lockstep or self.last_pub_ns is None:
+            return True
+        if self.sim.cmd_t_ns is not None and self.sim.cmd_t_ns >= self.last_pub_ns:
+            return True
+        if self.cmd_sub.get_publisher_count() == 0:
+            return True
+        now = time.monotonic()
+        if self.wait_started is None:
+            self.wait_started = now
+        if now - self.wait_started >= self.lockstep_wait_s:
+            self.late_commands += 1
+            self.get_logger().warn('no command for t=%.3f s after %.1f s wall; stepping on '
+                                   '(%d late so far)' % (self.last_pub_ns * 1e-9,
+                                                         self.lockstep_wait_s,
+                                                         self.late_commands))
+            return True
+        return False
+
+    def advance(self):
+        """Integrate towards the newest tick, publishing at each publish instant."""
+        while self.target_ns is not None and self.sim.t_ns < self.target_ns:
+            if not self._command_ready():
+                return
+            self.wait_started = None
+            next_pub = (self.sim.t_ns // self.pub_period_ns + 1) * self.pub_period_ns
+            self.sim.advance_to(min(next_pub, self.target_ns))
+            if self.sim.t_ns % self.pub_period_ns == 0 and self.sim.t_ns != self.last_pub_ns:
+                self.publish()
+            if self.sim.mode != self.last_mode:
+                self.get_logger().info('input mode: %s' % self.sim.mode)
+                self.last_mode = self.sim.mode
+
+    def publish(self):
+        """Publish the current state."""
+        fill_odometry(self.odom_msg, self.sim.t_ns, self.sim.state, self.world_frame,
+                      self.body_frame)
+        self.pub.publish(self.odom_msg)
+        self.last_pub_ns = self.sim.t_ns
+
+    def destroy_node(self):
+        """Log the command counters, then destroy."""
+        s = self.sim.stats
+        self.get_logger().info(
+            'final t=%.3f s; commands accepted %d, rejected non-finite %d, negative thrust '
+            'clamped %d, limit clamped %d, late %d'
+            % (self.sim.t, s.accepted, s.rejected_nonfinite, s.clamped_negative_thrust,
+               s.clamped_limit, self.late_commands))
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Entry point of ``ros2 run quad_sim sim_node``."""
+    return run_node(SimNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

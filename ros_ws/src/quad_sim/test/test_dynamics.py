@@ -1,0 +1,118 @@
+"""The simulator core against closed forms and invariants."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quad_core.rotations import quat_to_rot
+from quad_core.state import GRAVITY, QuadState
+from quad_sim.dynamics import FailsafeParams, QuadSimulator, VehicleParams, rk4_step
+
+J = np.array([0.13, 0.2, 0.31])
+
+
+def _sim(**kw):
+    return QuadSimulator(VehicleParams(mass_kg=3.5, inertia_kgm2=tuple(J)),
+                         QuadState(p=np.array([1.0, 2.0, 3.0])), **kw)
+
+
+def test_hover_holds_position():
+    sim = _sim()
+    for k in range(1000):
+        sim.set_command(3.5 * GRAVITY, np.zeros(3), sim.t_ns)
+        sim.advance_to(sim.t_ns + 10_000_000)
+    assert sim.t == pytest.approx(10.0)
+    assert np.allclose(sim.state.p, [1.0, 2.0, 3.0], atol=1e-9)
+    assert np.allclose(sim.state.v, 0.0, atol=1e-9)
+
+
+def test_free_fall():
+    sim = _sim(failsafe=FailsafeParams(command_timeout_s=100.0, motor_cutoff_s=100.0))
+    sim.set_command(0.0, np.zeros(3), 0)
+    sim.advance_to(2_000_000_000)
+    assert sim.state.p[2] == pytest.approx(3.0 - 0.5 * GRAVITY * 4.0, abs=1e-9)
+    assert sim.state.v[2] == pytest.approx(-GRAVITY * 2.0, abs=1e-9)
+
+
+def _tumble(dt, t_end, w0=(1.0, 0.3, -0.7)):
+    x = QuadState(w=np.array(w0)).to_vector()
+    z = np.zeros(3)
+    for _ in range(int(round(t_end / dt))):
+        x = rk4_step(x, dt, 0.0, z, 1.0, J, z, z)
+    return x
+
+
+def _invariants(x):
+    R = quat_to_rot(x[6:10])
+    w = x[10:13]
+    return R @ (J * w), 0.5 * float(w @ (J * w))
+
+
+def test_torque_free_tumbling_conserves_momentum_and_energy():
+    x0 = QuadState(w=np.array([1.0, 0.3, -0.7])).to_vector()
+    h0, e0 = _invariants(x0)
+    h1, e1 = _invariants(_tumble(1e-3, 10.0))
+    assert np.linalg.norm(h1 - h0) / np.linalg.norm(h0) < 1e-6
+    assert abs(e1 - e0) / e0 < 1e-6
+
+
+def test_rk4_fourth_order():
+    ref = _tumble(1e-4, 2.0, w0=(3.0, 1.0, -2.0))
+    e1 = np.linalg.norm(_tumble(4e-2, 2.0, w0=(3.0, 1.0, -2.0)) - ref)
+    e2 = np.linalg.norm(_tumble(2e-2, 2.0, w0=(3.0, 1.0, -2.0)) - ref)
+    assert 12.0 < e1 / e2 < 20.0
+
+
+def test_command_validation_and_counters():
+    sim = _sim()
+    assert sim.set_command(10.0, [0.0, 0.0, 0.1], 0)
+    assert not sim.set_command(float('nan'), [0.0, 0.0, 0.0], 0)
+    assert not sim.set_command(1.0, [0.0, float('inf'), 0.0], 0)
+    assert sim.cmd_thrust == 10.0  # the held command survives a rejected one
+    assert sim.set_command(-5.0, [0.0, 0.0, 0.0], 0)
+    assert sim.cmd_thrust == 0.0
+    assert sim.set_command(1e6, [0.0, 0.0, 1e3], 0)
+    assert sim.cmd_thrust == 200.0 and sim.cmd_tau[2] == 20.0
+    s = sim.stats
+    assert (s.accepted, s.rejected_nonfinite, s.clamped_negative_thrust, s.clamped_limit) == \
+        (3, 2, 1, 1)
+    sim.advance_to(1_000_000_000)
+    assert np.all(np.isfinite(sim.x))
+
+
+def test_failsafe_stages():
+    sim = _sim(failsafe=FailsafeParams(command_timeout_s=0.5, motor_cutoff_s=2.0))
+    sim.set_command(3.5 * GRAVITY + 3.5, np.zeros(3), 0)   # climbs at 1 m/s^2
+    sim.advance_to(400_000_000)
+    assert sim.mode == 'command'
+    sim.advance_to(1_000_000_000)
+    assert sim.mode == 'failsafe_hold'
+    f, _ = sim.effective_input()
+    assert f == pytest.approx(3.5 * GRAVITY)
+    v_hold = sim.state.v[2]
+    sim.advance_to(2_000_000_000)
+    assert sim.state.v[2] == pytest.approx(v_hold, abs=1e-9)   # hold: no more acceleration
+    sim.advance_to(3_000_000_000)
+    assert sim.mode == 'motors_off'
+    assert sim.state.v[2] < v_hold - 0.9 * GRAVITY * 0.9
+
+
+def test_disturbances_bounded_and_seeded():
+    a, b = _sim(d1_bound=0.05, d2_bound=0.05, seed=3), _sim(d1_bound=0.05, d2_bound=0.05, seed=3)
+    seen = []
+    for sim in (a, b):
+        sim.set_command(3.5 * GRAVITY, np.zeros(3), 0)
+    for _ in range(200):
+        a.step()
+        b.step()
+        seen.append(np.concatenate([a.last_d1, a.last_d2]))
+    seen = np.array(seen)
+    assert np.all(np.abs(seen) <= 0.05) and seen.std() > 0.01
+    assert np.array_equal(a.x, b.x)
+
+
+def test_bad_physics_rate():
+    with pytest.raises(ValueError, match='physics_rate_hz'):
+        _sim(physics_rate_hz=3.0)
+    assert math.isfinite(_sim(physics_rate_hz=500.0).dt)

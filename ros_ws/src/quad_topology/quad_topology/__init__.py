@@ -1,0 +1,1 @@
+"""Chapter 4 virtual leader and topology manager (not yet implemented; see issue 3)."""
