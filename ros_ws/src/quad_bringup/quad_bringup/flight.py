@@ -25,15 +25,19 @@ FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,
 
 
 class Monitor:
-    """Records odometry and commands of one vehicle (an rclpy node inside)."""
+    """Records odometry and commands of one vehicle (an rclpy node inside).
 
-    def __init__(self, namespace):
+    :param namespace: vehicle namespace, e.g. ``/quad1``.
+    :param context: rclpy context (default: the global one).
+    """
+
+    def __init__(self, namespace, context=None):
         from geometry_msgs.msg import WrenchStamped
         from nav_msgs.msg import Odometry
         from rclpy.node import Node
 
         from quad_core.qos import COMMAND_QOS, STATE_QOS
-        self.node = Node('flight_monitor')
+        self.node = Node('flight_monitor', context=context)
         self.odom = {}
         self.cmd = {}
         self.node.create_subscription(Odometry, namespace + '/odom', self.on_odom, STATE_QOS)

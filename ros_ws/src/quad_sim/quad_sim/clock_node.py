@@ -8,7 +8,7 @@ stamped at the current tick (each simulator's acknowledgement that it has reache
 depend on machine load: a slow node slows the clock instead of missing control periods.
 
 It starts once every topic in ``wait_for_topics`` has a publisher (or ``start_timeout_s``
-passes), logs the measured real-time factor every ``report_period_s`` of sim time, and exits
+passes) and a further ``start_delay_s`` has let discovery settle, logs the measured real-time factor every ``report_period_s`` of sim time, and exits
 by itself after ``duration_s`` of sim time (0: never).
 """
 
@@ -46,6 +46,9 @@ class ClockNode(Node):
                                        'longest wall wait for acknowledgements (s)', lo=0.0)
         self.start_timeout_s = declare(self, 'start_timeout_s', 60.0,
                                        'longest wall wait for wait_for_topics (s)', lo=0.0)
+        self.start_delay_s = declare(self, 'start_delay_s', 1.0,
+                                     'wall time between finding those publishers and the first '
+                                     'tick, so that discovery settles (s)', lo=0.0)
         self.duration_s = declare(self, 'duration_s', 0.0,
                                   'sim time after which the clock stops and exits (0: never)',
                                   lo=0.0)
@@ -87,6 +90,9 @@ class ClockNode(Node):
             if time.monotonic() - t0 > self.start_timeout_s:
                 log.warn('starting without publishers on %s' % missing)
                 break
+            executor.spin_once(timeout_sec=0.05)
+        t0 = time.monotonic()
+        while rclpy.ok() and time.monotonic() - t0 < self.start_delay_s:
             executor.spin_once(timeout_sec=0.05)
         log.info('clock starts: %.0f Hz, real_time_factor %s, lockstep %s, duration %s s'
                  % (1e9 / self.period_ns, self.rtf or 'max', self.lockstep,
