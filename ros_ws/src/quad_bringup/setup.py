@@ -27,5 +27,6 @@ setup(
         'flight = quad_bringup.flight:main',
         'offline = quad_bringup.offline:main',
         'benchmark = quad_bringup.benchmark:main',
+        'bench_relay = quad_bringup.benchmark:relay_main',
     ]},
 )

@@ -140,7 +140,7 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     procs = start_graph(scenario, files, duration_s, rtf, env, os.path.join(run_dir, 'logs'),
                         lockstep=lockstep)
     wall0 = None
-    last_print = -1.0
+    next_print = 0.0
     try:
         while procs['clock'].poll() is None:
             ex.spin_once(timeout_sec=0.05)
@@ -152,15 +152,17 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
                 if wall0 is None:
                     wall0 = time.monotonic()
                 t_ns = max(mon.odom)
-                if progress and t_ns * 1e-9 - last_print >= 5.0:
-                    last_print = t_ns * 1e-9
+                if progress and t_ns * 1e-9 >= next_print:
+                    next_print += 5.0
                     ref = traj.sample(t_ns * 1e-9)
                     err = float(np.linalg.norm(mon.odom[t_ns].p - ref.p))
                     el = max(time.monotonic() - wall0, 1e-9)
                     print('  sim t=%6.2f s  real-time factor %.2f  position error %.3g m'
                           % (t_ns * 1e-9, t_ns * 1e-9 / el, err), flush=True)
         wall = time.monotonic() - (wall0 or time.monotonic())
-        for _ in range(20):
+        end_ns = int(round(duration_s * 1e9))
+        deadline = time.monotonic() + 2.0
+        while end_ns not in mon.cmd and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.01)
     finally:
         stop_all(procs.values())
@@ -179,7 +181,8 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     diff = np.linalg.norm(p - p_off, axis=1)
     compare = {'max_graph_vs_offline_m': float(diff.max()),
                'samples_compared': int(len(t)),
-               'samples_missing': int(len(log['t']) - len(t))}
+               'samples_missing': int(len(log['t']) - len(t)),
+               'missing_at_s': sorted(set(np.round(log['t'], 3)) - set(np.round(t, 3)))[:10]}
     settle = 'max_error_after_20s_m'
     checks = {
         'graph_error_after_20s_m': graph.get(settle),

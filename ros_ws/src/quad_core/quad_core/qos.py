@@ -2,11 +2,12 @@
 
 * ``/clock``: reliable, keep last 10. The simulators step on every tick, so ticks must not be
   dropped; a reliable publisher still serves rclpy's best-effort time-source subscription.
-* State (Odometry) and commands (WrenchStamped): reliable, keep last 10, volatile. In lock-step
-  every message carries one control period, so none may be lost; a late joiner needs no
-  history.
-* Diagnostics and status: best effort would suffice, but recorders and ``ros2 topic echo``
-  default to reliable; reliable, keep last 10.
+* State (Odometry) and commands (WrenchStamped): reliable, keep last 100 (1 s at 100 Hz),
+  volatile. In lock-step every message carries one control period, so none may be lost; the
+  deep history lets a slower observer (a monitor or recorder) keep up with a graph running
+  faster than real time, since a reliable keep-last writer drops what its history cannot hold.
+  A late joiner needs no history.
+* Diagnostics and status: reliable, keep last 10 (recorders and ``ros2 topic echo`` match it).
 * Latched configuration (current graph): reliable, transient local, keep last 1.
 """
 
@@ -15,11 +16,13 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
-STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 COMMAND_QOS = STATE_QOS
-STATUS_QOS = STATE_QOS
+STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
