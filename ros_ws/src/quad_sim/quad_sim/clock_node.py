@@ -8,8 +8,9 @@ stamped at the current tick (each simulator's acknowledgement that it has reache
 depend on machine load: a slow node slows the clock instead of missing control periods.
 
 It starts once every topic in ``wait_for_topics`` has a publisher (or ``start_timeout_s``
-passes) and a further ``start_delay_s`` has let discovery settle, logs the measured real-time factor every ``report_period_s`` of sim time, and exits
-by itself after ``duration_s`` of sim time (0: never).
+passes) and a further ``start_delay_s`` has let discovery settle, logs the measured real-time
+factor every ``report_period_s`` of sim time, and exits by itself after ``duration_s`` of sim
+time (0: never).
 """
 
 import time
