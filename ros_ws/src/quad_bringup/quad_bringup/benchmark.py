@@ -7,7 +7,8 @@ Rows:
 * node graph (clock at full speed, lock-step): odometry-to-command loop latency seen by an
   observer node (time from receiving a state to receiving the command stamped with it), p50 and
   p99, beside the same measurement through a bare rclpy relay process (Odometry in,
-  WrenchStamped out, no computation) in the same run; the real-time factor; CPU per node
+  WrenchStamped out, no computation, both observed by the same monitor node) in the same run;
+  the real-time factor; CPU per node
   process (percent of one core over the run).
 """
 
@@ -64,26 +65,6 @@ def bench_offline(seconds=10.0):
     return physics, control
 
 
-class _Observer:
-    """Receive times of states and of the commands stamped with them."""
-
-    def __init__(self, node, odom_topic, cmd_topic):
-        from geometry_msgs.msg import WrenchStamped
-        from nav_msgs.msg import Odometry
-
-        from quad_core.msgs import stamp_to_ns
-        from quad_core.qos import COMMAND_QOS, STATE_QOS
-        self.t_odom, self.t_cmd = {}, {}
-        node.create_subscription(Odometry, odom_topic, lambda m: self.t_odom.setdefault(
-            stamp_to_ns(m.header.stamp), time.perf_counter()), STATE_QOS)
-        node.create_subscription(WrenchStamped, cmd_topic, lambda m: self.t_cmd.setdefault(
-            stamp_to_ns(m.header.stamp), time.perf_counter()), COMMAND_QOS)
-
-    def latencies_ms(self):
-        keys = sorted(set(self.t_odom) & set(self.t_cmd))
-        return np.array([self.t_cmd[k] - self.t_odom[k] for k in keys]) * 1e3
-
-
 def bench_graph(duration_s, domain_id, log_dir):
     """Run the lock-step graph and the bare relay; return a dict of figures.
 
@@ -100,7 +81,7 @@ def bench_graph(duration_s, domain_id, log_dir):
     from quad_core.qos import STATE_QOS
     from quad_core.state import QuadState
 
-    from .flight import start_graph
+    from .flight import Monitor, start_graph
     from .scenario import scenario_files
     env = isolated_env(domain_id)
     ctx = rclpy.context.Context()
@@ -114,30 +95,32 @@ def bench_graph(duration_s, domain_id, log_dir):
         relay = Process(node_command('quad_bringup', 'bench_relay',
                                      ros_args(use_sim_time=False)),
                         env, os.path.join(log_dir, 'relay.log'))
-        obs = _Observer(node, '/bench/odom', '/bench/cmd')
+        obs = Monitor('/bench', context=ctx)
+        ex.add_node(obs.node)
         pub = node.create_publisher(Odometry, '/bench/odom', STATE_QOS)
         try:
-            end = time.monotonic() + 30.0
-            while node.count_subscribers('/bench/odom') < 2 and time.monotonic() < end:
-                ex.spin_once(timeout_sec=0.05)
+            obs.announce_when_matched(ex)
             time.sleep(1.0)
             msg, state = Odometry(), QuadState()
             for k in range(1, 2001):
                 fill_odometry(msg, k * 10_000_000, state, 'world', 'b')
                 pub.publish(msg)
                 end = time.monotonic() + 1.0
-                while k * 10_000_000 not in obs.t_cmd and time.monotonic() < end:
+                while k * 10_000_000 not in obs.cmd and time.monotonic() < end:
                     ex.spin_once(timeout_sec=0.01)
         finally:
             stop_all([relay])
+            obs.node.destroy_node()
         out['relay_ms'] = obs.latencies_ms()
         # 2. the graph at full speed
         files = scenario_files('chapter2')
-        obs = _Observer(node, '/quad1/odom', '/quad1/cmd_wrench')
+        obs = Monitor('/quad1', context=ctx)
+        ex.add_node(obs.node)
         procs = start_graph('chapter2', files, duration_s, 0.0, env, log_dir)
+        obs.announce_when_matched(ex)
         cpu0 = {n: _cpu_seconds(p.pid) for n, p in procs.items()}
         try:
-            while not obs.t_odom and procs['clock'].poll() is None:
+            while not obs.odom and procs['clock'].poll() is None:
                 ex.spin_once(timeout_sec=0.05)
             w0 = time.monotonic()
             cpu, last = dict(cpu0), 0.0
@@ -150,6 +133,7 @@ def bench_graph(duration_s, domain_id, log_dir):
             cpu = {n: cpu[n] - cpu0[n] for n in procs}
         finally:
             stop_all(procs.values())
+            obs.node.destroy_node()
         out['graph_ms'] = obs.latencies_ms()
         out['rtf'] = duration_s / wall
         out['cpu_pct'] = {n: 100.0 * c / wall for n, c in cpu.items()}
@@ -171,7 +155,7 @@ def relay_main(args=None):
 
     def factory():
         node = rclpy.create_node('bench_relay')
-        pub = node.create_publisher(WrenchStamped, '/bench/cmd', COMMAND_QOS)
+        pub = node.create_publisher(WrenchStamped, '/bench/cmd_wrench', COMMAND_QOS)
         cmd = WrenchStamped()
 
         def cb(msg):

@@ -20,6 +20,8 @@ from .metrics import flight_summary, format_summary, sample_at
 from .procs import Process, isolated_env, node_command, ros_args, stop_all
 from .scenario import node_params, scenario_files
 
+READY_TOPIC = '/flight_monitor/ready'
+
 FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,
           'graph_vs_offline_m': 0.02}
 
@@ -40,9 +42,38 @@ class Monitor:
         self.node = Node('flight_monitor', context=context)
         self.odom = {}
         self.cmd = {}
-        self.node.create_subscription(Odometry, namespace + '/odom', self.on_odom, STATE_QOS)
-        self.node.create_subscription(WrenchStamped, namespace + '/cmd_wrench', self.on_cmd,
-                                      COMMAND_QOS)
+        self.rx_odom = {}
+        self.rx_cmd = {}
+        self.subs = [
+            self.node.create_subscription(Odometry, namespace + '/odom', self.on_odom,
+                                          STATE_QOS),
+            self.node.create_subscription(WrenchStamped, namespace + '/cmd_wrench',
+                                          self.on_cmd, COMMAND_QOS)]
+        self.ready_pub = None
+
+    def announce_when_matched(self, executor, timeout_s=60.0):
+        """Spin until every subscription has matched a publisher, then publish readiness.
+
+        The clock of :func:`start_graph` waits for a publisher on :data:`READY_TOPIC`, so no
+        sample is lost to slow discovery.
+
+        :param executor: executor spinning :attr:`node`.
+        :param timeout_s: longest wait in wall seconds.
+        :returns: True if all matched in time.
+        """
+        from std_msgs.msg import Empty
+
+        from quad_core.qos import LATCHED_QOS
+        end = time.monotonic() + timeout_s
+        ok = False
+        while time.monotonic() < end:
+            ok = all(s.get_publisher_count() > 0 for s in self.subs)
+            if ok:
+                break
+            executor.spin_once(timeout_sec=0.05)
+        self.ready_pub = self.node.create_publisher(Empty, READY_TOPIC, LATCHED_QOS)
+        self.ready_pub.publish(Empty())
+        return ok
 
     def on_odom(self, msg):
         """Keep the state at its stamp."""
@@ -50,12 +81,22 @@ class Monitor:
         parsed = odometry_to_state(msg)
         if parsed is not None:
             self.odom[parsed[0]] = parsed[1]
+            self.rx_odom.setdefault(parsed[0], time.perf_counter())
 
     def on_cmd(self, msg):
         """Keep the command at its stamp."""
         from quad_core.msgs import wrench_to_command
         t_ns, f, tau = wrench_to_command(msg)
         self.cmd[t_ns] = (f, tau)
+        self.rx_cmd.setdefault(t_ns, time.perf_counter())
+
+    def latencies_ms(self):
+        """Return, per stamp, the wall time from receiving the state to receiving its command.
+
+        :returns: numpy array in ms.
+        """
+        keys = sorted(set(self.rx_odom) & set(self.rx_cmd))
+        return np.array([self.rx_cmd[k] - self.rx_odom[k] for k in keys]) * 1e3
 
     def arrays(self):
         """Return (t, p, psi, thrust) over the stamps that have both state and command."""
@@ -70,7 +111,7 @@ class Monitor:
 
 
 def start_graph(scenario, files, duration_s, rtf, env, log_dir, namespace='/quad1',
-                lockstep=True):
+                lockstep=True, wait_for_monitor=True):
     """Start the clock, simulator and controller processes.
 
     :param scenario: scenario name (for the log).
@@ -81,6 +122,7 @@ def start_graph(scenario, files, duration_s, rtf, env, log_dir, namespace='/quad
     :param log_dir: folder for per-process logs.
     :param namespace: vehicle namespace.
     :param lockstep: lock-step stepping.
+    :param wait_for_monitor: the clock also waits for :data:`READY_TOPIC`.
     :returns: dict name -> Process.
     """
     os.makedirs(log_dir, exist_ok=True)
@@ -96,7 +138,9 @@ def start_graph(scenario, files, duration_s, rtf, env, log_dir, namespace='/quad
         'clock': ('quad_sim', 'sim_clock', ros_args(
             params_files=files, use_sim_time=False,
             params={'duration_s': float(duration_s), 'real_time_factor': float(rtf),
-                    'odom_topics': [odom], 'wait_for_topics': [odom, cmd],
+                    'odom_topics': [odom],
+                    'wait_for_topics': [odom, cmd] + ([READY_TOPIC] if wait_for_monitor
+                                                      else []),
                     'lockstep': lockstep})),
     }
     procs = {}
@@ -139,6 +183,7 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     ex.add_node(mon.node)
     procs = start_graph(scenario, files, duration_s, rtf, env, os.path.join(run_dir, 'logs'),
                         lockstep=lockstep)
+    mon.announce_when_matched(ex)
     wall0 = None
     next_print = 0.0
     try:

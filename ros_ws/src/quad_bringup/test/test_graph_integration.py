@@ -55,6 +55,7 @@ def test_graph_flies_ten_seconds_in_lockstep(domain, tmp_path):
     ex.add_node(mon.node)
     procs = start_graph('chapter2', files, 10.0, 0.0, isolated_env(dom), str(tmp_path))
     try:
+        assert mon.announce_when_matched(ex)
         _spin_until(ex, lambda: procs['clock'].poll() is not None, 120.0)
         _spin_until(ex, lambda: 10_000_000_000 in mon.cmd, 5.0)
         assert procs['clock'].poll() == 0, procs['clock'].log_text()
