@@ -10,6 +10,8 @@
   <exec_depend>quad_core</exec_depend>
   <exec_depend>quad_sim</exec_depend>
   <exec_depend>quad_control</exec_depend>
+  <exec_depend>quad_estimator</exec_depend>
+  <exec_depend>quad_topology</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

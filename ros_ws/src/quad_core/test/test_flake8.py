@@ -10,7 +10,9 @@ PURE = ['quad_core/quad_core/rotations.py', 'quad_core/quad_core/jets.py',
         'quad_core/quad_core/trajectories.py', 'quad_core/quad_core/state.py',
         'quad_core/quad_core/msgs.py', 'quad_sim/quad_sim/dynamics.py',
         'quad_control/quad_control/base.py', 'quad_control/quad_control/lqr.py',
-        'quad_bringup/quad_bringup/offline.py', 'quad_bringup/quad_bringup/metrics.py']
+        'quad_bringup/quad_bringup/offline.py', 'quad_bringup/quad_bringup/metrics.py',
+        'quad_estimator/quad_estimator/smc.py', 'quad_topology/quad_topology/graphs.py',
+        'quad_bringup/quad_bringup/estimation_offline.py']
 
 
 def test_flake8():

@@ -1,0 +1,103 @@
+"""Directed communication graphs over a virtual leader (node 0) and n agents (no ROS).
+
+A graph is an ``(n, n + 1)`` adjacency matrix ``A`` with rows for agents 1..n and columns for
+nodes 0..n: ``A[i-1, j] > 0`` means agent i receives node j's state (SPEC.md correction 14; a
+digraph's matrix need not be symmetric). The diagonal entries ``A[i-1, i]`` must be 0.
+"""
+
+import math
+
+import numpy as np
+
+
+class GraphError(ValueError):
+    """A graph is malformed or leaves agents unreachable from the leader."""
+
+
+def as_adjacency(matrix, n, name='graph'):
+    """Validate and return an adjacency matrix as a float array.
+
+    :param matrix: nested list or array, shape (n, n + 1).
+    :param n: number of agents.
+    :param name: name used in error messages.
+    :returns: numpy array (n, n + 1).
+    :raises GraphError: naming the problem.
+    """
+    try:
+        a = np.array(matrix, dtype=float)
+    except (TypeError, ValueError):
+        raise GraphError('%s: not a numeric matrix' % name)
+    if a.shape != (n, n + 1):
+        raise GraphError('%s: adjacency must be %d x %d (agents x [leader, agents]), got %s'
+                         % (name, n, n + 1, 'x'.join(str(s) for s in a.shape)))
+    if not np.all(np.isfinite(a)):
+        raise GraphError('%s: adjacency has NaN or inf' % name)
+    if np.any(a < 0.0):
+        raise GraphError('%s: adjacency entries must be >= 0' % name)
+    if any(a[i, i + 1] != 0.0 for i in range(n)):
+        raise GraphError('%s: an agent cannot be its own neighbour (diagonal must be 0)' % name)
+    return a
+
+
+def unreachable_agents(a):
+    """Return the agents (1-based) with no directed path from the leader.
+
+    :param a: adjacency (n, n + 1).
+    :returns: sorted list of agent numbers.
+    """
+    n = a.shape[0]
+    reached = {0}
+    frontier = [0]
+    while frontier:
+        j = frontier.pop()
+        for i in range(1, n + 1):
+            if i not in reached and a[i - 1, j] > 0.0:
+                reached.add(i)
+                frontier.append(i)
+    return [i for i in range(1, n + 1) if i not in reached]
+
+
+def check_graphs(graphs, n, allow_unreachable=False):
+    """Validate a list of graphs; each must let the leader reach every agent.
+
+    :param graphs: list of matrices.
+    :param n: number of agents.
+    :param allow_unreachable: return the problems instead of raising on unreachable agents.
+    :returns: (list of arrays, dict graph index (1-based) -> unreachable agents).
+    :raises GraphError: naming the graph and the agents cut off.
+    """
+    if not graphs:
+        raise GraphError('no graphs given')
+    out, problems = [], {}
+    for k, g in enumerate(graphs, start=1):
+        a = as_adjacency(g, n, 'graph %d' % k)
+        cut = unreachable_agents(a)
+        if cut:
+            problems[k] = cut
+            if not allow_unreachable:
+                raise GraphError('graph %d: the leader does not reach agent(s) %s'
+                                 % (k, ', '.join(str(i) for i in cut)))
+        out.append(a)
+    return out, problems
+
+
+def graph_index(t, period_s, count):
+    """Return the index (0-based) of the active graph at time ``t``: 0, 1, ..., 0, 1, ...
+
+    :param t: time in s.
+    :param period_s: switching period.
+    :param count: number of graphs.
+    :returns: int.
+    """
+    return int(math.floor(t / period_s + 1e-9)) % count
+
+
+def in_neighbours(a, agent):
+    """Return the nodes (0 = leader) that ``agent`` (1-based) receives.
+
+    :param a: adjacency (n, n + 1).
+    :param agent: agent number.
+    :returns: list of (node, weight).
+    """
+    row = a[agent - 1]
+    return [(j, float(w)) for j, w in enumerate(row) if w > 0.0]

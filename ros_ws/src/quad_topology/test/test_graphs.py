@@ -1,0 +1,52 @@
+"""Graph validation: reachability from the leader, shapes, switching sequence."""
+
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+from quad_topology.graphs import GraphError, check_graphs, graph_index, unreachable_agents
+
+CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config', 'formation.yaml')
+
+
+def _cfg():
+    with open(CONFIG) as f:
+        return yaml.safe_load(f)
+
+
+def test_default_graphs_reach_everyone_and_differ():
+    cfg = _cfg()
+    graphs, problems = check_graphs(cfg['graphs'], cfg['n'])
+    assert problems == {} and len(graphs) == 2
+    assert not np.array_equal(graphs[0], graphs[1])
+    assert not np.array_equal(graphs[0][:, 1:], graphs[0][:, 1:].T)   # a digraph
+
+
+def test_unreachable_agent_is_rejected_by_name():
+    g = np.zeros((3, 4))
+    g[0, 0] = 1.0      # 1 <- leader
+    g[1, 3] = 1.0      # 2 <- 3
+    g[2, 2] = 1.0      # 3 <- 2 : {2, 3} form a cycle the leader never reaches
+    assert unreachable_agents(g) == [2, 3]
+    with pytest.raises(GraphError, match=r'graph 1: the leader does not reach agent\(s\) 2, 3'):
+        check_graphs([g], 3)
+    _, problems = check_graphs([g], 3, allow_unreachable=True)
+    assert problems == {1: [2, 3]}
+
+
+@pytest.mark.parametrize('bad,msg', [
+    ([[1, 0], [0, 1]], 'must be 2 x 3'),
+    ([[1, 0, float('nan')], [1, 0, 0]], 'NaN'),
+    ([[1, 1, 0], [1, 0, 0]], 'own neighbour'),
+    ([[1, 0, -1], [1, 0, 0]], '>= 0'),
+])
+def test_malformed_graphs(bad, msg):
+    with pytest.raises(GraphError, match=msg):
+        check_graphs([bad], 2)
+
+
+def test_switching_sequence():
+    seq = [graph_index(t, 1.0, 2) for t in (0.0, 0.5, 0.999, 1.0, 1.5, 2.0, 3.2)]
+    assert seq == [0, 0, 0, 1, 1, 0, 1]
