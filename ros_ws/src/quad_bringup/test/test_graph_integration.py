@@ -109,7 +109,8 @@ class _Pilot:
         return max(self.states) if self.states else None
 
     def send(self, thrust, torque=(0.0, 0.0, 0.0)):
-        self.pub.publish(fill_wrench(WrenchStamped(), self.latest() or 0, thrust, torque, 'b'))
+        self.last_sent = self.latest() or 0
+        self.pub.publish(fill_wrench(WrenchStamped(), self.last_sent, thrust, torque, 'b'))
 
 
 def test_bad_commands_are_rejected_and_counted(domain, tmp_path):
@@ -151,6 +152,7 @@ def test_lost_commands_failsafe_then_motors_off(domain, tmp_path):
             pilot.send(3.5 * 9.81 * 1.1)            # climbing gently
             _spin_until(pilot.ex, lambda: False, 0.01)
         pilot.node.destroy_publisher(pilot.pub)
+        t_stop = pilot.last_sent        # the stamp of the last command: ages count from it
         assert _spin_until(pilot.ex, lambda: pilot.latest() > t_stop + 2_000_000_000, 30.0)
     finally:
         stop_all(procs)
@@ -163,8 +165,8 @@ def test_lost_commands_failsafe_then_motors_off(domain, tmp_path):
 
     def v_at(dt_s):
         return vz[min(ts, key=lambda t: abs(t - (t_stop + int(dt_s * 1e9))))]
-    # holding: vertical speed constant between timeout and cut-off; then free fall
-    assert abs(v_at(0.55) - v_at(0.75)) < 0.02
+    # holding (timeout 0.2 s, cut-off 0.8 s): vertical speed constant; then free fall
+    assert abs(v_at(0.3) - v_at(0.7)) < 0.02
     assert (v_at(1.9) - v_at(1.4)) == pytest.approx(-9.81 * 0.5, abs=0.15)
 
 
