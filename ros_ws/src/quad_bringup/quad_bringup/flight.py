@@ -16,6 +16,8 @@ import time
 
 import numpy as np
 
+from quad_core.rotations import quat_yaw
+
 from .metrics import flight_summary, format_summary, sample_at
 from .procs import Process, isolated_env, node_command, ros_args, stop_all
 from .scenario import node_params, scenario_files
@@ -104,8 +106,7 @@ class Monitor:
         t = np.array(stamps) * 1e-9
         p = np.array([self.odom[s].p for s in stamps])
         q = np.array([self.odom[s].q for s in stamps])
-        psi = np.arctan2(2 * (q[:, 0] * q[:, 3] + q[:, 1] * q[:, 2]),
-                         1 - 2 * (q[:, 2] ** 2 + q[:, 3] ** 2))
+        psi = quat_yaw(q)
         thrust = np.array([self.cmd[s][0] for s in stamps])
         return t, p, psi, thrust
 

@@ -10,6 +10,7 @@ Order per control period ``k`` (identical to the node graph in lock-step mode):
 import numpy as np
 
 from quad_core.msgs import state_to_wire, wire_to_state
+from quad_core.rotations import quat_yaw
 
 
 def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_step=None):
@@ -36,12 +37,10 @@ def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_ste
         ref = reference.sample(t)
         out = controller.compute(t, state, ref)
         sim.set_command(out.thrust, out.torque, t_ns)
-        R_psi = np.arctan2(2.0 * (state.q[0] * state.q[3] + state.q[1] * state.q[2]),
-                           1.0 - 2.0 * (state.q[2] ** 2 + state.q[3] ** 2))
         log['t'].append(t)
         log['p'].append(state.p)
         log['pd'].append(ref.p)
-        log['psi'].append(R_psi)
+        log['psi'].append(float(quat_yaw(state.q)))
         log['psid'].append(ref.psi)
         log['thrust'].append(out.thrust)
         log['torque'].append(out.torque)

@@ -204,9 +204,8 @@ class LqrTrackingController(Controller):
             alpha_d2 = m * (-K1p @ e_v_d1 - K1v @ e_v_d2 + ref.s)
         th_d, th_d1, th_d2 = self.desired_attitude(alpha, alpha_d1, alpha_d2, ref)
         theta = rot_to_euler(R)
-        W, Wd = _w_and_wdot(theta[0], theta[1], *(euler_rate_matrix(theta[0], theta[1])
-                                                  @ w)[:2])
-        theta_dot = W @ w
+        theta_dot = euler_rate_matrix(theta[0], theta[1]) @ w
+        W, Wd = _w_and_wdot(theta[0], theta[1], theta_dot[0], theta_dot[1])
         err = theta - th_d
         err[2] = float(wrap_angle(err[2]))
         err_d1 = theta_dot - th_d1

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .rotations import quat_to_rot
+from .rotations import quat_to_rot, quat_yaw
 from .state import QuadState
 
 
@@ -189,7 +189,7 @@ def reference_from_msg(msg):
     acc = pt.accelerations[0] if pt.accelerations else None
     p = np.array([tf.translation.x, tf.translation.y, tf.translation.z])
     r = tf.rotation
-    psi = math.atan2(2.0 * (r.w * r.z + r.x * r.y), 1.0 - 2.0 * (r.y ** 2 + r.z ** 2))
+    psi = float(quat_yaw([r.w, r.x, r.y, r.z]))
     v = np.array([vel.linear.x, vel.linear.y, vel.linear.z]) if vel else np.zeros(3)
     a = np.array([acc.linear.x, acc.linear.y, acc.linear.z]) if acc else np.zeros(3)
     psi1 = vel.angular.z if vel else 0.0

@@ -140,6 +140,17 @@ def yaw_quat(psi):
     return np.array([math.cos(0.5 * psi), 0.0, 0.0, math.sin(0.5 * psi)])
 
 
+def quat_yaw(q):
+    """Return the yaw (Z-Y-X convention) of scalar-first quaternion(s).
+
+    :param q: array (..., 4) as (w, x, y, z).
+    :returns: yaw in rad, shape (...).
+    """
+    q = np.asarray(q, dtype=float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def euler_rate_matrix(phi, theta):
     """Return W(Theta) with ``Theta_dot = W @ omega`` (SPEC.md correction 3).
 
