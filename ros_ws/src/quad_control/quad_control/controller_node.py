@@ -1,9 +1,12 @@
 """Controller node: tracks a reference with a selectable controller core.
 
 Subscribes ``odom`` (nav_msgs/Odometry) and, with ``reference_source: topic``, ``reference``
-(trajectory_msgs/MultiDOFJointTrajectory, first point: position and yaw quaternion, velocity and
-yaw rate, acceleration and yaw acceleration, world frame). Publishes ``cmd_wrench``
-(geometry_msgs/WrenchStamped) stamped with the time of the state it was computed from.
+(trajectory_msgs/JointTrajectory with joints x, y, z, yaw, the encoding of
+:func:`quad_core.msgs.fill_reference`; in formation mode this is the agent's own estimate of the
+virtual leader). ``formation_offset_m`` is added to the reference position (d_i0). Publishes
+``cmd_wrench`` (geometry_msgs/WrenchStamped) stamped with the time of the state it was computed
+from. With ``wait_for_reference: true`` (lock-step) the command for the state at t waits for the
+reference stamped t.
 
 Scheduling: the command is computed when an odometry message reaches the next control instant
 (multiples of ``1 / control_rate_hz`` in the message's sim time), so the control rate is exact
@@ -18,7 +21,7 @@ import math
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from trajectory_msgs.msg import MultiDOFJointTrajectory
+from trajectory_msgs.msg import JointTrajectory
 
 import numpy as np
 
@@ -87,6 +90,11 @@ class ControllerNode(Node):
                                      'reference age (sim s) after which the vehicle holds',
                                      lo=0.0)
         self.frame = declare(self, 'body_frame_id', 'base_link', 'frame of the command')
+        self.offset = np.array(declare_vector(self, 'formation_offset_m', [0.0, 0.0, 0.0],
+                                              'offset d_i0 added to the reference (m)', 3))
+        self.wait_ref = declare(self, 'wait_for_reference', True,
+                                'topic reference: the command for state t waits for the '
+                                'reference stamped t (lock-step)')
         if self.source == 'trajectory':
             try:
                 self.trajectory = make_trajectory(name)
@@ -94,14 +102,15 @@ class ControllerNode(Node):
                 raise ConfigError('parameter trajectory: %s' % exc)
         elif self.source == 'topic':
             self.trajectory = None
-            self.create_subscription(MultiDOFJointTrajectory, 'reference', self.on_reference,
+            self.create_subscription(JointTrajectory, 'reference', self.on_reference,
                                      STATE_QOS)
         else:
             raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
                               '(got %r)' % (self.source,))
-        self.ref_msg = None
+        self.refs = {}
         self.ref_ns = None
         self.hold = None
+        self.pending = None
         self.pub = self.create_publisher(WrenchStamped, 'cmd_wrench', COMMAND_QOS)
         self.create_subscription(Odometry, 'odom', self.on_odom, STATE_QOS)
         self.create_timer(0.1, self.check_stale)
@@ -116,34 +125,43 @@ class ControllerNode(Node):
                                % (kind, rate, name if self.trajectory else 'topic'))
 
     def on_reference(self, msg):
-        """Keep the newest valid reference message."""
-        ref = reference_from_msg(msg)
-        if ref is None:
+        """Keep the newest valid reference messages (by stamp)."""
+        parsed = reference_from_msg(msg)
+        if parsed is None:
             self.rejected += 1
             self.get_logger().warn('rejected malformed reference (%d so far)' % self.rejected,
                                    throttle_duration_sec=1.0)
             return
-        self.ref_ns, self.ref_msg = ref
+        t_ns, ref = parsed
+        ref.p = ref.p + self.offset
+        self.refs[t_ns] = ref
+        if len(self.refs) > 200:
+            del self.refs[min(self.refs)]
+        self.ref_ns = t_ns if self.ref_ns is None else max(self.ref_ns, t_ns)
         self.hold = None
+        if self.pending is not None and self.pending[0] in self.refs:
+            self._command(*self.pending)
 
     def reference(self, t_ns):
-        """Return the reference at ``t_ns``, or None if there is none yet.
+        """Return the reference for ``t_ns``, or None to wait for it.
 
         :param t_ns: time in ns.
         :returns: RefSample or None.
         """
         if self.trajectory is not None:
             return self.trajectory.sample(t_ns * 1e-9)
-        if self.ref_msg is None:
-            return None
-        if (t_ns - self.ref_ns) * 1e-9 > self.ref_timeout_s:
+        if t_ns in self.refs:
+            return self.refs[t_ns]
+        if self.ref_ns is not None and (t_ns - self.ref_ns) * 1e-9 > self.ref_timeout_s:
             if self.hold is None:
                 self.get_logger().warn('reference stale: holding at its last position')
                 z = np.zeros(3)
-                r = self.ref_msg
+                r = self.refs[self.ref_ns]
                 self.hold = RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0)
             return self.hold
-        return self.ref_msg
+        if not self.wait_ref and self.ref_ns is not None:
+            return self.refs[self.ref_ns]
+        return None
 
     def on_odom(self, msg):
         """Compute and publish a command at each control instant."""
@@ -160,10 +178,14 @@ class ControllerNode(Node):
             self.stale = False
         if self.next_ns is not None and t_ns < self.next_ns:
             return
+        self._command(t_ns, state)
+
+    def _command(self, t_ns, state):
         ref = self.reference(t_ns)
         if ref is None:
-            self.get_logger().warn('no reference yet', throttle_duration_sec=1.0)
+            self.pending = (t_ns, state)
             return
+        self.pending = None
         out = self.controller.compute(t_ns * 1e-9, state, ref)
         if not (math.isfinite(out.thrust) and np.all(np.isfinite(out.torque))):
             self.get_logger().error('controller produced a non-finite command; not sent')
@@ -181,10 +203,12 @@ class ControllerNode(Node):
         self.next_ns = base + self.period_ns
 
     def check_stale(self):
-        """Warn once when odometry stops (commands stop with it)."""
+        """Warn once when odometry stops (commands stop with it); release a stale wait."""
+        now = self.get_clock().now().nanoseconds
+        if self.pending is not None and self.reference(self.pending[0]) is not None:
+            self._command(*self.pending)
         if self.last_odom_ns is None or self.stale:
             return
-        now = self.get_clock().now().nanoseconds
         if (now - self.last_odom_ns) * 1e-9 > self.odom_timeout_s:
             self.stale = True
             self.get_logger().warn('odometry stale for %.2f s: no commands are sent'

@@ -8,8 +8,9 @@ One home for every encoding used on the wire:
   round trip and reproduce the node graph bit for bit.
 * geometry_msgs/WrenchStamped: ``force.z`` is the collective thrust (N) along body z,
   ``torque`` the body torque (N m); header frame is the body frame.
-* trajectory_msgs/MultiDOFJointTrajectory with one point: a reference (position and yaw
-  quaternion, velocity and yaw rate, acceleration and yaw acceleration), world frame.
+* trajectory_msgs/JointTrajectory with joints ``x, y, z, yaw``: a reference, a leader state or
+  a leader estimate (derivative orders 0-4 of the position, 0-2 of the yaw); see
+  :func:`fill_reference`.
 
 Message modules are imported lazily so the pure functions work without ROS installed.
 """
@@ -18,7 +19,7 @@ import math
 
 import numpy as np
 
-from .rotations import quat_to_rot, quat_yaw
+from .rotations import quat_to_rot
 from .state import QuadState
 
 
@@ -143,59 +144,71 @@ def wrench_to_command(msg):
             np.array([w.torque.x, w.torque.y, w.torque.z]))
 
 
-def fill_reference(msg, t_ns, ref, frame_id):
-    """Fill a trajectory_msgs/MultiDOFJointTrajectory with one point from a RefSample.
 
-    :param msg: MultiDOFJointTrajectory to fill.
+REFERENCE_JOINTS = ['x', 'y', 'z', 'yaw']
+
+
+def fill_reference(msg, t_ns, ref, frame_id):
+    """Fill a trajectory_msgs/JointTrajectory with a reference (a leader state or estimate).
+
+    ``joint_names`` are ``x, y, z, yaw`` (world frame, m and rad). ``points[0]`` holds the
+    derivative orders 0-2 in ``positions``, ``velocities`` and ``accelerations``; ``points[1]``
+    holds orders 3-4 (jerk and snap; the yaw entries are 0) in its ``positions`` and
+    ``velocities``. Both points have ``time_from_start`` 0. The yaw is a plain float, so an
+    unwrapped angle survives past +-pi. Nothing is lost: every value is a float64.
+
+    :param msg: JointTrajectory to fill.
     :param t_ns: stamp in ns.
-    :param ref: RefSample (jerk and snap are not encoded).
+    :param ref: RefSample.
     :param frame_id: world frame name.
     :returns: the message.
     """
-    from geometry_msgs.msg import Transform, Twist
-    from trajectory_msgs.msg import MultiDOFJointTrajectoryPoint
+    from trajectory_msgs.msg import JointTrajectoryPoint
     ns_to_stamp(t_ns, msg.header.stamp)
     msg.header.frame_id = frame_id
-    point = MultiDOFJointTrajectoryPoint()
-    tf = Transform()
-    tf.translation.x, tf.translation.y, tf.translation.z = (float(c) for c in ref.p)
-    tf.rotation.z, tf.rotation.w = math.sin(0.5 * ref.psi), math.cos(0.5 * ref.psi)
-    vel, acc = Twist(), Twist()
-    vel.linear.x, vel.linear.y, vel.linear.z = (float(c) for c in ref.v)
-    vel.angular.z = float(ref.psi_d1)
-    acc.linear.x, acc.linear.y, acc.linear.z = (float(c) for c in ref.a)
-    acc.angular.z = float(ref.psi_d2)
-    point.transforms = [tf]
-    point.velocities = [vel]
-    point.accelerations = [acc]
-    msg.points = [point]
+    msg.joint_names = REFERENCE_JOINTS
+    p0, p1 = JointTrajectoryPoint(), JointTrajectoryPoint()
+    p0.positions = [float(ref.p[0]), float(ref.p[1]), float(ref.p[2]), float(ref.psi)]
+    p0.velocities = [float(ref.v[0]), float(ref.v[1]), float(ref.v[2]), float(ref.psi_d1)]
+    p0.accelerations = [float(ref.a[0]), float(ref.a[1]), float(ref.a[2]), float(ref.psi_d2)]
+    p1.positions = [float(ref.j[0]), float(ref.j[1]), float(ref.j[2]), 0.0]
+    p1.velocities = [float(ref.s[0]), float(ref.s[1]), float(ref.s[2]), 0.0]
+    msg.points = [p0, p1]
     return msg
 
 
 def reference_from_msg(msg):
-    """Return (t_ns, RefSample) of a one-point MultiDOFJointTrajectory, None if malformed.
+    """Return (t_ns, RefSample) of a reference JointTrajectory, or None if malformed.
 
-    The yaw is read from the quaternion; jerk and snap are zero.
+    Accepts the encoding of :func:`fill_reference`; a message with only ``points[0]`` (no
+    jerk and snap) is accepted with those set to 0, and missing velocities or accelerations
+    are taken as 0.
 
-    :param msg: MultiDOFJointTrajectory.
+    :param msg: JointTrajectory.
     :returns: (int, RefSample) or None.
     """
     from .trajectories import RefSample
-    if not msg.points or not msg.points[0].transforms:
+    if list(msg.joint_names) != REFERENCE_JOINTS or not msg.points:
         return None
-    pt = msg.points[0]
-    tf = pt.transforms[0]
-    vel = pt.velocities[0] if pt.velocities else None
-    acc = pt.accelerations[0] if pt.accelerations else None
-    p = np.array([tf.translation.x, tf.translation.y, tf.translation.z])
-    r = tf.rotation
-    psi = float(quat_yaw([r.w, r.x, r.y, r.z]))
-    v = np.array([vel.linear.x, vel.linear.y, vel.linear.z]) if vel else np.zeros(3)
-    a = np.array([acc.linear.x, acc.linear.y, acc.linear.z]) if acc else np.zeros(3)
-    psi1 = vel.angular.z if vel else 0.0
-    psi2 = acc.angular.z if acc else 0.0
-    vals = np.concatenate([p, v, a, [psi, psi1, psi2, r.x, r.y, r.z, r.w]])
+
+    def four(seq):
+        seq = list(seq)
+        if not seq:
+            return np.zeros(4)
+        if len(seq) != 4:
+            return None
+        return np.array(seq, dtype=float)
+    p0 = msg.points[0]
+    rows = [four(p0.positions), four(p0.velocities), four(p0.accelerations)]
+    if len(msg.points) > 1:
+        rows += [four(msg.points[1].positions), four(msg.points[1].velocities)]
+    else:
+        rows += [np.zeros(4), np.zeros(4)]
+    if any(r is None for r in rows) or not list(p0.positions):
+        return None
+    vals = np.array(rows)
     if not np.all(np.isfinite(vals)):
         return None
-    z = np.zeros(3)
-    return stamp_to_ns(msg.header.stamp), RefSample(p, v, a, z, z.copy(), psi, psi1, psi2)
+    return stamp_to_ns(msg.header.stamp), RefSample(
+        vals[0, :3].copy(), vals[1, :3].copy(), vals[2, :3].copy(), vals[3, :3].copy(),
+        vals[4, :3].copy(), float(vals[0, 3]), float(vals[1, 3]), float(vals[2, 3]))

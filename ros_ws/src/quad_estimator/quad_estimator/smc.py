@@ -22,7 +22,11 @@ cited result (Cao and Ren, IEEE TAC 2012) gives convergence in finite time witho
 constant, and the project measures it.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
+
+from quad_core.trajectories import RefSample
 
 
 def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
@@ -83,3 +87,121 @@ class SmcEstimator:
         sy = np.sign(disagreement(self.y, y_neighbours))
         self.x = self.x + dt * (self.y - self.alpha * sx)
         self.y = self.y - dt * self.beta * sy
+
+
+def first_order_step(z, dt, beta, neighbours):
+    """Advance a first-order sign consensus ``z' = -beta sgn(sum_j a_ij (z - z_j))`` one step.
+
+    It reaches a leader signal z0 in finite time when ``beta`` exceeds the bound on |z0'|
+    (Cao and Ren 2012, first-order case).
+
+    :param z: own value.
+    :param dt: step.
+    :param beta: gain.
+    :param neighbours: list of (a_ij, z_j).
+    :returns: new value.
+    """
+    return z - dt * beta * np.sign(disagreement(z, neighbours))
+
+
+@dataclass
+class EstimatorGains:
+    """Gains of one agent's leader estimator.
+
+    :param alpha1: position gain of (4.7) (m/s).
+    :param beta1: velocity gain of (4.7) (m/s^2), > the leader's acceleration bound.
+    :param alpha2: yaw gain of (4.10) (rad/s).
+    :param beta2: yaw-rate gain of (4.10) (rad/s^2), > the leader's yaw-acceleration bound.
+    :param beta_acc: acceleration feed-forward gain (m/s^3), > the leader's jerk bound.
+    :param beta_jerk: jerk feed-forward gain (m/s^4), > the leader's snap bound.
+    :param beta_snap: snap feed-forward gain (m/s^5), > the bound on the snap's rate.
+    :param beta_yaw_acc: yaw-acceleration feed-forward gain (rad/s^3).
+    """
+
+    alpha1: float = 5.0
+    beta1: float = 10.0
+    alpha2: float = 2.0
+    beta2: float = 0.5
+    beta_acc: float = 12.0
+    beta_jerk: float = 24.0
+    beta_snap: float = 48.0
+    beta_yaw_acc: float = 0.05
+
+    def validate(self):
+        """Raise ValueError naming the first gain that is not > 0."""
+        for k, v in self.__dict__.items():
+            if not (v > 0.0 and np.isfinite(v)):
+                raise ValueError('estimator gain %s must be > 0 (got %r)' % (k, v))
+
+
+def _predict(ref, tau):
+    """Return a neighbour's sample ``tau`` seconds after it was taken (Taylor, held inputs)."""
+    return RefSample(ref.p + tau * ref.v + 0.5 * tau * tau * ref.a, ref.v + tau * ref.a,
+                     ref.a + tau * ref.j, ref.j + tau * ref.s, ref.s,
+                     ref.psi + tau * ref.psi_d1 + 0.5 * tau * tau * ref.psi_d2,
+                     ref.psi_d1 + tau * ref.psi_d2, ref.psi_d2)
+
+
+class LeaderEstimator:
+    """One agent's estimate of the virtual leader: (4.7), (4.10) and feed-forward channels.
+
+    Position and velocity follow (4.7) with (alpha1, beta1); yaw and yaw rate follow (4.10) with
+    (alpha2, beta2). The thesis's controller needs the second derivative of the estimated
+    trajectory (correction 13), and the Chapter 2 attitude law needs two more for Theta_d' and
+    Theta_d''; differentiating the chattering sign() estimates is useless, so the estimator is
+    extended with first-order sign consensus channels for the leader's acceleration, jerk and
+    snap and its yaw acceleration, which the leader publishes like its position. Each reaches
+    the leader's value in finite time when its gain exceeds the bound on that signal's rate.
+
+    One call of :meth:`step` covers one exchange period: the neighbours' samples of the period's
+    start are extrapolated by their own derivatives (:func:`_predict`) over ``substeps`` Euler
+    steps, so the estimator can exchange messages at the control rate and integrate at 1 kHz.
+
+    :param p0: initial position estimate.
+    :param psi0: initial yaw estimate.
+    :param gains: :class:`EstimatorGains`.
+    :param v0: initial velocity estimate (default 0).
+    """
+
+    def __init__(self, p0, psi0, gains, v0=None):
+        gains.validate()
+        self.g = gains
+        z = np.zeros(3)
+        self.est = RefSample(np.array(p0, dtype=float),
+                             z.copy() if v0 is None else np.array(v0, dtype=float),
+                             z.copy(), z.copy(), z.copy(), float(psi0), 0.0, 0.0)
+
+    def estimate(self):
+        """Return a copy of the current estimate as a RefSample."""
+        e = self.est
+        return RefSample(e.p.copy(), e.v.copy(), e.a.copy(), e.j.copy(), e.s.copy(), e.psi,
+                         e.psi_d1, e.psi_d2)
+
+    def step(self, period, substeps, neighbours):
+        """Advance one exchange period.
+
+        :param period: period in s.
+        :param substeps: Euler steps in the period.
+        :param neighbours: list of (a_ij, RefSample) of the in-neighbours (the leader's true
+            state for j = 0) at the period's start. Empty: the estimate coasts.
+        """
+        g, e = self.g, self.est
+        h = period / substeps
+        for k in range(substeps):
+            nb = [(w, _predict(r, k * h)) for w, r in neighbours]
+            sp = np.sign(disagreement(e.p, [(w, r.p) for w, r in nb]))
+            sv = np.sign(disagreement(e.v, [(w, r.v) for w, r in nb]))
+            sy = np.sign(disagreement(np.array([e.psi]), [(w, [r.psi]) for w, r in nb]))[0]
+            sr = np.sign(disagreement(np.array([e.psi_d1]),
+                                      [(w, [r.psi_d1]) for w, r in nb]))[0]
+            a = first_order_step(e.a, h, g.beta_acc, [(w, r.a) for w, r in nb])
+            j = first_order_step(e.j, h, g.beta_jerk, [(w, r.j) for w, r in nb])
+            s = first_order_step(e.s, h, g.beta_snap, [(w, r.s) for w, r in nb])
+            ya = first_order_step(np.array([e.psi_d2]), h, g.beta_yaw_acc,
+                                  [(w, [r.psi_d2]) for w, r in nb])[0]
+            p = e.p + h * (e.v - g.alpha1 * sp)
+            v = e.v - h * g.beta1 * sv
+            psi = e.psi + h * (e.psi_d1 - g.alpha2 * sy)
+            psi_d1 = e.psi_d1 - h * g.beta2 * sr
+            e = RefSample(p, v, a, j, s, float(psi), float(psi_d1), float(ya))
+        self.est = e

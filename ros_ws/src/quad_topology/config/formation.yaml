@@ -1,11 +1,14 @@
-# Chapter 4 formation (thesis 4.4): 5 followers and a virtual leader (node 0).
-# The thesis does not print its Figure 4.2; the two default digraphs below differ and in each
-# the leader reaches every agent by a directed path. Row i lists what agent i receives:
-# columns [leader, agent1 .. agent5]; a_ij > 0 means agent i receives node j.
+# Chapter 4 formation (thesis 4.5): 5 followers and a virtual leader (node 0).
+# One file for the whole scenario: the topology manager reads the graphs, and the flight
+# orchestrator hands every other value to the nodes as parameters.
+#
+# Graphs: the thesis does not print its Figure 4.2; the two default digraphs below differ and
+# in each the leader reaches every agent by a directed path. Row i lists what agent i
+# receives: columns [leader, agent1 .. agent5]; a_ij > 0 means agent i receives node j.
 #
 # graph 1:  0 -> 1 -> 2 -> 3 -> 4 -> 5        graph 2:  0 -> 2 -> 1
 #           0 -> 3                                      2 -> 5 -> 4 -> 3
-#                                                        0 -> 4
+#                                                       0 -> 4
 n: 5
 switching_period_s: 1.0
 graphs:
@@ -19,12 +22,44 @@ graphs:
      [0, 0, 0, 0, 1, 0],
      [1, 0, 0, 0, 0, 1],
      [0, 0, 1, 0, 0, 0]]
+leader:
+  trajectory: formation_leader     # p0 = [sin 2t + t/5, sin 1.5t + 2t, cos 2t], psi0 = (pi/2) sin 0.2t
+  # bounds the estimator gains must exceed (per component): |p0''| <= 4, |p0'''| <= 8,
+  # |p0''''| <= 16, |p0'''''| <= 32, |psi0''| <= 0.063, |psi0'''| <= 0.0127
+  accel_bound_mps2: 4.0
+  jerk_bound_mps3: 8.0
+  snap_bound_mps4: 16.0
+  snap_rate_bound_mps5: 32.0
+  yaw_accel_bound_radps2: 0.0632
+  yaw_jerk_bound_radps3: 0.0127
 estimator:
-  rate_hz: 1000.0
-  alpha1: 5.0      # position gain (m/s)
-  beta1: 10.0      # velocity gain (m/s^2); must exceed the leader's acceleration bound (4)
-  alpha2: 2.0      # yaw gain (rad/s)
-  beta2: 0.5       # yaw-rate gain (rad/s^2); must exceed the yaw acceleration bound (0.063)
+  rate_hz: 100.0       # exchange rate (sim time): one estimate message per agent per period
+  substeps_n: 10       # Euler steps per period (1 kHz integration)
+  alpha1: 5.0
+  beta1: 10.0
+  alpha2: 2.0
+  beta2: 0.5
+  beta_acc: 12.0
+  beta_jerk: 24.0
+  beta_snap: 48.0
+  beta_yaw_acc: 0.05
 initial_estimates:
   position_m: [[4, 1, 1.5], [-2, 2, 2], [-3, 3, 0.2], [1, -3, 2.5], [2, -1, 0]]
   yaw_rad: [0.5, 0.2, -0.6, 0.4, 0.7]
+agents:
+  initial_position_m: [[0.1, 0.2, 1.0], [0.2, 0.1, 0.9], [0.5, 0.4, 0.8], [-0.6, 0.3, 1.2],
+                       [0.7, 0.5, 1.4]]
+  initial_yaw_rad: [0.2, 0.3, 1.0, 0.8, 0.5]
+  # d_i0: a regular pentagon of radius 1.5 m around the leader, in the horizontal plane
+  offsets_m: [[1.5, 0.0, 0.0], [0.4635, 1.4266, 0.0], [-1.2135, 0.8817, 0.0],
+              [-1.2135, -0.8817, 0.0], [0.4635, -1.4266, 0.0]]
+vehicle:             # not given by the thesis for Chapter 4: the Chapter 3 vehicle
+  mass_kg: 0.85
+  inertia_kgm2: [0.04856, 0.04856, 0.09801]
+  max_thrust_n: 30.0
+  max_torque_nm: 2.0
+controller:          # nominal parameters and LQR weights of every follower
+  mass_kg: 0.85
+  inertia_kgm2: [0.04856, 0.04856, 0.09801]
+  thrust_max_n: 30.0
+  thrust_min_n: 0.1
