@@ -144,7 +144,6 @@ def wrench_to_command(msg):
             np.array([w.torque.x, w.torque.y, w.torque.z]))
 
 
-
 REFERENCE_JOINTS = ['x', 'y', 'z', 'yaw']
 
 

@@ -59,14 +59,14 @@ def test_switching_pair_converges_by_three_seconds():
     e = cfg['estimator']
     x0 = np.array(cfg['initial_estimates']['position_m'], dtype=float)
     log = run_network(cfg['graphs'], cfg['switching_period_s'], _pos, x0, np.zeros((5, 3)),
-                      e['alpha1'], e['beta1'], 1.0 / e['rate_hz'], 6.0)
+                      e['alpha1'], e['beta1'], 1.0 / (e['rate_hz'] * e['substeps_n']), 6.0)
     assert set(log['graph']) == {0, 1}
     err = np.linalg.norm(log['x'] - log['x0'][:, None, :], axis=2)
     at3 = err[log['t'] >= 3.0]
     assert at3.max() < 0.05
     yaw0 = np.array(cfg['initial_estimates']['yaw_rad'])[:, None]
     ylog = run_network(cfg['graphs'], cfg['switching_period_s'], _yaw, yaw0, np.zeros((5, 1)),
-                       e['alpha2'], e['beta2'], 1.0 / e['rate_hz'], 6.0)
+                       e['alpha2'], e['beta2'], 1.0 / (e['rate_hz'] * e['substeps_n']), 6.0)
     yerr = np.abs(ylog['x'] - ylog['x0'][:, None, :])[ylog['t'] >= 3.0]
     assert yerr.max() < 0.02
 
