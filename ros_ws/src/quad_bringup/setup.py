@@ -28,5 +28,8 @@ setup(
         'offline = quad_bringup.offline:main',
         'benchmark = quad_bringup.benchmark:main',
         'bench_relay = quad_bringup.benchmark:relay_main',
+        'recorder = quad_bringup.recorder:main',
+        'formation_flight = quad_bringup.formation_flight:main',
+        'report = quad_bringup.report:main',
     ]},
 )

@@ -3,13 +3,17 @@
 <package format="3">
   <name>quad_estimator</name>
   <version>0.1.0</version>
-  <description>Chapter 4 distributed sliding-mode estimators of the virtual leader (in progress).</description>
+  <description>Chapter 4 distributed sliding-mode estimators of the virtual leader.</description>
   <maintainer email="maintainers@quadrotor-tracking.org">Quadrotor tracking maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>quad_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>quad_topology</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -20,7 +20,9 @@ setup(
     maintainer='Quadrotor tracking maintainers',
     maintainer_email='maintainers@quadrotor-tracking.org',
     description=(
-        'Chapter 4 distributed sliding-mode estimators of the virtual leader (in progress).'),
+        'Chapter 4 distributed sliding-mode estimators of the virtual leader.'),
     license='Apache-2.0',
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': [
+        'estimator_node = quad_estimator.estimator_node:main',
+    ]},
 )

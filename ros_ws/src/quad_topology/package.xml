@@ -3,13 +3,18 @@
 <package format="3">
   <name>quad_topology</name>
   <version>0.1.0</version>
-  <description>Virtual leader and switching-topology manager of Chapter 4 (in progress).</description>
+  <description>Virtual leader and switching-topology manager of Chapter 4.</description>
   <maintainer email="maintainers@quadrotor-tracking.org">Quadrotor tracking maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>quad_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

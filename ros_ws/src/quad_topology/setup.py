@@ -22,5 +22,8 @@ setup(
     description=(
         'Virtual leader and switching-topology manager of Chapter 4 (in progress).'),
     license='Apache-2.0',
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': [
+        'leader_node = quad_topology.leader_node:main',
+        'topology_node = quad_topology.topology_node:main',
+    ]},
 )

@@ -137,8 +137,8 @@ def run_formation_offline(cfg, duration_s, control_rate_hz=100.0, sim_params=Non
     :param control_rate_hz: control and exchange rate (must equal the estimator rate).
     :param sim_params: extra simulator parameters (dict, as the node's).
     :param controller_params: extra controller parameters (dict, as the node's).
-    :returns: dict of arrays: ``t``; ``p``, ``psi``, ``thrust`` per agent; ``est_p``,
-        ``est_psi``; ``p0``, ``psi0``; ``graph``.
+    :returns: dict of arrays: ``t``; ``p``, ``psi``, ``thrust``, ``att_err`` per agent;
+        ``est_p``, ``est_psi``; ``p0``, ``psi0``; ``graph``.
     """
     from .scenario import controller_from_params, simulator_from_params
     if abs(control_rate_hz - cfg['estimator_rate_hz']) > 1e-9:
@@ -156,14 +156,14 @@ def run_formation_offline(cfg, duration_s, control_rate_hz=100.0, sim_params=Non
     period_ns = int(round(1e9 / control_rate_hz))
     steps = int(round(duration_s * 1e9 / period_ns))
     log = {k: [] for k in ('t', 'p', 'psi', 'thrust', 'est_p', 'est_psi', 'p0', 'psi0',
-                           'graph')}
+                           'graph', 'att_err')}
     for k in range(steps + 1):
         t_ns = k * period_ns
         t = t_ns * 1e-9
         L = leader.sample(t)
         E = [e.estimate() for e in ests]
         g = graph_index(t, cfg['period_s'], len(cfg['graphs']))
-        ps, psis, fs = [], [], []
+        ps, psis, fs, atts = [], [], [], []
         for i in range(n):
             sims[i].advance_to(t_ns)
             state = wire_to_state(*state_to_wire(sims[i].state))
@@ -174,6 +174,7 @@ def run_formation_offline(cfg, duration_s, control_rate_hz=100.0, sim_params=Non
             ps.append(state.p)
             psis.append(float(quat_yaw(state.q)))
             fs.append(out.thrust)
+            atts.append(out.info['theta_err'])
         log['t'].append(t)
         log['p'].append(ps)
         log['psi'].append(psis)
@@ -183,6 +184,7 @@ def run_formation_offline(cfg, duration_s, control_rate_hz=100.0, sim_params=Non
         log['p0'].append(L.p)
         log['psi0'].append(L.psi)
         log['graph'].append(g)
+        log['att_err'].append(atts)
         samples = [L] + [e.estimate() for e in ests]
         for i, e in enumerate(ests, start=1):
             nb = [(w, samples[j]) for j, w in in_neighbours(cfg['graphs'][g], i)]

@@ -41,7 +41,7 @@ def node_command(package, executable, ros_args=(), use_ros2=None):
 
 
 def ros_args(name=None, namespace=None, params_files=(), params=None, use_sim_time=True,
-             log_level=None):
+             log_level=None, remaps=None):
     """Build the ``--ros-args`` part of a node command.
 
     :param name: node name remap.
@@ -50,9 +50,12 @@ def ros_args(name=None, namespace=None, params_files=(), params=None, use_sim_ti
     :param params: dict of parameter overrides (values formatted as YAML).
     :param use_sim_time: set ``use_sim_time``.
     :param log_level: optional log level.
+    :param remaps: dict of topic remappings ``{from: to}``.
     :returns: list of str.
     """
     out = []
+    for k, v in (remaps or {}).items():
+        out += ['-r', '%s:=%s' % (k, v)]
     if name:
         out += ['-r', '__node:=' + name]
     if namespace:

@@ -5,8 +5,9 @@ Subscribes ``odom`` (nav_msgs/Odometry) and, with ``reference_source: topic``, `
 :func:`quad_core.msgs.fill_reference`; in formation mode this is the agent's own estimate of the
 virtual leader). ``formation_offset_m`` is added to the reference position (d_i0). Publishes
 ``cmd_wrench`` (geometry_msgs/WrenchStamped) stamped with the time of the state it was computed
-from. With ``wait_for_reference: true`` (lock-step) the command for the state at t waits for the
-reference stamped t.
+from, and ``attitude_error`` (geometry_msgs/Vector3Stamped: roll, pitch and yaw minus their
+desired values, rad). With ``wait_for_reference: true`` (lock-step) the command for the state
+at t waits for the reference stamped t.
 
 Scheduling: the command is computed when an odometry message reaches the next control instant
 (multiples of ``1 / control_rate_hz`` in the message's sim time), so the control rate is exact
@@ -18,7 +19,7 @@ non-finite odometry message is rejected and counted. A topic reference older tha
 
 import math
 
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory
@@ -27,7 +28,7 @@ import numpy as np
 
 from quad_core.msgs import fill_wrench, odometry_to_state, reference_from_msg
 from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
-from quad_core.qos import COMMAND_QOS, STATE_QOS
+from quad_core.qos import COMMAND_QOS, STATE_QOS, STATUS_QOS
 from quad_core.trajectories import RefSample, make_trajectory
 
 from .lqr import LqrParams, LqrTrackingController
@@ -112,6 +113,8 @@ class ControllerNode(Node):
         self.hold = None
         self.pending = None
         self.pub = self.create_publisher(WrenchStamped, 'cmd_wrench', COMMAND_QOS)
+        self.att_pub = self.create_publisher(Vector3Stamped, 'attitude_error', STATUS_QOS)
+        self.att = Vector3Stamped()
         self.create_subscription(Odometry, 'odom', self.on_odom, STATE_QOS)
         self.create_timer(0.1, self.check_stale)
         self.cmd = WrenchStamped()
@@ -199,6 +202,11 @@ class ControllerNode(Node):
             self.active_limits = out.limits
         fill_wrench(self.cmd, t_ns, out.thrust, out.torque, self.frame)
         self.pub.publish(self.cmd)
+        err = out.info.get('theta_err')
+        if err is not None:
+            self.att.header = self.cmd.header
+            self.att.vector.x, self.att.vector.y, self.att.vector.z = (float(e) for e in err)
+            self.att_pub.publish(self.att)
         base = t_ns - t_ns % self.period_ns
         self.next_ns = base + self.period_ns
 

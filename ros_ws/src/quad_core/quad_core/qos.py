@@ -8,7 +8,12 @@
   faster than real time, since a reliable keep-last writer drops what its history cannot hold.
   A late joiner needs no history.
 * Diagnostics and status: reliable, keep last 10 (recorders and ``ros2 topic echo`` match it).
-* Latched configuration (current graph): reliable, transient local, keep last 1.
+* Latched configuration (graph schedule, current graph, leader bounds): reliable, transient
+  local, keep last 1.
+* Leader state and estimates (JointTrajectory): reliable, transient local, keep last 100. An
+  estimator subscribes to a new in-neighbour at the moment the graph switches; transient local
+  hands it the samples that neighbour published just before the subscription matched, so the
+  lock-step exchange loses nothing at a switch.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -26,3 +31,6 @@ STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ESTIMATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -1,1 +1,1 @@
-"""Chapter 4 sliding-mode estimators (not yet implemented; see issue 3)."""
+"""Chapter 4 distributed sliding-mode estimators (core and node)."""

@@ -134,7 +134,7 @@ class EstimatorGains:
                 raise ValueError('estimator gain %s must be > 0 (got %r)' % (k, v))
 
 
-def _predict(ref, tau):
+def predict(ref, tau):
     """Return a neighbour's sample ``tau`` seconds after it was taken (Taylor, held inputs)."""
     return RefSample(ref.p + tau * ref.v + 0.5 * tau * tau * ref.a, ref.v + tau * ref.a,
                      ref.a + tau * ref.j, ref.j + tau * ref.s, ref.s,
@@ -154,7 +154,7 @@ class LeaderEstimator:
     the leader's value in finite time when its gain exceeds the bound on that signal's rate.
 
     One call of :meth:`step` covers one exchange period: the neighbours' samples of the period's
-    start are extrapolated by their own derivatives (:func:`_predict`) over ``substeps`` Euler
+    start are extrapolated by their own derivatives (:func:`predict`) over ``substeps`` Euler
     steps, so the estimator can exchange messages at the control rate and integrate at 1 kHz.
 
     :param p0: initial position estimate.
@@ -188,7 +188,7 @@ class LeaderEstimator:
         g, e = self.g, self.est
         h = period / substeps
         for k in range(substeps):
-            nb = [(w, _predict(r, k * h)) for w, r in neighbours]
+            nb = [(w, predict(r, k * h)) for w, r in neighbours]
             sp = np.sign(disagreement(e.p, [(w, r.p) for w, r in nb]))
             sv = np.sign(disagreement(e.v, [(w, r.v) for w, r in nb]))
             sy = np.sign(disagreement(np.array([e.psi]), [(w, [r.psi]) for w, r in nb]))[0]

@@ -1,1 +1,1 @@
-"""Chapter 4 virtual leader and topology manager (not yet implemented; see issue 3)."""
+"""Chapter 4 virtual leader node, topology manager node and digraph checks."""

@@ -1,0 +1,269 @@
+"""Report of a formation run from its bag: metrics and figures like thesis Figures 4.3-4.6.
+
+Works on a bag written by the project's recorder (also one cut short by SIGKILL: the splits
+listed in its metadata.yaml) or by ``ros2 bag record`` of the same topics, MCAP or SQLite3.
+Messages are deserialised with the Jazzy type store of ``rosbags``; all times are the
+messages' header stamps (sim time). The offline lock-step run of the same configuration is
+drawn beside the graph's (dashed) and its metrics reported.
+"""
+
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+from .formation import formation_metrics, load_formation, run_formation_offline
+
+
+def read_bag(bag_dir, n):
+    """Read a formation bag into arrays at the stamps every agent has.
+
+    :param bag_dir: bag directory.
+    :param n: number of agents.
+    :returns: dict of arrays like :func:`quad_bringup.formation.run_formation_offline`.
+    """
+    from pathlib import Path
+
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    from quad_core.rotations import quat_yaw
+
+    def ns(stamp):
+        return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+    odom = [dict() for _ in range(n)]
+    est = [dict() for _ in range(n)]
+    cmd = [dict() for _ in range(n)]
+    att = [dict() for _ in range(n)]
+    leader, switches = {}, []
+    topics = {'/leader/state', '/topology/current'}
+    for i in range(1, n + 1):
+        topics |= {'/quad%d/%s' % (i, t)
+                   for t in ('odom', 'estimate', 'cmd_wrench', 'attitude_error')}
+    with AnyReader([Path(bag_dir)], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as rd:
+        conns = [c for c in rd.connections if c.topic in topics]
+        for conn, t_bag, raw in rd.messages(connections=conns):
+            m = rd.deserialize(raw, conn.msgtype)
+            topic = conn.topic
+            if topic == '/topology/current':
+                doc = json.loads(m.data)
+                switches.append((doc['since_s'], doc['index'] - 1))
+                continue
+            if topic == '/leader/state':
+                pt = m.points[0]
+                leader[ns(m.header.stamp)] = (np.array(pt.positions[:3]), pt.positions[3])
+                continue
+            i = int(topic.split('/')[1][4:]) - 1
+            kind = topic.split('/')[2]
+            if kind == 'odom':
+                o = m.pose.pose
+                q = [o.orientation.w, o.orientation.x, o.orientation.y, o.orientation.z]
+                odom[i][ns(m.header.stamp)] = (
+                    np.array([o.position.x, o.position.y, o.position.z]), float(quat_yaw(q)))
+            elif kind == 'estimate':
+                pt = m.points[0]
+                est[i][ns(m.header.stamp)] = (np.array(pt.positions[:3]), pt.positions[3])
+            elif kind == 'cmd_wrench':
+                cmd[i][ns(m.header.stamp)] = m.wrench.force.z
+            elif kind == 'attitude_error':
+                att[i][ns(m.header.stamp)] = np.array([m.vector.x, m.vector.y, m.vector.z])
+    stamps = set(leader)
+    for i in range(n):
+        stamps &= set(odom[i]) & set(est[i]) & set(cmd[i])
+    stamps = sorted(stamps)
+    if not stamps:
+        raise ValueError('%s: no instant with leader, odometry, estimate and command of '
+                         'every agent' % bag_dir)
+    switches.sort()
+
+    def graph_at(t):
+        k = 0
+        for since, idx in switches:
+            if since <= t + 1e-9:
+                k = idx
+        return k
+    zero3 = np.zeros(3)
+    return {
+        't': np.array(stamps) * 1e-9,
+        'p': np.array([[odom[i][s][0] for i in range(n)] for s in stamps]),
+        'psi': np.array([[odom[i][s][1] for i in range(n)] for s in stamps]),
+        'thrust': np.array([[cmd[i][s] for i in range(n)] for s in stamps]),
+        'est_p': np.array([[est[i][s][0] for i in range(n)] for s in stamps]),
+        'est_psi': np.array([[est[i][s][1] for i in range(n)] for s in stamps]),
+        'p0': np.array([leader[s][0] for s in stamps]),
+        'psi0': np.array([leader[s][1] for s in stamps]),
+        'graph': np.array([graph_at(s * 1e-9) for s in stamps]),
+        'att_err': np.array([[att[i].get(s, zero3) for i in range(n)] for s in stamps]),
+    }
+
+
+def plot_report(graph, offline, offsets, out_dir):
+    """Write the figures (PNG) of a run.
+
+    :param graph: arrays of the node-graph run.
+    :param offline: arrays of the offline run (or None).
+    :param offsets: d_i0.
+    :param out_dir: folder.
+    :returns: list of written paths.
+    """
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    n = graph['p'].shape[1]
+    colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    out = []
+
+    def save(fig, name):
+        path = os.path.join(out_dir, name)
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        out.append(path)
+
+    runs = [(graph, '-', 1.4, 'graph')] + ([(offline, '--', 0.9, 'offline')] if offline else [])
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for ax_i, ax in enumerate(axes):
+        ax.plot(graph['t'], graph['p0'][:, ax_i], 'k', lw=2.2, label='leader')
+        for log, ls, lw, name in runs:
+            for i in range(n):
+                ax.plot(log['t'], log['est_p'][:, i, ax_i], ls, lw=lw, color=colors[i],
+                        label='agent %d (%s)' % (i + 1, name))
+        ax.set_ylabel('%s (m)' % 'xyz'[ax_i])
+    axes[0].set_title('Figure 4.3: position estimates of the virtual leader')
+    axes[0].legend(fontsize=7, ncol=3)
+    axes[-1].set_xlabel('t (s)')
+    save(fig, 'fig4_3_position_estimates.png')
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    ax.plot(graph['t'], graph['psi0'], 'k', lw=2.2, label='leader')
+    for log, ls, lw, name in runs:
+        for i in range(n):
+            ax.plot(log['t'], log['est_psi'][:, i], ls, lw=lw, color=colors[i],
+                    label='agent %d (%s)' % (i + 1, name))
+    ax.set_title('Figure 4.4: yaw estimates of the virtual leader')
+    ax.set_xlabel('t (s)')
+    ax.set_ylabel('yaw (rad)')
+    ax.legend(fontsize=7, ncol=3)
+    save(fig, 'fig4_4_yaw_estimates.png')
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for ax_i, ax in enumerate(axes):
+        for log, ls, lw, name in runs:
+            err = log['p'] - log['est_p'] - offsets[None]
+            for i in range(n):
+                ax.plot(log['t'], err[:, i, ax_i], ls, lw=lw, color=colors[i],
+                        label='agent %d (%s)' % (i + 1, name))
+        ax.set_ylabel('e_%s (m)' % 'xyz'[ax_i])
+    axes[0].set_title('Figure 4.5: position tracking errors p_i - p^_i - d_i0')
+    axes[0].legend(fontsize=7, ncol=3)
+    axes[-1].set_xlabel('t (s)')
+    save(fig, 'fig4_5_position_tracking_errors.png')
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for ax_i, ax in enumerate(axes):
+        for log, ls, lw, name in runs:
+            for i in range(n):
+                ax.plot(log['t'], log['att_err'][:, i, ax_i], ls, lw=lw, color=colors[i],
+                        label='agent %d (%s)' % (i + 1, name))
+        ax.set_ylabel('%s error (rad)' % ('roll', 'pitch', 'yaw')[ax_i])
+    axes[0].set_title('Figure 4.6: attitude tracking errors Theta - Theta_d')
+    axes[0].legend(fontsize=7, ncol=3)
+    axes[-1].set_xlabel('t (s)')
+    save(fig, 'fig4_6_attitude_tracking_errors.png')
+
+    fig, ax = plt.subplots(figsize=(7, 9))
+    ax.plot(graph['p0'][:, 0], graph['p0'][:, 1], 'k', lw=2, label='leader')
+    for i in range(n):
+        ax.plot(graph['p'][:, i, 0], graph['p'][:, i, 1], color=colors[i], lw=1,
+                label='agent %d' % (i + 1))
+    t = graph['t']
+    for tk in np.arange(0.0, t[-1] + 1e-9, 2.0):
+        k = int(np.argmin(np.abs(t - tk)))
+        ring = np.vstack([graph['p'][k, :, :2], graph['p'][k, :1, :2]])
+        ax.plot(ring[:, 0], ring[:, 1], ':', color='0.4', lw=0.8)
+        ax.plot(*graph['p0'][k, :2], 'k.', ms=6)
+    ax.set_aspect('equal')
+    ax.set_xlabel('x (m)')
+    ax.set_ylabel('y (m)')
+    ax.set_title('Top view: formation every 2 s (dotted) around the leader')
+    ax.legend(fontsize=7)
+    save(fig, 'top_view.png')
+    return out
+
+
+def make_report(bag_dir, out_dir, cfg, offline=True):
+    """Read a bag, compute the metrics of it and of the offline run, draw the figures.
+
+    :param bag_dir: bag directory.
+    :param out_dir: folder for the figures.
+    :param cfg: formation config (from :func:`load_formation`).
+    :param offline: also run and draw the offline reference.
+    :returns: dict with ``graph`` and ``offline`` metrics, ``figures``, ``run_dir``.
+    """
+    g = read_bag(bag_dir, cfg['n'])
+    off = run_formation_offline(cfg, float(g['t'][-1])) if offline else None
+    res = {'run_dir': out_dir, 'graph': formation_metrics(g, cfg['offsets']),
+           'samples': int(len(g['t'])),
+           'offline': formation_metrics(off, cfg['offsets']) if off else None}
+    if off:
+        idx = np.clip(np.searchsorted(off['t'], g['t'] - 1e-9), 0, len(off['t']) - 1)
+        res['max_graph_vs_offline_position_m'] = float(
+            np.linalg.norm(g['p'] - off['p'][idx], axis=2).max())
+        res['max_graph_vs_offline_estimate_m'] = float(
+            np.linalg.norm(g['est_p'] - off['est_p'][idx], axis=2).max())
+    res['figures'] = plot_report(g, off, cfg['offsets'], out_dir)
+    return res
+
+
+def format_metrics(res):
+    """Return a printable summary of :func:`make_report`'s result.
+
+    :param res: result dict.
+    :returns: str.
+    """
+    lines = []
+    for run in ('graph', 'offline'):
+        m = res.get(run)
+        if not m:
+            continue
+        lines.append('%s:' % ('node graph' if run == 'graph' else 'offline lock-step'))
+        for k, v in m.items():
+            if isinstance(v, list):
+                v = ', '.join('%.4g' % x if isinstance(x, float) else str(x) for x in v)
+            elif isinstance(v, float):
+                v = '%.4g' % v
+            lines.append('  %-40s %s' % (k, v))
+    for k in ('samples', 'max_graph_vs_offline_position_m', 'max_graph_vs_offline_estimate_m'):
+        if k in res:
+            lines.append('%-42s %s' % (k, res[k]))
+    lines.append('figures: %s' % ', '.join(os.path.basename(f) for f in res['figures']))
+    return '\n'.join(lines)
+
+
+def main(argv=None):
+    """Entry point of ``report``: turn a formation bag into metrics and figures."""
+    ap = argparse.ArgumentParser(description='Report of a formation bag.')
+    ap.add_argument('bag', help='bag directory (metadata.yaml inside)')
+    ap.add_argument('--config', default=None,
+                    help='formation YAML (default: formation.yaml next to the bag, else the '
+                         'installed one)')
+    ap.add_argument('--out', default=None, help='output folder (default: the bag\'s parent)')
+    ap.add_argument('--no-offline', action='store_true', help='skip the offline reference')
+    a = ap.parse_args(argv)
+    from .formation_flight import default_config
+    bag = os.path.abspath(a.bag)
+    beside = os.path.join(os.path.dirname(bag), 'formation.yaml')
+    cfg_path = a.config or (beside if os.path.exists(beside) else default_config())
+    out = a.out or os.path.dirname(bag)
+    os.makedirs(out, exist_ok=True)
+    res = make_report(bag, out, load_formation(cfg_path), offline=not a.no_offline)
+    with open(os.path.join(out, 'report.json'), 'w') as f:
+        json.dump(res, f, indent=2)
+    print(format_metrics(res))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,224 @@
+"""Estimator node: one agent's distributed sliding-mode estimate of the virtual leader.
+
+Subscribes ``/clock``, ``/topology/graphs`` (the switching schedule, latched) and
+``/leader/bounds`` (latched; warns at start if a gain does not exceed its bound), and, at every
+moment, exactly the current in-neighbours' topics: ``/leader/state`` when a_i0 > 0 and
+``/quad<j>/estimate`` for each agent j with a_ij > 0. Those subscriptions are created and
+destroyed at the scheduled switching instants (sim time); data from a non-neighbour never
+enters the update, and the samples of a neighbour are dropped when it stops being one.
+Publishes its own ``estimate`` (trajectory_msgs/JointTrajectory, :func:`quad_core.msgs.
+fill_reference`; the yaw is an unwrapped float).
+
+Stepping: every ``1 / rate_hz`` of sim time the estimate advances over one period in
+``substeps_n`` Euler steps (:class:`quad_estimator.smc.LeaderEstimator`) using the in-neighbours'
+samples stamped at the period's start. In lock-step it waits for all of them (up to
+``lockstep_wait_s`` of wall time); a neighbour that has not published, or has been silent for
+more than ``neighbour_timeout_s`` of sim time, is left out of the update and reported, and a
+late one is used extrapolated from its newest sample.
+"""
+
+import json
+import time
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64MultiArray, String
+from trajectory_msgs.msg import JointTrajectory
+
+from quad_core.msgs import fill_reference, reference_from_msg, stamp_to_ns
+from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
+from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
+
+from .smc import EstimatorGains, LeaderEstimator, predict
+
+BOUND_FOR_GAIN = {'beta1': 'accel_bound_mps2', 'beta2': 'yaw_accel_bound_radps2',
+                  'beta_acc': 'jerk_bound_mps3', 'beta_jerk': 'snap_bound_mps4',
+                  'beta_snap': 'snap_rate_bound_mps5', 'beta_yaw_acc': 'yaw_jerk_bound_radps3'}
+
+
+class EstimatorNode(Node):
+    """The estimator node; see the module docstring."""
+
+    def __init__(self):
+        super().__init__('estimator')
+        self.agent = declare(self, 'agent_id', 1, 'this agent (1..n)', lo=1)
+        p0 = declare_vector(self, 'initial_position_m', [0.0, 0.0, 0.0],
+                            'initial estimate of the leader position (m)', 3)
+        psi0 = declare(self, 'initial_yaw_rad', 0.0, 'initial estimate of the leader yaw (rad)')
+        rate = declare(self, 'rate_hz', 100.0, 'exchange rate in sim time (Hz)', lo=0.1,
+                       hi=1e4)
+        self.substeps = declare(self, 'substeps_n', 10, 'Euler steps per period', lo=1,
+                                hi=10000)
+        d = EstimatorGains()
+        gains = EstimatorGains(**{k: declare(self, k, getattr(d, k), 'estimator gain ' + k,
+                                             lo=1e-12)
+                                  for k in EstimatorGains.__dataclass_fields__})
+        self.lockstep = declare(self, 'lockstep', True,
+                                "wait for every in-neighbour's sample of each period")
+        self.wait_s = declare(self, 'lockstep_wait_s', 2.0,
+                              'longest wall wait for a neighbour sample (s)', lo=0.0)
+        self.timeout_s = declare(self, 'neighbour_timeout_s', 0.5,
+                                 'sample age (sim s) after which a neighbour counts as silent',
+                                 lo=0.0)
+        self.topic_fmt = declare(self, 'estimate_topic_format', '/quad{}/estimate',
+                                 'topic of agent j estimate, {} replaced by j')
+        self.frame = declare(self, 'world_frame_id', 'world', 'world frame (ENU)')
+        try:
+            self.core = LeaderEstimator(p0, psi0, gains)
+        except ValueError as exc:
+            raise ConfigError(str(exc))
+        self.gains = gains
+        self.period_ns = int(round(1e9 / rate))
+        self.pub = self.create_publisher(JointTrajectory, 'estimate', ESTIMATE_QOS)
+        self.create_subscription(ClockMsg, '/clock', self.on_clock, CLOCK_QOS)
+        self.create_subscription(String, '/topology/graphs', self.on_graphs, LATCHED_QOS)
+        self.create_subscription(Float64MultiArray, '/leader/bounds', self.on_bounds,
+                                 LATCHED_QOS)
+        self.create_timer(0.01, self.advance, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.schedule = None
+        self.subs = {}
+        self.samples = {}
+        self.target_ns = None
+        self.t_ns = None
+        self.wait_started = None
+        self.rejected = 0
+        self.left_out = {}
+        self.late = 0
+        self.graph = None
+        self.msg = JointTrajectory()
+        self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
+                               % (self.agent, rate, self.substeps, gains))
+
+    # -- configuration -----------------------------------------------------------------------
+    def on_graphs(self, msg):
+        """Take the switching schedule from the topology manager."""
+        from quad_topology.graphs import GraphError, check_graphs
+        try:
+            doc = json.loads(msg.data)
+            graphs, _ = check_graphs(doc['graphs'], int(doc['n']), allow_unreachable=True)
+            period = float(doc['period_s'])
+        except (ValueError, KeyError, TypeError, GraphError) as exc:
+            self.get_logger().error('rejected malformed graph schedule: %s' % exc)
+            return
+        if self.agent > graphs[0].shape[0]:
+            self.get_logger().error('agent_id %d is not in the %d-agent schedule'
+                                    % (self.agent, graphs[0].shape[0]))
+            return
+        self.schedule = (period, graphs)
+        self.get_logger().info('schedule: %d graphs, period %.3f s' % (len(graphs), period))
+        self.advance()
+
+    def on_bounds(self, msg):
+        """Warn when a gain does not exceed the leader's declared bound."""
+        bounds = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
+        for gain, bound in BOUND_FOR_GAIN.items():
+            if bound in bounds and not getattr(self.gains, gain) > bounds[bound]:
+                self.get_logger().warn('%s = %g does not exceed the leader bound %s = %g: the '
+                                       'estimate will not converge in finite time'
+                                       % (gain, getattr(self.gains, gain), bound,
+                                          bounds[bound]))
+
+    # -- neighbours --------------------------------------------------------------------------
+    def _topic(self, j):
+        return '/leader/state' if j == 0 else self.topic_fmt.format(j)
+
+    def _set_neighbours(self, wanted):
+        for j in [j for j in self.subs if j not in wanted]:
+            self.destroy_subscription(self.subs.pop(j))
+            self.samples.pop(j, None)
+        for j in wanted:
+            if j not in self.subs:
+                self.samples[j] = {}
+                self.subs[j] = self.create_subscription(
+                    JointTrajectory, self._topic(j), self._sample_cb(j), ESTIMATE_QOS)
+
+    def _sample_cb(self, j):
+        def cb(msg):
+            parsed = reference_from_msg(msg)
+            if parsed is None:
+                self.rejected += 1
+                self.get_logger().warn('rejected malformed sample from node %d (%d so far)'
+                                       % (j, self.rejected), throttle_duration_sec=1.0)
+                return
+            if j in self.samples:
+                self.samples[j][parsed[0]] = parsed[1]
+                self.advance()
+        return cb
+
+    # -- stepping ----------------------------------------------------------------------------
+    def on_clock(self, msg):
+        """Take a tick of simulated time."""
+        t_ns = stamp_to_ns(msg.clock)
+        self.target_ns = t_ns if self.target_ns is None else max(self.target_ns, t_ns)
+        self.advance()
+
+    def _publish(self):
+        fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame)
+        self.pub.publish(self.msg)
+
+    def advance(self):
+        """Step as far as the clock and the neighbours' samples allow."""
+        from quad_topology.graphs import graph_index, in_neighbours
+        if self.schedule is None or self.target_ns is None:
+            return
+        if self.t_ns is None:
+            self.t_ns = self.target_ns - self.target_ns % self.period_ns
+            self._publish()
+        period, graphs = self.schedule
+        while self.t_ns <= self.target_ns:
+            g = graph_index(self.t_ns * 1e-9, period, len(graphs))
+            nbrs = in_neighbours(graphs[g], self.agent)
+            if g != self.graph:
+                self._set_neighbours([j for j, _ in nbrs])
+                self.get_logger().info('t=%.3f s: graph %d, in-neighbours %s'
+                                       % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
+                self.graph = g
+            missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]]
+            if missing and self.lockstep:
+                now = time.monotonic()
+                if self.wait_started is None:
+                    self.wait_started = now
+                if now - self.wait_started < self.wait_s:
+                    return
+                self.late += 1
+            self.wait_started = None
+            used = []
+            for j, w in nbrs:
+                have = self.samples[j]
+                if self.t_ns in have:
+                    used.append((w, have[self.t_ns]))
+                    continue
+                older = [s for s in have if s <= self.t_ns]
+                if older and (self.t_ns - max(older)) * 1e-9 <= self.timeout_s:
+                    used.append((w, predict(have[max(older)], (self.t_ns - max(older)) * 1e-9)))
+                    continue
+                self.left_out[j] = self.left_out.get(j, 0) + 1
+                if self.left_out[j] in (1, 100) or self.left_out[j] % 1000 == 0:
+                    self.get_logger().warn('neighbour %d has no sample within %.2f s of '
+                                           't=%.3f s: left out (%d periods so far)'
+                                           % (j, self.timeout_s, self.t_ns * 1e-9,
+                                              self.left_out[j]))
+            self.core.step(self.period_ns * 1e-9, self.substeps, used)
+            for have in self.samples.values():
+                for s in [s for s in have if s < self.t_ns - 1_000_000_000]:
+                    del have[s]
+            self.t_ns += self.period_ns
+            self._publish()
+
+    def destroy_node(self):
+        """Log counters, then destroy."""
+        self.get_logger().info('final t=%.3f s; rejected samples %d, late periods %d, '
+                               'left-out neighbour periods %s'
+                               % ((self.t_ns or 0) * 1e-9, self.rejected, self.late,
+                                  self.left_out or 0))
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Entry point of ``ros2 run quad_estimator estimator_node``."""
+    return run_node(EstimatorNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
