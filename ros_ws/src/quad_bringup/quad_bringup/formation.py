@@ -185,10 +185,53 @@ def run_formation_offline(cfg, duration_s, control_rate_hz=100.0, sim_params=Non
         log['psi0'].append(L.psi)
         log['graph'].append(g)
         log['att_err'].append(atts)
-        samples = [L] + [e.estimate() for e in ests]
-        for i, e in enumerate(ests, start=1):
-            nb = [(w, samples[j]) for j, w in in_neighbours(cfg['graphs'][g], i)]
-            e.step(period_ns * 1e-9, cfg['substeps'], nb)
+        step_estimators(ests, cfg, g, L, period_ns * 1e-9)
+    return {k: np.array(v) for k, v in log.items()}
+
+
+def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None):
+    """Advance every estimator one exchange period with its in-neighbours in graph ``g``.
+
+    :param ests: list of :class:`quad_estimator.smc.LeaderEstimator`, agent 1 first.
+    :param cfg: formation config.
+    :param g: active graph index.
+    :param leader_sample: the leader's RefSample at the period's start.
+    :param period_s: period.
+    :param keep: optional set of agents (1-based) that run; the others neither step nor
+        enter anyone's update.
+    """
+    samples = [leader_sample] + [e.estimate() for e in ests]
+    for i, e in enumerate(ests, start=1):
+        if keep is not None and i not in keep:
+            continue
+        nb = [(w, samples[j]) for j, w in in_neighbours(cfg['graphs'][g], i)
+              if keep is None or j == 0 or j in keep]
+        e.step(period_s, cfg['substeps'], nb)
+
+
+def run_estimators_offline(cfg, duration_s, agents=None):
+    """Run only the estimators (no vehicles) in lock-step; return their estimates.
+
+    :param cfg: formation config.
+    :param duration_s: simulated seconds.
+    :param agents: optional subset of agents (1-based) to run; the others are left out of
+        every update, as if they never published.
+    :returns: dict with ``t`` and ``est_p``, ``est_psi`` (steps, n).
+    """
+    n = cfg['n']
+    leader = make_trajectory(cfg['leader_trajectory'])
+    ests = [LeaderEstimator(cfg['est_p0'][i], cfg['est_psi0'][i], cfg['gains'])
+            for i in range(n)]
+    keep = set(agents or range(1, n + 1))
+    period_ns = int(round(1e9 / cfg['estimator_rate_hz']))
+    log = {'t': [], 'est_p': [], 'est_psi': []}
+    for k in range(int(round(duration_s * 1e9 / period_ns)) + 1):
+        t = k * period_ns * 1e-9
+        log['t'].append(t)
+        log['est_p'].append([e.est.p.copy() for e in ests])
+        log['est_psi'].append([e.est.psi for e in ests])
+        g = graph_index(t, cfg['period_s'], len(cfg['graphs']))
+        step_estimators(ests, cfg, g, leader.sample(t), period_ns * 1e-9, keep)
     return {k: np.array(v) for k, v in log.items()}
 
 

@@ -168,6 +168,7 @@ class RecorderNode(Node):
             raise ConfigError('parameter topics must list at least one topic')
         self.bag = SplitBagWriter(out)
         self.subs = {}
+        self.received = {}
         self.ready = None
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.1, self.discover, clock=steady)
@@ -211,13 +212,15 @@ class RecorderNode(Node):
 
     def _writer(self, topic):
         def cb(data):
+            self.received[topic] = self.received.get(topic, 0) + 1
             self.bag.write(topic, self.get_clock().now().nanoseconds, data)
         return cb
 
     def destroy_node(self):
         """Close the last split, then destroy."""
         self.bag.split(final=True)
-        self.get_logger().info('bag closed: %d splits' % self.bag.index)
+        self.get_logger().info('bag closed: %d splits; messages received per topic: %s'
+                               % (self.bag.index, self.received))
         return super().destroy_node()
 
 

@@ -87,3 +87,22 @@ def test_beta_below_acceleration_bound_does_not_converge():
     verr = np.abs(log['y'] - log['y0'][:, None, :]).max(axis=2)[log['t'] > 5.0]
     assert verr.max() > 0.5
     assert math.isinf(finite_time_bound([1.0], [1.0], 5.0, 2.0, XI))
+
+
+def test_leader_estimator_feed_forward_channels_converge():
+    from quad_estimator.smc import EstimatorGains, LeaderEstimator
+    e = LeaderEstimator([1.0, -2.0, 0.5], 0.3, EstimatorGains())
+    dt = 0.01
+    for k in range(400):
+        e.step(dt, 10, [(1.0, LEADER.sample(k * dt))])
+    ref = LEADER.sample(400 * dt)
+    got = e.estimate()
+    assert np.abs(got.p - ref.p).max() < 0.01
+    assert np.abs(got.v - ref.v).max() < 0.02
+    assert np.abs(got.a - ref.a).max() < 0.05
+    assert np.abs(got.j - ref.j).max() < 0.1
+    # the snap is held over each 10 ms exchange period (|snap'| <= 32): a lag of <= 0.32
+    assert np.abs(got.s - ref.s).max() < 0.4
+    assert abs(got.psi - ref.psi) < 0.01
+    with pytest.raises(ValueError, match='beta_snap'):
+        LeaderEstimator([0, 0, 0], 0.0, EstimatorGains(beta_snap=0.0))

@@ -1,0 +1,68 @@
+"""Formation config validation and the offline formation floors (issue 3)."""
+
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+from quad_bringup.formation import (FormationConfigError, formation_metrics, gain_warnings,
+                                    load_formation, run_formation_offline)
+
+CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'quad_topology', 'config',
+                      'formation.yaml')
+
+
+def _doc():
+    with open(CONFIG) as f:
+        return yaml.safe_load(f)
+
+
+def _write(tmp_path, doc):
+    p = tmp_path / 'formation.yaml'
+    p.write_text(yaml.safe_dump(doc))
+    return str(p)
+
+
+def test_default_config_loads_without_warnings():
+    cfg = load_formation(CONFIG)
+    assert cfg['n'] == 5 and len(cfg['graphs']) == 2
+    assert gain_warnings(cfg) == []
+
+
+@pytest.mark.parametrize('mutate,msg', [
+    (lambda d: d.pop('graphs'), "missing key 'graphs'"),
+    (lambda d: d['estimator'].pop('beta1'), "missing key 'estimator.beta1'"),
+    (lambda d: d['agents'].__setitem__('offsets_m', [[0, 0, 0]] * 4),
+     r"'agents.offsets_m' must have shape \(5, 3\)"),
+    (lambda d: d['graphs'][0].pop(), 'graph 1: adjacency must be 5 x 6'),
+    (lambda d: d['initial_estimates']['position_m'][2].__setitem__(1, float('nan')),
+     "'initial_estimates.position_m' has NaN"),
+    (lambda d: d['estimator'].__setitem__('alpha1', -1.0), "'estimator.alpha1' must be"),
+    (lambda d: d['graphs'][1].__setitem__(2, [0, 0, 0, 0, 0, 0]),
+     r'graph 2: the leader does not reach agent\(s\) 3'),
+    (lambda d: d['leader'].__setitem__('trajectory', 'nope'), 'leader.trajectory'),
+])
+def test_bad_config_names_the_problem(tmp_path, mutate, msg):
+    doc = _doc()
+    mutate(doc)
+    with pytest.raises(FormationConfigError, match=msg):
+        load_formation(_write(tmp_path, doc))
+
+
+def test_low_gain_is_warned(tmp_path):
+    doc = _doc()
+    doc['estimator']['beta1'] = 3.0
+    warns = gain_warnings(load_formation(_write(tmp_path, doc)))
+    assert len(warns) == 1 and 'beta1' in warns[0]
+
+
+def test_offline_formation_floors():
+    cfg = load_formation(CONFIG)
+    log = run_formation_offline(cfg, 20.0)
+    m = formation_metrics(log, cfg['offsets'])
+    assert m['max_estimate_error_after_3s_m'] < 0.05
+    assert max(m['formation_error_rms_10_20s_m']) <= 0.02
+    assert m['graph_switches'] == 20
+    assert m['thrust_min_n'] > 0.0
+    assert np.all(np.isfinite(log['p']))
