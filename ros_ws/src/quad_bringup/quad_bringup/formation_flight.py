@@ -106,11 +106,13 @@ def start_formation(cfg_path, cfg, duration_s, rtf, env, run_dir, lockstep=True,
         params=dict({'trajectory': cfg['leader_trajectory'], 'rate_hz': rate}, **b)))
     if record:
         specs['recorder'] = ('quad_bringup', 'recorder', ros_args(params={
-            'topics': record_topics(n), 'output_dir': os.path.join(run_dir, 'bag')}))
+            'topics': record_topics(n), 'output_dir': os.path.join(run_dir, 'bag'),
+            'ack_topics': ['/quad%d/odom' % i for i in range(1, n + 1)]}))
         wait.append('/recorder/ready')
     specs['clock'] = ('quad_sim', 'sim_clock', ros_args(use_sim_time=False, params={
         'rate_hz': rate, 'real_time_factor': float(rtf), 'duration_s': float(duration_s),
         'lockstep': lockstep, 'odom_topics': ['/quad%d/odom' % i for i in range(1, n + 1)],
+        'ack_topics': ['/recorder/ack'] if record else [''],
         'wait_for_topics': wait + ([READY_TOPIC] if wait_for_monitor else [])}))
     procs = {}
     for name, (pkg, exe, args) in specs.items():

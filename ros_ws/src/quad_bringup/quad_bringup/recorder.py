@@ -6,7 +6,13 @@ transient-local subscription, so latched messages are recorded too). Messages ar
 with the node's clock (sim time with ``use_sim_time``). Written with ``rosbags``, with the
 Jazzy message definitions and the offered QoS profiles.
 
-Crash safety: the bag is written in splits of ``split_s`` wall seconds; each split is a
+Lock-step: the latest header stamp of each topic in ``ack_topics`` is read from the serialized
+message (a std_msgs/Header opens the message: its stamp sits right after the 4-byte CDR
+encapsulation), and ``/recorder/ack`` (rosgraph_msgs/Clock) carries the oldest of them; a clock
+that waits for it cannot run ahead of the recorder, so the bag is complete however loaded the
+machine is.
+
+Crash safety: the bag is written in splits of ``split_s`` wall seconds (0.5); each split is a
 complete MCAP file and ``metadata.yaml`` is rewritten (atomically) after each, so a recorder
 killed with SIGKILL loses at most the split in progress. SIGINT closes the last split.
 """
@@ -14,6 +20,7 @@ killed with SIGKILL loses at most the split in progress. SIGINT closes the last 
 import importlib
 import os
 import shutil
+import struct
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -62,7 +69,7 @@ class SplitBagWriter:
         os.makedirs(path)
         self.path = path
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
-        self.topics = {}          # topic -> (type, qos dicts)
+        self.topics = {}          # topic -> (type, parsed QoS, msgdef, rihs01)
         self.meta = None
         self.index = 0
         self.writer = None
@@ -80,10 +87,9 @@ class SplitBagWriter:
         self.count = 0
 
     def _connect(self, topic):
-        from rosbags.rosbag2.metadata import parse_qos
-        type_name, qos = self.topics[topic]
+        type_name, qos, msgdef, rihs01 = self.topics[topic]
         self.conns[topic] = self.writer.add_connection(
-            topic, type_name, typestore=self.typestore, offered_qos_profiles=parse_qos(qos))
+            topic, type_name, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=qos)
 
     def add_topic(self, topic, type_name, qos_dicts):
         """Declare a topic before writing it.
@@ -92,7 +98,10 @@ class SplitBagWriter:
         :param type_name: ROS type, e.g. ``nav_msgs/msg/Odometry``.
         :param qos_dicts: offered QoS profiles as dicts (:func:`qos_dict`).
         """
-        self.topics[topic] = (type_name, qos_dicts)
+        from rosbags.rosbag2.metadata import parse_qos
+        msgdef, _ = self.typestore.generate_msgdef(type_name, ros_version=2)
+        self.topics[topic] = (type_name, parse_qos(qos_dicts), msgdef,
+                              self.typestore.hash_rihs01(type_name))
         self._connect(topic)
 
     def write(self, topic, t_ns, data):
@@ -163,7 +172,16 @@ class RecorderNode(Node):
         super().__init__('recorder')
         self.wanted = [t for t in declare(self, 'topics', [''], 'topics to record') if t]
         out = declare(self, 'output_dir', 'bag', 'bag directory to create')
-        split_s = declare(self, 'split_s', 1.0, 'wall seconds per bag split', lo=0.05)
+        split_s = declare(self, 'split_s', 0.5, 'wall seconds per bag split', lo=0.05)
+        self.ack_topics = [t for t in declare(self, 'ack_topics', [''],
+                                              'topics whose stamps /recorder/ack reports') if t]
+        self.latest = {t: -1 for t in self.ack_topics}
+        self.acked = -1
+        from rosgraph_msgs.msg import Clock as ClockMsg
+
+        from quad_core.qos import STATE_QOS
+        self.ack_pub = self.create_publisher(ClockMsg, '/recorder/ack', STATE_QOS)
+        self.ack_msg = ClockMsg()
         if not self.wanted:
             raise ConfigError('parameter topics must list at least one topic')
         self.bag = SplitBagWriter(out)
@@ -172,8 +190,16 @@ class RecorderNode(Node):
         self.ready = None
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.1, self.discover, clock=steady)
-        self.create_timer(split_s, self.bag.split, clock=steady)
+        self.create_timer(split_s, self._split, clock=steady)
         self.get_logger().info('recording %d topics to %s' % (len(self.wanted), out))
+
+    def _split(self):
+        import time
+        t0 = time.monotonic()
+        n = self.bag.count
+        self.bag.split()
+        self.get_logger().debug('split %d: %d messages, %.3f s'
+                                % (self.bag.index - 1, n, time.monotonic() - t0))
 
     def discover(self):
         """Subscribe to wanted topics once they have a publisher; announce when all matched.
@@ -211,9 +237,20 @@ class RecorderNode(Node):
                 message_class(type_name), topic, self._writer(topic), qos, raw=True)
 
     def _writer(self, topic):
+        ack = topic in self.latest
+
         def cb(data):
             self.received[topic] = self.received.get(topic, 0) + 1
             self.bag.write(topic, self.get_clock().now().nanoseconds, data)
+            if ack:
+                sec, nsec = struct.unpack_from('<iI', data, 4)
+                self.latest[topic] = max(self.latest[topic], sec * 1_000_000_000 + nsec)
+                oldest = min(self.latest.values())
+                if oldest > self.acked:
+                    self.acked = oldest
+                    self.ack_msg.clock.sec = oldest // 1_000_000_000
+                    self.ack_msg.clock.nanosec = oldest % 1_000_000_000
+                    self.ack_pub.publish(self.ack_msg)
         return cb
 
     def destroy_node(self):

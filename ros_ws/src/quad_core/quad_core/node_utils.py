@@ -2,18 +2,20 @@
 
 The ``main()`` idiom follows ros2/demos on the ``jazzy`` branch: ``rclpy.init``, spin, catch
 ``KeyboardInterrupt`` and ``ExternalShutdownException``, then ``destroy_node`` and
-``try_shutdown``. A configuration error found while the node is constructed is printed with the
-name of the offending parameter and the process exits with status 2.
+``try_shutdown``; signals stop the spin loop through a flag (see :func:`run_node`). A
+configuration error found while the node is constructed is printed with the name of the
+offending parameter and the process exits with status 2.
 """
 
 import math
+import signal
 import sys
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterException)
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 CONFIG_EXIT_CODE = 2
@@ -79,18 +81,28 @@ def declare_vector(node, name, default, description, length, positive=False):
 def run_node(factory, args=None, spin=None):
     """Run a node with the Jazzy ``main()`` idiom.
 
-    A configuration error raised while the node is constructed is reported with its message
-    (which names the key) and gives exit status :data:`CONFIG_EXIT_CODE`; errors while spinning
-    propagate as usual.
+    SIGINT and SIGTERM only set a stop flag that the spin loop checks every 0.1 s, so a signal
+    never interrupts rclpy's C++ code (where a KeyboardInterrupt surfaces as a RuntimeError)
+    and the context stays valid while ``destroy_node`` logs its final counters. A configuration
+    error raised while the node is constructed is reported with its message (which names the
+    key) and gives exit status :data:`CONFIG_EXIT_CODE`.
 
     :param factory: callable returning the node (called after ``rclpy.init``).
     :param args: command-line arguments for ``rclpy.init``.
-    :param spin: optional callable ``spin(node)`` replacing ``rclpy.spin``.
+    :param spin: optional callable ``spin(node, stopped)`` replacing the default loop;
+        ``stopped()`` becomes true once a signal arrived.
     :returns: process exit status.
     """
-    # SIGINT arrives as KeyboardInterrupt with the context still valid, so destroy_node can
-    # still log its final counters; SIGTERM keeps its default (immediate) meaning.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+
+    def on_signal(signum, _frame):
+        stop.append(signum)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+
+    def stopped():
+        return bool(stop) or not rclpy.ok()
     node = None
     try:
         try:
@@ -99,7 +111,13 @@ def run_node(factory, args=None, spin=None):
                 ParameterException, ValueError) as exc:
             print('[FATAL] configuration error: %s' % (exc,), file=sys.stderr, flush=True)
             return CONFIG_EXIT_CODE
-        (spin or rclpy.spin)(node)
+        if spin is not None:
+            spin(node, stopped)
+        else:
+            executor = SingleThreadedExecutor()
+            executor.add_node(node)
+            while not stopped():
+                executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -4,8 +4,12 @@ Publishes rosgraph_msgs/Clock every ``1 / rate_hz`` of simulated time, paced at
 ``real_time_factor`` times wall time (0 runs as fast as the graph allows). In lock-step mode
 it publishes the next tick only when every topic in ``odom_topics`` has delivered a message
 stamped at the current tick (each simulator's acknowledgement that it has reached it), or
-``lockstep_wait_s`` of wall time has passed (counted and logged). So simulated results do not
-depend on machine load: a slow node slows the clock instead of missing control periods.
+``lockstep_wait_s`` of wall time has passed (counted and logged); topics in ``ack_topics``
+(rosgraph_msgs/Clock, e.g. ``/recorder/ack``) must also have reached the tick. A topic that
+loses its last publisher (its node died), or an ``ack_topics`` entry that misses one wait, is
+no longer waited for, with a warning. So simulated
+results do not depend on machine load: a slow node slows the clock instead of missing control
+periods.
 
 It starts once every topic in ``wait_for_topics`` has a publisher (or ``start_timeout_s``
 passes) and a further ``start_delay_s`` has let discovery settle, logs the measured real-time
@@ -15,7 +19,6 @@ time (0: never).
 
 import time
 
-import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -40,6 +43,9 @@ class ClockNode(Node):
                                 'wait for every odom topic to reach a tick before the next')
         self.odom_topics = declare(self, 'odom_topics', ['/quad1/odom'],
                                    'odometry topics that acknowledge ticks')
+        self.ack_topics = [t for t in declare(
+            self, 'ack_topics', [''], 'rosgraph_msgs/Clock topics that acknowledge ticks too '
+            '(e.g. a recorder in lock-step)') if t]
         self.wait_topics = declare(self, 'wait_for_topics', [''],
                                    'topics that need a publisher before the clock starts')
         self.wait_topics = [t for t in self.wait_topics if t]
@@ -61,7 +67,11 @@ class ClockNode(Node):
         for topic in self.odom_topics:
             self.acked[topic] = -1
             self.create_subscription(Odometry, topic, self._ack_cb(topic), STATE_QOS)
+        for topic in self.ack_topics:
+            self.acked[topic] = -1
+            self.create_subscription(ClockMsg, topic, self._clock_ack_cb(topic), STATE_QOS)
         self.late_ticks = 0
+        self.gone = set()
         self.tick_ns = 0
         self.msg = ClockMsg()
 
@@ -70,21 +80,37 @@ class ClockNode(Node):
             self.acked[topic] = max(self.acked[topic], stamp_to_ns(msg.header.stamp))
         return cb
 
+    def _clock_ack_cb(self, topic):
+        def cb(msg):
+            self.acked[topic] = max(self.acked[topic], stamp_to_ns(msg.clock))
+        return cb
+
     def _all_acked(self):
-        return all(v >= self.tick_ns for v in self.acked.values())
+        for topic, v in self.acked.items():
+            if v >= self.tick_ns or topic in self.gone:
+                continue
+            if self.count_publishers(topic) == 0:
+                if topic not in self.gone:
+                    self.gone.add(topic)
+                    self.get_logger().warn('%s has no publisher any more: not waiting for it'
+                                           % topic)
+                continue
+            return False
+        return True
 
     def _publish(self):
         ns_to_stamp(self.tick_ns, self.msg.clock)
         self.pub.publish(self.msg)
 
-    def spin(self, executor):
-        """Run the clock until the duration is reached or ROS shuts down.
+    def spin(self, executor, stopped):
+        """Run the clock until the duration is reached or a stop is requested.
 
         :param executor: executor the node is added to.
+        :param stopped: callable, true once the process should stop.
         """
         log = self.get_logger()
         t0 = time.monotonic()
-        while rclpy.ok() and self.wait_topics:
+        while not stopped() and self.wait_topics:
             missing = [t for t in self.wait_topics if self.count_publishers(t) == 0]
             if not missing:
                 break
@@ -93,7 +119,7 @@ class ClockNode(Node):
                 break
             executor.spin_once(timeout_sec=0.05)
         t0 = time.monotonic()
-        while rclpy.ok() and time.monotonic() - t0 < self.start_delay_s:
+        while not stopped() and time.monotonic() - t0 < self.start_delay_s:
             executor.spin_once(timeout_sec=0.05)
         log.info('clock starts: %.0f Hz, real_time_factor %s, lockstep %s, duration %s s'
                  % (1e9 / self.period_ns, self.rtf or 'max', self.lockstep,
@@ -103,7 +129,7 @@ class ClockNode(Node):
         end_ns = int(round(self.duration_s * 1e9)) if self.duration_s > 0 else None
         self._publish()
         tick_wall = time.monotonic()
-        while rclpy.ok():
+        while not stopped():
             now = time.monotonic()
             if self.lockstep and not self._all_acked():
                 if now - tick_wall < self.lockstep_wait_s:
@@ -114,6 +140,10 @@ class ClockNode(Node):
                          % (self.tick_ns * 1e-9,
                             [k for k, v in self.acked.items() if v < self.tick_ns],
                             self.lockstep_wait_s, self.late_ticks))
+                for topic in self.ack_topics:
+                    if self.acked[topic] < self.tick_ns and topic not in self.gone:
+                        self.gone.add(topic)
+                        log.warn('%s missed a tick: no longer waited for' % topic)
             if end_ns is not None and self.tick_ns >= end_ns:
                 break
             next_ns = self.tick_ns + self.period_ns
@@ -136,10 +166,10 @@ class ClockNode(Node):
                     self.late_ticks))
 
 
-def _spin(node):
+def _spin(node, stopped):
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    node.spin(executor)
+    node.spin(executor, stopped)
 
 
 def main(args=None):

@@ -55,15 +55,19 @@ class LeaderNode(Node):
                                % (name, rate, dict(self.bounds)))
 
     def on_clock(self, msg):
-        """Publish the leader's state at each publish instant up to the tick."""
+        """Publish the leader's state at every publish instant up to the tick.
+
+        Instants between two ticks that arrive late are all published (never skipped), since
+        the estimators wait for the leader's sample of every period.
+        """
         t_ns = stamp_to_ns(msg.clock)
-        k = t_ns // self.period_ns
-        t_pub = k * self.period_ns
-        if self.last_ns is not None and t_pub <= self.last_ns:
-            return
-        fill_reference(self.msg, t_pub, self.traj.sample(t_pub * 1e-9), self.frame)
-        self.pub.publish(self.msg)
-        self.last_ns = t_pub
+        last = t_ns - t_ns % self.period_ns
+        t_pub = last if self.last_ns is None else self.last_ns + self.period_ns
+        while t_pub <= last:
+            fill_reference(self.msg, t_pub, self.traj.sample(t_pub * 1e-9), self.frame)
+            self.pub.publish(self.msg)
+            self.last_ns = t_pub
+            t_pub += self.period_ns
 
 
 def main(args=None):
