@@ -56,6 +56,49 @@ def qos_dict(profile):
             'avoid_ros_namespace_conventions': bool(profile.avoid_ros_namespace_conventions)}
 
 
+def _split_writer_class():
+    """Return a rosbags Writer whose close() skips ruamel and returns the split's metadata.
+
+    rosbags' own ``close`` dumps metadata.yaml twice with ruamel (pure Python), which made up
+    most of the recorder's time under load; a split needs only the metadata record inside its
+    MCAP file, built here from the same fields (rosbags 0.11, uncompressed) and dumped with
+    libyaml. The bag's metadata.yaml is written by :class:`SplitBagWriter`.
+    """
+    import yaml
+    from rosbags.interfaces import ConnectionExtRosbag2
+    from rosbags.rosbag2 import Writer
+    from rosbags.rosbag2.metadata import dump_qos_v9
+
+    class SplitWriter(Writer):
+        def close(self):
+            storage, self.storage = self.storage, None
+            start = self.min_timestamp if self.counts and sum(self.counts.values()) else 0
+            duration = max(0, self.max_timestamp - self.min_timestamp) if start else 0
+            count = sum(self.counts.values())
+            name = storage.path.name
+            info = {
+                'version': self.version, 'storage_identifier': 'mcap',
+                'relative_file_paths': [name],
+                'duration': {'nanoseconds': duration},
+                'starting_time': {'nanoseconds_since_epoch': start},
+                'message_count': count,
+                'topics_with_message_count': [
+                    {'topic_metadata': {
+                        'name': c.topic, 'type': c.msgtype,
+                        'serialization_format': c.ext.serialization_format,
+                        'offered_qos_profiles': dump_qos_v9(c.ext.offered_qos_profiles),
+                        'type_description_hash': c.digest},
+                     'message_count': self.counts[c.id]}
+                    for c in self.connections if isinstance(c.ext, ConnectionExtRosbag2)],
+                'compression_format': '', 'compression_mode': '',
+                'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
+                           'duration': {'nanoseconds': duration}, 'message_count': count}],
+                'custom_data': None, 'ros_distro': 'jazzy'}
+            storage.close(self.version, yaml.dump(info, Dumper=yaml.CSafeDumper).strip())
+            return info
+    return SplitWriter
+
+
 class SplitBagWriter:
     """A rosbag2 bag written as consecutive complete MCAP splits.
 
@@ -73,13 +116,15 @@ class SplitBagWriter:
         self.meta = None
         self.index = 0
         self.writer = None
+        self.writer_class = _split_writer_class()
         self.conns = {}
         self._open()
 
     def _open(self):
-        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.rosbag2 import StoragePlugin
         self.split_dir = os.path.join(self.path, '.split_%d' % self.index)
-        self.writer = Writer(self.split_dir, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer = self.writer_class(self.split_dir, version=9,
+                                        storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
         self.conns = {}
         for topic in self.topics:
@@ -119,10 +164,7 @@ class SplitBagWriter:
 
         :param final: do not start another split.
         """
-        import yaml
-        self.writer.close()
-        with open(os.path.join(self.split_dir, 'metadata.yaml')) as f:
-            info = yaml.safe_load(f)['rosbag2_bagfile_information']
+        info = self.writer.close()
         name = 'bag_%d.mcap' % self.index
         src = os.path.join(self.split_dir, info['relative_file_paths'][0])
         if info['message_count'] > 0 or self.meta is None:
@@ -161,7 +203,7 @@ class SplitBagWriter:
                     m['topics_with_message_count'].append(t)
         tmp = os.path.join(self.path, 'metadata.yaml.tmp')
         with open(tmp, 'w') as f:
-            yaml.safe_dump({'rosbag2_bagfile_information': self.meta}, f)
+            yaml.dump({'rosbag2_bagfile_information': self.meta}, f, Dumper=yaml.CSafeDumper)
         os.replace(tmp, os.path.join(self.path, 'metadata.yaml'))
 
 
