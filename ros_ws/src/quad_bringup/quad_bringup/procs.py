@@ -99,8 +99,7 @@ def isolated_env(domain_id, base=None):
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env['PYTHONUNBUFFERED'] = '1'
-    if os.environ.get('QUAD_TRANSPORTS'):
-        env['FASTDDS_BUILTIN_TRANSPORTS'] = os.environ['QUAD_TRANSPORTS']
+
     env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
     return env
 

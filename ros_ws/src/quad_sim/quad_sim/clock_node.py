@@ -20,12 +20,11 @@ time (0: never).
 import time
 
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core.msgs import ns_to_stamp, stamp_to_ns
-from quad_core.node_utils import declare, run_node
+from quad_core.node_utils import declare, make_executor, run_node
 from quad_core.qos import CLOCK_QOS, STATE_QOS
 
 
@@ -167,7 +166,7 @@ class ClockNode(Node):
 
 
 def _spin(node, stopped):
-    executor = SingleThreadedExecutor()
+    executor = make_executor()
     executor.add_node(node)
     node.spin(executor, stopped)
 
