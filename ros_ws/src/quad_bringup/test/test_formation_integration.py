@@ -141,15 +141,23 @@ def test_non_neighbour_garbage_changes_nothing(domain, tmp_path):
             t_ns, ref = reference_from_msg(msg)
             got[i][t_ns] = ref.p
         return cb
-    for i in (1, 2):
-        node.create_subscription(JointTrajectory, '/quad%d/estimate' % i, keep(i), ESTIMATE_QOS)
+    subs = [node.create_subscription(JointTrajectory, '/quad%d/estimate' % i, keep(i),
+                                     ESTIMATE_QOS) for i in (1, 2)]
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
-    procs.append(Process(node_command('quad_sim', 'sim_clock', ros_args(
-        use_sim_time=False, params={
-            'lockstep': False, 'real_time_factor': 1.0, 'duration_s': 3.0,
-            'wait_for_topics': ['/quad1/estimate', '/quad2/estimate', '/leader/state',
-                                '/topology/graphs']})), env, str(logs / 'clock.log')))
+    end = time.monotonic() + 60.0
+    while time.monotonic() < end and not all(s.get_publisher_count() for s in subs):
+        ex.spin_once(timeout_sec=0.05)
+    from std_msgs.msg import Empty
+
+    from quad_core.qos import LATCHED_QOS
+    node.create_publisher(Empty, '/garbage_test/ready', LATCHED_QOS).publish(Empty())
+    clock_args = ros_args(use_sim_time=False, params={
+        'lockstep': False, 'real_time_factor': 1.0, 'duration_s': 3.0,
+        'wait_for_topics': ['/quad1/estimate', '/quad2/estimate', '/leader/state',
+                            '/topology/graphs', '/garbage_test/ready']})
+    procs.append(Process(node_command('quad_sim', 'sim_clock', clock_args), env,
+                         str(logs / 'clock.log')))
     rng = np.random.default_rng(0)
     try:
         end = time.monotonic() + 120.0
