@@ -28,7 +28,7 @@ import numpy as np
 
 from quad_core.msgs import fill_wrench, odometry_to_state, reference_from_msg
 from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
-from quad_core.qos import COMMAND_QOS, STATE_QOS, STATUS_QOS
+from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
 from quad_core.trajectories import RefSample, make_trajectory
 
 from .lqr import LqrParams, LqrTrackingController
@@ -104,7 +104,7 @@ class ControllerNode(Node):
         elif self.source == 'topic':
             self.trajectory = None
             self.create_subscription(JointTrajectory, 'reference', self.on_reference,
-                                     STATE_QOS)
+                                     ESTIMATE_QOS)
         else:
             raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
                               '(got %r)' % (self.source,))

@@ -3,10 +3,11 @@
 * ``/clock``: reliable, keep last 10. The simulators step on every tick, so ticks must not be
   dropped; a reliable publisher still serves rclpy's best-effort time-source subscription.
 * State (Odometry) and commands (WrenchStamped): reliable, keep last 100 (1 s at 100 Hz),
-  volatile. In lock-step every message carries one control period, so none may be lost; the
-  deep history lets a slower observer (a monitor or recorder) keep up with a graph running
-  faster than real time, since a reliable keep-last writer drops what its history cannot hold.
-  A late joiner needs no history.
+  transient local. In lock-step every message carries one control period, so none may be lost:
+  the deep history lets a slower observer (a monitor or recorder) keep up with a graph running
+  faster than real time (a reliable keep-last writer drops what its history cannot hold), and
+  transient local hands a subscription that matched late (slow discovery at start) the
+  messages it missed. Receivers order by stamp and ignore what is older than what they hold.
 * Diagnostics and status: reliable, keep last 10 (recorders and ``ros2 topic echo`` match it).
 * Latched configuration (graph schedule, current graph, leader bounds): reliable, transient
   local, keep last 1.
@@ -23,7 +24,7 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        durability=DurabilityPolicy.VOLATILE)
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 COMMAND_QOS = STATE_QOS
 STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                         reliability=ReliabilityPolicy.RELIABLE,

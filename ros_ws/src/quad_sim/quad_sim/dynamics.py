@@ -68,12 +68,14 @@ class CommandStats:
     :param rejected_nonfinite: commands with NaN or inf, rejected and not applied.
     :param clamped_negative_thrust: commands with negative thrust, clamped to 0.
     :param clamped_limit: commands beyond the vehicle's thrust or torque limits, clamped.
+    :param ignored_old: commands stamped before the held one, ignored.
     """
 
     accepted: int = 0
     rejected_nonfinite: int = 0
     clamped_negative_thrust: int = 0
     clamped_limit: int = 0
+    ignored_old: int = 0
 
 
 def derivative(x, thrust, tau, mass, inertia, d1, d2):
@@ -187,7 +189,8 @@ class QuadSimulator:
         """Validate and hold a command.
 
         NaN or inf anywhere: rejected and counted, the held command is kept. Negative thrust:
-        clamped to 0 and counted. Beyond the vehicle limits: clamped and counted.
+        clamped to 0 and counted. Beyond the vehicle limits: clamped and counted. Stamped before
+        the held command (a replayed or late message): ignored and counted.
 
         :param thrust: collective thrust (N).
         :param tau: body torque (N m), 3-vector.
@@ -195,6 +198,9 @@ class QuadSimulator:
         :returns: True if the command was accepted (possibly clamped).
         """
         tau = np.asarray(tau, dtype=float)
+        if t_ns is not None and self.cmd_t_ns is not None and int(t_ns) < self.cmd_t_ns:
+            self.stats.ignored_old += 1
+            return False
         if not (math.isfinite(thrust) and np.all(np.isfinite(tau)) and tau.shape == (3,)):
             self.stats.rejected_nonfinite += 1
             return False

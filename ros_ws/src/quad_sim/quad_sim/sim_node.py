@@ -98,9 +98,11 @@ class SimNode(Node):
         """Validate and hold a command."""
         t_ns, thrust, torque = wrench_to_command(msg)
         before = self.sim.stats.rejected_nonfinite, self.sim.stats.clamped_negative_thrust
+        old = self.sim.stats.ignored_old
         if not self.sim.set_command(thrust, torque, t_ns):
-            self.get_logger().warn('rejected non-finite command (%d so far)'
-                                   % self.sim.stats.rejected_nonfinite)
+            if self.sim.stats.ignored_old == old:
+                self.get_logger().warn('rejected non-finite command (%d so far)'
+                                       % self.sim.stats.rejected_nonfinite)
         elif self.sim.stats.clamped_negative_thrust != before[1]:
             self.get_logger().warn('negative thrust clamped to 0 (%d so far)'
                                    % self.sim.stats.clamped_negative_thrust,
@@ -161,9 +163,9 @@ class SimNode(Node):
         s = self.sim.stats
         self.get_logger().info(
             'final t=%.3f s; commands accepted %d, rejected non-finite %d, negative thrust '
-            'clamped %d, limit clamped %d, late %d'
+            'clamped %d, limit clamped %d, older than held %d, late %d'
             % (self.sim.t, s.accepted, s.rejected_nonfinite, s.clamped_negative_thrust,
-               s.clamped_limit, self.late_commands))
+               s.clamped_limit, s.ignored_old, self.late_commands))
         return super().destroy_node()
 
 

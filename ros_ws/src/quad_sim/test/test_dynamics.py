@@ -116,3 +116,11 @@ def test_bad_physics_rate():
     with pytest.raises(ValueError, match='physics_rate_hz'):
         _sim(physics_rate_hz=3.0)
     assert math.isfinite(_sim(physics_rate_hz=500.0).dt)
+
+
+def test_older_command_is_ignored():
+    sim = _sim()
+    assert sim.set_command(10.0, np.zeros(3), 2_000_000)
+    assert not sim.set_command(20.0, np.zeros(3), 1_000_000)   # replayed history
+    assert sim.cmd_thrust == 10.0 and sim.stats.ignored_old == 1
+    assert sim.set_command(30.0, np.zeros(3), 2_000_000)       # same stamp: replaces
