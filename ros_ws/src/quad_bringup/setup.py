@@ -31,5 +31,7 @@ setup(
         'recorder = quad_bringup.recorder:main',
         'formation_flight = quad_bringup.formation_flight:main',
         'report = quad_bringup.report:main',
+        'chapter3 = quad_bringup.chapter3:main',
+        'chapter3_report = quad_bringup.chapter3:report_main',
     ]},
 )

@@ -112,8 +112,8 @@ class Monitor:
 
 
 def start_graph(scenario, files, duration_s, rtf, env, log_dir, namespace='/quad1',
-                lockstep=True, wait_for_monitor=True):
-    """Start the clock, simulator and controller processes.
+                lockstep=True, wait_for_monitor=True, overrides=None, record=None):
+    """Start the clock, simulator and controller processes (and a recorder).
 
     :param scenario: scenario name (for the log).
     :param files: parameter files.
@@ -124,26 +124,37 @@ def start_graph(scenario, files, duration_s, rtf, env, log_dir, namespace='/quad
     :param namespace: vehicle namespace.
     :param lockstep: lock-step stepping.
     :param wait_for_monitor: the clock also waits for :data:`READY_TOPIC`.
+    :param overrides: optional ``{'quad_sim': {...}, 'quad_controller': {...}}`` parameters.
+    :param record: optional ``(bag_dir, topics)``: start the recorder, which joins the
+        lock-step (the clock waits for its acknowledgement of every odometry stamp).
     :returns: dict name -> Process.
     """
+    overrides = overrides or {}
     os.makedirs(log_dir, exist_ok=True)
     odom, cmd = namespace + '/odom', namespace + '/cmd_wrench'
     quad_id = int(namespace.strip('/').replace('quad', '') or 1)
     specs = {
         'sim': ('quad_sim', 'sim_node', ros_args(
             namespace=namespace, params_files=files,
-            params={'quad_id': quad_id, 'lockstep': lockstep})),
+            params=dict({'quad_id': quad_id, 'lockstep': lockstep},
+                        **overrides.get('quad_sim', {})))),
         'controller': ('quad_control', 'controller_node', ros_args(
             namespace=namespace, params_files=files,
-            params={'body_frame_id': 'quad%d/base_link' % quad_id})),
-        'clock': ('quad_sim', 'sim_clock', ros_args(
-            params_files=files, use_sim_time=False,
-            params={'duration_s': float(duration_s), 'real_time_factor': float(rtf),
-                    'odom_topics': [odom],
-                    'wait_for_topics': [odom, cmd] + ([READY_TOPIC] if wait_for_monitor
-                                                      else []),
-                    'lockstep': lockstep})),
+            params=dict({'body_frame_id': 'quad%d/base_link' % quad_id},
+                        **overrides.get('quad_controller', {})))),
     }
+    wait = [odom, cmd] + ([READY_TOPIC] if wait_for_monitor else [])
+    if record:
+        bag_dir, topics = record
+        specs['recorder'] = ('quad_bringup', 'recorder', ros_args(params={
+            'topics': list(topics), 'output_dir': bag_dir, 'ack_topics': [odom]}))
+        wait.append('/recorder/ready')
+    specs['clock'] = ('quad_sim', 'sim_clock', ros_args(
+        params_files=files, use_sim_time=False,
+        params={'duration_s': float(duration_s), 'real_time_factor': float(rtf),
+                'odom_topics': [odom], 'wait_for_topics': wait,
+                'ack_topics': ['/recorder/ack'] if record else [''],
+                'lockstep': lockstep}))
     procs = {}
     for name, (pkg, exe, args) in specs.items():
         procs[name] = Process(node_command(pkg, exe, args), env,

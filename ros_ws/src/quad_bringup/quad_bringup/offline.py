@@ -22,13 +22,15 @@ def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_ste
     :param duration_s: simulated duration.
     :param control_rate_hz: control rate; its period must be a whole number of physics steps.
     :param on_step: optional callback ``(t, state, ref, out)`` per control step.
-    :returns: dict of numpy arrays ``t, p, pd, psi, psid, thrust, torque, limited``.
+    :returns: dict of numpy arrays ``t, p, v, q, pd, psi, psid, thrust, torque, limited``, and
+        the lists ``limits`` (names per step) and ``info`` (the cores' diagnostics per step).
     """
     period_ns = int(round(1e9 / control_rate_hz))
     if period_ns % sim.dt_ns:
         raise ValueError('control period must be a whole number of physics steps')
     n = int(round(duration_s * 1e9 / period_ns))
-    log = {k: [] for k in ('t', 'p', 'pd', 'psi', 'psid', 'thrust', 'torque', 'limited')}
+    log = {k: [] for k in ('t', 'p', 'v', 'q', 'pd', 'psi', 'psid', 'thrust', 'torque',
+                           'limited', 'limits', 'info')}
     for k in range(n + 1):
         t_ns = k * period_ns
         sim.advance_to(t_ns)
@@ -39,23 +41,29 @@ def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_ste
         sim.set_command(out.thrust, out.torque, t_ns)
         log['t'].append(t)
         log['p'].append(state.p)
+        log['v'].append(state.v)
+        log['q'].append(state.q)
         log['pd'].append(ref.p)
         log['psi'].append(float(quat_yaw(state.q)))
         log['psid'].append(ref.psi)
         log['thrust'].append(out.thrust)
         log['torque'].append(out.torque)
         log['limited'].append(bool(out.limits))
+        log['limits'].append(out.limits)
+        log['info'].append(out.info)
         if on_step is not None:
             on_step(t, state, ref, out)
-    return {k: np.array(v) for k, v in log.items()}
+    return {k: (v if k in ('limits', 'info') else np.array(v)) for k, v in log.items()}
 
 
-def run_scenario(name, duration_s, files=None):
+def run_scenario(name, duration_s, files=None, overrides=None):
     """Run a single-vehicle scenario offline from its parameter files.
 
     :param name: scenario name.
     :param duration_s: simulated duration.
     :param files: parameter files (default: :func:`quad_bringup.scenario.scenario_files`).
+    :param overrides: optional ``{'quad_sim': {...}, 'quad_controller': {...}}`` applied last
+        (as ``-p`` arguments would be).
     :returns: (log dict, trajectory).
     """
     from quad_core.trajectories import make_trajectory
@@ -63,8 +71,9 @@ def run_scenario(name, duration_s, files=None):
     from .scenario import (controller_from_params, node_params, scenario_files,
                            simulator_from_params)
     files = files or scenario_files(name)
-    sp = node_params(files, 'quad_sim')
-    cp = node_params(files, 'quad_controller')
+    overrides = overrides or {}
+    sp = dict(node_params(files, 'quad_sim'), **overrides.get('quad_sim', {}))
+    cp = dict(node_params(files, 'quad_controller'), **overrides.get('quad_controller', {}))
     traj = make_trajectory(cp.get('trajectory', 'chapter2'))
     log = run_lockstep(simulator_from_params(sp), controller_from_params(cp), traj,
                        duration_s, cp.get('control_rate_hz', 100.0))

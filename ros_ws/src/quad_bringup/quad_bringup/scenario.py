@@ -65,6 +65,7 @@ def simulator_from_params(p):
     fs = FailsafeParams(p.get('command_timeout_s', 0.5), p.get('motor_cutoff_s', 3.0),
                         p.get('failsafe_rate_damping', 5.0))
     init = QuadState(p=list(p.get('initial_position_m', [0.0, 0.0, 0.0])),
+                     v=list(p.get('initial_velocity_mps', [0.0, 0.0, 0.0])),
                      q=yaw_quat(p.get('initial_yaw_rad', 0.0)))
     return QuadSimulator(vehicle, init, p.get('physics_rate_hz', 1000.0),
                          p.get('d1_bound_mps2', 0.0), p.get('d2_bound_nm', 0.0),
@@ -74,23 +75,11 @@ def simulator_from_params(p):
 def controller_from_params(p):
     """Build the controller core named by the ``controller`` parameter.
 
-    :param p: dict of controller_node parameters.
+    :param p: dict of controller_node parameters (flat, dotted keys).
     :returns: a :class:`quad_control.base.Controller`.
     """
-    from quad_control.lqr import LqrParams, LqrTrackingController
-    kind = p.get('controller', 'lqr')
-    if kind != 'lqr':
-        raise ValueError('unknown controller %r' % kind)
-    d = LqrParams()
-    return LqrTrackingController(LqrParams(
-        mass_kg=p.get('mass_kg', d.mass_kg),
-        inertia_kgm2=tuple(p.get('inertia_kgm2', d.inertia_kgm2)),
-        q_pos=p.get('lqr.q_pos', d.q_pos), q_vel=p.get('lqr.q_vel', d.q_vel),
-        r_pos=p.get('lqr.r_pos', d.r_pos), q_att=p.get('lqr.q_att', d.q_att),
-        q_rate=p.get('lqr.q_rate', d.q_rate), r_att=p.get('lqr.r_att', d.r_att),
-        thrust_min_n=p.get('thrust_min_n', d.thrust_min_n),
-        thrust_max_n=p.get('thrust_max_n', d.thrust_max_n),
-        max_tilt_rad=p.get('max_tilt_rad', d.max_tilt_rad)))
+    from quad_control.factory import build_from_dict
+    return build_from_dict(p)
 
 
 def scenario_files(name):
@@ -101,4 +90,5 @@ def scenario_files(name):
     """
     return [share_file('quad_sim', 'config', 'sim.yaml'),
             share_file('quad_control', 'config', 'lqr.yaml'),
+            share_file('quad_control', 'config', 'adaptive.yaml'),
             share_file('quad_bringup', 'config', name + '.yaml')]

@@ -6,8 +6,12 @@ Subscribes ``odom`` (nav_msgs/Odometry) and, with ``reference_source: topic``, `
 virtual leader). ``formation_offset_m`` is added to the reference position (d_i0). Publishes
 ``cmd_wrench`` (geometry_msgs/WrenchStamped) stamped with the time of the state it was computed
 from, and ``attitude_error`` (geometry_msgs/Vector3Stamped: roll, pitch and yaw minus their
-desired values, rad). With ``wait_for_reference: true`` (lock-step) the command for the state
-at t waits for the reference stamped t.
+desired values, rad). The adaptive cores (``controller: robust_adaptive`` or
+``saturated_robust_adaptive``) also publish ``adaptive_diagnostics`` (std_msgs/Float64MultiArray,
+one labelled dimension per entry: ``t_s``, the estimates of 1/m, J or 1/J and Pi, the tracking
+error quaternion ``q_err_w..z``, the auxiliary quaternion, ``tau_d`` and one 0/1 flag per
+limit). With ``wait_for_reference: true`` (lock-step) the command for the state at t waits for
+the reference stamped t.
 
 Scheduling: the command is computed when an odometry message reaches the next control instant
 (multiples of ``1 / control_rate_hz`` in the message's sim time), so the control rate is exact
@@ -22,6 +26,7 @@ import math
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from trajectory_msgs.msg import JointTrajectory
 
 import numpy as np
@@ -31,40 +36,47 @@ from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
 from quad_core.trajectories import RefSample, make_trajectory
 
-from .lqr import LqrParams, LqrTrackingController
+from .factory import CONTROLLERS, build_controller
 
-CONTROLLERS = ('lqr',)
+LIMITS = ('thrust_min', 'thrust_max', 'tilt', 'torque_saturation', 'mass_projection',
+          'inertia_projection')
 
 
-def make_lqr(node):
-    """Declare the Chapter 2 parameters on ``node`` and build the controller.
+def diagnostics_labels(info):
+    """Return the labels of the ``adaptive_diagnostics`` array for a core's ``info``.
+
+    :param info: ``ControlOutput.info`` of an adaptive core.
+    :returns: list of str: ``t_s``, the estimates, the error quaternion, limit flags.
+    """
+    labels = ['t_s']
+    for key in DIAG_KEYS:
+        if key in info:
+            n = len(info[key]) if hasattr(info[key], '__len__') else 1
+            labels += [key] if n == 1 else ['%s_%s' % (key, c) for c in 'wxyz'[4 - n:]]
+    return labels + ['limit_' + name for name in LIMITS]
+
+
+DIAG_KEYS = ('inv_mass_est', 'inertia_est', 'inv_inertia_est', 'pi_est', 'q_err', 'q_aux',
+             'tau_d')
+
+
+def make_core(node, kind):
+    """Declare the parameters of core ``kind`` on ``node`` and build it.
 
     :param node: rclpy node.
-    :returns: LqrTrackingController.
+    :param kind: one of :data:`quad_control.factory.CONTROLLERS`.
+    :returns: a :class:`~quad_control.base.Controller`.
     """
-    d = LqrParams()
-    p = LqrParams(
-        mass_kg=declare(node, 'mass_kg', d.mass_kg, 'nominal mass used by the law (kg)',
-                        lo=1e-3),
-        inertia_kgm2=tuple(declare_vector(node, 'inertia_kgm2', d.inertia_kgm2,
-                                          'nominal diagonal inertia (kg m^2)', 3,
-                                          positive=True)),
-        q_pos=declare(node, 'lqr.q_pos', d.q_pos, 'Q1 weight per position error', lo=1e-9),
-        q_vel=declare(node, 'lqr.q_vel', d.q_vel, 'Q1 weight per velocity error', lo=0.0),
-        r_pos=declare(node, 'lqr.r_pos', d.r_pos, 'R1 weight per virtual input', lo=1e-9),
-        q_att=declare(node, 'lqr.q_att', d.q_att, 'Q2 weight per angle error', lo=1e-9),
-        q_rate=declare(node, 'lqr.q_rate', d.q_rate, 'Q2 weight per angle-rate error',
-                       lo=0.0),
-        r_att=declare(node, 'lqr.r_att', d.r_att, 'R2 weight per attitude input', lo=1e-9),
-        thrust_min_n=declare(node, 'thrust_min_n', d.thrust_min_n, 'smallest thrust (N)',
-                             lo=0.0),
-        thrust_max_n=declare(node, 'thrust_max_n', d.thrust_max_n, 'largest thrust (N)',
-                             lo=1e-6),
-        max_tilt_rad=declare(node, 'max_tilt_rad', d.max_tilt_rad,
-                             'largest commanded tilt (rad)', lo=1e-3, hi=1.5))
+    def get(p, default):
+        if p.length:
+            return declare_vector(node, p.name, default, p.description, p.length,
+                                  positive=True)
+        return declare(node, p.name, default, p.description, lo=p.lo, hi=p.hi)
     try:
-        return LqrTrackingController(p)
+        return build_controller(kind, get)
     except ValueError as exc:
+        if isinstance(exc, ConfigError):
+            raise
         raise ConfigError(str(exc))
 
 
@@ -77,7 +89,8 @@ class ControllerNode(Node):
         if kind not in CONTROLLERS:
             raise ConfigError('parameter controller must be one of %s (got %r)'
                               % (CONTROLLERS, kind))
-        self.controller = make_lqr(self)
+        self.controller = make_core(self, kind)
+        self.adaptive = kind != 'lqr'
         rate = declare(self, 'control_rate_hz', 100.0, 'control rate in sim time (Hz)',
                        lo=0.1, hi=1e5)
         self.period_ns = int(round(1e9 / rate))
@@ -115,6 +128,9 @@ class ControllerNode(Node):
         self.pub = self.create_publisher(WrenchStamped, 'cmd_wrench', COMMAND_QOS)
         self.att_pub = self.create_publisher(Vector3Stamped, 'attitude_error', STATUS_QOS)
         self.att = Vector3Stamped()
+        self.diag_pub = (self.create_publisher(Float64MultiArray, 'adaptive_diagnostics',
+                                               STATUS_QOS) if self.adaptive else None)
+        self.diag = Float64MultiArray()
         self.create_subscription(Odometry, 'odom', self.on_odom, STATE_QOS)
         self.create_timer(0.1, self.check_stale)
         self.cmd = WrenchStamped()
@@ -207,8 +223,22 @@ class ControllerNode(Node):
             self.att.header = self.cmd.header
             self.att.vector.x, self.att.vector.y, self.att.vector.z = (float(e) for e in err)
             self.att_pub.publish(self.att)
+        if self.diag_pub is not None:
+            self._publish_diagnostics(t_ns, out)
         base = t_ns - t_ns % self.period_ns
         self.next_ns = base + self.period_ns
+
+    def _publish_diagnostics(self, t_ns, out):
+        if not self.diag.layout.dim:
+            self.diag.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1)
+                                    for n in diagnostics_labels(out.info)]
+        values = [t_ns * 1e-9]
+        for key in DIAG_KEYS:
+            if key in out.info:
+                values += [float(v) for v in np.atleast_1d(out.info[key])]
+        values += [1.0 if name in out.limits else 0.0 for name in LIMITS]
+        self.diag.data = values
+        self.diag_pub.publish(self.diag)
 
     def check_stale(self):
         """Warn once when odometry stops (commands stop with it); release a stale wait."""

@@ -3,10 +3,13 @@
 A :class:`Jet` carries ``(value, d/dt value, d2/dt2 value)`` of a scalar signal. Arithmetic and
 the elementary functions propagate the derivatives exactly (truncated Taylor arithmetic), so a
 formula written once, such as the desired roll and pitch (2.19)-(2.20) of the thesis, also
-yields its analytic first and second time derivatives. No ROS imports.
+yields its analytic first and second time derivatives. :class:`ArrayJet` does the same for
+numpy arrays (vectors and matrices). No ROS imports.
 """
 
 import math
+
+import numpy as np
 
 
 class Jet:
@@ -144,3 +147,174 @@ def atan2(y, x):
     dnum = x.v * y.d2 - y.v * x.d2
     dden = 2.0 * (x.v * x.d1 + y.v * y.d1)
     return Jet(math.atan2(y.v, x.v), num / den, (dnum * den - num * dden) / (den * den))
+
+
+class ArrayJet:
+    """An array signal with its first and second time derivatives (element-wise jets).
+
+    Arithmetic broadcasts like numpy and follows the product and quotient rules; ``@`` is the
+    matrix product with ``(AB)' = A'B + AB'`` and ``(AB)'' = A''B + 2A'B' + AB''``. Used by the
+    Chapter 3 controllers to carry the thrust vector through the desired rotation.
+
+    :param v: value (array or number).
+    :param d1: first time derivative (default zeros).
+    :param d2: second time derivative (default zeros).
+    """
+
+    __slots__ = ('v', 'd1', 'd2')
+    __array_ufunc__ = None   # numpy defers to the reflected operators below
+
+    def __init__(self, v, d1=None, d2=None):
+        self.v = np.asarray(v, dtype=float)
+        self.d1 = np.zeros_like(self.v) if d1 is None else np.asarray(d1, dtype=float)
+        self.d2 = np.zeros_like(self.v) if d2 is None else np.asarray(d2, dtype=float)
+
+    def __repr__(self):
+        return 'ArrayJet(%r, %r, %r)' % (self.v, self.d1, self.d2)
+
+    @staticmethod
+    def lift(x):
+        """Return ``x`` as an ArrayJet (a constant unless it is one).
+
+        :param x: ArrayJet, array or number.
+        :returns: ArrayJet.
+        """
+        return x if isinstance(x, ArrayJet) else ArrayJet(x)
+
+    def __getitem__(self, i):
+        return ArrayJet(self.v[i], self.d1[i], self.d2[i])
+
+    @property
+    def T(self):
+        """The transpose."""
+        return ArrayJet(self.v.T, self.d1.T, self.d2.T)
+
+    def __add__(self, o):
+        o = ArrayJet.lift(o)
+        return ArrayJet(self.v + o.v, self.d1 + o.d1, self.d2 + o.d2)
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return ArrayJet(-self.v, -self.d1, -self.d2)
+
+    def __sub__(self, o):
+        return self + (-ArrayJet.lift(o))
+
+    def __rsub__(self, o):
+        return ArrayJet.lift(o) - self
+
+    def __mul__(self, o):
+        o = ArrayJet.lift(o)
+        return ArrayJet(self.v * o.v, self.d1 * o.v + self.v * o.d1,
+                        self.d2 * o.v + 2.0 * self.d1 * o.d1 + self.v * o.d2)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, o):
+        o = ArrayJet.lift(o)
+        c0 = self.v / o.v
+        c1 = (self.d1 - c0 * o.d1) / o.v
+        c2 = (self.d2 - 2.0 * c1 * o.d1 - c0 * o.d2) / o.v
+        return ArrayJet(c0, c1, c2)
+
+    def __rtruediv__(self, o):
+        return ArrayJet.lift(o) / self
+
+    def __matmul__(self, o):
+        o = ArrayJet.lift(o)
+        return ArrayJet(self.v @ o.v, self.d1 @ o.v + self.v @ o.d1,
+                        self.d2 @ o.v + 2.0 * (self.d1 @ o.d1) + self.v @ o.d2)
+
+    def __rmatmul__(self, o):
+        return ArrayJet.lift(o) @ self
+
+    def apply(self, f0, f1, f2):
+        """Return ``f(self)`` element-wise given ``f``, ``f'`` and ``f''`` at the value.
+
+        :param f0: f(v).
+        :param f1: f'(v).
+        :param f2: f''(v).
+        :returns: ArrayJet.
+        """
+        return ArrayJet(f0, f1 * self.d1, f2 * self.d1 * self.d1 + f1 * self.d2)
+
+    def sum(self):
+        """Return the sum of the elements.
+
+        :returns: ArrayJet of shape ().
+        """
+        return ArrayJet(self.v.sum(), self.d1.sum(), self.d2.sum())
+
+
+def tanh_array(a):
+    """Element-wise hyperbolic tangent of an ArrayJet.
+
+    :param a: ArrayJet.
+    :returns: ArrayJet.
+    """
+    t = np.tanh(a.v)
+    s = 1.0 - t * t
+    return a.apply(t, s, -2.0 * t * s)
+
+
+def asqrt(a):
+    """Element-wise square root of a positive ArrayJet.
+
+    :param a: ArrayJet.
+    :returns: ArrayJet.
+    """
+    r = np.sqrt(a.v)
+    return a.apply(r, 0.5 / r, -0.25 / (r * a.v))
+
+
+def adot(a, b):
+    """Dot product of two 3-vector ArrayJets.
+
+    :param a: ArrayJet.
+    :param b: ArrayJet.
+    :returns: ArrayJet of shape ().
+    """
+    return (ArrayJet.lift(a) * b).sum()
+
+
+def anorm(a):
+    """Euclidean norm of a vector ArrayJet (nonzero).
+
+    :param a: ArrayJet.
+    :returns: ArrayJet of shape ().
+    """
+    return asqrt(adot(a, a))
+
+
+def across(a, b):
+    """Cross product of two 3-vector ArrayJets.
+
+    :param a: ArrayJet.
+    :param b: ArrayJet.
+    :returns: ArrayJet.
+    """
+    a, b = ArrayJet.lift(a), ArrayJet.lift(b)
+    return ArrayJet(np.cross(a.v, b.v), np.cross(a.d1, b.v) + np.cross(a.v, b.d1),
+                    np.cross(a.d2, b.v) + 2.0 * np.cross(a.d1, b.d1) + np.cross(a.v, b.d2))
+
+
+def askew(a):
+    """The skew matrix ``S(a)`` of a 3-vector ArrayJet (linear, so derivative-wise).
+
+    :param a: ArrayJet.
+    :returns: ArrayJet of shape (3, 3).
+    """
+    def s(x):
+        return np.array([[0.0, -x[2], x[1]], [x[2], 0.0, -x[0]], [-x[1], x[0], 0.0]])
+    return ArrayJet(s(a.v), s(a.d1), s(a.d2))
+
+
+def acolumns(*cols):
+    """Stack 3-vector ArrayJets as the columns of a matrix.
+
+    :param cols: ArrayJets.
+    :returns: ArrayJet of shape (3, len(cols)).
+    """
+    return ArrayJet(np.column_stack([c.v for c in cols]), np.column_stack([c.d1 for c in cols]),
+                    np.column_stack([c.d2 for c in cols]))

@@ -6,6 +6,7 @@
     mass_kg: 3.5
     inertia_kgm2: [0.13, 0.13, 0.13]
     initial_position_m: [0.0, 0.0, 0.0]
+    initial_velocity_mps: [0.0, 0.0, 0.0]
     initial_yaw_rad: 0.0
     physics_rate_hz: 1000.0
     publish_rate_hz: 100.0

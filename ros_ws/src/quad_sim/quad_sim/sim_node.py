@@ -41,6 +41,8 @@ class SimNode(Node):
                                  'true diagonal inertia (kg m^2)', 3, positive=True)
         pos0 = declare_vector(self, 'initial_position_m', [0.0, 0.0, 0.0],
                               'initial position, world ENU (m)', 3)
+        vel0 = declare_vector(self, 'initial_velocity_mps', [0.0, 0.0, 0.0],
+                              'initial velocity, world ENU (m/s)', 3)
         yaw0 = declare(self, 'initial_yaw_rad', 0.0, 'initial yaw (rad)')
         physics_hz = declare(self, 'physics_rate_hz', 1000.0, 'RK4 integration rate (Hz)',
                              lo=1.0, hi=1e6)
@@ -71,7 +73,7 @@ class SimNode(Node):
         self.world_frame = declare(self, 'world_frame_id', 'world', 'world frame (ENU)')
         self.body_frame = 'quad%d/base_link' % quad_id
         self.pub_period_ns = int(round(1e9 / pub_hz))
-        initial = QuadState(p=pos0, q=yaw_quat(yaw0))
+        initial = QuadState(p=pos0, v=vel0, q=yaw_quat(yaw0))
         try:
             self.sim = QuadSimulator(VehicleParams(mass, tuple(inertia), max_f, max_t),
                                      initial, physics_hz, d1, d2, seed, fs)

@@ -1,0 +1,127 @@
+"""Controller cores built from parameters (no ROS imports).
+
+One table per core names each parameter, its default, its description (with units) and its
+range. The controller node declares exactly these (with descriptors) and the offline runner
+reads the same names from the YAML files, so both build identical cores.
+"""
+
+from dataclasses import dataclass
+
+from .adaptive import (AdaptiveParams, RobustAdaptiveController, SaturatedAdaptiveController,
+                       SaturatedParams)
+from .lqr import LqrParams, LqrTrackingController
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a core.
+
+    :param name: ROS parameter name.
+    :param field: field of the core's parameter dataclass.
+    :param description: description with units.
+    :param lo: inclusive lower bound, or None.
+    :param hi: inclusive upper bound, or None.
+    :param length: vector length for array parameters, else None.
+    """
+
+    name: str
+    field: str
+    description: str
+    lo: float = None
+    hi: float = None
+    length: int = None
+
+
+def _model(initial):
+    word = 'initial estimate of the' if initial else 'nominal'
+    return [Param('mass_kg', 'mass_kg', '%s mass used by the law (kg)' % word, lo=1e-3),
+            Param('inertia_kgm2', 'inertia_kgm2',
+                  '%s diagonal inertia (kg m^2)' % word, length=3)]
+
+
+def _adaptive_common():
+    return _model(True) + [
+        Param('mass_min_kg', 'mass_min_kg', 'lower mass bound m_min (kg), Assumption 1',
+              lo=1e-3),
+        Param('mass_max_kg', 'mass_max_kg', 'upper mass bound m_max (kg), Assumption 1',
+              lo=1e-3),
+        Param('inertia_min_kgm2', 'inertia_min_kgm2', 'lower inertia bound J_min (kg m^2)',
+              lo=1e-9),
+        Param('inertia_max_kgm2', 'inertia_max_kgm2', 'upper inertia bound J_max (kg m^2)',
+              lo=1e-9),
+        Param('d1_bound_mps2', 'd1_bound_mps2', 'force disturbance bound D1 (m/s^2)', lo=0.0),
+        Param('d2_bound_nm', 'd2_bound_nm', 'torque disturbance bound D2 (N m)', lo=0.0),
+        Param('accel_bound_mps2', 'accel_bound_mps2',
+              'bound Mp on each component of the reference acceleration (m/s^2)', lo=0.0),
+        Param('thrust_max_n', 'thrust_max_n', 'thrust bound M_f (N): f is clamped to it',
+              lo=1e-6),
+    ]
+
+
+def _gains(prefix, names):
+    text = {
+        'm1': 'bound M1 of sigma1 (m/s^2)', 'm2': 'bound M2 of sigma2 (m/s^2)',
+        'k1': 'position gain k1 (1/s)', 'k2': 'velocity gain k2', 'k3': 'attitude gain k3 (1/s)',
+        'k4': 'body-rate gain k4', 'k5': 'auxiliary attitude gain k5 (1/s)',
+        'gamma1': 'adaptation gain gamma1 of 1/m', 'gamma2': 'adaptation gain gamma2 of J or 1/J',
+        'gamma3': 'adaptation gain gamma3 of Pi', 'delta1': 'decay rate delta1 of delta(t) (1/s)',
+        'delta_floor': 'lower bound of delta(t) (0: the thesis, see the docs)',
+        'sigma3_slope': 'slope of sigma3 at zero',
+    }
+    return [Param('%s.%s' % (prefix, n), n, text[n],
+                  lo=0.0 if n == 'delta_floor' else 1e-12) for n in names]
+
+
+SPECS = {
+    'lqr': (LqrParams, LqrTrackingController, _model(False) + [
+        Param('lqr.q_pos', 'q_pos', 'Q1 weight per position error', lo=1e-9),
+        Param('lqr.q_vel', 'q_vel', 'Q1 weight per velocity error', lo=0.0),
+        Param('lqr.r_pos', 'r_pos', 'R1 weight per virtual input', lo=1e-9),
+        Param('lqr.q_att', 'q_att', 'Q2 weight per angle error', lo=1e-9),
+        Param('lqr.q_rate', 'q_rate', 'Q2 weight per angle-rate error', lo=0.0),
+        Param('lqr.r_att', 'r_att', 'R2 weight per attitude input', lo=1e-9),
+        Param('thrust_min_n', 'thrust_min_n', 'smallest thrust (N)', lo=0.0),
+        Param('thrust_max_n', 'thrust_max_n', 'largest thrust (N)', lo=1e-6),
+        Param('max_tilt_rad', 'max_tilt_rad', 'largest commanded tilt (rad)', lo=1e-3, hi=1.5),
+    ]),
+    'robust_adaptive': (AdaptiveParams, RobustAdaptiveController, _adaptive_common() + _gains(
+        'robust_adaptive', ('m1', 'm2', 'k1', 'k2', 'k3', 'k4', 'gamma1', 'gamma2', 'delta1',
+                            'delta_floor'))),
+    'saturated_robust_adaptive': (
+        SaturatedParams, SaturatedAdaptiveController, _adaptive_common() + [
+            Param('torque_max_nm', 'torque_max_nm', 'torque bound M_tau = M3 (N m)', lo=1e-9),
+        ] + _gains('saturated', ('m1', 'm2', 'k1', 'k2', 'k3', 'k4', 'k5', 'gamma1', 'gamma2',
+                                 'gamma3', 'delta1', 'delta_floor', 'sigma3_slope'))),
+}
+
+CONTROLLERS = tuple(SPECS)
+
+
+def build_controller(kind, get):
+    """Build the core ``kind`` with parameter values from ``get``.
+
+    :param kind: one of :data:`CONTROLLERS`.
+    :param get: callable ``get(param, default)`` returning the value of a :class:`Param`
+        (the node declares it; the offline runner looks it up).
+    :returns: a :class:`~quad_control.base.Controller`.
+    :raises ValueError: for an unknown kind or a parameter out of its range (named).
+    """
+    if kind not in SPECS:
+        raise ValueError('controller must be one of %s (got %r)' % (', '.join(CONTROLLERS), kind))
+    params_cls, ctrl_cls, specs = SPECS[kind]
+    defaults = params_cls()
+    values = {}
+    for p in specs:
+        v = get(p, getattr(defaults, p.field))
+        values[p.field] = tuple(v) if p.length else v
+    return ctrl_cls(params_cls(**values))
+
+
+def build_from_dict(params):
+    """Build the core named by ``params['controller']`` from a flat parameter dict.
+
+    :param params: flat dict as ROS would see it (nested keys joined with dots).
+    :returns: a :class:`~quad_control.base.Controller`.
+    """
+    return build_controller(params.get('controller', 'lqr'),
+                            lambda p, default: params.get(p.name, default))
