@@ -512,7 +512,8 @@ class RobustAdaptiveController(_AdaptiveBase):
         err[2] = float(wrap_angle(err[2]))
         return ControlOutput(f, tau, tuple(limits), {
             'e_p': e_p, 'q_err': qt, 'inv_mass_est': self.beta,
-            'inertia_est': self.a_hat.copy(), 'theta_err': err, 'omega_err': w_err})
+            'inertia_est': self.a_hat.copy(), 'theta_err': err, 'omega_err': w_err,
+            'mu': mu.v, 'mu_dot': mu.d1})
 
 
 class SaturatedAdaptiveController(_AdaptiveBase):
@@ -613,4 +614,4 @@ class SaturatedAdaptiveController(_AdaptiveBase):
             'e_p': e_p, 'q_err': qt, 'inv_mass_est': self.beta,
             'inv_inertia_est': self.theta_hat.copy(), 'inertia_est': 1.0 / self.theta_hat,
             'pi_est': self.pi_hat.copy(), 'q_aux': qa.copy(), 'tau_d': tau_d,
-            'theta_err': err, 'omega_err': w_err})
+            'theta_err': err, 'omega_err': w_err, 'mu': mu.v, 'mu_dot': mu.d1})

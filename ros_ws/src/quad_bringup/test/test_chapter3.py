@@ -1,0 +1,56 @@
+"""Chapter 3 scenario floors offline (issue 4) and one short node-graph run per adaptive core."""
+
+import itertools
+import os
+
+import numpy as np
+import pytest
+
+from quad_bringup.chapter3 import floors_pass, plot, read_bag, run_graph, run_offline, \
+    summary, truth
+
+_DOMAINS = itertools.count(60 + os.getpid() % 30)
+
+
+def test_theorem_3_1_flight_converges_with_the_mass_unknown():
+    a, _, _ = run_offline('robust_adaptive', 120.0)
+    m, J = truth()
+    s = summary(a, m, J)
+    ok, checks = floors_pass('robust_adaptive', s)
+    assert ok, checks
+    assert s['position_error_after_120s_m'] < 0.05
+    assert s['thrust_min_n'] > 0.0
+    beta = a['inv_mass_est']
+    assert np.all((beta >= 1.0 - 1e-12) & (beta <= 1.0 / 0.7 + 1e-12))   # m in [0.7, 1] kg
+    assert abs(s['final_mass_estimate_kg'] - m) < 0.02
+    assert np.all((a['inertia_est'] >= 0.03 - 1e-12) & (a['inertia_est'] <= 0.12 + 1e-12))
+
+
+def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
+    a, _, _ = run_offline('saturated_robust_adaptive', 120.0)
+    assert np.all(a['thrust'] > 0.0) and np.all(a['thrust'] <= 12.0)
+    assert np.all(np.abs(a['torque']) <= 0.05)
+    err = np.linalg.norm(a['p'] - a['pd'], axis=1)
+    assert np.all(np.isfinite(err)) and err.max() < 1.0          # bounded
+    assert err[-1] < 0.05
+    qv = np.linalg.norm(a['q_err'][:, 1:], axis=1)
+    assert qv[a['t'] >= 10.0].max() < 0.05                       # the thesis's 0.05 bound
+
+
+@pytest.mark.parametrize('kind', ['robust_adaptive', 'saturated_robust_adaptive'])
+def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, monkeypatch):
+    dom = next(_DOMAINS) % 100 + 1
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    graph, rtf = run_graph(kind, 3.0, 0.0, str(tmp_path), dom, progress=False)
+    assert rtf and rtf > 0.0
+    assert len(graph['t']) == 301 and graph['t'][-1] == pytest.approx(3.0)
+    off, _, _ = run_offline(kind, 3.0)
+    assert np.abs(graph['p'] - off['p']).max() < 1e-9
+    assert np.abs(graph['q_err'] - off['q_err']).max() < 1e-9
+    assert np.abs(graph['inv_mass_est'] - off['inv_mass_est']).max() < 1e-12
+    again = read_bag(str(tmp_path / 'bag'))
+    names = plot(again, off, kind, str(tmp_path))
+    assert len(names) == 4 and all((tmp_path / n).stat().st_size > 10000 for n in names)
+    log = (tmp_path / 'logs' / 'controller.log').read_text()
+    assert 'controller %s' % kind in log
