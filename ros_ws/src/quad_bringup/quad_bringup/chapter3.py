@@ -148,7 +148,7 @@ def compare(duration_s=120.0):
 
     :param duration_s: sim seconds.
     :returns: list of dicts (controller, rms_error_after_60s_m, peak_abs_torque_nm,
-        thrust_min_n, thrust_max_n, final_error_m).
+        thrust_min_n, thrust_max_n, final_error_m, final_mass_estimate_kg: NaN for the LQR).
     """
     rows = []
     for kind in ('lqr',) + ADAPTIVE:
@@ -162,7 +162,8 @@ def compare(duration_s=120.0):
                      'peak_abs_torque_nm': float(np.max(np.abs(a['torque']))),
                      'thrust_min_n': float(np.min(a['thrust'])),
                      'thrust_max_n': float(np.max(a['thrust'])),
-                     'final_error_m': float(err[-1])})
+                     'final_error_m': float(err[-1]),
+                     'final_mass_estimate_kg': float(1.0 / a['inv_mass_est'][-1])})
     return rows
 
 
@@ -172,13 +173,15 @@ def format_table(rows):
     :param rows: from :func:`compare`.
     :returns: str.
     """
-    head = '%-27s %14s %14s %16s %14s' % (
-        'controller', 'RMS err >60s m', 'peak |tau| Nm', 'thrust range N', 'final err m')
+    head = '%-27s %14s %14s %16s %14s %12s' % (
+        'controller', 'RMS err >60s m', 'peak |tau| Nm', 'thrust range N', 'final err m',
+        'final 1/beta')
     lines = [head, '-' * len(head)]
     for r in rows:
-        lines.append('%-27s %14.4g %14.4g %7.3f..%-7.3f %14.4g'
+        lines.append('%-27s %14.4g %14.4g %7.3f..%-7.3f %14.4g %12.4g'
                      % (r['controller'], r['rms_error_after_60s_m'], r['peak_abs_torque_nm'],
-                        r['thrust_min_n'], r['thrust_max_n'], r['final_error_m']))
+                        r['thrust_min_n'], r['thrust_max_n'], r['final_error_m'],
+                        r['final_mass_estimate_kg']))
     return '\n'.join(lines)
 
 
@@ -288,6 +291,10 @@ def plot(graph, offline, kind, out_dir):
     for r, style in runs:
         ax.plot(r['t'], r['thrust'], style, color='C0')
     ax.set_xlabel('t (s)')
+    bounds = FLOORS.get(kind, {})
+    if 'thrust_max_n' in bounds:
+        ax.axhline(bounds['thrust_max_n'], color='k', lw=0.8, ls=':', label='M_f')
+        ax.legend()
     ax.set_ylabel('f (N)')
     ax.set_title('Figure 3.%d: thrust f' % nums[2])
     save(fig, nums[2], 'thrust')
@@ -297,6 +304,9 @@ def plot(graph, offline, kind, out_dir):
             ax.plot(r['t'], r['torque'][:, j], style, color='C%d' % j,
                     label='tau%d' % (j + 1) if style == '-' or len(runs) == 1 else None)
     ax.set_xlabel('t (s)')
+    if 'max_abs_torque_nm' in bounds:
+        for sign in (1, -1):
+            ax.axhline(sign * bounds['max_abs_torque_nm'], color='k', lw=0.8, ls=':')
     ax.set_ylabel('tau (N m)')
     ax.set_title('Figure 3.%d: torque tau' % nums[3])
     ax.legend()

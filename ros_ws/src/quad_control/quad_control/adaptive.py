@@ -137,12 +137,12 @@ def quat_exp_step(q, nu, dt):
     :param dt: step (s).
     :returns: unit quaternion.
     """
+    nu = np.asarray(nu, dtype=float)
     n = float(np.linalg.norm(nu))
-    half = 0.5 * n * dt
     if n < 1e-12:
-        dq = np.array([1.0, 0.5 * dt * nu[0], 0.5 * dt * nu[1], 0.5 * dt * nu[2]])
-    else:
-        dq = np.concatenate([[math.cos(half)], math.sin(half) * np.asarray(nu) / n])
+        dq = np.concatenate([[1.0], 0.5 * dt * nu])
+    else:   # numpy functions: a non-finite rate propagates as NaN instead of raising
+        dq = np.concatenate([[np.cos(0.5 * n * dt)], np.sin(0.5 * n * dt) * nu / n])
     out = quat_mul(q, dq)
     return out / np.linalg.norm(out)
 
