@@ -65,6 +65,41 @@ def bench_offline(seconds=10.0):
     return physics, control
 
 
+def bench_controllers(seconds=5.0):
+    """Return the mean wall time of one ``compute`` call per controller core (us).
+
+    Each core flies the chapter3 scenario offline; only its ``compute`` calls are timed.
+
+    :param seconds: simulated seconds per core.
+    :returns: dict kind -> microseconds per call.
+    """
+    from quad_control.factory import CONTROLLERS
+    from quad_core.trajectories import make_trajectory
+
+    from .offline import run_lockstep
+    from .scenario import (controller_from_params, node_params, scenario_files,
+                           simulator_from_params)
+    files = scenario_files('chapter3')
+    sp = node_params(files, 'quad_sim')
+    out = {}
+    for kind in CONTROLLERS:
+        ctrl = controller_from_params(dict(node_params(files, 'quad_controller'),
+                                           controller=kind))
+        spent = [0.0, 0]
+
+        class Timed:
+            def compute(self, t, state, ref):
+                t0 = time.perf_counter()
+                r = ctrl.compute(t, state, ref)
+                spent[0] += time.perf_counter() - t0
+                spent[1] += 1
+                return r
+        run_lockstep(simulator_from_params(sp), Timed(), make_trajectory('chapter3'), seconds,
+                     100.0)
+        out[kind] = spent[0] / spent[1] * 1e6
+    return out
+
+
 def bench_graph(duration_s, domain_id, log_dir):
     """Run the lock-step graph and the bare relay; return a dict of figures.
 
@@ -173,10 +208,14 @@ def main(argv=None):
     ap.add_argument('--domain-id', type=int, default=77)
     a = ap.parse_args(argv)
     physics, control = bench_offline()
+    per_call = bench_controllers()
     g = bench_graph(a.duration, a.domain_id, tempfile.mkdtemp(prefix='quad-bench-'))
     rows = [('offline RK4 physics steps/s (simulator core)', '%.0f' % physics),
             ('offline closed-loop control steps/s (Ch.2, 1 kHz physics)', '%.0f' % control),
             ('offline real-time factor (Ch.2)', '%.1f' % (control / 100.0))]
+    for kind, us in per_call.items():
+        rows.append(('controller core %s: one compute() (us, chapter3 flight)' % kind,
+                     '%.0f' % us))
     for name in ('relay_ms', 'graph_ms'):
         lat = g[name]
         label = ('bare rclpy relay' if name == 'relay_ms' else 'node graph odom->cmd')
