@@ -321,16 +321,8 @@ def format_summary(title, s):
     :param s: dict from :func:`summary`.
     :returns: str.
     """
-    lines = [title]
-    for k, v in s.items():
-        if isinstance(v, float):
-            v = '%.6g' % v
-        elif isinstance(v, list):
-            v = ', '.join('%.5g' % x for x in v)
-        elif isinstance(v, dict):
-            v = ', '.join('%s %.2f s' % kv for kv in v.items()) or 'none'
-        lines.append('  %-32s %s' % (k, v))
-    return '\n'.join(lines)
+    from .metrics import format_summary as fmt
+    return fmt(title, s, 32)
 
 
 def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True):
@@ -350,7 +342,7 @@ def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True):
     from quad_core.trajectories import make_trajectory
 
     from .flight import Monitor, start_graph
-    from .procs import isolated_env, stop_all
+    from .procs import check_alive, isolated_env, stop_all
     from .scenario import scenario_files
     files = scenario_files(SCENARIO)
     if domain_id is None:
@@ -373,10 +365,7 @@ def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True):
         mon.announce_when_matched(ex)
         while procs['clock'].poll() is None:
             ex.spin_once(timeout_sec=0.05)
-            bad = [n for n, p in procs.items() if p.poll() is not None and n != 'clock']
-            if bad:
-                raise RuntimeError('process %s exited early:\n%s'
-                                   % (bad, procs[bad[0]].log_text()[-2000:]))
+            check_alive(procs)
             if mon.odom:
                 wall0 = wall0 or time.monotonic()
                 t_ns = max(mon.odom)

@@ -19,13 +19,37 @@ import numpy as np
 from quad_core.rotations import quat_yaw
 
 from .metrics import flight_summary, format_summary, sample_at
-from .procs import Process, isolated_env, node_command, ros_args, stop_all
+from .procs import Process, check_alive, isolated_env, node_command, ros_args, stop_all
 from .scenario import node_params, scenario_files
 
 READY_TOPIC = '/flight_monitor/ready'
 
 FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,
           'graph_vs_offline_m': 0.02}
+
+
+def announce_ready(node, subs, executor, timeout_s):
+    """Spin until every subscription has matched a publisher, then publish readiness.
+
+    :param node: the rclpy node owning ``subs``.
+    :param subs: subscriptions that must match.
+    :param executor: executor spinning ``node``.
+    :param timeout_s: longest wait in wall seconds.
+    :returns: (True if all matched in time, the latched :data:`READY_TOPIC` publisher).
+    """
+    from std_msgs.msg import Empty
+
+    from quad_core.qos import LATCHED_QOS
+    end = time.monotonic() + timeout_s
+    ok = False
+    while time.monotonic() < end:
+        ok = all(s.get_publisher_count() > 0 for s in subs)
+        if ok:
+            break
+        executor.spin_once(timeout_sec=0.05)
+    pub = node.create_publisher(Empty, READY_TOPIC, LATCHED_QOS)
+    pub.publish(Empty())
+    return ok, pub
 
 
 class Monitor:
@@ -63,18 +87,7 @@ class Monitor:
         :param timeout_s: longest wait in wall seconds.
         :returns: True if all matched in time.
         """
-        from std_msgs.msg import Empty
-
-        from quad_core.qos import LATCHED_QOS
-        end = time.monotonic() + timeout_s
-        ok = False
-        while time.monotonic() < end:
-            ok = all(s.get_publisher_count() > 0 for s in self.subs)
-            if ok:
-                break
-            executor.spin_once(timeout_sec=0.05)
-        self.ready_pub = self.node.create_publisher(Empty, READY_TOPIC, LATCHED_QOS)
-        self.ready_pub.publish(Empty())
+        ok, self.ready_pub = announce_ready(self.node, self.subs, executor, timeout_s)
         return ok
 
     def on_odom(self, msg):
@@ -201,10 +214,7 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     try:
         while procs['clock'].poll() is None:
             ex.spin_once(timeout_sec=0.05)
-            bad = [n for n, p in procs.items() if p.poll() is not None and n != 'clock']
-            if bad:
-                raise RuntimeError('process %s exited early:\n%s'
-                                   % (bad, procs[bad[0]].log_text()[-2000:]))
+            check_alive(procs)
             if mon.odom:
                 if wall0 is None:
                     wall0 = time.monotonic()

@@ -17,10 +17,9 @@ import time
 
 import numpy as np
 
+from .flight import READY_TOPIC, announce_ready
 from .formation import FormationConfigError, gain_warnings, load_formation
-from .procs import Process, isolated_env, node_command, ros_args, stop_all
-
-READY_TOPIC = '/flight_monitor/ready'
+from .procs import Process, check_alive, isolated_env, node_command, ros_args, stop_all
 
 
 def default_config():
@@ -203,18 +202,7 @@ class FormationMonitor:
         :param timeout_s: longest wall wait.
         :returns: True if all matched in time.
         """
-        from std_msgs.msg import Empty
-
-        from quad_core.qos import LATCHED_QOS
-        end = time.monotonic() + timeout_s
-        ok = False
-        while time.monotonic() < end:
-            ok = all(s.get_publisher_count() > 0 for s in self.subs)
-            if ok:
-                break
-            executor.spin_once(timeout_sec=0.05)
-        self.ready = self.node.create_publisher(Empty, READY_TOPIC, LATCHED_QOS)
-        self.ready.publish(Empty())
+        ok, self.ready = announce_ready(self.node, self.subs, executor, timeout_s)
         return ok
 
 
@@ -255,10 +243,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         mon.announce_when_matched(ex)
         while procs['clock'].poll() is None:
             ex.spin_once(timeout_sec=0.05)
-            bad = [k for k, p in procs.items() if p.poll() is not None and k != 'clock']
-            if bad:
-                raise RuntimeError('process %s exited early:\n%s'
-                                   % (bad, procs[bad[0]].log_text()[-3000:]))
+            check_alive(procs)
             if mon.t_ns and wall0 is None:
                 wall0 = time.monotonic()
             t = mon.t_ns * 1e-9

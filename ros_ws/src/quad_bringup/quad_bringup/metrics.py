@@ -47,14 +47,30 @@ def flight_summary(t, p, psi, thrust, reference, check_times=(20.0, 40.0, 60.0),
     return out
 
 
-def format_summary(title, summary):
+def format_value(v):
+    """Return a summary value as text: floats to 6 digits, lists joined, dicts as pairs.
+
+    :param v: value.
+    :returns: str.
+    """
+    if isinstance(v, float):
+        return '%.6g' % v
+    if isinstance(v, (list, tuple)):
+        return ', '.join(format_value(x) for x in v)
+    if isinstance(v, dict):
+        return ', '.join('%s %s' % (k, format_value(x)) for k, x in v.items()) or 'none'
+    return str(v)
+
+
+def format_summary(title, summary, width=28):
     """Return a printable block of a summary.
 
     :param title: heading.
-    :param summary: dict from :func:`flight_summary`.
+    :param summary: dict (from :func:`flight_summary` or the Chapter 3 summary).
+    :param width: width of the key column.
     :returns: str.
     """
     lines = [title]
     for k, v in summary.items():
-        lines.append('  %-28s %s' % (k, ('%.6g' % v) if isinstance(v, float) else v))
+        lines.append('  %-*s %s' % (width, k, format_value(v)))
     return '\n'.join(lines)

@@ -173,3 +173,17 @@ def stop_all(procs, timeout_s=5.0):
             out[p.pid] = None
         p.close()
     return out
+
+
+def check_alive(procs, except_names=('clock',), tail_chars=3000):
+    """Raise if a process of the graph has exited (other than those expected to end).
+
+    :param procs: dict name -> Process.
+    :param except_names: names allowed to have exited.
+    :param tail_chars: how much of the first dead process's log to include.
+    :raises RuntimeError: naming the dead processes, with the end of the first one's log.
+    """
+    bad = [n for n, p in procs.items() if p.poll() is not None and n not in except_names]
+    if bad:
+        raise RuntimeError('process %s exited early:\n%s'
+                           % (bad, procs[bad[0]].log_text()[-tail_chars:]))

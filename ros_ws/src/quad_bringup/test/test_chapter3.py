@@ -1,15 +1,10 @@
 """Chapter 3 scenario floors offline (issue 4) and one short node-graph run per adaptive core."""
 
-import itertools
-import os
-
 import numpy as np
 import pytest
 
 from quad_bringup.chapter3 import floors_pass, plot, read_bag, run_graph, run_offline, \
     summary, truth
-
-_DOMAINS = itertools.count(60 + os.getpid() % 30)
 
 
 def test_theorem_3_1_flight_converges_with_the_mass_unknown():
@@ -38,11 +33,8 @@ def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
 
 
 @pytest.mark.parametrize('kind', ['robust_adaptive', 'saturated_robust_adaptive'])
-def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, monkeypatch):
-    dom = next(_DOMAINS) % 100 + 1
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    graph, rtf = run_graph(kind, 3.0, 0.0, str(tmp_path), dom, progress=False)
+def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, domain_id):
+    graph, rtf = run_graph(kind, 3.0, 0.0, str(tmp_path), domain_id, progress=False)
     assert rtf and rtf > 0.0
     assert len(graph['t']) == 301 and graph['t'][-1] == pytest.approx(3.0)
     off, _, _ = run_offline(kind, 3.0)

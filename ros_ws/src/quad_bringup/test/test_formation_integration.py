@@ -7,9 +7,7 @@
 * a bad formation file stops the topology manager with a message naming the problem.
 """
 
-import itertools
 import json
-import os
 import signal
 import subprocess
 import time
@@ -24,20 +22,6 @@ from quad_bringup.formation import load_formation, run_estimators_offline, run_f
 from quad_bringup.formation_flight import FormationMonitor, default_config, start_formation
 from quad_bringup.procs import Process, isolated_env, node_command, ros_args, stop_all
 from quad_bringup.report import read_bag
-
-_DOMAINS = itertools.count(60 + os.getpid() % 30)
-
-
-@pytest.fixture
-def domain(monkeypatch):
-    """A fresh ROS domain kept to this machine, and an rclpy context in it."""
-    dom = next(_DOMAINS) % 100 + 1
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=dom)
-    yield dom, ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def test_formation_graph_converges_switches_and_survives_recorder_kill(domain, tmp_path):

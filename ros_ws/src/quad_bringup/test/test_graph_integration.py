@@ -4,8 +4,6 @@ Every process is started through :mod:`quad_bringup.procs` (as ``ros2 run`` woul
 in a ``finally`` block, also when an assertion fails.
 """
 
-import itertools
-import os
 import re
 import subprocess
 import time
@@ -24,20 +22,6 @@ from quad_bringup.scenario import scenario_files
 from quad_core.msgs import fill_wrench, odometry_to_state
 from quad_core.qos import COMMAND_QOS, STATE_QOS
 from quad_core.trajectories import make_trajectory
-
-_DOMAINS = itertools.count(20 + os.getpid() % 40)
-
-
-@pytest.fixture
-def domain(monkeypatch):
-    """A fresh ROS domain kept to this machine, and an rclpy context in it."""
-    dom = next(_DOMAINS) % 100 + 1
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=dom)
-    yield dom, ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def _spin_until(executor, cond, timeout_s):

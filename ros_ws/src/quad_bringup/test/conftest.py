@@ -1,0 +1,27 @@
+"""Fixtures of the integration tests: each test gets its own ROS domain kept to this machine."""
+
+import itertools
+import os
+
+import pytest
+import rclpy
+
+_DOMAINS = itertools.count(20 + os.getpid() % 40)
+
+
+@pytest.fixture
+def domain_id(monkeypatch):
+    """A fresh ROS domain id, set in the environment with discovery kept to localhost."""
+    dom = next(_DOMAINS) % 100 + 1
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    return dom
+
+
+@pytest.fixture
+def domain(domain_id):
+    """A fresh ROS domain and an rclpy context in it."""
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    yield domain_id, ctx
+    rclpy.try_shutdown(context=ctx)
