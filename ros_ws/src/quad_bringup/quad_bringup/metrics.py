@@ -56,7 +56,7 @@ def format_value(v):
     if isinstance(v, float):
         return '%.6g' % v
     if isinstance(v, (list, tuple)):
-        return ', '.join(format_value(x) for x in v)
+        return ', '.join(format_value(x) for x in v) or 'none'
     if isinstance(v, dict):
         return ', '.join('%s %s' % (k, format_value(x)) for k, x in v.items()) or 'none'
     return str(v)
