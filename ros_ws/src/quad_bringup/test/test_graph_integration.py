@@ -169,3 +169,42 @@ def test_bad_parameter_stops_node_naming_it(domain, pkg, exe, params, key):
     assert r.returncode != 0
     out = r.stdout + r.stderr
     assert key in out and 'Traceback' not in out, out
+
+
+def test_first_command_may_come_later_than_lockstep_wait(domain, tmp_path):
+    """Start-up discovery can be slow: the first command gets ``start_wait_s``, later ones
+    ``lockstep_wait_s``."""
+    dom, ctx = domain
+    env = isolated_env(dom)
+    files = scenario_files('chapter2')
+    pilot = _Pilot(ctx)
+    sim = Process(node_command('quad_sim', 'sim_node', ros_args(
+        namespace='/quad1', params_files=files,
+        params={'lockstep': True, 'lockstep_wait_s': 1.0, 'start_wait_s': 30.0})),
+        env, str(tmp_path / 'sim.log'))
+    clock = Process(node_command('quad_sim', 'sim_clock', ros_args(
+        params_files=files, use_sim_time=False,
+        params={'lockstep': True, 'real_time_factor': 0.0, 'duration_s': 0.5,
+                'odom_topics': ['/quad1/odom'], 'wait_for_topics': ['/quad1/odom']})),
+        env, str(tmp_path / 'clock.log'))
+    hover = 3.5 * 9.81
+    try:
+        assert _spin_until(pilot.ex, lambda: 0 in pilot.states, 30.0)
+        _spin_until(pilot.ex, lambda: False, 2.5)        # first command withheld 2.5 s
+        assert pilot.latest() == 0                        # the simulator waited for it
+        sent = None
+        end = time.monotonic() + 60.0
+        while clock.poll() is None and time.monotonic() < end:
+            if pilot.latest() != sent:
+                sent = pilot.latest()
+                if sent == 200_000_000:
+                    _spin_until(pilot.ex, lambda: False, 1.5)   # a later one withheld 1.5 s
+                pilot.send(hover)
+            _spin_until(pilot.ex, lambda: False, 0.005)
+    finally:
+        stop_all([clock, sim])
+        pilot.node.destroy_node()
+    log = sim.log_text()
+    assert 'no command for t=0.000 s' not in log, log
+    assert 'no command for t=0.200 s after 1.0 s wall' in log, log
+    assert re.search(r'final t=0\.500 s; .* late 1$', log, re.M), log

@@ -58,6 +58,10 @@ class EstimatorNode(Node):
                                 "wait for every in-neighbour's sample of each period")
         self.wait_s = declare(self, 'lockstep_wait_s', 2.0,
                               'longest wall wait for a neighbour sample (s)', lo=0.0)
+        self.start_wait_s = declare(self, 'start_wait_s', 30.0,
+                                    'longest wall wait for the first period (s): start-up '
+                                    'discovery of a large graph can take seconds', lo=0.0)
+        self.first_ns = None
         self.timeout_s = declare(self, 'neighbour_timeout_s', 0.5,
                                  'sample age (sim s) after which a neighbour counts as silent',
                                  lo=0.0)
@@ -164,6 +168,7 @@ class EstimatorNode(Node):
             return
         if self.t_ns is None:
             self.t_ns = self.target_ns - self.target_ns % self.period_ns
+            self.first_ns = self.t_ns
             self._publish()
         period, graphs = self.schedule
         while self.t_ns <= self.target_ns:
@@ -179,7 +184,8 @@ class EstimatorNode(Node):
                 now = time.monotonic()
                 if self.wait_started is None:
                     self.wait_started = now
-                if now - self.wait_started < self.wait_s:
+                limit = self.start_wait_s if self.t_ns == self.first_ns else self.wait_s
+                if now - self.wait_started < limit:
                     return
                 self.late += 1
             self.wait_started = None

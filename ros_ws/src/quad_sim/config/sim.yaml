@@ -20,6 +20,7 @@
     failsafe_rate_damping: 5.0
     lockstep: true
     lockstep_wait_s: 2.0
+    start_wait_s: 30.0
     world_frame_id: world
 /**/sim_clock:
   ros__parameters:

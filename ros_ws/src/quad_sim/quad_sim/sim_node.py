@@ -70,6 +70,9 @@ class SimNode(Node):
                                 'wait for the command of each published state before stepping')
         self.lockstep_wait_s = declare(self, 'lockstep_wait_s', 2.0,
                                        'longest wall time to wait for a command (s)', lo=0.0)
+        self.start_wait_s = declare(self, 'start_wait_s', 30.0,
+                                    'longest wall wait for the first command (s): start-up '
+                                    'discovery of a large graph can take seconds', lo=0.0)
         self.world_frame = declare(self, 'world_frame_id', 'world', 'world frame (ENU)')
         self.body_frame = 'quad%d/base_link' % quad_id
         self.pub_period_ns = int(round(1e9 / pub_hz))
@@ -130,11 +133,11 @@ class SimNode(Node):
         now = time.monotonic()
         if self.wait_started is None:
             self.wait_started = now
-        if now - self.wait_started >= self.lockstep_wait_s:
+        limit = self.lockstep_wait_s if self.sim.cmd_t_ns is not None else self.start_wait_s
+        if now - self.wait_started >= limit:
             self.late_commands += 1
             self.get_logger().warn('no command for t=%.3f s after %.1f s wall; stepping on '
-                                   '(%d late so far)' % (self.last_pub_ns * 1e-9,
-                                                         self.lockstep_wait_s,
+                                   '(%d late so far)' % (self.last_pub_ns * 1e-9, limit,
                                                          self.late_commands))
             return True
         return False
