@@ -172,12 +172,13 @@ def test_bad_parameter_stops_node_naming_it(domain, pkg, exe, params, key):
 
 
 def test_first_command_may_come_later_than_lockstep_wait(domain, tmp_path):
-    """Start-up discovery can be slow: the first command gets ``start_wait_s``, later ones
-    ``lockstep_wait_s``."""
+    """Start-up discovery can be slow: the first command gets ``start_wait_s`` (also while no
+    command publisher is discovered yet), later ones ``lockstep_wait_s``."""
     dom, ctx = domain
     env = isolated_env(dom)
     files = scenario_files('chapter2')
     pilot = _Pilot(ctx)
+    pilot.node.destroy_publisher(pilot.pub)         # the controller is not there yet
     sim = Process(node_command('quad_sim', 'sim_node', ros_args(
         namespace='/quad1', params_files=files,
         params={'lockstep': True, 'lockstep_wait_s': 1.0, 'start_wait_s': 30.0})),
@@ -190,8 +191,9 @@ def test_first_command_may_come_later_than_lockstep_wait(domain, tmp_path):
     hover = 3.5 * 9.81
     try:
         assert _spin_until(pilot.ex, lambda: 0 in pilot.states, 30.0)
-        _spin_until(pilot.ex, lambda: False, 2.5)        # first command withheld 2.5 s
+        _spin_until(pilot.ex, lambda: False, 2.5)        # no commander for 2.5 s
         assert pilot.latest() == 0                        # the simulator waited for it
+        pilot.pub = pilot.node.create_publisher(WrenchStamped, '/quad1/cmd_wrench', COMMAND_QOS)
         sent = None
         end = time.monotonic() + 60.0
         while clock.poll() is None and time.monotonic() < end:

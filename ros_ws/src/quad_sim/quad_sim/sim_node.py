@@ -9,8 +9,10 @@ Stepping: on each /clock tick the vehicle is integrated with RK4 at ``physics_ra
 the tick, and odometry is published at every multiple of ``1 / publish_rate_hz``. In lock-step
 mode (``lockstep: true``) the simulator does not integrate past a published state until it holds
 the command computed from that state (stamped with its time), or until ``lockstep_wait_s`` of
-wall time has passed, which is counted as a late command. Without a command publisher it does
-not wait. Command handling and the failsafe are those of :class:`quad_sim.dynamics`.
+wall time has passed (``start_wait_s`` for the first command), which is counted as a late
+command. Once its command publisher is gone it does not wait (the failsafe flies); before the
+first command it waits even without one, since at start a controller may just not be
+discovered yet. Command handling and the failsafe are those of :class:`quad_sim.dynamics`.
 """
 
 import time
@@ -128,8 +130,9 @@ class SimNode(Node):
             return True
         if self.sim.cmd_t_ns is not None and self.sim.cmd_t_ns >= self.last_pub_ns:
             return True
-        if self.cmd_sub.get_publisher_count() == 0:
-            return True
+        if self.cmd_sub.get_publisher_count() == 0 and self.sim.cmd_t_ns is not None:
+            return True     # the controller is gone: the failsafe flies (before the first
+            #                 command a controller may just not be discovered yet: wait)
         now = time.monotonic()
         if self.wait_started is None:
             self.wait_started = now
