@@ -166,6 +166,9 @@ def bench_graph(duration_s, domain_id, log_dir):
                     last = time.monotonic()
             wall = time.monotonic() - w0
             cpu = {n: cpu[n] - cpu0[n] for n in procs}
+            end_ns, deadline = int(round(duration_s * 1e9)), time.monotonic() + 2.0
+            while end_ns not in obs.cmd and time.monotonic() < deadline:   # drain the last
+                ex.spin_once(timeout_sec=0.01)
         finally:
             stop_all(procs.values())
             obs.node.destroy_node()
