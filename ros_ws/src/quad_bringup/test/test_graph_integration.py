@@ -161,6 +161,12 @@ def test_lost_commands_failsafe_then_motors_off(domain, tmp_path):
     ('quad_control', 'controller_node', {'trajectory': 'nope'}, 'trajectory'),
     ('quad_control', 'controller_node', {'controller': 'pid'}, 'controller'),
     ('quad_control', 'controller_node', {'max_tilt_rad': 1.6}, 'max_tilt_rad'),
+    ('quad_control', 'controller_node',
+     {'controller': 'saturated_robust_adaptive', 'saturated.m1': 4.0}, 'm1 + m2'),
+    ('quad_control', 'controller_node',
+     {'controller': 'robust_adaptive', 'mass_min_kg': 1.5}, 'mass_min_kg'),
+    ('quad_control', 'controller_node',
+     {'controller': 'robust_adaptive', 'robust_adaptive.k3': -1.0}, 'robust_adaptive.k3'),
 ])
 def test_bad_parameter_stops_node_naming_it(domain, pkg, exe, params, key):
     dom, _ = domain
