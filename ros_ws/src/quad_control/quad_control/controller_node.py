@@ -205,9 +205,16 @@ class ControllerNode(Node):
             self.pending = (t_ns, state)
             return
         self.pending = None
-        out = self.controller.compute(t_ns * 1e-9, state, ref)
+        try:
+            out = self.controller.compute(t_ns * 1e-9, state, ref)
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            self.get_logger().error('controller failed at t=%.3f s (%s); no command sent, the '
+                                    'vehicle failsafe takes over' % (t_ns * 1e-9, exc),
+                                    throttle_duration_sec=1.0)
+            return
         if not (math.isfinite(out.thrust) and np.all(np.isfinite(out.torque))):
-            self.get_logger().error('controller produced a non-finite command; not sent')
+            self.get_logger().error('controller produced a non-finite command; not sent',
+                                    throttle_duration_sec=1.0)
             return
         if out.limits:
             self.limit_steps += 1
