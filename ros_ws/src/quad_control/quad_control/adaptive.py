@@ -54,7 +54,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from quad_core.jets import (ArrayJet, acolumns, across, adot, anorm, askew, tanh_array)
+from quad_core.jets import ArrayJet, acolumns, across, adot, anorm, askew, asqrt, tanh_array
 from quad_core.rotations import E3, quat_conj, quat_mul, quat_to_rot, rot_to_euler, \
     rot_to_quat, skew, wrap_angle
 from quad_core.state import GRAVITY
@@ -87,7 +87,6 @@ def smooth_sign(g, delta):
     :returns: same kind as ``g``.
     """
     if isinstance(g, ArrayJet):
-        from quad_core.jets import asqrt
         return g / asqrt(g * g + ArrayJet.lift(delta) * delta)
     g = np.asarray(g, dtype=float)
     return g / np.sqrt(g * g + delta * delta)
@@ -343,6 +342,10 @@ def params_from_dict(cls, values):
     return cls(**kw)
 
 
+def _first_order(j):
+    return ArrayJet(j.v, j.d1)
+
+
 class _AdaptiveBase(Controller):
     """Shared position loop, desired attitude and bookkeeping of the Chapter 3 laws."""
 
@@ -418,6 +421,33 @@ class _AdaptiveBase(Controller):
         self.qd_prev = qd
         return Rd, wd, wd1, qd
 
+    def _limits(self, f, est, rate, lo, hi, saturated=False):
+        """Clamp f to M_f and name the active limits.
+
+        :param f: thrust from (3.21).
+        :param est: inertia estimate (a^ or theta^), ``rate`` its projected rate, ``lo`` and
+            ``hi`` its set.
+        :param saturated: the torque demand exceeded M_tau (Theorem 3.2).
+        :returns: (f, tuple of limit names).
+        """
+        limits = []
+        if f > self.params.thrust_max_n:
+            f = self.params.thrust_max_n
+            limits.append('thrust_max')
+        if saturated:
+            limits.append('torque_saturation')
+        if self.beta_dot == 0.0 and not self.beta_lo < self.beta < self.beta_hi:
+            limits.append('mass_projection')
+        if np.any((rate == 0.0) & ((est <= lo) | (est >= hi))):
+            limits.append('inertia_projection')
+        return f, tuple(limits)
+
+    @staticmethod
+    def _euler_error(R, R_target):
+        err = rot_to_euler(R) - rot_to_euler(R_target)
+        err[2] = float(wrap_angle(err[2]))
+        return err
+
     def _step_time(self, t):
         dt = 0.0 if self.t_prev is None else t - self.t_prev
         self.t_prev = t
@@ -442,10 +472,6 @@ class _AdaptiveBase(Controller):
         mu = (-self.params.k3 * eps + ArrayJet(Rt, Rt_dot).T @ ArrayJet(wd, wd1)
               + gain * (skew(E3).T @ (Mq.T @ (_first_order(Rm).T @ _first_order(G)))))
         return mu if aux is None else mu - aux
-
-
-def _first_order(j):
-    return ArrayJet(j.v, j.d1)
 
 
 class RobustAdaptiveController(_AdaptiveBase):
@@ -499,20 +525,12 @@ class RobustAdaptiveController(_AdaptiveBase):
                - p.d2_bound_nm * smooth_sign(w_err, dl))
         self.a_hat_dot = projection(self.a_hat, -p.gamma2 * (Y.T @ w_err), p.inertia_min_kgm2,
                                     p.inertia_max_kgm2)
-        limits = []
-        if f > p.thrust_max_n:
-            f = p.thrust_max_n
-            limits.append('thrust_max')
-        if self.beta_dot == 0.0 and not self.beta_lo < self.beta < self.beta_hi:
-            limits.append('mass_projection')
-        at_bound = (self.a_hat <= p.inertia_min_kgm2) | (self.a_hat >= p.inertia_max_kgm2)
-        if np.any((self.a_hat_dot == 0.0) & at_bound):
-            limits.append('inertia_projection')
-        err = rot_to_euler(R) - rot_to_euler(Rd.v)
-        err[2] = float(wrap_angle(err[2]))
-        return ControlOutput(f, tau, tuple(limits), {
+        f, limits = self._limits(f, self.a_hat, self.a_hat_dot, p.inertia_min_kgm2,
+                                 p.inertia_max_kgm2)
+        return ControlOutput(f, tau, limits, {
             'e_p': e_p, 'q_err': qt, 'inv_mass_est': self.beta,
-            'inertia_est': self.a_hat.copy(), 'theta_err': err, 'omega_err': w_err,
+            'inertia_est': self.a_hat.copy(), 'theta_err': self._euler_error(R, Rd.v),
+            'omega_err': w_err,
             'mu': mu.v, 'mu_dot': mu.d1})
 
 
@@ -597,20 +615,10 @@ class SaturatedAdaptiveController(_AdaptiveBase):
         self.pi_dot = p.gamma3 * B * w_err
         self.w_a_dot = -p.k4 * wa + self.theta_hat * (tau - tau_d)
         self.nu_a = nu
-        limits = []
-        if f > p.thrust_max_n:
-            f = p.thrust_max_n
-            limits.append('thrust_max')
-        if np.any(np.abs(tau_d) > p.torque_max_nm):
-            limits.append('torque_saturation')
-        if self.beta_dot == 0.0 and not self.beta_lo < self.beta < self.beta_hi:
-            limits.append('mass_projection')
-        at_bound = (self.theta_hat <= self.theta_lo) | (self.theta_hat >= self.theta_hi)
-        if np.any((self.theta_dot == 0.0) & at_bound):
-            limits.append('inertia_projection')
-        err = rot_to_euler(R) - rot_to_euler(Ra @ Rd.v)
-        err[2] = float(wrap_angle(err[2]))
-        return ControlOutput(f, tau, tuple(limits), {
+        f, limits = self._limits(f, self.theta_hat, self.theta_dot, self.theta_lo,
+                                 self.theta_hi, bool(np.any(np.abs(tau_d) > p.torque_max_nm)))
+        err = self._euler_error(R, Ra @ Rd.v)
+        return ControlOutput(f, tau, limits, {
             'e_p': e_p, 'q_err': qt, 'inv_mass_est': self.beta,
             'inv_inertia_est': self.theta_hat.copy(), 'inertia_est': 1.0 / self.theta_hat,
             'pi_est': self.pi_hat.copy(), 'q_aux': qa.copy(), 'tau_d': tau_d,
