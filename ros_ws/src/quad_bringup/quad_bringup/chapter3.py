@@ -25,11 +25,11 @@ import time
 
 import numpy as np
 
+from quad_control.base import LIMITS
+
 CHECK_TIMES = (20.0, 60.0, 120.0)
 FIGURES = {'robust_adaptive': (1, 2, 3, 4), 'saturated_robust_adaptive': (5, 6, 7, 8)}
 ADAPTIVE = tuple(FIGURES)
-LIMITS = ('thrust_min', 'thrust_max', 'tilt', 'torque_saturation', 'mass_projection',
-          'inertia_projection')
 SCENARIO = 'chapter3'
 OFF_NOMINAL = {'mass': 1.0 / 1.2, 'inertia': 1.0 / 1.3}
 FLOORS = {'robust_adaptive': {'position_error_after_120s_m': 0.05},

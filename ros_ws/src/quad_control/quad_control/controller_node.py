@@ -36,28 +36,8 @@ from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
 from quad_core.trajectories import RefSample, make_trajectory
 
+from .base import diagnostics_labels, diagnostics_values
 from .factory import CONTROLLERS, build_controller
-
-LIMITS = ('thrust_min', 'thrust_max', 'tilt', 'torque_saturation', 'mass_projection',
-          'inertia_projection')
-
-
-def diagnostics_labels(info):
-    """Return the labels of the ``adaptive_diagnostics`` array for a core's ``info``.
-
-    :param info: ``ControlOutput.info`` of an adaptive core.
-    :returns: list of str: ``t_s``, the estimates, the error quaternion, limit flags.
-    """
-    labels = ['t_s']
-    for key in DIAG_KEYS:
-        if key in info:
-            n = len(info[key]) if hasattr(info[key], '__len__') else 1
-            labels += [key] if n == 1 else ['%s_%s' % (key, c) for c in 'wxyz'[4 - n:]]
-    return labels + ['limit_' + name for name in LIMITS]
-
-
-DIAG_KEYS = ('inv_mass_est', 'inertia_est', 'inv_inertia_est', 'pi_est', 'q_err', 'q_aux',
-             'tau_d')
 
 
 def make_core(node, kind):
@@ -239,12 +219,7 @@ class ControllerNode(Node):
         if not self.diag.layout.dim:
             self.diag.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1)
                                     for n in diagnostics_labels(out.info)]
-        values = [t_ns * 1e-9]
-        for key in DIAG_KEYS:
-            if key in out.info:
-                values += [float(v) for v in np.atleast_1d(out.info[key])]
-        values += [1.0 if name in out.limits else 0.0 for name in LIMITS]
-        self.diag.data = values
+        self.diag.data = diagnostics_values(t_ns * 1e-9, out)
         self.diag_pub.publish(self.diag)
 
     def check_stale(self):
