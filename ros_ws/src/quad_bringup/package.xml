@@ -12,6 +12,10 @@
   <exec_depend>quad_control</exec_depend>
   <exec_depend>quad_estimator</exec_depend>
   <exec_depend>quad_topology</exec_depend>
+  <exec_depend>quad_offline</exec_depend>
+  <exec_depend>quad_recorder</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -20,18 +20,17 @@ setup(
     maintainer='Quadrotor tracking maintainers',
     maintainer_email='maintainers@quadrotor-tracking.org',
     description=(
-        'Scenario configs, the offline lock-step runner, the flight '
-        'orchestrator, reports and benchmarks.'),
+        'Scenario configs, graph descriptions, the harness that runs them, the flights, '
+        'reports and benchmarks.'),
     license='Apache-2.0',
     entry_points={'console_scripts': [
-        'flight = quad_bringup.flight:main',
-        'offline = quad_bringup.offline:main',
+        'flight = quad_bringup.chapter2:main',
+        'offline = quad_bringup.offline_cli:main',
         'benchmark = quad_bringup.benchmark:main',
         'bench_relay = quad_bringup.benchmark:relay_main',
-        'recorder = quad_bringup.recorder:main',
         'formation_flight = quad_bringup.formation_flight:main',
-        'report = quad_bringup.report:main',
+        'report = quad_bringup.formation_report:main',
         'chapter3 = quad_bringup.chapter3:main',
-        'chapter3_report = quad_bringup.chapter3:report_main',
+        'chapter3_report = quad_bringup.chapter3_report:report_main',
     ]},
 )

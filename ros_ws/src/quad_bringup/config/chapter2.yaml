@@ -3,7 +3,7 @@
 # from the all-zero initial state. m = 3.5 kg, J = diag(0.13, 0.13, 0.13) kg m^2, no
 # disturbance. The controller's nominal m and J are its own parameters (equal here).
 # Applied after the package defaults (quad_sim/config/sim.yaml, quad_control/config/lqr.yaml).
-/**/quad_sim:
+/**/sim_node:
   ros__parameters:
     mass_kg: 3.5
     inertia_kgm2: [0.13, 0.13, 0.13]
@@ -13,7 +13,7 @@
     publish_rate_hz: 100.0
     d1_bound_mps2: 0.0
     d2_bound_nm: 0.0
-/**/quad_controller:
+/**/controller_node:
   ros__parameters:
     controller: lqr
     control_rate_hz: 100.0

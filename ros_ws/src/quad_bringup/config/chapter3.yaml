@@ -16,7 +16,7 @@
 # its estimates at the middle of the bounds: 1/m from 0.85 kg, J from 0.075 kg m^2 per axis.
 # M_f = 12 N and M_tau = 0.05 N m (thesis). Gains are not printed by the thesis; these are
 # ours (quad_control/config/adaptive.yaml documents each).
-/**/quad_sim:
+/**/sim_node:
   ros__parameters:
     mass_kg: 0.85
     inertia_kgm2: [0.04856, 0.04856, 0.09801]
@@ -30,7 +30,7 @@
     disturbance_seed: 1
     max_thrust_n: 100.0
     max_torque_nm: 20.0
-/**/quad_controller:
+/**/controller_node:
   ros__parameters:
     controller: robust_adaptive
     control_rate_hz: 100.0

@@ -19,7 +19,24 @@ import time
 
 import numpy as np
 
-from .procs import Process, isolated_env, node_command, ros_args, stop_all
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+
+from quad_control.factory import CONTROLLERS
+from quad_core import names
+from quad_core.msgs import fill_odometry
+from quad_core.node_utils import run_node
+from quad_core.qos import COMMAND_QOS, STATE_QOS
+from quad_core.state import QuadState
+from quad_core.trajectories import make_trajectory
+from quad_offline.lockstep import controller_from_params, run_lockstep, simulator_from_params
+
+from .graph import GraphSpec, NodeSpec, single_vehicle_graph
+from .harness import Harness
+from .observers import VehicleObserver
+from .scenario import scenario_files, single_params
+from .single import fly_offline
 
 
 def _cpu_seconds(pgid):
@@ -44,25 +61,15 @@ def bench_offline(seconds=10.0):
     :param seconds: simulated seconds of each measurement.
     :returns: tuple of floats.
     """
-    from quad_core.state import QuadState
-    from quad_sim.dynamics import QuadSimulator, VehicleParams
-
-    from .offline import run_scenario
-    from .scenario import share_file
-    sim = QuadSimulator(VehicleParams(), QuadState())
+    sim = simulator_from_params({})
     sim.set_command(3.5 * 9.81, np.zeros(3), 0)
     n = int(seconds * 1000)
     t0 = time.perf_counter()
     for _ in range(n):
         sim.step()
     physics = n / (time.perf_counter() - t0)
-    files = [share_file('quad_sim', 'config', 'sim.yaml'),
-             share_file('quad_control', 'config', 'lqr.yaml'),
-             share_file('quad_bringup', 'config', 'chapter2.yaml')]
-    t0 = time.perf_counter()
-    run_scenario('chapter2', seconds, files)
-    control = seconds * 100 / (time.perf_counter() - t0)
-    return physics, control
+    _, _, wall = fly_offline('chapter2', seconds)
+    return physics, seconds * 100 / wall
 
 
 def bench_controllers(seconds=5.0):
@@ -73,18 +80,10 @@ def bench_controllers(seconds=5.0):
     :param seconds: simulated seconds per core.
     :returns: dict kind -> microseconds per call.
     """
-    from quad_control.factory import CONTROLLERS
-    from quad_core.trajectories import make_trajectory
-
-    from .offline import run_lockstep
-    from .scenario import (controller_from_params, node_params, scenario_files,
-                           simulator_from_params)
-    files = scenario_files('chapter3')
-    sp = node_params(files, 'quad_sim')
+    sp, cp = single_params(scenario_files('chapter3'))
     out = {}
     for kind in CONTROLLERS:
-        ctrl = controller_from_params(dict(node_params(files, 'quad_controller'),
-                                           controller=kind))
+        ctrl = controller_from_params(dict(cp, controller=kind))
         spent = [0.0, 0]
 
         class Timed:
@@ -100,97 +99,64 @@ def bench_controllers(seconds=5.0):
     return out
 
 
-def bench_graph(duration_s, domain_id, log_dir):
-    """Run the lock-step graph and the bare relay; return a dict of figures.
+class _RelayObserver(VehicleObserver):
+    """Observes the relay and feeds it: the odometry publisher lives on the harness node."""
+
+    def attach(self, node):
+        self.pub = node.create_publisher(Odometry, self.namespace + '/' + names.ODOM, STATE_QOS)
+        return super().attach(node)
+
+
+def bench_relay(domain_id, run_dir, n=2000):
+    """Return the odometry-to-command latencies (ms) through a bare rclpy relay process.
+
+    :param domain_id: ROS domain.
+    :param run_dir: run folder (logs).
+    :param n: messages.
+    :returns: numpy array.
+    """
+    relay = NodeSpec('relay', 'quad_bringup', 'bench_relay', use_sim_time=False)
+    graph = GraphSpec('relay', [relay], 0.0, 0.0, False, [], ['/bench'])
+    obs = _RelayObserver('/bench')
+    with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
+        pub = obs.pub
+        h.spin_until(lambda: False, 1.0)
+        msg, state = Odometry(), QuadState()
+        for k in range(1, n + 1):
+            fill_odometry(msg, k * 10_000_000, state, names.WORLD_FRAME, 'b')
+            pub.publish(msg)
+            h.spin_until(lambda: k * 10_000_000 in obs.cmd, 1.0)
+    return obs.latencies_ms()
+
+
+def bench_graph(duration_s, domain_id, run_dir):
+    """Run the Chapter 2 lock-step graph at full speed; return a dict of figures.
 
     :param duration_s: simulated seconds of the graph run.
     :param domain_id: ROS domain of the run.
-    :param log_dir: folder for process logs.
+    :param run_dir: run folder (logs).
     :returns: dict.
     """
-    import rclpy
-    from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
+    graph = single_vehicle_graph('chapter2', duration_s, 0.0)
+    obs = VehicleObserver(graph.namespaces[0])
+    cpu = {}
+    last = [0.0]
 
-    from quad_core.msgs import fill_odometry
-    from quad_core.qos import STATE_QOS
-    from quad_core.state import QuadState
-
-    from .flight import Monitor, start_graph
-    from .scenario import scenario_files
-    env = isolated_env(domain_id)
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=domain_id)
-    node = rclpy.create_node('benchmark', context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    out = {}
-    try:
-        # 1. bare relay baseline
-        relay = Process(node_command('quad_bringup', 'bench_relay',
-                                     ros_args(use_sim_time=False)),
-                        env, os.path.join(log_dir, 'relay.log'))
-        obs = Monitor('/bench', context=ctx)
-        ex.add_node(obs.node)
-        pub = node.create_publisher(Odometry, '/bench/odom', STATE_QOS)
-        try:
-            obs.announce_when_matched(ex)
-            time.sleep(1.0)
-            msg, state = Odometry(), QuadState()
-            for k in range(1, 2001):
-                fill_odometry(msg, k * 10_000_000, state, 'world', 'b')
-                pub.publish(msg)
-                end = time.monotonic() + 1.0
-                while k * 10_000_000 not in obs.cmd and time.monotonic() < end:
-                    ex.spin_once(timeout_sec=0.01)
-        finally:
-            stop_all([relay])
-            obs.node.destroy_node()
-        out['relay_ms'] = obs.latencies_ms()
-        # 2. the graph at full speed
-        files = scenario_files('chapter2')
-        obs = Monitor('/quad1', context=ctx)
-        ex.add_node(obs.node)
-        procs = start_graph('chapter2', files, duration_s, 0.0, env, log_dir)
-        obs.announce_when_matched(ex)
-        cpu0 = {n: _cpu_seconds(p.pid) for n, p in procs.items()}
-        try:
-            while not obs.odom and procs['clock'].poll() is None:
-                ex.spin_once(timeout_sec=0.05)
-            w0 = time.monotonic()
-            cpu, last = dict(cpu0), 0.0
-            while procs['clock'].poll() is None:
-                ex.spin_once(timeout_sec=0.05)
-                if time.monotonic() - last > 0.2:   # sample while every process is alive
-                    cpu = {n: max(cpu[n], _cpu_seconds(p.pid)) for n, p in procs.items()}
-                    last = time.monotonic()
-            wall = time.monotonic() - w0
-            cpu = {n: cpu[n] - cpu0[n] for n in procs}
-            end_ns, deadline = int(round(duration_s * 1e9)), time.monotonic() + 2.0
-            while end_ns not in obs.cmd and time.monotonic() < deadline:   # drain the last
-                ex.spin_once(timeout_sec=0.01)
-        finally:
-            stop_all(procs.values())
-            obs.node.destroy_node()
-        out['graph_ms'] = obs.latencies_ms()
-        out['rtf'] = duration_s / wall
-        out['cpu_pct'] = {n: 100.0 * c / wall for n, c in cpu.items()}
-        out['wall_s'] = wall
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
-    return out
+    def sample(h):
+        if time.monotonic() - last[0] > 0.2:   # sample while every process is alive
+            for name, p in h.procs.items():
+                cpu[name] = max(cpu.get(name, 0.0), _cpu_seconds(p.pid))
+            last[0] = time.monotonic()
+    with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
+        cpu0 = {name: _cpu_seconds(p.pid) for name, p in h.procs.items()}
+        run = h.run(on_spin=sample)
+    return {'graph_ms': obs.latencies_ms(), 'rtf': run.real_time_factor, 'wall_s': run.wall_s,
+            'cpu_pct': {n: 100.0 * (cpu.get(n, c0) - c0) / run.wall_s
+                        for n, c0 in cpu0.items()}}
 
 
 def relay_main(args=None):
     """Entry point of ``bench_relay``: republish each Odometry as a WrenchStamped at once."""
-    import rclpy
-    from geometry_msgs.msg import WrenchStamped
-    from nav_msgs.msg import Odometry
-
-    from quad_core.node_utils import run_node
-    from quad_core.qos import COMMAND_QOS, STATE_QOS
-
     def factory():
         node = rclpy.create_node('bench_relay')
         pub = node.create_publisher(WrenchStamped, '/bench/cmd_wrench', COMMAND_QOS)
@@ -212,7 +178,9 @@ def main(argv=None):
     a = ap.parse_args(argv)
     physics, control = bench_offline()
     per_call = bench_controllers()
-    g = bench_graph(a.duration, a.domain_id, tempfile.mkdtemp(prefix='quad-bench-'))
+    run_dir = tempfile.mkdtemp(prefix='quad-bench-')
+    g = bench_graph(a.duration, a.domain_id, os.path.join(run_dir, 'graph'))
+    g['relay_ms'] = bench_relay(a.domain_id, os.path.join(run_dir, 'relay'))
     rows = [('offline RK4 physics steps/s (simulator core)', '%.0f' % physics),
             ('offline closed-loop control steps/s (Ch.2, 1 kHz physics)', '%.0f' % control),
             ('offline real-time factor (Ch.2)', '%.1f' % (control / 100.0))]

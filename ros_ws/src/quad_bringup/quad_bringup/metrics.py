@@ -1,4 +1,4 @@
-"""Summaries of a single-vehicle flight, the same function for the offline and graph runs."""
+"""Summaries of a flight, the same functions for the offline and the node-graph runs (no ROS)."""
 
 import numpy as np
 
@@ -74,3 +74,64 @@ def format_summary(title, summary, width=28):
     for k, v in summary.items():
         lines.append('  %-*s %s' % (width, k, format_value(v)))
     return '\n'.join(lines)
+
+
+def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
+    """Return the Chapter 4 figures of a run (offline or node graph).
+
+    :param log: arrays as returned by :func:`quad_offline.lockstep.run_formation` (or read
+        from a bag by :func:`quad_bringup.formation_report.read_bag`).
+    :param offsets: d_i0, (n, 3).
+    :param est_deadline_s: time by which estimates should be within 5 cm.
+    :param window: interval of the formation-error RMS.
+    :returns: dict.
+    """
+    t = log['t']
+    est_err = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
+    form_err = np.linalg.norm(log['p'] - log['p0'][:, None, :] - offsets[None], axis=2)
+    after = t >= est_deadline_s - 1e-9
+    w = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    out = {
+        't_end_s': float(t[-1]),
+        'max_estimate_error_after_%gs_m' % est_deadline_s:
+            float(est_err[after].max()) if after.any() else None,
+        'estimate_settle_time_5cm_s': [
+            float(t[np.nonzero(est_err[:, i] > 0.05)[0][-1] + 1])
+            if (est_err[:, i] > 0.05).any() and np.nonzero(est_err[:, i] > 0.05)[0][-1] + 1
+            < len(t) else (0.0 if not (est_err[:, i] > 0.05).any() else None)
+            for i in range(est_err.shape[1])],
+        'max_yaw_estimate_error_after_%gs_rad' % est_deadline_s:
+            float(np.abs(log['est_psi'] - log['psi0'][:, None])[after].max())
+            if after.any() else None,
+        'formation_error_rms_%g_%gs_m' % window:
+            [float(np.sqrt(np.mean(form_err[w, i] ** 2))) for i in range(form_err.shape[1])]
+            if w.any() else None,
+        'thrust_min_n': float(np.min(log['thrust'])),
+        'thrust_max_n': float(np.max(log['thrust'])),
+        'graph_switches': int(np.count_nonzero(np.diff(log['graph']))),
+    }
+    return out
+
+
+FORMATION_FLOORS = {'estimate_within_5cm_by_3s': 0.05, 'offline_formation_rms_m': 0.02,
+                    'graph_formation_rms_m': 0.05}
+
+
+def formation_floors_pass(metrics):
+    """Return whether the Chapter 4 floors hold in a report's metrics.
+
+    :param metrics: from :func:`quad_bringup.formation_report.make_report`.
+    :returns: bool.
+    """
+    ok = True
+    for run, rms_floor in (('graph', FORMATION_FLOORS['graph_formation_rms_m']),
+                           ('offline', FORMATION_FLOORS['offline_formation_rms_m'])):
+        m = metrics.get(run)
+        if not m:
+            ok = False
+            continue
+        e = m.get('max_estimate_error_after_3s_m')
+        rms = m.get('formation_error_rms_10_20s_m')
+        ok = ok and e is not None and e < FORMATION_FLOORS['estimate_within_5cm_by_3s']
+        ok = ok and rms is not None and max(rms) <= rms_floor
+    return ok

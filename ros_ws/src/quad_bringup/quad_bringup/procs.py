@@ -12,6 +12,8 @@ import signal
 import subprocess
 import time
 
+from ament_index_python.packages import get_package_prefix
+
 
 def executable_path(package, executable):
     """Return the installed executable of a package.
@@ -20,7 +22,6 @@ def executable_path(package, executable):
     :param executable: executable name.
     :returns: absolute path.
     """
-    from ament_index_python.packages import get_package_prefix
     return os.path.join(get_package_prefix(package), 'lib', package, executable)
 
 
@@ -173,17 +174,3 @@ def stop_all(procs, timeout_s=5.0):
             out[p.pid] = None
         p.close()
     return out
-
-
-def check_alive(procs, except_names=('clock',), tail_chars=3000):
-    """Raise if a process of the graph has exited (other than those expected to end).
-
-    :param procs: dict name -> Process.
-    :param except_names: names allowed to have exited.
-    :param tail_chars: how much of the first dead process's log to include.
-    :raises RuntimeError: naming the dead processes, with the end of the first one's log.
-    """
-    bad = [n for n, p in procs.items() if p.poll() is not None and n not in except_names]
-    if bad:
-        raise RuntimeError('process %s exited early:\n%s'
-                           % (bad, procs[bad[0]].log_text()[-tail_chars:]))

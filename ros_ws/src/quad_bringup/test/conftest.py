@@ -4,7 +4,6 @@ import itertools
 import os
 
 import pytest
-import rclpy
 
 _DOMAINS = itertools.count(20 + os.getpid() % 40)
 
@@ -16,12 +15,3 @@ def domain_id(monkeypatch):
     monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     return dom
-
-
-@pytest.fixture
-def domain(domain_id):
-    """A fresh ROS domain and an rclpy context in it."""
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=domain_id)
-    yield domain_id, ctx
-    rclpy.try_shutdown(context=ctx)

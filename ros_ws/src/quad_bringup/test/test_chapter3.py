@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
-from quad_bringup.chapter3 import floors_pass, plot, read_bag, run_graph, run_offline, \
-    summary, truth
+from quad_bringup.chapter3 import run_graph, run_offline
+from quad_bringup.chapter3_report import floors_pass, plot, read_bag, summary, truth
 
 
+@pytest.mark.slow
 def test_theorem_3_1_flight_converges_with_the_mass_unknown():
     a, _, _ = run_offline('robust_adaptive', 120.0)
     m, J = truth()
@@ -21,6 +22,7 @@ def test_theorem_3_1_flight_converges_with_the_mass_unknown():
     assert np.all((a['inertia_est'] >= 0.03 - 1e-12) & (a['inertia_est'] <= 0.12 + 1e-12))
 
 
+@pytest.mark.slow
 def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
     a, _, _ = run_offline('saturated_robust_adaptive', 120.0)
     assert np.all(a['thrust'] > 0.0) and np.all(a['thrust'] <= 12.0)
@@ -32,6 +34,7 @@ def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
     assert qv[a['t'] >= 10.0].max() < 0.05                       # the thesis's 0.05 bound
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize('kind', ['robust_adaptive', 'saturated_robust_adaptive'])
 def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, domain_id):
     graph, rtf = run_graph(kind, 3.0, 0.0, str(tmp_path), domain_id, progress=False)

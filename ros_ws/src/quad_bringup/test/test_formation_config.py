@@ -6,8 +6,11 @@ import numpy as np
 import pytest
 import yaml
 
-from quad_bringup.formation import (FormationConfigError, formation_metrics, gain_warnings,
-                                    load_formation, run_formation_offline)
+from quad_bringup.metrics import formation_metrics
+from quad_bringup.scenario import formation_config as load_formation
+from quad_core.config import ConfigError
+from quad_offline.lockstep import run_formation
+from quad_topology.formation_config import gain_warnings
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'quad_topology', 'config',
                       'formation.yaml')
@@ -46,7 +49,7 @@ def test_default_config_loads_without_warnings():
 def test_bad_config_names_the_problem(tmp_path, mutate, msg):
     doc = _doc()
     mutate(doc)
-    with pytest.raises(FormationConfigError, match=msg):
+    with pytest.raises(ConfigError, match=msg):
         load_formation(_write(tmp_path, doc))
 
 
@@ -57,9 +60,10 @@ def test_low_gain_is_warned(tmp_path):
     assert len(warns) == 1 and 'beta1' in warns[0]
 
 
+@pytest.mark.slow
 def test_offline_formation_floors():
     cfg = load_formation(CONFIG)
-    log = run_formation_offline(cfg, 20.0)
+    log = run_formation(cfg, 20.0)
     m = formation_metrics(log, cfg['offsets'])
     assert m['max_estimate_error_after_3s_m'] < 0.05
     assert max(m['formation_error_rms_10_20s_m']) <= 0.02

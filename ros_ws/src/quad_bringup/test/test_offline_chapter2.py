@@ -3,9 +3,10 @@
 import os
 
 import numpy as np
+import pytest
 
 from quad_bringup.metrics import flight_summary
-from quad_bringup.offline import run_scenario
+from quad_bringup.single import fly_offline
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config')
 
@@ -17,8 +18,9 @@ def _files():
             os.path.join(CONFIG, 'chapter2.yaml')]
 
 
+@pytest.mark.slow
 def test_chapter2_offline_floors():
-    log, traj = run_scenario('chapter2', 60.0, _files())
+    log, traj, _ = fly_offline('chapter2', 60.0, files=_files())
     s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj)
     assert s['max_error_after_20s_m'] < 1e-3
     assert s['thrust_min_n'] > 0.0

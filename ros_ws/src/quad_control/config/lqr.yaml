@@ -2,7 +2,7 @@
 # Q1 = diag(q_pos I3, q_vel I3), R1 = r_pos I3; Q2 = diag(q_att I3, q_rate I3), R2 = r_att I3.
 # The thesis does not print its weights; these give position poles at about -1.35 +- 1.15j and
 # attitude poles at about -3.5 +- 2.7j (rad/s).
-/**/quad_controller:
+/**/controller_node:
   ros__parameters:
     controller: lqr
     control_rate_hz: 100.0

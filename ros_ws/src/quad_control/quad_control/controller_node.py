@@ -26,18 +26,19 @@ import math
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 import numpy as np
 
-from quad_core.msgs import fill_wrench, odometry_to_state, reference_from_msg
-from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
+from quad_core import names
+from quad_core.msgs import fill_labelled, fill_wrench, odometry_to_state, reference_from_msg
+from quad_core.node_utils import ConfigError, declare_param, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
 from quad_core.trajectories import RefSample, make_trajectory
 
 from .base import diagnostics_labels, diagnostics_values
-from .factory import CONTROLLERS, build_controller
+from .factory import CONTROLLERS, NODE_PARAMS, build_controller
 
 
 def make_core(node, kind):
@@ -47,48 +48,31 @@ def make_core(node, kind):
     :param kind: one of :data:`quad_control.factory.CONTROLLERS`.
     :returns: a :class:`~quad_control.base.Controller`.
     """
-    def get(p, default):
-        if p.length:
-            return declare_vector(node, p.name, default, p.description, p.length,
-                                  positive=True)
-        return declare(node, p.name, default, p.description, lo=p.lo, hi=p.hi)
-    try:
-        return build_controller(kind, get)
-    except ValueError as exc:
-        if isinstance(exc, ConfigError):
-            raise
-        raise ConfigError(str(exc))
+    return build_controller(kind, lambda p, default: declare_param(node, p, default))
 
 
 class ControllerNode(Node):
     """The controller node; see the module docstring."""
 
     def __init__(self):
-        super().__init__('quad_controller')
-        kind = declare(self, 'controller', 'lqr', 'controller core: %s' % ', '.join(CONTROLLERS))
+        super().__init__('controller_node')
+        own = {p.name: p for p in NODE_PARAMS}
+        kind = declare_param(self, own['controller'])
         if kind not in CONTROLLERS:
             raise ConfigError('parameter controller must be one of %s (got %r)'
                               % (CONTROLLERS, kind))
         self.controller = make_core(self, kind)
         self.adaptive = kind != 'lqr'
-        rate = declare(self, 'control_rate_hz', 100.0, 'control rate in sim time (Hz)',
-                       lo=0.1, hi=1e5)
+        v = {name: declare_param(self, p) for name, p in own.items() if name != 'controller'}
+        rate = v['control_rate_hz']
         self.period_ns = int(round(1e9 / rate))
-        self.source = declare(self, 'reference_source', 'trajectory',
-                              'trajectory (built-in, by name) or topic')
-        name = declare(self, 'trajectory', 'chapter2', 'built-in trajectory name')
-        self.odom_timeout_s = declare(self, 'odom_timeout_s', 0.5,
-                                      'odometry age (sim s) after which commanding stops',
-                                      lo=0.0)
-        self.ref_timeout_s = declare(self, 'reference_timeout_s', 0.5,
-                                     'reference age (sim s) after which the vehicle holds',
-                                     lo=0.0)
-        self.frame = declare(self, 'body_frame_id', 'base_link', 'frame of the command')
-        self.offset = np.array(declare_vector(self, 'formation_offset_m', [0.0, 0.0, 0.0],
-                                              'offset d_i0 added to the reference (m)', 3))
-        self.wait_ref = declare(self, 'wait_for_reference', True,
-                                'topic reference: the command for state t waits for the '
-                                'reference stamped t (lock-step)')
+        self.source = v['reference_source']
+        name = v['trajectory']
+        self.odom_timeout_s = v['odom_timeout_s']
+        self.ref_timeout_s = v['reference_timeout_s']
+        self.frame = v['body_frame_id']
+        self.offset = np.array(v['formation_offset_m'])
+        self.wait_ref = v['wait_for_reference']
         if self.source == 'trajectory':
             try:
                 self.trajectory = make_trajectory(name)
@@ -96,7 +80,7 @@ class ControllerNode(Node):
                 raise ConfigError('parameter trajectory: %s' % exc)
         elif self.source == 'topic':
             self.trajectory = None
-            self.create_subscription(JointTrajectory, 'reference', self.on_reference,
+            self.create_subscription(JointTrajectory, names.REFERENCE, self.on_reference,
                                      ESTIMATE_QOS)
         else:
             raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
@@ -105,13 +89,15 @@ class ControllerNode(Node):
         self.ref_ns = None
         self.hold = None
         self.pending = None
-        self.pub = self.create_publisher(WrenchStamped, 'cmd_wrench', COMMAND_QOS)
-        self.att_pub = self.create_publisher(Vector3Stamped, 'attitude_error', STATUS_QOS)
+        self.pub = self.create_publisher(WrenchStamped, names.CMD_WRENCH, COMMAND_QOS)
+        self.att_pub = self.create_publisher(Vector3Stamped, names.ATTITUDE_ERROR, STATUS_QOS)
         self.att = Vector3Stamped()
-        self.diag_pub = (self.create_publisher(Float64MultiArray, 'adaptive_diagnostics',
+        self.diag_pub = (self.create_publisher(Float64MultiArray,
+                                               names.ADAPTIVE_DIAGNOSTICS,
                                                STATUS_QOS) if self.adaptive else None)
         self.diag = Float64MultiArray()
-        self.create_subscription(Odometry, 'odom', self.on_odom, STATE_QOS)
+        self.diag_labels = None
+        self.create_subscription(Odometry, names.ODOM, self.on_odom, STATE_QOS)
         self.create_timer(0.1, self.check_stale)
         self.cmd = WrenchStamped()
         self.next_ns = None
@@ -216,10 +202,9 @@ class ControllerNode(Node):
         self.next_ns = base + self.period_ns
 
     def _publish_diagnostics(self, t_ns, out):
-        if not self.diag.layout.dim:
-            self.diag.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1)
-                                    for n in diagnostics_labels(out.info)]
-        self.diag.data = diagnostics_values(t_ns * 1e-9, out)
+        if self.diag_labels is None:
+            self.diag_labels = diagnostics_labels(out.info)
+        fill_labelled(self.diag, self.diag_labels, diagnostics_values(t_ns * 1e-9, out))
         self.diag_pub.publish(self.diag)
 
     def check_stale(self):

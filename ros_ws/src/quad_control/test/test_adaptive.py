@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from quad_bringup.offline import run_lockstep
 from quad_control.adaptive import (AdaptiveParams, RobustAdaptiveController,
                                    SaturatedAdaptiveController, SaturatedParams,
                                    body_rate_jet, desired_rotation, heading_jets, projection,
@@ -16,7 +15,6 @@ from quad_core.jets import ArrayJet, anorm
 from quad_core.rotations import quat_conj, quat_mul, quat_to_rot, rot_to_quat, yaw_quat
 from quad_core.state import QuadState
 from quad_core.trajectories import make_trajectory
-from quad_sim.dynamics import QuadSimulator, VehicleParams
 
 TRUE_J = (0.04856, 0.04856, 0.09801)
 
@@ -119,37 +117,6 @@ def test_quaternion_error_is_identity_when_attitude_equals_desired(cls):
     c.reset()
     out = c.compute(5.0, QuadState(state.p, state.v, qd, np.zeros(3)), ref)
     assert np.allclose(out.info['q_err'], [1.0, 0.0, 0.0, 0.0], atol=1e-12)
-
-
-def test_mu_dot_matches_the_closed_loop_derivative():
-    """With exact parameters and no disturbance, mu' is the derivative of mu along the flight."""
-    traj, _, init = _ref_state()
-    sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 10000.0)
-    c = RobustAdaptiveController(AdaptiveParams(inertia_kgm2=TRUE_J, gamma1=1e-9,
-                                                gamma2=1e-9))
-    infos = []
-    run_lockstep(sim, c, traj, 1.0, 10000.0,
-                 on_step=lambda t, s, r, o: infos.append(o.info))
-    mu = np.array([i['mu'] for i in infos])
-    mu_dot = np.array([i['mu_dot'] for i in infos])
-    fd = (mu[2:] - mu[:-2]) / 2e-4
-    k = slice(5000, 9000)
-    scale = np.abs(mu_dot[1:-1][k]).max()
-    assert scale > 1e-3
-    assert np.abs(fd[k] - mu_dot[1:-1][k]).max() < 0.02 * scale
-
-
-@pytest.mark.parametrize('cls', [RobustAdaptiveController, SaturatedAdaptiveController])
-def test_closed_loop_converges_with_exact_parameters(cls):
-    traj, _, init = _ref_state()
-    sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 1000.0)
-    params = (AdaptiveParams if cls is RobustAdaptiveController else SaturatedParams)(
-        mass_kg=0.85, inertia_kgm2=TRUE_J)
-    log = run_lockstep(sim, cls(params), traj, 60.0, 100.0)
-    err = np.linalg.norm(log['p'] - log['pd'], axis=1)
-    assert err[0] > 0.3
-    assert err[-1] < 0.02 and err[-1] < err[0] / 20.0
-    assert np.all(log['thrust'] > 0.0)
 
 
 def test_thrust_condition_and_lemma_1_are_enforced():

@@ -1,4 +1,5 @@
-"""The Chapter 2 controller core: gains against closed forms, attitude, closed loop."""
+"""The Chapter 2 controller core: gains against closed forms, desired attitude, bad params
+(closed loops with the simulator are tested in quad_offline)."""
 
 import math
 
@@ -6,11 +7,8 @@ import numpy as np
 import pytest
 
 from quad_control.lqr import LqrParams, LqrTrackingController, double_integrator, lqr_gain
-from quad_core.rotations import euler_to_rot, rot_to_quat
-from quad_core.state import QuadState
+from quad_core.rotations import euler_to_rot
 from quad_core.trajectories import make_trajectory
-from quad_sim.dynamics import QuadSimulator, VehicleParams
-from quad_bringup.offline import run_lockstep
 
 
 @pytest.mark.parametrize('q1,q2,r', [(10.0, 1.0, 1.0), (400.0, 10.0, 2.0), (1.0, 0.0, 0.1)])
@@ -57,34 +55,6 @@ def test_desired_attitude_derivatives_match_finite_differences():
     f = [c.desired_attitude(alpha(t), *dalpha(t), tr.sample(t))[0] for t in (t0 - h, t0, t0 + h)]
     assert np.allclose(th1, (f[2] - f[0]) / (2 * h), atol=1e-6)
     assert np.allclose(th2, (f[2] - 2 * f[1] + f[0]) / h ** 2, atol=1e-3)
-
-
-def _fly(traj, initial, duration, params=None, vehicle=None):
-    sim = QuadSimulator(vehicle or VehicleParams(), initial)
-    return run_lockstep(sim, LqrTrackingController(params), traj, duration, 100.0)
-
-
-def test_closed_loop_converges_to_hover():
-    init = QuadState(p=np.array([1.0, -1.0, 0.0]), q=rot_to_quat(euler_to_rot(0.2, -0.1, 0.5)))
-    log = _fly(make_trajectory('hover'), init, 15.0)
-    err = np.linalg.norm(log['p'] - log['pd'], axis=1)
-    assert err[0] > 1.0 and err[-1] < 1e-4
-    assert abs(log['psi'][-1]) < 1e-4
-
-
-def test_tilt_limit_keeps_pitch_away_from_singularity():
-    init = QuadState(p=np.array([30.0, 0.0, 1.0]))
-    p = LqrParams(max_tilt_rad=0.5)
-    tilts = []
-    sim = QuadSimulator(VehicleParams(), init)
-    run_lockstep(sim, LqrTrackingController(p), make_trajectory('hover'), 30.0, 100.0,
-                 on_step=lambda t, s, r, o: tilts.append(
-                     (math.acos(np.clip(1 - 2 * (s.q[1] ** 2 + s.q[2] ** 2), -1, 1)),
-                      bool(o.limits))))
-    tilts = np.array(tilts)
-    assert tilts[:, 1].any()                    # the limit was active
-    assert tilts[:, 0].max() < 0.5 + 0.1        # and respected (small transient overshoot)
-    assert np.linalg.norm(sim.state.p - [0.0, 0.0, 1.0]) < 0.05
 
 
 def test_bad_params_are_named():

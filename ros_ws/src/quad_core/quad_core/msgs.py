@@ -211,3 +211,31 @@ def reference_from_msg(msg):
     return stamp_to_ns(msg.header.stamp), RefSample(
         vals[0, :3].copy(), vals[1, :3].copy(), vals[2, :3].copy(), vals[3, :3].copy(),
         vals[4, :3].copy(), float(vals[0, 3]), float(vals[1, 3]), float(vals[2, 3]))
+
+
+def fill_labelled(msg, labels, values):
+    """Fill a std_msgs/Float64MultiArray with one labelled dimension per entry.
+
+    The layout used by ``/leader/bounds`` and ``adaptive_diagnostics``: ``layout.dim[k]`` has
+    label ``labels[k]``, size 1 and stride 1; ``data[k]`` is its value.
+
+    :param msg: Float64MultiArray to fill.
+    :param labels: entry names.
+    :param values: entry values (floats).
+    :returns: the message.
+    """
+    from std_msgs.msg import MultiArrayDimension
+    if len(msg.layout.dim) != len(labels) or any(
+            d.label != n for d, n in zip(msg.layout.dim, labels)):
+        msg.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1) for n in labels]
+    msg.data = [float(v) for v in values]
+    return msg
+
+
+def labelled_values(msg):
+    """Return the dict label -> value of a labelled Float64MultiArray (:func:`fill_labelled`).
+
+    :param msg: Float64MultiArray (also a deserialised bag message).
+    :returns: dict.
+    """
+    return {d.label: float(v) for d, v in zip(msg.layout.dim, msg.data)}

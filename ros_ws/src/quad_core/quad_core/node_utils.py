@@ -18,11 +18,12 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from .config import ConfigError
+
 CONFIG_EXIT_CODE = 2
 
-
-class ConfigError(ValueError):
-    """A parameter or configuration file is malformed; the message names the key."""
+__all__ = ['CONFIG_EXIT_CODE', 'ConfigError', 'declare', 'declare_vector', 'declare_param',
+           'declare_table', 'make_executor', 'run_node']
 
 
 def declare(node, name, default, description, lo=None, hi=None, read_only=True):
@@ -78,6 +79,30 @@ def declare_vector(node, name, default, description, length, positive=False):
     return [float(v) for v in value]
 
 
+def declare_param(node, p, default=None):
+    """Declare one table entry (:class:`quad_core.config.Param`) and return its value.
+
+    :param node: rclpy node.
+    :param p: the Param.
+    :param default: default to use when ``p.default`` is None (a core's dataclass default).
+    :returns: the value.
+    """
+    d = p.default if p.default is not None else default
+    if p.length is not None:
+        return declare_vector(node, p.name, d, p.description, p.length, positive=p.positive)
+    return declare(node, p.name, d, p.description, lo=p.lo, hi=p.hi)
+
+
+def declare_table(node, table):
+    """Declare every parameter of a table; return name -> value.
+
+    :param node: rclpy node.
+    :param table: iterable of :class:`quad_core.config.Param`.
+    :returns: dict.
+    """
+    return {p.name: declare_param(node, p) for p in table}
+
+
 def make_executor(context=None):
     """Return the executor the nodes spin with.
 
@@ -106,8 +131,9 @@ def run_node(factory, args=None, spin=None):
     SIGINT and SIGTERM only set a stop flag that the spin loop checks every 0.1 s, so a signal
     never interrupts rclpy's C++ code (where a KeyboardInterrupt surfaces as a RuntimeError)
     and the context stays valid while ``destroy_node`` logs its final counters. A configuration
-    error raised while the node is constructed is reported with its message (which names the
-    key) and gives exit status :data:`CONFIG_EXIT_CODE`.
+    error (:class:`~quad_core.config.ConfigError` or rclpy's parameter exceptions) raised while
+    the node is constructed is reported with its message (which names the key) and gives exit
+    status :data:`CONFIG_EXIT_CODE`; any other exception shows its traceback.
 
     :param factory: callable returning the node (called after ``rclpy.init``).
     :param args: command-line arguments for ``rclpy.init``.
@@ -130,7 +156,7 @@ def run_node(factory, args=None, spin=None):
         try:
             node = factory()
         except (ConfigError, InvalidParameterValueException, InvalidParameterTypeException,
-                ParameterException, ValueError) as exc:
+                ParameterException) as exc:
             print('[FATAL] configuration error: %s' % (exc,), file=sys.stderr, flush=True)
             return CONFIG_EXIT_CODE
         if spin is not None:

@@ -17,7 +17,6 @@ more than ``neighbour_timeout_s`` of sim time, is left out of the update and rep
 late one is used extrapolated from its newest sample.
 """
 
-import json
 import time
 
 from rclpy.clock import Clock, ClockType
@@ -26,58 +25,43 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 
-from quad_core.msgs import fill_reference, reference_from_msg, stamp_to_ns
-from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
+from quad_core import names
+from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
+from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
+from quad_topology.graphs import GraphError, check_graphs, graph_index, in_neighbours
 
+from .params import ESTIMATOR_PARAMS, GAIN_NAMES
 from .smc import EstimatorGains, LeaderEstimator, predict
-
-BOUND_FOR_GAIN = {'beta1': 'accel_bound_mps2', 'beta2': 'yaw_accel_bound_radps2',
-                  'beta_acc': 'jerk_bound_mps3', 'beta_jerk': 'snap_bound_mps4',
-                  'beta_snap': 'snap_rate_bound_mps5', 'beta_yaw_acc': 'yaw_jerk_bound_radps3'}
 
 
 class EstimatorNode(Node):
     """The estimator node; see the module docstring."""
 
     def __init__(self):
-        super().__init__('estimator')
-        self.agent = declare(self, 'agent_id', 1, 'this agent (1..n)', lo=1)
-        p0 = declare_vector(self, 'initial_position_m', [0.0, 0.0, 0.0],
-                            'initial estimate of the leader position (m)', 3)
-        psi0 = declare(self, 'initial_yaw_rad', 0.0, 'initial estimate of the leader yaw (rad)')
-        rate = declare(self, 'rate_hz', 100.0, 'exchange rate in sim time (Hz)', lo=0.1,
-                       hi=1e4)
-        self.substeps = declare(self, 'substeps_n', 10, 'Euler steps per period', lo=1,
-                                hi=10000)
-        d = EstimatorGains()
-        gains = EstimatorGains(**{k: declare(self, k, getattr(d, k), 'estimator gain ' + k,
-                                             lo=1e-12)
-                                  for k in EstimatorGains.__dataclass_fields__})
-        self.lockstep = declare(self, 'lockstep', True,
-                                "wait for every in-neighbour's sample of each period")
-        self.wait_s = declare(self, 'lockstep_wait_s', 2.0,
-                              'longest wall wait for a neighbour sample (s)', lo=0.0)
-        self.start_wait_s = declare(self, 'start_wait_s', 30.0,
-                                    'longest wall wait for the first period (s): start-up '
-                                    'discovery of a large graph can take seconds', lo=0.0)
+        super().__init__('estimator_node')
+        p = declare_table(self, ESTIMATOR_PARAMS)
+        self.agent = p['agent_id']
+        p0, psi0, rate = p['initial_position_m'], p['initial_yaw_rad'], p['rate_hz']
+        self.substeps = p['substeps_n']
+        gains = EstimatorGains(**{k: p[k] for k in GAIN_NAMES})
+        self.lockstep = p['lockstep']
+        self.wait_s = p['lockstep_wait_s']
+        self.start_wait_s = p['start_wait_s']
         self.first_ns = None
-        self.timeout_s = declare(self, 'neighbour_timeout_s', 0.5,
-                                 'sample age (sim s) after which a neighbour counts as silent',
-                                 lo=0.0)
-        self.topic_fmt = declare(self, 'estimate_topic_format', '/quad{}/estimate',
-                                 'topic of agent j estimate, {} replaced by j')
-        self.frame = declare(self, 'world_frame_id', 'world', 'world frame (ENU)')
+        self.timeout_s = p['neighbour_timeout_s']
+        self.topic_fmt = p['estimate_topic_format']
+        self.frame = p['world_frame_id']
         try:
             self.core = LeaderEstimator(p0, psi0, gains)
         except ValueError as exc:
             raise ConfigError(str(exc))
         self.gains = gains
         self.period_ns = int(round(1e9 / rate))
-        self.pub = self.create_publisher(JointTrajectory, 'estimate', ESTIMATE_QOS)
-        self.create_subscription(ClockMsg, '/clock', self.on_clock, CLOCK_QOS)
-        self.create_subscription(String, '/topology/graphs', self.on_graphs, LATCHED_QOS)
-        self.create_subscription(Float64MultiArray, '/leader/bounds', self.on_bounds,
+        self.pub = self.create_publisher(JointTrajectory, names.ESTIMATE, ESTIMATE_QOS)
+        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
+        self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
+        self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
                                  LATCHED_QOS)
         self.create_timer(0.01, self.advance, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.schedule = None
@@ -97,12 +81,10 @@ class EstimatorNode(Node):
     # -- configuration -----------------------------------------------------------------------
     def on_graphs(self, msg):
         """Take the switching schedule from the topology manager."""
-        from quad_topology.graphs import GraphError, check_graphs
         try:
-            doc = json.loads(msg.data)
-            graphs, _ = check_graphs(doc['graphs'], int(doc['n']), allow_unreachable=True)
-            period = float(doc['period_s'])
-        except (ValueError, KeyError, TypeError, GraphError) as exc:
+            n, period, raw = names.decode_schedule(msg.data)
+            graphs, _ = check_graphs(raw, n, allow_unreachable=True)
+        except (ValueError, TypeError, GraphError) as exc:
             self.get_logger().error('rejected malformed graph schedule: %s' % exc)
             return
         if self.agent > graphs[0].shape[0]:
@@ -115,8 +97,8 @@ class EstimatorNode(Node):
 
     def on_bounds(self, msg):
         """Warn when a gain does not exceed the leader's declared bound."""
-        bounds = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
-        for gain, bound in BOUND_FOR_GAIN.items():
+        bounds = labelled_values(msg)
+        for gain, bound in names.BOUND_FOR_GAIN.items():
             if bound in bounds and not getattr(self.gains, gain) > bounds[bound]:
                 self.get_logger().warn('%s = %g does not exceed the leader bound %s = %g: the '
                                        'estimate will not converge in finite time'
@@ -125,7 +107,7 @@ class EstimatorNode(Node):
 
     # -- neighbours --------------------------------------------------------------------------
     def _topic(self, j):
-        return '/leader/state' if j == 0 else self.topic_fmt.format(j)
+        return names.LEADER_STATE if j == 0 else self.topic_fmt.format(j)
 
     def _set_neighbours(self, wanted):
         for j in [j for j in self.subs if j not in wanted]:
@@ -163,7 +145,6 @@ class EstimatorNode(Node):
 
     def advance(self):
         """Step as far as the clock and the neighbours' samples allow."""
-        from quad_topology.graphs import graph_index, in_neighbours
         if self.schedule is None or self.target_ns is None:
             return
         if self.t_ns is None:

@@ -1,6 +1,6 @@
 # Defaults of the simulator node (quad_sim/sim_node) and the clock (quad_sim/sim_clock).
 # The Chapter 2 vehicle: 3.5 kg, J = diag(0.13, 0.13, 0.13) kg m^2.
-/**/quad_sim:
+/**/sim_node:
   ros__parameters:
     quad_id: 1
     mass_kg: 3.5

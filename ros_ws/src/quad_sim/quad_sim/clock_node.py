@@ -24,8 +24,11 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core.msgs import ns_to_stamp, stamp_to_ns
-from quad_core.node_utils import declare, make_executor, run_node
+from quad_core import names
+from quad_core.node_utils import declare_table, make_executor, run_node
 from quad_core.qos import CLOCK_QOS, STATE_QOS
+
+from .params import CLOCK_PARAMS
 
 
 class ClockNode(Node):
@@ -33,35 +36,20 @@ class ClockNode(Node):
 
     def __init__(self):
         super().__init__('sim_clock')
-        rate = declare(self, 'rate_hz', 100.0, 'ticks per simulated second (Hz)', lo=1.0,
-                       hi=1e5)
-        self.rtf = declare(self, 'real_time_factor', 1.0,
-                           'target sim seconds per wall second (0: as fast as possible)',
-                           lo=0.0)
-        self.lockstep = declare(self, 'lockstep', True,
-                                'wait for every odom topic to reach a tick before the next')
-        self.odom_topics = declare(self, 'odom_topics', ['/quad1/odom'],
-                                   'odometry topics that acknowledge ticks')
-        self.ack_topics = [t for t in declare(
-            self, 'ack_topics', [''], 'rosgraph_msgs/Clock topics that acknowledge ticks too '
-            '(e.g. a recorder in lock-step)') if t]
-        self.wait_topics = declare(self, 'wait_for_topics', [''],
-                                   'topics that need a publisher before the clock starts')
-        self.wait_topics = [t for t in self.wait_topics if t]
-        self.lockstep_wait_s = declare(self, 'lockstep_wait_s', 2.0,
-                                       'longest wall wait for acknowledgements (s)', lo=0.0)
-        self.start_timeout_s = declare(self, 'start_timeout_s', 60.0,
-                                       'longest wall wait for wait_for_topics (s)', lo=0.0)
-        self.start_delay_s = declare(self, 'start_delay_s', 1.0,
-                                     'wall time between finding those publishers and the first '
-                                     'tick, so that discovery settles (s)', lo=0.0)
-        self.duration_s = declare(self, 'duration_s', 0.0,
-                                  'sim time after which the clock stops and exits (0: never)',
-                                  lo=0.0)
-        self.report_s = declare(self, 'report_period_s', 5.0,
-                                'sim time between real-time-factor reports (s)', lo=0.0)
+        p = declare_table(self, CLOCK_PARAMS)
+        rate = p['rate_hz']
+        self.rtf = p['real_time_factor']
+        self.lockstep = p['lockstep']
+        self.odom_topics = p['odom_topics']
+        self.ack_topics = [t for t in p['ack_topics'] if t]
+        self.wait_topics = [t for t in p['wait_for_topics'] if t]
+        self.lockstep_wait_s = p['lockstep_wait_s']
+        self.start_timeout_s = p['start_timeout_s']
+        self.start_delay_s = p['start_delay_s']
+        self.duration_s = p['duration_s']
+        self.report_s = p['report_period_s']
         self.period_ns = int(round(1e9 / rate))
-        self.pub = self.create_publisher(ClockMsg, '/clock', CLOCK_QOS)
+        self.pub = self.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)
         self.acked = {}
         for topic in self.odom_topics:
             self.acked[topic] = -1

@@ -23,74 +23,34 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from quad_core import names
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
-from quad_core.node_utils import ConfigError, declare, declare_vector, run_node
+from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS
-from quad_core.rotations import yaw_quat
-from quad_core.state import QuadState
 
-from .dynamics import FailsafeParams, QuadSimulator, VehicleParams
+from .params import SIM_PARAMS, simulator_from_params
 
 
 class SimNode(Node):
     """The simulator node; see the module docstring."""
 
     def __init__(self):
-        super().__init__('quad_sim')
-        quad_id = declare(self, 'quad_id', 1, 'vehicle number, used in frame names', lo=0)
-        mass = declare(self, 'mass_kg', 3.5, 'true mass (kg)', lo=1e-3, hi=1e3)
-        inertia = declare_vector(self, 'inertia_kgm2', [0.13, 0.13, 0.13],
-                                 'true diagonal inertia (kg m^2)', 3, positive=True)
-        pos0 = declare_vector(self, 'initial_position_m', [0.0, 0.0, 0.0],
-                              'initial position, world ENU (m)', 3)
-        vel0 = declare_vector(self, 'initial_velocity_mps', [0.0, 0.0, 0.0],
-                              'initial velocity, world ENU (m/s)', 3)
-        yaw0 = declare(self, 'initial_yaw_rad', 0.0, 'initial yaw (rad)')
-        physics_hz = declare(self, 'physics_rate_hz', 1000.0, 'RK4 integration rate (Hz)',
-                             lo=1.0, hi=1e6)
-        pub_hz = declare(self, 'publish_rate_hz', 100.0, 'odometry rate in sim time (Hz)',
-                         lo=0.1, hi=1e5)
-        d1 = declare(self, 'd1_bound_mps2', 0.0,
-                     'bound D1 of the uniform force disturbance per unit mass (m/s^2)', lo=0.0)
-        d2 = declare(self, 'd2_bound_nm', 0.0,
-                     'bound D2 of the uniform torque disturbance (N m)', lo=0.0)
-        seed = declare(self, 'disturbance_seed', 0, 'seed of the disturbance generator', lo=0)
-        max_f = declare(self, 'max_thrust_n', 200.0, 'rotor thrust limit (N)', lo=0.0)
-        max_t = declare(self, 'max_torque_nm', 20.0, 'rotor torque limit per axis (N m)',
-                        lo=0.0)
-        fs = FailsafeParams(
-            command_timeout_s=declare(self, 'command_timeout_s', 0.5,
-                                      'command age (sim s) after which the failsafe holds '
-                                      'm g thrust and damps rates', lo=0.0),
-            motor_cutoff_s=declare(self, 'motor_cutoff_s', 3.0,
-                                   'command age (sim s) after which the motors stop', lo=0.0),
-            rate_damping=declare(self, 'failsafe_rate_damping', 5.0,
-                                 'failsafe body-rate damping gain (1/s)', lo=0.0))
-        if fs.motor_cutoff_s < fs.command_timeout_s:
-            raise ConfigError('motor_cutoff_s must be >= command_timeout_s')
-        self.lockstep = declare(self, 'lockstep', True,
-                                'wait for the command of each published state before stepping')
-        self.lockstep_wait_s = declare(self, 'lockstep_wait_s', 2.0,
-                                       'longest wall time to wait for a command (s)', lo=0.0)
-        self.start_wait_s = declare(self, 'start_wait_s', 30.0,
-                                    'longest wall wait for the first command (s): start-up '
-                                    'discovery of a large graph can take seconds', lo=0.0)
-        self.world_frame = declare(self, 'world_frame_id', 'world', 'world frame (ENU)')
-        self.body_frame = 'quad%d/base_link' % quad_id
-        self.pub_period_ns = int(round(1e9 / pub_hz))
-        initial = QuadState(p=pos0, v=vel0, q=yaw_quat(yaw0))
-        try:
-            self.sim = QuadSimulator(VehicleParams(mass, tuple(inertia), max_f, max_t),
-                                     initial, physics_hz, d1, d2, seed, fs)
-        except ValueError as exc:
-            raise ConfigError(str(exc))
+        super().__init__('sim_node')
+        p = declare_table(self, SIM_PARAMS)
+        self.sim = simulator_from_params(p, 'parameters')
+        self.lockstep = p['lockstep']
+        self.lockstep_wait_s = p['lockstep_wait_s']
+        self.start_wait_s = p['start_wait_s']
+        self.world_frame = p['world_frame_id']
+        self.body_frame = names.body_frame(p['quad_id'])
+        self.pub_period_ns = int(round(1e9 / p['publish_rate_hz']))
         if self.pub_period_ns % self.sim.dt_ns:
             raise ConfigError('publish_rate_hz must divide physics_rate_hz')
         self.odom_msg = Odometry()
-        self.pub = self.create_publisher(Odometry, 'odom', STATE_QOS)
-        self.cmd_sub = self.create_subscription(WrenchStamped, 'cmd_wrench', self.on_command,
+        self.pub = self.create_publisher(Odometry, names.ODOM, STATE_QOS)
+        self.cmd_sub = self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_command,
                                                 COMMAND_QOS)
-        self.create_subscription(ClockMsg, '/clock', self.on_clock, CLOCK_QOS)
+        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.create_timer(0.01, self.advance, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.target_ns = None
         self.last_pub_ns = None
@@ -99,7 +59,8 @@ class SimNode(Node):
         self.last_mode = None
         self.get_logger().info(
             'quad%d: m=%.3f kg, J=%s, physics %.0f Hz, odom %.1f Hz, lockstep=%s'
-            % (quad_id, mass, inertia, physics_hz, pub_hz, self.lockstep))
+            % (p['quad_id'], p['mass_kg'], p['inertia_kgm2'], p['physics_rate_hz'],
+               p['publish_rate_hz'], self.lockstep))
 
     def on_command(self, msg):
         """Validate and hold a command."""

@@ -10,47 +10,45 @@ exceed. The bounds are parameters, declared with the trajectory.
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from quad_core.msgs import fill_reference, stamp_to_ns
-from quad_core.node_utils import ConfigError, declare, run_node
+from quad_core import names
+from quad_core.config import ConfigError, Param
+from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
+from quad_core.node_utils import declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.trajectories import make_trajectory
 
-BOUNDS = (('accel_bound_mps2', 4.0, "bound on |p0''| per component (m/s^2)"),
-          ('jerk_bound_mps3', 8.0, "bound on |p0'''| per component (m/s^3)"),
-          ('snap_bound_mps4', 16.0, 'bound on the snap per component (m/s^4)'),
-          ('snap_rate_bound_mps5', 32.0, "bound on the snap's rate per component (m/s^5)"),
-          ('yaw_accel_bound_radps2', 0.0632, "bound on |psi0''| (rad/s^2)"),
-          ('yaw_jerk_bound_radps3', 0.0127, "bound on |psi0'''| (rad/s^3)"))
+LEADER_PARAMS = (
+    Param('trajectory', 'formation_leader', 'built-in trajectory name'),
+    Param('rate_hz', 100.0, 'publish rate in sim time (Hz)', lo=0.1, hi=1e5),
+    Param('world_frame_id', names.WORLD_FRAME, 'world frame (ENU)'),
+) + tuple(Param(n, d, desc, lo=0.0) for n, d, desc, _ in names.LEADER_BOUNDS_TABLE)
 
 
 class LeaderNode(Node):
     """The virtual leader; see the module docstring."""
 
     def __init__(self):
-        super().__init__('leader')
-        name = declare(self, 'trajectory', 'formation_leader', 'built-in trajectory name')
+        super().__init__('leader_node')
+        p = declare_table(self, LEADER_PARAMS)
+        name = p['trajectory']
         try:
             self.traj = make_trajectory(name)
         except ValueError as exc:
             raise ConfigError('parameter trajectory: %s' % exc)
-        rate = declare(self, 'rate_hz', 100.0, 'publish rate in sim time (Hz)', lo=0.1, hi=1e5)
+        rate = p['rate_hz']
         self.period_ns = int(round(1e9 / rate))
-        self.frame = declare(self, 'world_frame_id', 'world', 'world frame (ENU)')
-        self.bounds = [(n, declare(self, n, d, desc, lo=0.0)) for n, d, desc in BOUNDS]
-        self.pub = self.create_publisher(JointTrajectory, '/leader/state', ESTIMATE_QOS)
-        bpub = self.create_publisher(Float64MultiArray, '/leader/bounds', LATCHED_QOS)
-        msg = Float64MultiArray()
-        msg.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1)
-                          for n, _ in self.bounds]
-        msg.data = [float(v) for _, v in self.bounds]
-        bpub.publish(msg)
-        self._bpub = bpub
+        self.frame = p['world_frame_id']
+        self.bounds = [(n, p[n]) for n in names.LEADER_BOUND_NAMES]
+        self.pub = self.create_publisher(JointTrajectory, names.LEADER_STATE, ESTIMATE_QOS)
+        self._bpub = self.create_publisher(Float64MultiArray, names.LEADER_BOUNDS, LATCHED_QOS)
+        self._bpub.publish(fill_labelled(Float64MultiArray(), names.LEADER_BOUND_NAMES,
+                                         [v for _, v in self.bounds]))
         self.last_ns = None
         self.msg = JointTrajectory()
-        self.create_subscription(ClockMsg, '/clock', self.on_clock, CLOCK_QOS)
+        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.get_logger().info('leader: trajectory %s at %.1f Hz, bounds %s'
                                % (name, rate, dict(self.bounds)))
 

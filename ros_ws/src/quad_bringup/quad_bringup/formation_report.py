@@ -12,9 +12,22 @@ import json
 import os
 import sys
 
+import matplotlib
 import numpy as np
 
-from .formation import formation_metrics, load_formation, run_formation_offline
+from quad_core import names
+from quad_core.config import ConfigError
+from quad_core.msgs import odometry_to_state, reference_from_msg, stamp_to_ns, wrench_to_command
+from quad_core.rotations import quat_yaw
+from quad_offline.lockstep import run_formation
+from quad_recorder.bag import read_messages
+
+from .graph import formation_topics
+from .metrics import formation_metrics
+from .scenario import default_formation_file, formation_config
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
 
 
 def read_bag(bag_dir, n):
@@ -22,53 +35,42 @@ def read_bag(bag_dir, n):
 
     :param bag_dir: bag directory.
     :param n: number of agents.
-    :returns: dict of arrays like :func:`quad_bringup.formation.run_formation_offline`.
+    :returns: dict of arrays like :func:`quad_offline.lockstep.run_formation`.
+    :raises ValueError: when no instant has every agent's samples.
     """
-    from pathlib import Path
-
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
-
-    from quad_core.rotations import quat_yaw
-
-    def ns(stamp):
-        return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
     odom = [dict() for _ in range(n)]
     est = [dict() for _ in range(n)]
     cmd = [dict() for _ in range(n)]
     att = [dict() for _ in range(n)]
     leader, switches = {}, []
-    topics = {'/leader/state', '/topology/current'}
-    for i in range(1, n + 1):
-        topics |= {'/quad%d/%s' % (i, t)
-                   for t in ('odom', 'estimate', 'cmd_wrench', 'attitude_error')}
-    with AnyReader([Path(bag_dir)], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as rd:
-        conns = [c for c in rd.connections if c.topic in topics]
-        for conn, t_bag, raw in rd.messages(connections=conns):
-            m = rd.deserialize(raw, conn.msgtype)
-            topic = conn.topic
-            if topic == '/topology/current':
-                doc = json.loads(m.data)
-                switches.append((doc['since_s'], doc['index'] - 1))
-                continue
-            if topic == '/leader/state':
-                pt = m.points[0]
-                leader[ns(m.header.stamp)] = (np.array(pt.positions[:3]), pt.positions[3])
-                continue
-            i = int(topic.split('/')[1][4:]) - 1
-            kind = topic.split('/')[2]
-            if kind == 'odom':
-                o = m.pose.pose
-                q = [o.orientation.w, o.orientation.x, o.orientation.y, o.orientation.z]
-                odom[i][ns(m.header.stamp)] = (
-                    np.array([o.position.x, o.position.y, o.position.z]), float(quat_yaw(q)))
-            elif kind == 'estimate':
-                pt = m.points[0]
-                est[i][ns(m.header.stamp)] = (np.array(pt.positions[:3]), pt.positions[3])
-            elif kind == 'cmd_wrench':
-                cmd[i][ns(m.header.stamp)] = m.wrench.force.z
-            elif kind == 'attitude_error':
-                att[i][ns(m.header.stamp)] = np.array([m.vector.x, m.vector.y, m.vector.z])
+    for topic, _, m in read_messages(bag_dir, formation_topics(n)):
+        if topic == names.TOPOLOGY_CURRENT:
+            index, since = names.decode_current(m.data)
+            switches.append((since, index - 1))
+            continue
+        if topic == names.LEADER_STATE:
+            parsed = reference_from_msg(m)
+            if parsed:
+                leader[parsed[0]] = (parsed[1].p, parsed[1].psi)
+            continue
+        agent = names.agent_of_topic(topic)
+        if agent is None:
+            continue
+        i, kind = agent[0] - 1, agent[1]
+        if kind == names.ODOM:
+            parsed = odometry_to_state(m)
+            if parsed:
+                odom[i][parsed[0]] = (parsed[1].p, float(quat_yaw(parsed[1].q)))
+        elif kind == names.ESTIMATE:
+            parsed = reference_from_msg(m)
+            if parsed:
+                est[i][parsed[0]] = (parsed[1].p, parsed[1].psi)
+        elif kind == names.CMD_WRENCH:
+            t_ns, f, _ = wrench_to_command(m)
+            cmd[i][t_ns] = f
+        elif kind == names.ATTITUDE_ERROR:
+            att[i][stamp_to_ns(m.header.stamp)] = np.array([m.vector.x, m.vector.y,
+                                                            m.vector.z])
     stamps = set(leader)
     for i in range(n):
         stamps &= set(odom[i]) & set(est[i]) & set(cmd[i])
@@ -108,9 +110,6 @@ def plot_report(graph, offline, offsets, out_dir):
     :param out_dir: folder.
     :returns: list of written paths.
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
     n = graph['p'].shape[1]
     colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
     out = []
@@ -198,12 +197,12 @@ def make_report(bag_dir, out_dir, cfg, offline=True):
 
     :param bag_dir: bag directory.
     :param out_dir: folder for the figures.
-    :param cfg: formation config (from :func:`load_formation`).
+    :param cfg: formation config (from :func:`quad_bringup.scenario.formation_config`).
     :param offline: also run and draw the offline reference.
     :returns: dict with ``graph`` and ``offline`` metrics, ``figures``, ``run_dir``.
     """
     g = read_bag(bag_dir, cfg['n'])
-    off = run_formation_offline(cfg, float(g['t'][-1])) if offline else None
+    off = run_formation(cfg, float(g['t'][-1])) if offline else None
     res = {'run_dir': out_dir, 'graph': formation_metrics(g, cfg['offsets']),
            'samples': int(len(g['t'])),
            'offline': formation_metrics(off, cfg['offsets']) if off else None}
@@ -252,13 +251,17 @@ def main(argv=None):
     ap.add_argument('--out', default=None, help='output folder (default: the bag\'s parent)')
     ap.add_argument('--no-offline', action='store_true', help='skip the offline reference')
     a = ap.parse_args(argv)
-    from .formation_flight import default_config
     bag = os.path.abspath(a.bag)
     beside = os.path.join(os.path.dirname(bag), 'formation.yaml')
-    cfg_path = a.config or (beside if os.path.exists(beside) else default_config())
+    cfg_path = a.config or (beside if os.path.exists(beside) else default_formation_file())
     out = a.out or os.path.dirname(bag)
     os.makedirs(out, exist_ok=True)
-    res = make_report(bag, out, load_formation(cfg_path), offline=not a.no_offline)
+    try:
+        cfg = formation_config(cfg_path)
+    except ConfigError as exc:
+        print('error: %s' % exc, file=sys.stderr)
+        return 2
+    res = make_report(bag, out, cfg, offline=not a.no_offline)
     with open(os.path.join(out, 'report.json'), 'w') as f:
         json.dump(res, f, indent=2)
     print(format_metrics(res))

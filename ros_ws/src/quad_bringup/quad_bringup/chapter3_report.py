@@ -1,0 +1,261 @@
+"""Chapter 3 summary and figures, from an offline run or any bag (no rclpy).
+
+``chapter3_report BAG`` makes the summary and figures like thesis Figures 3.1-3.4 (Theorem 3.1)
+or 3.5-3.8 (Theorem 3.2) from any bag of the topics ``/quadN/odom``, ``/quadN/cmd_wrench`` and
+``/quadN/adaptive_diagnostics``.
+"""
+
+import argparse
+import os
+import sys
+
+import matplotlib
+import numpy as np
+
+from quad_control.base import LIMITS
+from quad_core import names
+from quad_core.msgs import labelled_values, odometry_to_state, wrench_to_command
+from quad_core.trajectories import make_trajectory
+from quad_recorder.bag import read_messages
+
+from . import metrics
+from .metrics import sample_at
+from .scenario import node_params, scenario_files
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
+
+CHECK_TIMES = (20.0, 60.0, 120.0)
+FIGURES = {'robust_adaptive': (1, 2, 3, 4), 'saturated_robust_adaptive': (5, 6, 7, 8)}
+ADAPTIVE = tuple(FIGURES)
+SCENARIO = 'chapter3'
+FLOORS = {'robust_adaptive': {'position_error_after_120s_m': 0.05},
+          'saturated_robust_adaptive': {'thrust_max_n': 12.0, 'max_abs_torque_nm': 0.05}}
+
+
+def truth():
+    """Return the simulator's true mass and inertia of the chapter3 scenario.
+
+    :returns: (mass_kg, inertia_kgm2 array).
+    """
+    sp = node_params(scenario_files(SCENARIO), 'sim_node')
+    return float(sp['mass_kg']), np.asarray(sp['inertia_kgm2'], dtype=float)
+
+
+def arrays_from_offline(log):
+    """Return the Chapter 3 arrays of an offline log (see :func:`summary`).
+
+    :param log: dict from :func:`quad_offline.lockstep.run_lockstep`.
+    :returns: dict of arrays.
+    """
+    info = log['info']
+    n = len(log['t'])
+
+    def col(key, width):
+        if key not in info[0]:
+            return np.full((n, width), np.nan)
+        return np.array([np.atleast_1d(i[key]) for i in info], dtype=float).reshape(n, width)
+    return {
+        't': log['t'], 'p': log['p'], 'pd': log['pd'], 'thrust': log['thrust'],
+        'torque': log['torque'], 'q_err': col('q_err', 4),
+        'inv_mass_est': col('inv_mass_est', 1)[:, 0],
+        'inertia_est': col('inertia_est', 3),
+        'limits': {name: np.array([name in lim for lim in log['limits']]) for name in LIMITS},
+    }
+
+
+def summary(a, true_mass, true_inertia):
+    """Return the Chapter 3 figures of one flight.
+
+    :param a: dict of arrays ``t, p, pd, thrust, torque, q_err, inv_mass_est, inertia_est``
+        and ``limits`` (name -> bool array).
+    :param true_mass: simulator's mass (kg).
+    :param true_inertia: simulator's inertia diagonal.
+    :returns: dict.
+    """
+    t = np.asarray(a['t'])
+    period_s = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    err = np.linalg.norm(a['p'] - a['pd'], axis=1)
+    qv = np.linalg.norm(a['q_err'][:, 1:], axis=1)
+    out = {'t_end_s': float(t[-1]), 'samples': int(len(t))}
+    for tc in CHECK_TIMES:
+        if tc <= t[-1] + 1e-9:
+            out['position_error_at_%gs_m' % tc] = float(sample_at(t, err, [tc])[0])
+            out['q_err_vector_at_%gs' % tc] = float(sample_at(t, qv, [tc])[0])
+    late = t >= CHECK_TIMES[-1] - 1e-9
+    out['position_error_after_120s_m'] = float(err[late].max()) if late.any() else None
+    out['thrust_min_n'] = float(np.min(a['thrust']))
+    out['thrust_max_n'] = float(np.max(a['thrust']))
+    out['max_abs_torque_nm'] = float(np.max(np.abs(a['torque'])))
+    out['final_mass_estimate_kg'] = float(1.0 / a['inv_mass_est'][-1])
+    out['true_mass_kg'] = float(true_mass)
+    out['final_inertia_estimate_kgm2'] = [float(x) for x in a['inertia_est'][-1]]
+    out['true_inertia_kgm2'] = [float(x) for x in true_inertia]
+    out['limit_active_s'] = {name: float(flags.sum() * period_s)
+                             for name, flags in a['limits'].items() if flags.any()}
+    return out
+
+
+def floors_pass(kind, s):
+    """Return whether a summary meets the floors of its controller.
+
+    :param kind: controller kind.
+    :param s: summary dict.
+    :returns: (bool, dict of checked values).
+    """
+    checks = {}
+    ok = s['thrust_min_n'] > 0.0
+    for key, bound in FLOORS.get(kind, {}).items():
+        v = s.get(key)
+        checks[key] = v
+        ok = ok and v is not None and v <= bound
+    return ok, checks
+
+
+def read_bag(bag_dir, namespace='/quad1', trajectory='chapter3'):
+    """Read a Chapter 3 bag into the arrays of :func:`summary`, at the stamps with all three.
+
+    :param bag_dir: bag directory.
+    :param namespace: vehicle namespace.
+    :param trajectory: reference trajectory name (for ``pd``).
+    :returns: dict of arrays.
+    :raises ValueError: when no instant has odometry, command and diagnostics.
+    """
+    odom, cmd, diag = {}, {}, {}
+    rel = {namespace + '/' + r: r for r in (names.ODOM, names.CMD_WRENCH,
+                                            names.ADAPTIVE_DIAGNOSTICS)}
+    for topic, _, m in read_messages(bag_dir, rel):
+        kind = rel[topic]
+        if kind == names.ODOM:
+            parsed = odometry_to_state(m)
+            if parsed:
+                odom[parsed[0]] = parsed[1].p
+        elif kind == names.CMD_WRENCH:
+            t_ns, f, tau = wrench_to_command(m)
+            cmd[t_ns] = (f, tau)
+        else:
+            values = labelled_values(m)
+            diag[int(round(values['t_s'] * 1e9))] = values
+    stamps = sorted(set(odom) & set(cmd) & set(diag))
+    if not stamps:
+        raise ValueError('%s: no instant with odometry, command and adaptive diagnostics'
+                         % bag_dir)
+    traj = make_trajectory(trajectory)
+    d = [diag[s] for s in stamps]
+
+    def cols(*keys):
+        return np.array([[x.get(k, np.nan) for k in keys] for x in d])
+    return {
+        't': np.array(stamps) * 1e-9,
+        'p': np.array([odom[s] for s in stamps]),
+        'pd': np.array([traj.sample(s * 1e-9).p for s in stamps]),
+        'thrust': np.array([cmd[s][0] for s in stamps]),
+        'torque': np.array([cmd[s][1] for s in stamps]),
+        'q_err': cols('q_err_w', 'q_err_x', 'q_err_y', 'q_err_z'),
+        'inv_mass_est': cols('inv_mass_est')[:, 0],
+        'inertia_est': cols('inertia_est_x', 'inertia_est_y', 'inertia_est_z'),
+        'limits': {n: cols('limit_' + n)[:, 0] > 0.5 for n in LIMITS},
+    }
+
+
+def plot(graph, offline, kind, out_dir):
+    """Draw the figures of thesis Figures 3.1-3.4 (or 3.5-3.8) as PNG files.
+
+    :param graph: arrays of the node-graph run (or of any bag), or None.
+    :param offline: arrays of the offline run (dashed), or None.
+    :param kind: controller kind (picks the figure numbers).
+    :param out_dir: output folder.
+    :returns: list of file names.
+    """
+    nums = FIGURES.get(kind, (1, 2, 3, 4))
+    runs = [(r, style) for r, style in ((graph, '-'), (offline, '--')) if r is not None]
+    names = []
+
+    def save(fig, num, what):
+        name = 'fig3_%d_%s.png' % (num, what)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, name), dpi=110)
+        plt.close(fig)
+        names.append(name)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for r, style in runs:
+        for j, c in enumerate('xyz'):
+            ax.plot(r['t'], r['p'][:, j] - r['pd'][:, j], style, color='C%d' % j,
+                    label='p%d - pd%d' % (j + 1, j + 1) if style == '-' or len(runs) == 1
+                    else None)
+    ax.set_xlabel('t (s)')
+    ax.set_ylabel('position error (m)')
+    ax.set_title('Figure 3.%d: p - pd (%s; dashed: offline)' % (nums[0], kind))
+    ax.legend()
+    save(fig, nums[0], 'position_error')
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for r, style in runs:
+        for j, c in enumerate(('eta~', 'eps~1', 'eps~2', 'eps~3')):
+            ax.plot(r['t'], r['q_err'][:, j], style, color='C%d' % j,
+                    label=c if style == '-' or len(runs) == 1 else None)
+    ax.set_xlabel('t (s)')
+    ax.set_ylabel('q~')
+    ax.set_title('Figure 3.%d: tracking-error quaternion q~' % nums[1])
+    ax.legend()
+    save(fig, nums[1], 'quaternion_error')
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for r, style in runs:
+        ax.plot(r['t'], r['thrust'], style, color='C0')
+    ax.set_xlabel('t (s)')
+    bounds = FLOORS.get(kind, {})
+    if 'thrust_max_n' in bounds:
+        ax.axhline(bounds['thrust_max_n'], color='k', lw=0.8, ls=':', label='M_f')
+        ax.legend()
+    ax.set_ylabel('f (N)')
+    ax.set_title('Figure 3.%d: thrust f' % nums[2])
+    save(fig, nums[2], 'thrust')
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for r, style in runs:
+        for j in range(3):
+            ax.plot(r['t'], r['torque'][:, j], style, color='C%d' % j,
+                    label='tau%d' % (j + 1) if style == '-' or len(runs) == 1 else None)
+    ax.set_xlabel('t (s)')
+    if 'max_abs_torque_nm' in bounds:
+        for sign in (1, -1):
+            ax.axhline(sign * bounds['max_abs_torque_nm'], color='k', lw=0.8, ls=':')
+    ax.set_ylabel('tau (N m)')
+    ax.set_title('Figure 3.%d: torque tau' % nums[3])
+    ax.legend()
+    save(fig, nums[3], 'torque')
+    return names
+
+
+def format_summary(title, s):
+    """Return a printable block of a Chapter 3 summary.
+
+    :param title: heading.
+    :param s: dict from :func:`summary`.
+    :returns: str.
+    """
+    return metrics.format_summary(title, s, 32)
+
+
+def report_main(argv=None):
+    """Entry point of ``chapter3_report``: figures and summary of a Chapter 3 bag."""
+    ap = argparse.ArgumentParser(description='Report of a Chapter 3 bag.')
+    ap.add_argument('bag', help='bag directory (metadata.yaml inside)')
+    ap.add_argument('--controller', default='robust_adaptive', choices=ADAPTIVE,
+                    help='picks the thesis figure numbers')
+    ap.add_argument('--out', default=None, help='output folder (default: the bag\'s parent)')
+    a = ap.parse_args(argv)
+    out = a.out or os.path.dirname(os.path.abspath(a.bag.rstrip('/')))
+    os.makedirs(out, exist_ok=True)
+    try:
+        arr = read_bag(a.bag)
+    except ValueError as exc:
+        print('error: %s' % exc, file=sys.stderr)
+        return 2
+    m, J = truth()
+    s = summary(arr, m, J)
+    print(format_summary('bag %s' % a.bag, s))
+    print('figures: %s' % ', '.join(plot(arr, None, a.controller, out)))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(report_main())

@@ -1,0 +1,310 @@
+"""Declarative node-graph descriptions of the scenarios (pure: no rclpy).
+
+A :class:`GraphSpec` lists every node process of a scenario in start order, each a
+:class:`NodeSpec` (name, package, executable, namespace, parameter files and overrides, remaps,
+host), plus the topics the recorder keeps and the clock's lock-step settings. One description
+per scenario, built from the scenario's YAML:
+
+* :func:`single_vehicle_graph`: Chapter 2 (``chapter2``) and Chapter 3 (``chapter3``): the
+  clock, one simulator and one controller in ``/quad1``, optionally a recorder;
+* :func:`formation_graph`: Chapter 4 from a formation file: the clock, the topology manager,
+  the leader, per agent a simulator, a controller (formation mode) and an estimator, and the
+  recorder.
+
+:meth:`GraphSpec.command_lines` gives the exact ``ros2 run`` command line of every node
+(``scripts/fly.sh --print-graph``), so any node can be started by hand with the same
+arguments. :class:`quad_bringup.harness.Harness` runs a description. ``host`` is ``local`` for
+every node today; a host plan assigns others.
+"""
+
+import os
+import shlex
+from dataclasses import dataclass, field
+
+from quad_core import names
+from quad_core.config import node_params
+
+from .procs import node_command, ros_args
+from .scenario import formation_config, scenario_files, share_file
+
+#: the order in which the harness stops a graph, by role (written once): the clock first so
+#: nothing advances, the recorder last so it keeps every message sent before.
+STOP_ORDER = ('clock', 'controller', 'estimator', 'leader', 'topology', 'sim', 'other',
+              'recorder')
+
+
+@dataclass
+class NodeSpec:
+    """One node process of a graph.
+
+    :param name: unique name of the process in the graph (e.g. ``sim1``); logs are
+        ``<name>.log``.
+    :param package: ROS package.
+    :param executable: executable in the package.
+    :param role: ``clock``, ``sim``, ``controller``, ``estimator``, ``leader``, ``topology``,
+        ``recorder`` or ``other`` (sets the stop order, :data:`STOP_ORDER`).
+    :param namespace: node namespace (e.g. ``/quad1``), or ''.
+    :param params_files: parameter files, applied in order.
+    :param params: parameter overrides (given after the files, as ``-p``).
+    :param remaps: topic remappings ``{from: to}``.
+    :param use_sim_time: set ``use_sim_time``.
+    :param agent: agent number (1-based) or None.
+    :param host: the host the node runs on.
+    """
+
+    name: str
+    package: str
+    executable: str
+    role: str = 'other'
+    namespace: str = ''
+    params_files: list = field(default_factory=list)
+    params: dict = field(default_factory=dict)
+    remaps: dict = field(default_factory=dict)
+    use_sim_time: bool = True
+    agent: int = None
+    host: str = 'local'
+
+    def ros_args(self):
+        """Return the arguments after ``--ros-args``.
+
+        :returns: list of str.
+        """
+        return ros_args(namespace=self.namespace or None, params_files=self.params_files,
+                        params=self.params, use_sim_time=self.use_sim_time,
+                        remaps=self.remaps)
+
+    def argv(self, use_ros2=None):
+        """Return the command that starts the node (``ros2 run`` when present).
+
+        :param use_ros2: force (True) or avoid (False) ``ros2 run``.
+        :returns: list of str.
+        """
+        return node_command(self.package, self.executable, self.ros_args(), use_ros2=use_ros2)
+
+    def command_line(self):
+        """Return the ``ros2 run`` command line of the node, quoted for a shell.
+
+        :returns: str.
+        """
+        return shlex.join(self.argv(use_ros2=True))
+
+
+@dataclass
+class GraphSpec:
+    """A scenario's node graph.
+
+    :param scenario: scenario name.
+    :param nodes: node processes in start order (the clock last).
+    :param duration_s: sim seconds the clock runs.
+    :param rtf: real-time factor of the clock (0: as fast as possible).
+    :param lockstep: lock-step stepping.
+    :param record_topics: topics the recorder keeps ([] without a recorder).
+    :param namespaces: vehicle namespaces, agent 1 first.
+    :param config: the scenario's configuration (parameter files, or the formation file).
+    """
+
+    scenario: str
+    nodes: list
+    duration_s: float
+    rtf: float
+    lockstep: bool
+    record_topics: list
+    namespaces: list
+    config: dict = field(default_factory=dict)
+
+    def node(self, name):
+        """Return the node called ``name``.
+
+        :param name: process name.
+        :returns: NodeSpec.
+        :raises KeyError: when absent.
+        """
+        for n in self.nodes:
+            if n.name == name:
+                return n
+        raise KeyError(name)
+
+    @property
+    def names(self):
+        """Process names in start order."""
+        return [n.name for n in self.nodes]
+
+    def stop_groups(self):
+        """Return the process names grouped by role, in the order the harness stops them.
+
+        :returns: list of lists of str (:data:`STOP_ORDER`).
+        """
+        groups = [[n.name for n in self.nodes if n.role == r] for r in STOP_ORDER]
+        known = set(STOP_ORDER)
+        groups.insert(-1, [n.name for n in self.nodes if n.role not in known])
+        return [g for g in groups if g]
+
+    def command_lines(self):
+        """Return one ``ros2 run`` command line per node, in start order.
+
+        :returns: list of str.
+        """
+        return ['# %s (host %s)\n%s' % (n.name, n.host, n.command_line()) for n in self.nodes]
+
+
+def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, files=(), rate_hz=None):
+    params = {'duration_s': float(duration_s), 'real_time_factor': float(rtf),
+              'lockstep': bool(lockstep), 'odom_topics': list(odom_topics),
+              'wait_for_topics': list(wait),
+              'ack_topics': [names.RECORDER_ACK] if record else ['']}
+    if rate_hz is not None:
+        params = dict({'rate_hz': float(rate_hz)}, **params)
+    return NodeSpec('clock', 'quad_sim', 'sim_clock', role='clock', params_files=list(files),
+                    params=params, use_sim_time=False)
+
+
+def _recorder(topics, bag_dir, ack_topics):
+    return NodeSpec('recorder', 'quad_recorder', 'recorder', role='recorder', params={
+        'topics': list(topics), 'output_dir': bag_dir, 'ack_topics': list(ack_topics)})
+
+
+def single_vehicle_topics(namespace, adaptive):
+    """Return the topics a recorder keeps for one vehicle.
+
+    :param namespace: e.g. ``/quad1``.
+    :param adaptive: also the adaptive diagnostics.
+    :returns: list of str.
+    """
+    rel = [names.ODOM, names.CMD_WRENCH] + ([names.ADAPTIVE_DIAGNOSTICS] if adaptive else []) \
+        + [names.ATTITUDE_ERROR]
+    return ['%s/%s' % (namespace, r) for r in rel]
+
+
+def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep=True,
+                         bag_dir=None, overrides=None, observed=True, files=None):
+    """Describe the single-vehicle graph of Chapter 2 or 3.
+
+    :param scenario: ``chapter2`` or ``chapter3`` (a parameter file in quad_bringup/config).
+    :param duration_s: sim seconds.
+    :param rtf: real-time factor (0: as fast as possible).
+    :param lockstep: lock-step stepping.
+    :param bag_dir: start a recorder writing this bag (None: no recorder).
+    :param overrides: ``{'sim_node': {...}, 'controller_node': {...}}`` parameters.
+    :param observed: the clock also waits for the harness observer (:data:`HARNESS_READY`).
+    :param files: parameter files (default: the scenario's, package defaults first).
+    :returns: GraphSpec.
+    """
+    files = list(files or scenario_files(scenario))
+    overrides = overrides or {}
+    ns = names.namespace(1)
+    odom, cmd = names.agent_topic(1, names.ODOM), names.agent_topic(1, names.CMD_WRENCH)
+    ctrl = dict({'body_frame_id': names.body_frame(1)}, **overrides.get('controller_node', {}))
+    adaptive = ctrl.get('controller', _file_value(files, 'controller_node', 'controller',
+                                                  'lqr')) != 'lqr'
+    nodes = [
+        NodeSpec('sim', 'quad_sim', 'sim_node', role='sim', namespace=ns, agent=1,
+                 params_files=files, params=dict({'quad_id': 1, 'lockstep': bool(lockstep)},
+                                                 **overrides.get('sim_node', {}))),
+        NodeSpec('controller', 'quad_control', 'controller_node', role='controller',
+                 namespace=ns, agent=1, params_files=files, params=ctrl),
+    ]
+    wait = [odom, cmd]
+    topics = single_vehicle_topics(ns, adaptive) if bag_dir else []
+    if bag_dir:
+        nodes.append(_recorder(topics, bag_dir, [odom]))
+        wait.append(names.RECORDER_READY)
+    if observed:
+        wait.append(names.HARNESS_READY)
+    nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), files))
+    return GraphSpec(scenario, nodes, float(duration_s), float(rtf), bool(lockstep), topics,
+                     [ns], {'files': files, 'overrides': overrides})
+
+
+def _file_value(files, node, key, default):
+    return node_params(files, node).get(key, default)
+
+
+def formation_topics(n):
+    """Return the topics the recorder keeps for ``n`` agents.
+
+    :param n: number of agents.
+    :returns: list of str.
+    """
+    out = [names.LEADER_STATE, names.LEADER_BOUNDS, names.TOPOLOGY_GRAPHS,
+           names.TOPOLOGY_CURRENT]
+    for i in range(1, n + 1):
+        out += [names.agent_topic(i, t) for t in (names.ODOM, names.CMD_WRENCH, names.ESTIMATE,
+                                                  names.ATTITUDE_ERROR)]
+    return out
+
+
+def _floats(v):
+    if isinstance(v, (list, tuple)) or hasattr(v, 'tolist'):
+        return [float(x) for x in v]
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+
+
+def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
+                    observed=True, estimator_params=None):
+    """Describe the Chapter 4 formation graph from a formation file.
+
+    :param cfg_path: formation YAML (default: the installed one).
+    :param duration_s: sim seconds.
+    :param rtf: real-time factor (0: as fast as possible).
+    :param lockstep: lock-step stepping.
+    :param bag_dir: start a recorder writing this bag (None: no recorder).
+    :param observed: the clock also waits for the harness observer.
+    :param estimator_params: extra parameters for every estimator.
+    :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
+    :raises quad_core.config.ConfigError: for a malformed formation file.
+    """
+    cfg_path = os.path.abspath(cfg_path or share_file('quad_topology', 'config',
+                                                      'formation.yaml'))
+    cfg = formation_config(cfg_path)
+    n = cfg['n']
+    sim_yaml = share_file('quad_sim', 'config', 'sim.yaml')
+    lqr_yaml = share_file('quad_control', 'config', 'lqr.yaml')
+    rate = cfg['estimator_rate_hz']
+    agents, wait = [], [names.LEADER_STATE, names.TOPOLOGY_GRAPHS]
+    sims, ctrls, ests = [], [], []
+    for i in range(1, n + 1):
+        ns = names.namespace(i)
+        wait += [names.agent_topic(i, t) for t in (names.ODOM, names.CMD_WRENCH,
+                                                   names.ESTIMATE)]
+        v = cfg['vehicle']
+        sims.append(NodeSpec('sim%d' % i, 'quad_sim', 'sim_node', role='sim', namespace=ns,
+                             agent=i, params_files=[sim_yaml], params={
+                                 'quad_id': i, 'mass_kg': float(v['mass_kg']),
+                                 'inertia_kgm2': _floats(v['inertia_kgm2']),
+                                 'max_thrust_n': float(v['max_thrust_n']),
+                                 'max_torque_nm': float(v['max_torque_nm']),
+                                 'initial_position_m': _floats(cfg['p0'][i - 1]),
+                                 'initial_yaw_rad': float(cfg['psi0'][i - 1]),
+                                 'publish_rate_hz': rate, 'lockstep': bool(lockstep)}))
+        c = {k: _floats(x) for k, x in cfg['controller'].items()}
+        c.update({'reference_source': 'topic', 'control_rate_hz': rate,
+                  'formation_offset_m': _floats(cfg['offsets'][i - 1]),
+                  'body_frame_id': names.body_frame(i), 'wait_for_reference': bool(lockstep)})
+        ctrls.append(NodeSpec('controller%d' % i, 'quad_control', 'controller_node',
+                              role='controller', namespace=ns, agent=i,
+                              params_files=[lqr_yaml], params=c,
+                              remaps={names.REFERENCE: names.ESTIMATE}))
+        e = {k: float(x) for k, x in cfg['gains'].items()}
+        e.update({'agent_id': i, 'initial_position_m': _floats(cfg['est_p0'][i - 1]),
+                  'initial_yaw_rad': float(cfg['est_psi0'][i - 1]), 'rate_hz': rate,
+                  'substeps_n': int(cfg['substeps']), 'lockstep': bool(lockstep)})
+        e.update(estimator_params or {})
+        ests.append(NodeSpec('estimator%d' % i, 'quad_estimator', 'estimator_node',
+                             role='estimator', namespace=ns, agent=i, params=e))
+        agents.append(ns)
+    nodes = sims + ctrls + ests
+    nodes.append(NodeSpec('topology', 'quad_topology', 'topology_node', role='topology',
+                          params={'config_file': cfg_path}))
+    nodes.append(NodeSpec('leader', 'quad_topology', 'leader_node', role='leader',
+                          params=dict({'trajectory': cfg['leader_trajectory'], 'rate_hz': rate},
+                                      **cfg['bounds'])))
+    odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
+    topics = formation_topics(n) if bag_dir else []
+    if bag_dir:
+        nodes.append(_recorder(topics, bag_dir, odoms))
+        wait.append(names.RECORDER_READY)
+    if observed:
+        wait.append(names.HARNESS_READY)
+    nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), rate_hz=rate))
+    return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,
+                     agents, {'cfg': cfg, 'path': cfg_path})

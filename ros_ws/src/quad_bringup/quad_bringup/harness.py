@@ -1,0 +1,297 @@
+"""The one harness that runs a node-graph description (:mod:`quad_bringup.graph`).
+
+Every flight, the benchmark and every integration test run their graph through
+:class:`Harness`::
+
+    graph = formation_graph(duration_s=20.0, bag_dir='runs/x/bag')
+    with Harness(graph, 'runs/x', observer=FormationObserver(...)) as h:
+        result = h.run()
+
+What it does, in this order:
+
+1. run folder and ``logs/`` (one log per process, ``<name>.log``);
+2. its own rclpy context in the graph's ROS domain, discovery kept to the machine
+   (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the caller's environment says
+   otherwise), and an observer node (:class:`Observer`) in it;
+3. start order: the description's (the clock last);
+4. readiness: once the observer's subscriptions have matched their publishers it publishes
+   :data:`quad_core.names.HARNESS_READY` (latched), which the clock waits for, so no sample
+   is lost to slow discovery;
+5. :meth:`Harness.run` spins until the clock exits (its duration reached), checks every
+   spin that no other process has died (:class:`GraphError` names it, with its log's end),
+   prints the observer's progress line, then drains the last samples;
+6. ordered stop (:data:`quad_bringup.graph.STOP_ORDER`: clock first, recorder last; SIGINT,
+   then SIGTERM, then SIGKILL), observer node destroyed, context shut down.
+
+This is the place where a fault policy, a host plan or a live viewer plugs in: processes are
+started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled through
+:meth:`Harness.signal` (which records the signal as intended) and stopped in
+:meth:`Harness.stop`.
+"""
+
+import os
+import time
+from dataclasses import dataclass
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import Empty
+
+from quad_core import names
+from quad_core.qos import LATCHED_QOS
+
+from .procs import Process, isolated_env, stop_all
+
+
+class GraphError(RuntimeError):
+    """A process of the graph died while the run went on."""
+
+
+class Observer:
+    """A watcher inside the harness process (its subscriptions live on the harness node).
+
+    Subclasses override :meth:`attach` (create subscriptions, return those that must match
+    before the clock starts), :attr:`t_ns` (newest sim time seen), :meth:`progress` and
+    :meth:`complete`.
+    """
+
+    #: sim seconds between progress lines
+    progress_period_s = 1.0
+
+    def attach(self, node):
+        """Create the observer's subscriptions on ``node``.
+
+        :param node: the harness's rclpy node.
+        :returns: list of subscriptions that must match a publisher before readiness.
+        """
+        return []
+
+    @property
+    def t_ns(self):
+        """Newest sim time seen (ns), or None before the first sample."""
+        return None
+
+    def progress(self, t_s, rtf):
+        """Return the progress line at sim time ``t_s``.
+
+        :param t_s: sim time (s).
+        :param rtf: real-time factor so far.
+        :returns: str.
+        """
+        return '  sim t=%6.2f s  real-time factor %.2f' % (t_s, rtf)
+
+    def complete(self, end_ns):
+        """Return whether every sample up to ``end_ns`` has arrived (the drain stops then).
+
+        :param end_ns: the clock's final tick (ns).
+        :returns: bool.
+        """
+        return True
+
+
+@dataclass
+class RunResult:
+    """What :meth:`Harness.run` measured.
+
+    :param wall_s: wall seconds from the first observed sample to the clock's exit.
+    :param sim_s: sim seconds observed over that time.
+    :param clock_status: the clock's exit status.
+    """
+
+    wall_s: float
+    sim_s: float
+    clock_status: int
+
+    @property
+    def real_time_factor(self):
+        """Sim seconds per wall second, or None."""
+        return self.sim_s / self.wall_s if self.wall_s > 0 else None
+
+
+class Harness:
+    """Runs a :class:`quad_bringup.graph.GraphSpec`; see the module docstring.
+
+    :param graph: the description.
+    :param run_dir: run folder (created; logs in ``logs/``).
+    :param domain_id: ROS domain (default: the environment's ``ROS_DOMAIN_ID``, or 0).
+    :param observer: an :class:`Observer`, or None for a bare one.
+    :param progress: print progress lines.
+    :param ready_timeout_s: longest wait for the observer's subscriptions to match.
+    """
+
+    def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
+                 ready_timeout_s=60.0):
+        self.graph = graph
+        self.run_dir = run_dir
+        self.log_dir = os.path.join(run_dir, 'logs')
+        if domain_id is None:
+            domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
+        self.domain_id = domain_id
+        self.env = isolated_env(domain_id)
+        self.observer = observer or Observer()
+        self.progress_enabled = progress
+        self.ready_timeout_s = ready_timeout_s
+        self.procs = {}
+        self.signalled = {}
+        self.context = None
+        self.node = None
+        self.executor = None
+        self.ready = False
+
+    # -- lifecycle -----------------------------------------------------------------------------
+    def __enter__(self):
+        """Start the graph."""
+        self.start()
+        return self
+
+    def __exit__(self, *exc):
+        """Stop the graph, also on an exception."""
+        self.stop()
+        return False
+
+    def _init_context(self):
+        self.context = rclpy.context.Context()
+        key = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
+        before = os.environ.get(key)
+        os.environ[key] = self.env[key]     # rcl reads the discovery range at init
+        try:
+            rclpy.init(context=self.context, domain_id=self.domain_id)
+        finally:
+            if before is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = before
+
+    def start(self):
+        """Create the run folder, the context and observer, start every process, announce.
+
+        :returns: True when the observer's subscriptions matched in time.
+        """
+        os.makedirs(self.log_dir, exist_ok=True)
+        self._init_context()
+        self.node = rclpy.create_node('harness', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        subs = self.observer.attach(self.node)
+        for spec in self.graph.nodes:
+            self.procs[spec.name] = Process(spec.argv(), self.env,
+                                            os.path.join(self.log_dir, spec.name + '.log'))
+        end = time.monotonic() + self.ready_timeout_s
+        while time.monotonic() < end and not all(s.get_publisher_count() > 0 for s in subs):
+            self.spin_once(0.05)
+        self.ready = all(s.get_publisher_count() > 0 for s in subs)
+        self._ready_pub = self.node.create_publisher(Empty, names.HARNESS_READY, LATCHED_QOS)
+        self._ready_pub.publish(Empty())
+        return self.ready
+
+    def stop(self, timeout_s=5.0):
+        """Stop every process, role by role in :data:`quad_bringup.graph.STOP_ORDER`.
+
+        The processes of one role are signalled together; then the observer node is destroyed
+        and the context shut down.
+
+        :param timeout_s: wait per signal stage.
+        :returns: dict name -> exit status.
+        """
+        status = {}
+        for group in self.graph.stop_groups():
+            procs = {n: self.procs[n] for n in group if n in self.procs}
+            by_pid = stop_all(procs.values(), timeout_s)
+            status.update({n: by_pid[p.pid] for n, p in procs.items()})
+        if self.node is not None:
+            self.node.destroy_node()
+            self.node = None
+        if self.context is not None:
+            rclpy.try_shutdown(context=self.context)
+            self.context = None
+        return status
+
+    # -- running -------------------------------------------------------------------------------
+    def spin_once(self, timeout_s=0.05):
+        """Spin the observer node once.
+
+        :param timeout_s: longest wait.
+        """
+        self.executor.spin_once(timeout_sec=timeout_s)
+
+    def spin_until(self, cond, timeout_s):
+        """Spin until ``cond()`` holds or ``timeout_s`` passes.
+
+        :param cond: callable.
+        :param timeout_s: wall seconds.
+        :returns: ``cond()`` at the end.
+        """
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end and not cond():
+            self.spin_once(0.05)
+        return cond()
+
+    def signal(self, name, sig):
+        """Send ``sig`` to a process on purpose (it may then exit without being an error).
+
+        :param name: process name.
+        :param sig: signal number.
+        """
+        self.signalled[name] = sig
+        self.procs[name].signal(sig)
+
+    def check(self, tail_chars=3000):
+        """Raise if a process other than the clock has exited without being signalled.
+
+        :param tail_chars: how much of the dead process's log to include.
+        :raises GraphError: naming the dead processes, with the end of the first one's log.
+        """
+        dead = [n for n, p in self.procs.items()
+                if p.poll() is not None and n != 'clock' and n not in self.signalled]
+        if dead:
+            raise GraphError('process %s exited early:\n%s'
+                             % (dead, self.procs[dead[0]].log_text()[-tail_chars:]))
+
+    def clock_running(self):
+        """Return whether the clock process is still running."""
+        return self.procs['clock'].poll() is None
+
+    def run(self, timeout_s=None, on_spin=None, drain_s=2.0):
+        """Spin until the clock exits, checking liveness and printing progress.
+
+        :param timeout_s: optional longest wall time (then the run stops early).
+        :param on_spin: optional callable ``on_spin(harness)`` after every spin (tests use it
+            to inject faults through :meth:`signal`).
+        :param drain_s: longest wall wait after the clock's exit for the final samples.
+        :returns: :class:`RunResult`.
+        """
+        obs = self.observer
+        start = time.monotonic()
+        wall0 = t0 = None
+        next_print = 0.0
+        while self.clock_running():
+            if timeout_s is not None and time.monotonic() - start > timeout_s:
+                break
+            self.spin_once(0.05)
+            self.check()
+            if on_spin is not None:
+                on_spin(self)
+            t_ns = obs.t_ns
+            if t_ns is None:
+                continue
+            if wall0 is None:
+                wall0, t0 = time.monotonic(), t_ns
+            t = t_ns * 1e-9
+            if self.progress_enabled and t >= next_print:
+                next_print += obs.progress_period_s
+                el = max(time.monotonic() - wall0, 1e-9)
+                print(obs.progress(t, (t_ns - t0) * 1e-9 / el), flush=True)
+        wall = time.monotonic() - wall0 if wall0 is not None else 0.0
+        sim = ((obs.t_ns or 0) - (t0 or 0)) * 1e-9
+        end_ns = int(round(self.graph.duration_s * 1e9))
+        self.spin_until(lambda: obs.complete(end_ns), drain_s)
+        status = self.procs['clock'].poll()
+        return RunResult(wall, sim, status)
+
+    def log_text(self, name):
+        """Return what process ``name`` printed so far.
+
+        :param name: process name.
+        :returns: str.
+        """
+        return self.procs[name].log_text()

@@ -1,0 +1,52 @@
+"""Parameter table of the estimator node and the gains of a formation file (no ROS).
+
+The node declares :data:`ESTIMATOR_PARAMS` (descriptors, ranges); the formation flight passes
+the formation file's values under these names; the offline runner builds the same core with
+:func:`gains_from_config`. The gains' defaults are those of
+:class:`quad_estimator.smc.EstimatorGains`.
+"""
+
+from dataclasses import fields
+
+from quad_core.config import ConfigError, Param
+
+from .smc import EstimatorGains
+
+GAIN_NAMES = tuple(f.name for f in fields(EstimatorGains))
+
+_G = EstimatorGains()
+
+ESTIMATOR_PARAMS = (
+    Param('agent_id', 1, 'this agent (1..n)', lo=1),
+    Param('initial_position_m', [0.0, 0.0, 0.0], 'initial estimate of the leader position (m)',
+          length=3),
+    Param('initial_yaw_rad', 0.0, 'initial estimate of the leader yaw (rad)'),
+    Param('rate_hz', 100.0, 'exchange rate in sim time (Hz)', lo=0.1, hi=1e4),
+    Param('substeps_n', 10, 'Euler steps per period', lo=1, hi=10000),
+) + tuple(Param(k, getattr(_G, k), 'estimator gain %s (see docs/theory.md, Chapter 4)' % k,
+                lo=1e-12) for k in GAIN_NAMES) + (
+    Param('lockstep', True, "wait for every in-neighbour's sample of each period"),
+    Param('lockstep_wait_s', 2.0, 'longest wall wait for a neighbour sample (s)', lo=0.0),
+    Param('start_wait_s', 30.0, 'longest wall wait for the first period (s): start-up '
+          'discovery of a large graph can take seconds', lo=0.0),
+    Param('neighbour_timeout_s', 0.5,
+          'sample age (sim s) after which a neighbour counts as silent', lo=0.0),
+    Param('estimate_topic_format', '/quad{}/estimate',
+          'topic of agent j estimate, {} replaced by j'),
+    Param('world_frame_id', 'world', 'world frame (ENU)'),
+)
+
+
+def gains_from_config(cfg):
+    """Return the estimator gains of a loaded formation file.
+
+    :param cfg: result of :func:`quad_topology.formation_config.load_formation` (its
+        ``gains`` dict).
+    :returns: :class:`~quad_estimator.smc.EstimatorGains`.
+    :raises ConfigError: naming a missing gain.
+    """
+    missing = [k for k in GAIN_NAMES if k not in cfg['gains']]
+    if missing:
+        raise ConfigError('%s: missing key %r' % (cfg.get('path', 'formation config'),
+                                                  'estimator.' + missing[0]))
+    return EstimatorGains(**{k: cfg['gains'][k] for k in GAIN_NAMES})

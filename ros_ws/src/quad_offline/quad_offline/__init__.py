@@ -1,0 +1,1 @@
+"""Offline lock-step runners of the node graph cores (no ROS)."""

@@ -1,0 +1,277 @@
+"""Offline lock-step runners (no ROS): the node graph's cores in one loop, one module.
+
+The same cores the nodes run, built from the same parameter names, stepped in the order the
+node graph follows in lock-step mode, including the Odometry encoding round trip, so a node
+graph run in lock-step reproduces these runs sample for sample (the integration tests check
+it).
+
+Single vehicle (Chapters 2 and 3, :func:`run_lockstep`, :func:`run_single`), per control
+period ``k``:
+
+1. the simulator's state at ``t_k`` is encoded as on the wire (Odometry round trip),
+2. the controller computes the command from it,
+3. the simulator holds that command while it integrates to ``t_{k+1}``.
+
+Formation (Chapter 4, :func:`run_formation`), per exchange period ``k``:
+
+1. the leader's state L(t_k); every estimator's estimate E_i(t_k);
+2. every controller computes its command from its odometry at t_k (wire round trip) and the
+   reference E_i(t_k) + d_i0; the simulators hold it over [t_k, t_k+1];
+3. every estimator steps over [t_k, t_k+1] with the samples at t_k of its in-neighbours in the
+   graph active at t_k (the leader's true state for j = 0).
+
+Estimators only: :func:`run_estimators` (the formation's estimators without vehicles) and
+:func:`run_network` (second-order sliding-mode estimators of any dimension on a switching
+digraph, for the finite-time checks of docs/theory.md, Chapter 4).
+"""
+
+import numpy as np
+
+from quad_control.factory import NODE_PARAMS, build_from_dict
+from quad_core.config import with_defaults
+from quad_core.msgs import state_to_wire, wire_to_state
+from quad_core.rotations import quat_yaw
+from quad_core.trajectories import make_trajectory
+from quad_estimator.params import gains_from_config
+from quad_estimator.smc import LeaderEstimator, SmcEstimator
+from quad_sim.params import simulator_from_params
+from quad_topology.graphs import graph_index, in_neighbours
+
+__all__ = ['run_lockstep', 'run_single', 'run_formation', 'step_estimators', 'run_estimators',
+           'run_network', 'convergence_time', 'simulator_from_params', 'controller_from_params']
+
+
+def controller_from_params(params, where='controller_node parameters'):
+    """Build the controller core named by the ``controller`` parameter.
+
+    :param params: flat dict of controller_node parameters (dotted keys).
+    :param where: names the source in error messages.
+    :returns: a :class:`quad_control.base.Controller`.
+    """
+    return build_from_dict(params, where)
+
+
+def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_step=None):
+    """Fly one vehicle in lock-step and return the logged arrays.
+
+    :param sim: :class:`quad_sim.dynamics.QuadSimulator`.
+    :param controller: a :class:`quad_control.base.Controller`.
+    :param reference: object with ``sample(t)`` returning a RefSample.
+    :param duration_s: simulated duration.
+    :param control_rate_hz: control rate; its period must be a whole number of physics steps.
+    :param on_step: optional callback ``(t, state, ref, out)`` per control step.
+    :returns: dict of numpy arrays ``t, p, v, q, pd, psi, psid, thrust, torque, limited``, and
+        the lists ``limits`` (names per step) and ``info`` (the cores' diagnostics per step).
+    """
+    period_ns = int(round(1e9 / control_rate_hz))
+    if period_ns % sim.dt_ns:
+        raise ValueError('control period must be a whole number of physics steps')
+    n = int(round(duration_s * 1e9 / period_ns))
+    log = {k: [] for k in ('t', 'p', 'v', 'q', 'pd', 'psi', 'psid', 'thrust', 'torque',
+                           'limited', 'limits', 'info')}
+    for k in range(n + 1):
+        t_ns = k * period_ns
+        sim.advance_to(t_ns)
+        state = wire_to_state(*state_to_wire(sim.state))
+        t = t_ns * 1e-9
+        ref = reference.sample(t)
+        out = controller.compute(t, state, ref)
+        sim.set_command(out.thrust, out.torque, t_ns)
+        log['t'].append(t)
+        log['p'].append(state.p)
+        log['v'].append(state.v)
+        log['q'].append(state.q)
+        log['pd'].append(ref.p)
+        log['psi'].append(float(quat_yaw(state.q)))
+        log['psid'].append(ref.psi)
+        log['thrust'].append(out.thrust)
+        log['torque'].append(out.torque)
+        log['limited'].append(bool(out.limits))
+        log['limits'].append(out.limits)
+        log['info'].append(out.info)
+        if on_step is not None:
+            on_step(t, state, ref, out)
+    return {k: (v if k in ('limits', 'info') else np.array(v)) for k, v in log.items()}
+
+
+def run_single(sim_params, controller_params, duration_s):
+    """Fly one vehicle offline from its nodes' parameters (Chapters 2 and 3).
+
+    :param sim_params: ``sim_node`` parameters (dict; table defaults for the rest).
+    :param controller_params: ``controller_node`` parameters (dict).
+    :param duration_s: simulated duration.
+    :returns: (log dict of :func:`run_lockstep`, reference trajectory).
+    """
+    cp = with_defaults(NODE_PARAMS, controller_params, 'controller_node parameters')
+    traj = make_trajectory(cp['trajectory'])
+    log = run_lockstep(simulator_from_params(sim_params), controller_from_params(cp), traj,
+                       duration_s, cp['control_rate_hz'])
+    return log, traj
+
+
+def _leader_estimators(cfg, gains):
+    return [LeaderEstimator(cfg['est_p0'][i], cfg['est_psi0'][i], gains)
+            for i in range(cfg['n'])]
+
+
+def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
+                  controller_params=None):
+    """Fly the formation offline; return the logged arrays.
+
+    :param cfg: result of :func:`quad_topology.formation_config.load_formation`.
+    :param duration_s: simulated seconds.
+    :param control_rate_hz: control and exchange rate (must equal the estimator rate).
+    :param sim_params: extra simulator parameters (dict, as the node's).
+    :param controller_params: extra controller parameters (dict, as the node's).
+    :returns: dict of arrays: ``t``; ``p``, ``psi``, ``thrust``, ``att_err`` per agent;
+        ``est_p``, ``est_psi``; ``p0``, ``psi0``; ``graph``.
+    """
+    if abs(control_rate_hz - cfg['estimator_rate_hz']) > 1e-9:
+        raise ValueError('control rate must equal the estimator rate in lock-step')
+    n = cfg['n']
+    leader = make_trajectory(cfg['leader_trajectory'])
+    sims, ctrls = [], []
+    for i in range(n):
+        sp = dict(cfg['vehicle'], initial_position_m=list(cfg['p0'][i]),
+                  initial_yaw_rad=float(cfg['psi0'][i]), **(sim_params or {}))
+        sims.append(simulator_from_params(sp))
+        ctrls.append(controller_from_params(dict(cfg['controller'],
+                                                 **(controller_params or {}))))
+    ests = _leader_estimators(cfg, gains_from_config(cfg))
+    period_ns = int(round(1e9 / control_rate_hz))
+    steps = int(round(duration_s * 1e9 / period_ns))
+    log = {k: [] for k in ('t', 'p', 'psi', 'thrust', 'est_p', 'est_psi', 'p0', 'psi0',
+                           'graph', 'att_err')}
+    for k in range(steps + 1):
+        t_ns = k * period_ns
+        t = t_ns * 1e-9
+        L = leader.sample(t)
+        E = [e.estimate() for e in ests]
+        g = graph_index(t, cfg['period_s'], len(cfg['graphs']))
+        ps, psis, fs, atts = [], [], [], []
+        for i in range(n):
+            sims[i].advance_to(t_ns)
+            state = wire_to_state(*state_to_wire(sims[i].state))
+            ref = E[i]
+            ref.p = ref.p + cfg['offsets'][i]
+            out = ctrls[i].compute(t, state, ref)
+            sims[i].set_command(out.thrust, out.torque, t_ns)
+            ps.append(state.p)
+            psis.append(float(quat_yaw(state.q)))
+            fs.append(out.thrust)
+            atts.append(out.info['theta_err'])
+        log['t'].append(t)
+        log['p'].append(ps)
+        log['psi'].append(psis)
+        log['thrust'].append(fs)
+        log['est_p'].append([e.estimate().p for e in ests])
+        log['est_psi'].append([e.est.psi for e in ests])
+        log['p0'].append(L.p)
+        log['psi0'].append(L.psi)
+        log['graph'].append(g)
+        log['att_err'].append(atts)
+        step_estimators(ests, cfg, g, L, period_ns * 1e-9)
+    return {k: np.array(v) for k, v in log.items()}
+
+
+def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None):
+    """Advance every estimator one exchange period with its in-neighbours in graph ``g``.
+
+    :param ests: list of :class:`quad_estimator.smc.LeaderEstimator`, agent 1 first.
+    :param cfg: formation config.
+    :param g: active graph index.
+    :param leader_sample: the leader's RefSample at the period's start.
+    :param period_s: period.
+    :param keep: optional set of agents (1-based) that run; the others neither step nor
+        enter anyone's update.
+    """
+    samples = [leader_sample] + [e.estimate() for e in ests]
+    for i, e in enumerate(ests, start=1):
+        if keep is not None and i not in keep:
+            continue
+        nb = [(w, samples[j]) for j, w in in_neighbours(cfg['graphs'][g], i)
+              if keep is None or j == 0 or j in keep]
+        e.step(period_s, cfg['substeps'], nb)
+
+
+def run_estimators(cfg, duration_s, agents=None):
+    """Run only the formation's estimators (no vehicles) in lock-step; return their estimates.
+
+    :param cfg: formation config.
+    :param duration_s: simulated seconds.
+    :param agents: optional subset of agents (1-based) to run; the others are left out of
+        every update, as if they never published.
+    :returns: dict with ``t`` and ``est_p``, ``est_psi`` (steps, n).
+    """
+    leader = make_trajectory(cfg['leader_trajectory'])
+    ests = _leader_estimators(cfg, gains_from_config(cfg))
+    keep = set(agents or range(1, cfg['n'] + 1))
+    period_ns = int(round(1e9 / cfg['estimator_rate_hz']))
+    log = {'t': [], 'est_p': [], 'est_psi': []}
+    for k in range(int(round(duration_s * 1e9 / period_ns)) + 1):
+        t = k * period_ns * 1e-9
+        log['t'].append(t)
+        log['est_p'].append([e.est.p.copy() for e in ests])
+        log['est_psi'].append([e.est.psi for e in ests])
+        g = graph_index(t, cfg['period_s'], len(cfg['graphs']))
+        step_estimators(ests, cfg, g, leader.sample(t), period_ns * 1e-9, keep)
+    return {k: np.array(v) for k, v in log.items()}
+
+
+def run_network(graphs, period_s, leader, x_init, y_init, alpha, beta, dt, duration_s):
+    """Run n second-order sliding-mode estimators on a switching graph.
+
+    Every agent steps in lock-step with the values of its current in-neighbours from the
+    previous step (the leader's true state for j = 0).
+
+    :param graphs: list of adjacency matrices (n, n + 1).
+    :param period_s: switching period.
+    :param leader: callable ``t -> (x0, y0)`` (arrays of the same length k).
+    :param x_init: initial estimates, one row per agent.
+    :param y_init: initial rate estimates.
+    :param alpha: position gain.
+    :param beta: rate gain.
+    :param dt: step.
+    :param duration_s: duration.
+    :returns: dict with ``t`` (steps,), ``x`` and ``y`` (steps, n, k), ``x0`` and ``y0``
+        (steps, k), ``graph`` (steps,) the active graph index.
+    """
+    est = [SmcEstimator(x, y, alpha, beta) for x, y in zip(x_init, y_init)]
+    steps = int(round(duration_s / dt))
+    log = {k: [] for k in ('t', 'x', 'y', 'x0', 'y0', 'graph')}
+    for s in range(steps + 1):
+        t = s * dt
+        x0, y0 = (np.atleast_1d(np.asarray(v, dtype=float)) for v in leader(t))
+        g = graph_index(t, period_s, len(graphs))
+        log['t'].append(t)
+        log['x'].append([e.x.copy() for e in est])
+        log['y'].append([e.y.copy() for e in est])
+        log['x0'].append(x0)
+        log['y0'].append(y0)
+        log['graph'].append(g)
+        xs = [x0] + [e.x.copy() for e in est]
+        ys = [y0] + [e.y.copy() for e in est]
+        for i, e in enumerate(est, start=1):
+            nb = in_neighbours(graphs[g], i)
+            e.step(dt, [(w, xs[j]) for j, w in nb], [(w, ys[j]) for j, w in nb])
+    return {k: np.array(v) for k, v in log.items()}
+
+
+def convergence_time(log, tol):
+    """Return, per agent, the first time after which its estimate stays within ``tol``.
+
+    :param log: result of :func:`run_network`.
+    :param tol: tolerance on the largest component error of x.
+    :returns: numpy array (n,), inf where it never settles.
+    """
+    err = np.abs(log['x'] - log['x0'][:, None, :]).max(axis=2)   # (steps, n)
+    out = []
+    for i in range(err.shape[1]):
+        bad = np.nonzero(err[:, i] > tol)[0]
+        if len(bad) == 0:
+            out.append(0.0)
+        elif bad[-1] == len(err) - 1:
+            out.append(float('inf'))
+        else:
+            out.append(float(log['t'][bad[-1] + 1]))
+    return np.array(out)

@@ -1,0 +1,89 @@
+"""Closed loops offline: the controller cores flying the simulator core in lock-step.
+
+These need the simulator (quad_sim) and a controller (quad_control) together, so they live
+here, above both, not in either package.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from quad_control.adaptive import (AdaptiveParams, RobustAdaptiveController,
+                                   SaturatedAdaptiveController, SaturatedParams)
+from quad_control.lqr import LqrParams, LqrTrackingController
+from quad_core.rotations import euler_to_rot, rot_to_quat, yaw_quat
+from quad_core.state import QuadState
+from quad_core.trajectories import make_trajectory
+from quad_offline.lockstep import run_lockstep
+from quad_sim.dynamics import QuadSimulator, VehicleParams
+
+TRUE_J = (0.04856, 0.04856, 0.09801)
+
+
+def _ref_state(t=0.0):
+    traj = make_trajectory('chapter3')
+    ref = traj.sample(t)
+    return traj, ref, QuadState(p=ref.p + np.array([0.3, -0.2, 0.1]), v=ref.v.copy(),
+                                q=yaw_quat(ref.psi + 0.1))
+
+
+def _fly(traj, initial, duration, params=None, vehicle=None):
+    sim = QuadSimulator(vehicle or VehicleParams(), initial)
+    return run_lockstep(sim, LqrTrackingController(params), traj, duration, 100.0)
+
+
+def test_tilt_limit_keeps_pitch_away_from_singularity():
+    init = QuadState(p=np.array([30.0, 0.0, 1.0]))
+    p = LqrParams(max_tilt_rad=0.5)
+    tilts = []
+    sim = QuadSimulator(VehicleParams(), init)
+    run_lockstep(sim, LqrTrackingController(p), make_trajectory('hover'), 30.0, 100.0,
+                 on_step=lambda t, s, r, o: tilts.append(
+                     (math.acos(np.clip(1 - 2 * (s.q[1] ** 2 + s.q[2] ** 2), -1, 1)),
+                      bool(o.limits))))
+    tilts = np.array(tilts)
+    assert tilts[:, 1].any()                    # the limit was active
+    assert tilts[:, 0].max() < 0.5 + 0.1        # and respected (small transient overshoot)
+    assert np.linalg.norm(sim.state.p - [0.0, 0.0, 1.0]) < 0.05
+
+
+@pytest.mark.slow
+def test_mu_dot_matches_the_closed_loop_derivative():
+    """With exact parameters and no disturbance, mu' is the derivative of mu along the flight."""
+    traj, _, init = _ref_state()
+    sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 10000.0)
+    c = RobustAdaptiveController(AdaptiveParams(inertia_kgm2=TRUE_J, gamma1=1e-9,
+                                                gamma2=1e-9))
+    infos = []
+    run_lockstep(sim, c, traj, 1.0, 10000.0,
+                 on_step=lambda t, s, r, o: infos.append(o.info))
+    mu = np.array([i['mu'] for i in infos])
+    mu_dot = np.array([i['mu_dot'] for i in infos])
+    fd = (mu[2:] - mu[:-2]) / 2e-4
+    k = slice(5000, 9000)
+    scale = np.abs(mu_dot[1:-1][k]).max()
+    assert scale > 1e-3
+    assert np.abs(fd[k] - mu_dot[1:-1][k]).max() < 0.02 * scale
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('cls', [RobustAdaptiveController, SaturatedAdaptiveController])
+def test_closed_loop_converges_with_exact_parameters(cls):
+    traj, _, init = _ref_state()
+    sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 1000.0)
+    params = (AdaptiveParams if cls is RobustAdaptiveController else SaturatedParams)(
+        mass_kg=0.85, inertia_kgm2=TRUE_J)
+    log = run_lockstep(sim, cls(params), traj, 60.0, 100.0)
+    err = np.linalg.norm(log['p'] - log['pd'], axis=1)
+    assert err[0] > 0.3
+    assert err[-1] < 0.02 and err[-1] < err[0] / 20.0
+    assert np.all(log['thrust'] > 0.0)
+
+
+def test_closed_loop_converges_to_hover():
+    init = QuadState(p=np.array([1.0, -1.0, 0.0]), q=rot_to_quat(euler_to_rot(0.2, -0.1, 0.5)))
+    log = _fly(make_trajectory('hover'), init, 15.0)
+    err = np.linalg.norm(log['p'] - log['pd'], axis=1)
+    assert err[0] > 1.0 and err[-1] < 1e-4
+    assert abs(log['psi'][-1]) < 1e-4

@@ -1,0 +1,1 @@
+"""Crash-safe rosbag2 recorder and the bag reader."""

@@ -1,0 +1,89 @@
+"""Parameter tables of the simulator node and the clock, and the core built from them (no ROS).
+
+One home for every default of ``sim_node`` and ``sim_clock``: the nodes declare these tables
+(with descriptors and ranges), the offline runner builds its simulator with
+:func:`simulator_from_params` from the same names, and a test checks the shipped YAML files
+against them. The vehicle and failsafe defaults are those of the core's dataclasses
+(:class:`~quad_sim.dynamics.VehicleParams`: the Chapter 2 vehicle, 3.5 kg,
+J = diag(0.13, 0.13, 0.13) kg m^2; :class:`~quad_sim.dynamics.FailsafeParams`).
+"""
+
+from quad_core.config import ConfigError, Param, with_defaults
+from quad_core.rotations import yaw_quat
+from quad_core.state import QuadState
+
+from .dynamics import FailsafeParams, QuadSimulator, VehicleParams
+
+_V, _F = VehicleParams(), FailsafeParams()   # the vehicle and failsafe defaults live there
+
+SIM_PARAMS = (
+    Param('quad_id', 1, 'vehicle number, used in frame names', lo=0),
+    Param('mass_kg', _V.mass_kg, 'true mass (kg)', lo=1e-3, hi=1e3),
+    Param('inertia_kgm2', list(_V.inertia_kgm2), 'true diagonal inertia (kg m^2)', length=3,
+          positive=True),
+    Param('initial_position_m', [0.0, 0.0, 0.0], 'initial position, world ENU (m)', length=3),
+    Param('initial_velocity_mps', [0.0, 0.0, 0.0], 'initial velocity, world ENU (m/s)',
+          length=3),
+    Param('initial_yaw_rad', 0.0, 'initial yaw (rad)'),
+    Param('physics_rate_hz', 1000.0, 'RK4 integration rate (Hz)', lo=1.0, hi=1e6),
+    Param('publish_rate_hz', 100.0, 'odometry rate in sim time (Hz)', lo=0.1, hi=1e5),
+    Param('d1_bound_mps2', 0.0,
+          'bound D1 of the uniform force disturbance per unit mass (m/s^2)', lo=0.0),
+    Param('d2_bound_nm', 0.0, 'bound D2 of the uniform torque disturbance (N m)', lo=0.0),
+    Param('disturbance_seed', 0, 'seed of the disturbance generator', lo=0),
+    Param('max_thrust_n', _V.max_thrust_n, 'rotor thrust limit (N)', lo=0.0),
+    Param('max_torque_nm', _V.max_torque_nm, 'rotor torque limit per axis (N m)', lo=0.0),
+    Param('command_timeout_s', _F.command_timeout_s, 'command age (sim s) after which the '
+          'failsafe holds m g thrust and damps rates', lo=0.0),
+    Param('motor_cutoff_s', _F.motor_cutoff_s,
+          'command age (sim s) after which the motors stop', lo=0.0),
+    Param('failsafe_rate_damping', _F.rate_damping, 'failsafe body-rate damping gain (1/s)',
+          lo=0.0),
+    Param('lockstep', True, 'wait for the command of each published state before stepping'),
+    Param('lockstep_wait_s', 2.0, 'longest wall time to wait for a command (s)', lo=0.0),
+    Param('start_wait_s', 30.0, 'longest wall wait for the first command (s): start-up '
+          'discovery of a large graph can take seconds', lo=0.0),
+    Param('world_frame_id', 'world', 'world frame (ENU)'),
+)
+
+CLOCK_PARAMS = (
+    Param('rate_hz', 100.0, 'ticks per simulated second (Hz)', lo=1.0, hi=1e5),
+    Param('real_time_factor', 1.0,
+          'target sim seconds per wall second (0: as fast as possible)', lo=0.0),
+    Param('lockstep', True, 'wait for every odom topic to reach a tick before the next'),
+    Param('odom_topics', ['/quad1/odom'], 'odometry topics that acknowledge ticks'),
+    Param('ack_topics', [''], 'rosgraph_msgs/Clock topics that acknowledge ticks too '
+          '(e.g. a recorder in lock-step)'),
+    Param('wait_for_topics', [''], 'topics that need a publisher before the clock starts'),
+    Param('lockstep_wait_s', 2.0, 'longest wall wait for acknowledgements (s)', lo=0.0),
+    Param('start_timeout_s', 60.0, 'longest wall wait for wait_for_topics (s)', lo=0.0),
+    Param('start_delay_s', 1.0, 'wall time between finding those publishers and the first '
+          'tick, so that discovery settles (s)', lo=0.0),
+    Param('duration_s', 0.0, 'sim time after which the clock stops and exits (0: never)',
+          lo=0.0),
+    Param('report_period_s', 5.0, 'sim time between real-time-factor reports (s)', lo=0.0),
+)
+
+
+def simulator_from_params(values, where='sim_node parameters'):
+    """Build the simulator core from ``sim_node`` parameters (table defaults for the rest).
+
+    :param values: dict of parameter values (names of :data:`SIM_PARAMS`; others ignored).
+    :param where: names the source in error messages.
+    :returns: :class:`quad_sim.dynamics.QuadSimulator`.
+    :raises ConfigError: naming the key.
+    """
+    p = with_defaults(SIM_PARAMS, values, where)
+    fs = FailsafeParams(p['command_timeout_s'], p['motor_cutoff_s'], p['failsafe_rate_damping'])
+    if fs.motor_cutoff_s < fs.command_timeout_s:
+        raise ConfigError('%s: motor_cutoff_s must be >= command_timeout_s' % where)
+    init = QuadState(p=list(p['initial_position_m']), v=list(p['initial_velocity_mps']),
+                     q=yaw_quat(p['initial_yaw_rad']))
+    try:
+        return QuadSimulator(
+            VehicleParams(p['mass_kg'], tuple(p['inertia_kgm2']), p['max_thrust_n'],
+                          p['max_torque_nm']),
+            init, p['physics_rate_hz'], p['d1_bound_mps2'], p['d2_bound_nm'],
+            p['disturbance_seed'], fs)
+    except ValueError as exc:
+        raise ConfigError('%s: %s' % (where, exc))

@@ -1,0 +1,132 @@
+"""The formation file (Chapter 4 scenario): one parser for every reader (no ROS).
+
+The topology manager, the formation flight, the report and the offline runner all read the
+file through :func:`load_formation`, so a malformed file gives the same error everywhere: a
+:class:`quad_core.config.ConfigError` naming the file and the key (or the graph and the agents
+the leader does not reach).
+"""
+
+import math
+
+import numpy as np
+
+from quad_core.config import ConfigError, load_yaml
+from quad_core.names import BOUND_FOR_GAIN, LEADER_BOUND_NAMES
+from quad_core.trajectories import make_trajectory
+
+from .graphs import GraphError, check_graphs
+
+
+class _Doc:
+    def __init__(self, path, doc):
+        self.path, self.doc = path, doc
+
+    def error(self, text):
+        return ConfigError('%s: %s' % (self.path, text))
+
+    def get(self, key):
+        cur = self.doc
+        for k in key.split('.'):
+            if not isinstance(cur, dict) or k not in cur:
+                raise self.error('missing key %r' % key)
+            cur = cur[k]
+        return cur
+
+    def matrix(self, key, rows, cols):
+        try:
+            a = np.array(self.get(key), dtype=float)
+        except (TypeError, ValueError):
+            raise self.error('%r is not a numeric matrix' % key)
+        want = (rows,) if cols is None else (rows, cols)
+        if a.shape != want:
+            raise self.error('%r must have shape %s, got %s' % (key, want, a.shape))
+        if not np.all(np.isfinite(a)):
+            raise self.error('%r has NaN or inf' % key)
+        return a
+
+    def positive(self, key):
+        v = self.get(key)
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) \
+                or v <= 0:
+            raise self.error('%r must be a number > 0 (got %r)' % (key, v))
+        return float(v)
+
+    def integer(self, key, lo):
+        v = self.get(key)
+        if not isinstance(v, int) or isinstance(v, bool) or v < lo:
+            raise self.error('%r must be an integer >= %d (got %r)' % (key, lo, v))
+        return v
+
+
+ESTIMATOR_SETTINGS = ('rate_hz', 'substeps_n')
+
+
+def load_formation(path, allow_unreachable=False, gain_names=None):
+    """Read and validate a formation file.
+
+    :param path: YAML file.
+    :param allow_unreachable: accept graphs in which the leader misses agents.
+    :param gain_names: the estimator gains that must be present (e.g. the fields of
+        :class:`quad_estimator.smc.EstimatorGains`); None: every ``estimator`` entry other than
+        ``rate_hz`` and ``substeps_n`` is taken as a gain.
+    :returns: dict: ``n``, ``graphs`` (arrays), ``unreachable``, ``period_s``,
+        ``leader_trajectory``, ``bounds`` (name -> value), ``accel_bound``,
+        ``yaw_accel_bound``, ``estimator_rate_hz``, ``substeps``, ``gains`` (name -> value),
+        ``est_p0``, ``est_psi0``, ``p0``, ``psi0``, ``offsets``, ``vehicle``, ``controller``,
+        ``path``.
+    :raises ConfigError: naming the file and the offending key.
+    """
+    raw = load_yaml(path)
+    d = _Doc(path, raw)
+    if not isinstance(raw, dict):
+        raise d.error('not a mapping')
+    n = d.integer('n', 1)
+    try:
+        graphs, problems = check_graphs(d.get('graphs'), n, allow_unreachable)
+    except GraphError as exc:
+        raise d.error('graphs: %s' % exc)
+    est = d.get('estimator')
+    if not isinstance(est, dict):
+        raise d.error("'estimator' must be a mapping")
+    names = gain_names if gain_names is not None else [
+        k for k in est if k not in ESTIMATOR_SETTINGS]
+    unknown = [k for k in est if k not in ESTIMATOR_SETTINGS and k not in names]
+    if unknown:
+        raise d.error('unknown key %r' % ('estimator.' + unknown[0]))
+    bounds = {k: d.positive('leader.' + k) for k in LEADER_BOUND_NAMES}
+    cfg = {
+        'path': path, 'n': n, 'graphs': graphs, 'unreachable': problems,
+        'period_s': d.positive('switching_period_s'),
+        'leader_trajectory': d.get('leader.trajectory'),
+        'bounds': bounds,
+        'accel_bound': bounds['accel_bound_mps2'],
+        'yaw_accel_bound': bounds['yaw_accel_bound_radps2'],
+        'estimator_rate_hz': d.positive('estimator.rate_hz'),
+        'substeps': d.integer('estimator.substeps_n', 1),
+        'gains': {k: d.positive('estimator.' + k) for k in names},
+        'est_p0': d.matrix('initial_estimates.position_m', n, 3),
+        'est_psi0': d.matrix('initial_estimates.yaw_rad', n, None),
+        'p0': d.matrix('agents.initial_position_m', n, 3),
+        'psi0': d.matrix('agents.initial_yaw_rad', n, None),
+        'offsets': d.matrix('agents.offsets_m', n, 3),
+        'vehicle': {k: d.get('vehicle.' + k) for k in (
+            'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
+        'controller': dict(d.get('controller')),
+    }
+    try:
+        make_trajectory(cfg['leader_trajectory'])
+    except ValueError as exc:
+        raise d.error('leader.trajectory: %s' % exc)
+    return cfg
+
+
+def gain_warnings(cfg):
+    """Return warnings for gains that do not exceed the leader's declared bounds.
+
+    :param cfg: result of :func:`load_formation`.
+    :returns: list of str.
+    """
+    g, b = cfg['gains'], cfg['bounds']
+    return ['%s = %g does not exceed the leader bound %s = %g: no finite-time convergence'
+            % (name, g[name], bound, b[bound])
+            for name, bound in BOUND_FOR_GAIN.items() if name in g and not g[name] > b[bound]]

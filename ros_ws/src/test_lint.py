@@ -1,0 +1,81 @@
+"""Style, per package as ament packages lint: flake8 at 99 columns, and the algorithm modules
+import no rclpy (found by glob: every module of every package except the nodes and the ROS
+glue; in quad_bringup the descriptions, scenario files, metrics, reports and process helpers).
+"""
+
+import ast
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+SRC = pathlib.Path(__file__).resolve().parent
+PACKAGES = sorted(p.parent.name for p in SRC.glob('*/package.xml'))
+ROS_GLUE = ('*_node.py', 'node_utils.py', 'qos.py')
+BRINGUP_PURE = ('graph.py', 'scenario.py', 'metrics.py', 'procs.py', '*_report.py',
+                'offline_cli.py')
+
+
+def _pure_modules():
+    out = []
+    for pkg in PACKAGES:
+        mods = sorted((SRC / pkg / pkg).glob('*.py'))
+        if pkg == 'quad_bringup':
+            mods = [m for m in mods if any(m.match(g) for g in BRINGUP_PURE)]
+        else:
+            mods = [m for m in mods if not any(m.match(g) for g in ROS_GLUE)]
+        out += mods
+    return out
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_flake8(package):
+    r = subprocess.run([sys.executable, '-m', 'flake8', '--max-line-length=99',
+                        str(SRC / package)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_workspace_root_files_flake8():
+    r = subprocess.run([sys.executable, '-m', 'flake8', '--max-line-length=99',
+                        str(SRC / 'conftest.py'), __file__], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def _module_id(m):
+    return '%s/%s' % (m.parent.name, m.name)
+
+
+@pytest.mark.parametrize('module', _pure_modules(), ids=_module_id)
+def test_algorithm_module_imports_no_rclpy(module):
+    tree = ast.parse(module.read_text())
+    names = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    names += [n.module or '' for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    assert not any(m.split('.')[0] == 'rclpy' for m in names), module
+
+
+def test_the_pure_list_is_not_empty():
+    mods = {m.name for m in _pure_modules()}
+    assert {'dynamics.py', 'lqr.py', 'adaptive.py', 'factory.py', 'smc.py', 'graphs.py',
+            'lockstep.py', 'bag.py', 'graph.py', 'config.py', 'names.py'} <= mods
+
+
+def test_lower_packages_do_not_import_higher_ones():
+    order = ['quad_core', 'quad_sim', 'quad_control', 'quad_topology', 'quad_estimator',
+             'quad_recorder', 'quad_offline', 'quad_bringup']
+    level = {p: i for i, p in enumerate(order)}
+    allowed = {'quad_core': set(), 'quad_sim': {'quad_core'}, 'quad_control': {'quad_core'},
+               'quad_topology': {'quad_core'}, 'quad_estimator': {'quad_core', 'quad_topology'},
+               'quad_recorder': {'quad_core'}}
+    assert set(order) == set(PACKAGES)
+    for pkg in PACKAGES:
+        for f in list((SRC / pkg / pkg).glob('*.py')) + list((SRC / pkg / 'test').glob('*.py')):
+            tree = ast.parse(f.read_text())
+            mods = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import)
+                    for a in n.names]
+            mods += [n.module or '' for n in ast.walk(tree)
+                     if isinstance(n, ast.ImportFrom) and not n.level]
+            used = {m.split('.')[0] for m in mods if m.startswith('quad_')} - {pkg}
+            if pkg in allowed:
+                assert used <= allowed[pkg], (f, used - allowed[pkg])
+            assert all(level[u] < level[pkg] for u in used), (f, used)
