@@ -1,7 +1,7 @@
 """Chapter 3: robust adaptive (Theorem 3.1) and saturated robust adaptive (Theorem 3.2) tracking.
 
 Both controllers are quaternion based and behind the :class:`~quad_control.base.Controller`
-interface. Notation follows thesis sections 3.4-3.5 with the corrections of SPEC.md items 7-10.
+interface. Notation follows thesis sections 3.4-3.5 with docs/theory.md, corrections 7-10.
 
 Position loop (both), (3.13)-(3.17): ``Lambda1 = k1 e_p + k2 e_v``, ``Lambda2 = k2 e_v``,
 ``G = k2 sigma1(Lambda1) + k2 sigma2(Lambda2) + k1 e_v``,
@@ -194,7 +194,7 @@ def body_rate_jet(Rj):
 
 
 def thrust_bound(m1, m2, d1, mp, mass_max):
-    """Upper bound (3.20), corrected (SPEC.md item 8), on ``|alpha|``.
+    """Upper bound (3.20), corrected (docs/theory.md, correction 8), on ``|alpha|``.
 
     :param m1: M1.
     :param m2: M2.
@@ -283,7 +283,7 @@ class AdaptiveParams:
                              'must be > 0, or alpha may vanish' % (self.m1 + self.m2, margin))
 
     def bound(self):
-        """Return the bound (3.20) on the thrust, corrected (SPEC.md item 8).
+        """Return the bound (3.20) on the thrust, corrected (docs/theory.md, correction 8).
 
         :returns: N.
         """
@@ -323,7 +323,8 @@ class SaturatedParams(AdaptiveParams):
                  - self.d1_bound_mps2 - self.accel_bound_mps2)
         if not self.m1 + self.m2 < limit:
             raise ValueError(
-                'm1 + m2 = %g cannot keep f <= thrust_max_n = %g N (SPEC.md item 8): needs '
+                'm1 + m2 = %g cannot keep f <= thrust_max_n = %g N (docs/theory.md, correction '
+                '8): needs '
                 'm1 + m2 < (M_f/m_max - g)/sqrt(3) - D1 - Mp = %.4g'
                 % (self.m1 + self.m2, self.thrust_max_n, limit))
 

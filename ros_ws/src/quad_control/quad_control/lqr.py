@@ -1,4 +1,4 @@
-"""Chapter 2: LQR tracking controller (thesis section 2.3 with SPEC.md corrections).
+"""Chapter 2: LQR tracking controller (thesis section 2.3 with docs/theory.md, corrections).
 
 Position loop (2.9)-(2.15): ``e = [p - pd, v - pd']``, ``nu = -K1 e`` with
 ``K1 = R1^-1 B1^T P1`` from the continuous algebraic Riccati equation (correction 4),

@@ -1,6 +1,6 @@
 """Rotation conventions used everywhere in the workspace (no ROS imports).
 
-Conventions (SPEC.md corrections 1-3):
+Conventions (docs/theory.md, corrections 1-3):
 
 * World frame ENU (REP 103), body frame FLU, ``R`` maps body vectors to world vectors.
 * Euler angles ``Theta = (phi, theta, psi)`` are roll, pitch, yaw with
@@ -77,7 +77,7 @@ def rot_to_quat(R, prev=None):
 
     Shepperd's method (the standard conversion cited as (166)-(168) in the thesis). The sign is
     chosen with ``w >= 0``, or, when ``prev`` is given, to be closest to ``prev`` so that a
-    sequence of conversions is continuous in time (SPEC.md correction 10).
+    sequence of conversions is continuous in time (docs/theory.md, correction 10).
 
     :param R: 3x3 rotation matrix.
     :param prev: optional previous quaternion to keep the sign continuous.
@@ -152,7 +152,7 @@ def quat_yaw(q):
 
 
 def euler_rate_matrix(phi, theta):
-    """Return W(Theta) with ``Theta_dot = W @ omega`` (SPEC.md correction 3).
+    """Return W(Theta) with ``Theta_dot = W @ omega`` (docs/theory.md, correction 3).
 
     :param phi: roll in rad.
     :param theta: pitch in rad, away from +-pi/2.

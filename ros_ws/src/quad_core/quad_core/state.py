@@ -4,7 +4,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-GRAVITY = 9.81  # m/s^2, SPEC.md
+GRAVITY = 9.81  # m/s^2 (docs/theory.md, Model)
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """Distributed second-order sliding-mode estimators of the virtual leader (no ROS imports).
 
-Thesis (4.7) and (4.10) with SPEC.md corrections 11-12, component-wise sign::
+Thesis (4.7) and (4.10) with docs/theory.md, corrections 11-12, component-wise sign::
 
     x^_i' = y^_i - alpha sgn( sum_j a_ij (x^_i - x^_j) )
     y^_i' =      - beta  sgn( sum_j a_ij (y^_i - y^_j) )

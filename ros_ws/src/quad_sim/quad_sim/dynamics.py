@@ -1,6 +1,6 @@
 """6-DOF rigid-body quadrotor model and fixed-step RK4 integrator (no ROS imports).
 
-Model (thesis 2.2-2.5 with 3.1-3.4, SPEC.md)::
+Model (thesis 2.2-2.5 with 3.1-3.4; docs/theory.md, Model)::
 
     p' = v
     v' = -g e3 + (f / m) R e3 + d1

@@ -1,8 +1,9 @@
 """Directed communication graphs over a virtual leader (node 0) and n agents (no ROS).
 
 A graph is an ``(n, n + 1)`` adjacency matrix ``A`` with rows for agents 1..n and columns for
-nodes 0..n: ``A[i-1, j] > 0`` means agent i receives node j's state (SPEC.md correction 14; a
-digraph's matrix need not be symmetric). The diagonal entries ``A[i-1, i]`` must be 0.
+nodes 0..n: ``A[i-1, j] > 0`` means agent i receives node j's state (docs/theory.md,
+correction 14; a digraph's matrix need not be symmetric). The diagonal entries ``A[i-1, i]``
+must be 0.
 """
 
 import math

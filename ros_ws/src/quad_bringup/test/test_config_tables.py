@@ -1,0 +1,86 @@
+"""Every shipped YAML file against the parameter tables, and the table checks themselves."""
+
+import glob
+import os
+
+import pytest
+import yaml
+
+from quad_bringup.scenario import formation_config
+from quad_control.factory import node_table
+from quad_core.config import ConfigError, check_values, node_params, param_sections
+from quad_estimator.params import ESTIMATOR_PARAMS
+from quad_recorder.recorder_node import RECORDER_PARAMS
+from quad_sim.params import CLOCK_PARAMS, SIM_PARAMS, simulator_from_params
+from quad_topology.leader_node import LEADER_PARAMS
+from quad_topology.topology_node import TOPOLOGY_PARAMS
+
+SRC = os.path.join(os.path.dirname(__file__), '..', '..')
+TABLES = {'sim_node': SIM_PARAMS, 'sim_clock': CLOCK_PARAMS, 'controller_node': node_table(),
+          'estimator_node': ESTIMATOR_PARAMS, 'leader_node': LEADER_PARAMS,
+          'topology_node': TOPOLOGY_PARAMS, 'recorder': RECORDER_PARAMS}
+PARAM_FILES = sorted(f for f in glob.glob(os.path.join(SRC, '*', 'config', '*.yaml'))
+                     if os.path.basename(f) != 'formation.yaml')
+
+
+def check_file(path):
+    """Check every section of a parameter file against the table of its node."""
+    for key, params in param_sections(path).items():
+        node = key.strip('/').split('/')[-1]
+        if node not in TABLES:
+            raise ConfigError('%s: section %r names no node of this workspace' % (path, key))
+        check_values(TABLES[node], params, '%s [%s]' % (path, key))
+
+
+@pytest.mark.parametrize('path', PARAM_FILES, ids=os.path.basename)
+def test_shipped_parameter_file_matches_the_tables(path):
+    check_file(path)
+
+
+def test_shipped_formation_file_loads():
+    cfg = formation_config(os.path.join(SRC, 'quad_topology', 'config', 'formation.yaml'))
+    assert cfg['n'] == 5
+
+
+def test_every_shipped_file_is_checked():
+    assert {os.path.basename(f) for f in PARAM_FILES} == {
+        'sim.yaml', 'lqr.yaml', 'adaptive.yaml', 'chapter2.yaml', 'chapter3.yaml'}
+
+
+@pytest.mark.parametrize('section,mutate,msg', [
+    ('/**/sim_node', lambda p: p.__setitem__('mass_kgg', 1.0), "unknown parameter 'mass_kgg'"),
+    ('/**/sim_node', lambda p: p.__setitem__('mass_kg', 'heavy'), "'mass_kg' must be of type"),
+    ('/**/sim_node', lambda p: p.__setitem__('mass_kg', -1.0), "'mass_kg' = -1.0 is out of"),
+    ('/**/sim_node', lambda p: p.__setitem__('inertia_kgm2', [1.0, 1.0]),
+     "'inertia_kgm2' must have 3 elements"),
+    ('/**/sim_clock', lambda p: p.__setitem__('odom_topics', [1, 2]),
+     "'odom_topics' must be a list of str"),
+    ('/**/controller_node', lambda p: p.__setitem__('lqr', {'q_pos': -1.0}),
+     r"'lqr.q_pos' = -1.0 is out of range"),
+])
+def test_bad_file_names_the_file_and_key(tmp_path, section, mutate, msg):
+    with open(os.path.join(SRC, 'quad_bringup', 'config', 'chapter2.yaml')) as f:
+        doc = yaml.safe_load(f)
+    doc.setdefault(section, {'ros__parameters': {}})
+    mutate(doc[section]['ros__parameters'])
+    p = tmp_path / 'bad.yaml'
+    p.write_text(yaml.safe_dump(doc))
+    with pytest.raises(ConfigError, match=msg) as err:
+        check_file(str(p))
+    assert 'bad.yaml' in str(err.value)
+
+
+def test_section_matching_follows_rcl():
+    files = [os.path.join(SRC, 'quad_sim', 'config', 'sim.yaml'),
+             os.path.join(SRC, 'quad_bringup', 'config', 'chapter3.yaml')]
+    p = node_params(files, 'sim_node')
+    assert p['mass_kg'] == 0.85 and p['physics_rate_hz'] == 1000.0      # later file wins
+    assert 'rate_hz' not in p                                            # the clock's section
+
+
+def test_offline_simulator_uses_the_table_defaults():
+    sim = simulator_from_params({})
+    d = {p.name: p.default for p in SIM_PARAMS}
+    assert sim.vehicle.mass_kg == d['mass_kg'] and sim.dt_ns == 1_000_000
+    with pytest.raises(ConfigError, match='motor_cutoff_s'):
+        simulator_from_params({'command_timeout_s': 2.0, 'motor_cutoff_s': 1.0})
