@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 from .graph import single_vehicle_graph
+from .harness import add_run_arguments
 from .metrics import flight_summary, format_summary, sample_at
 from .single import fly_graph, fly_offline
 
@@ -72,13 +73,7 @@ def main(argv=None):
     """Entry point of ``flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 2 scenario as a ROS 2 node graph.')
     ap.add_argument('--scenario', default='chapter2')
-    ap.add_argument('--duration', type=float, default=60.0, help='sim seconds')
-    ap.add_argument('--rtf', type=float, default=1.0,
-                    help='real-time factor of the clock (0: as fast as possible)')
-    ap.add_argument('--run-dir', default=None)
-    ap.add_argument('--domain-id', type=int, default=None)
-    ap.add_argument('--print-graph', action='store_true',
-                    help='print the ros2 run command line of every node and exit')
+    add_run_arguments(ap, 60.0, 1.0)
     a = ap.parse_args(argv)
     if a.print_graph:
         print('\n'.join(single_vehicle_graph(a.scenario, a.duration, a.rtf).command_lines()))

@@ -24,6 +24,7 @@ import numpy as np
 from .chapter3_report import (ADAPTIVE, FLOORS, SCENARIO, arrays_from_offline, floors_pass,
                               format_summary, plot, read_bag, summary, truth)
 from .graph import single_vehicle_graph
+from .harness import add_run_arguments
 from .metrics import sample_at
 from .single import fly_graph, fly_offline
 
@@ -121,16 +122,10 @@ def main(argv=None):
     """Entry point of ``chapter3``."""
     ap = argparse.ArgumentParser(description='Chapter 3 flights (Theorems 3.1 and 3.2).')
     ap.add_argument('--controller', default='robust_adaptive', choices=ADAPTIVE)
-    ap.add_argument('--duration', type=float, default=120.0, help='sim seconds')
-    ap.add_argument('--rtf', type=float, default=0.0,
-                    help='real-time factor of the clock (0: as fast as possible)')
     ap.add_argument('--offline-only', action='store_true')
     ap.add_argument('--compare', action='store_true',
                     help='only the off-nominal comparison LQR / Theorem 3.1 / Theorem 3.2')
-    ap.add_argument('--run-dir', default=None)
-    ap.add_argument('--domain-id', type=int, default=None)
-    ap.add_argument('--print-graph', action='store_true',
-                    help='print the ros2 run command line of every node and exit')
+    add_run_arguments(ap, 120.0, 0.0)
     a = ap.parse_args(argv)
     if a.print_graph:
         g = single_vehicle_graph(SCENARIO, a.duration, a.rtf, bag_dir='bag',

@@ -22,7 +22,7 @@ from quad_topology.formation_config import gain_warnings
 
 from .formation_report import format_metrics, make_report
 from .graph import formation_graph
-from .harness import Harness
+from .harness import Harness, add_run_arguments
 from .metrics import FORMATION_FLOORS, formation_floors_pass
 from .observers import FormationObserver
 
@@ -63,13 +63,7 @@ def main(argv=None):
     """Entry point of ``formation_flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 4 formation as a node graph.')
     ap.add_argument('--config', default=None, help='formation YAML')
-    ap.add_argument('--duration', type=float, default=20.0, help='sim seconds')
-    ap.add_argument('--rtf', type=float, default=1.0,
-                    help='real-time factor of the clock (0: as fast as possible)')
-    ap.add_argument('--run-dir', default=None)
-    ap.add_argument('--domain-id', type=int, default=None)
-    ap.add_argument('--print-graph', action='store_true',
-                    help='print the ros2 run command line of every node and exit')
+    add_run_arguments(ap, 20.0, 1.0)
     a = ap.parse_args(argv)
     try:
         if a.print_graph:

@@ -295,3 +295,24 @@ class Harness:
         :returns: str.
         """
         return self.procs[name].log_text()
+
+
+def add_run_arguments(parser, duration_s, rtf):
+    """Add the options every flight tool shares to an argparse parser.
+
+    ``--duration``, ``--rtf``, ``--run-dir``, ``--domain-id`` and ``--print-graph``.
+
+    :param parser: argparse.ArgumentParser.
+    :param duration_s: default sim seconds.
+    :param rtf: default real-time factor of the clock.
+    :returns: the parser.
+    """
+    parser.add_argument('--duration', type=float, default=duration_s, help='sim seconds')
+    parser.add_argument('--rtf', type=float, default=rtf,
+                        help='real-time factor of the clock (0: as fast as possible)')
+    parser.add_argument('--run-dir', default=None, help='run folder (default runs/<name>)')
+    parser.add_argument('--domain-id', type=int, default=None,
+                        help='ROS_DOMAIN_ID of the graph (default: the environment\'s, or 0)')
+    parser.add_argument('--print-graph', action='store_true',
+                        help='print the ros2 run command line of every node and exit')
+    return parser
