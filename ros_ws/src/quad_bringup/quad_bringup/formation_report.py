@@ -237,7 +237,8 @@ def format_metrics(res):
     for k in ('samples', 'max_graph_vs_offline_position_m', 'max_graph_vs_offline_estimate_m'):
         if k in res:
             lines.append('%-42s %s' % (k, res[k]))
-    lines.append('figures: %s' % ', '.join(os.path.basename(f) for f in res['figures']))
+    if res.get('figures'):
+        lines.append('figures: %s' % ', '.join(os.path.basename(f) for f in res['figures']))
     return '\n'.join(lines)
 
 

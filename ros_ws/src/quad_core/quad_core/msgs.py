@@ -21,6 +21,7 @@ import numpy as np
 
 from .rotations import quat_to_rot
 from .state import QuadState
+from .trajectories import RefSample
 
 
 def state_to_wire(state):
@@ -186,7 +187,6 @@ def reference_from_msg(msg):
     :param msg: JointTrajectory.
     :returns: (int, RefSample) or None.
     """
-    from .trajectories import RefSample
     if list(msg.joint_names) != REFERENCE_JOINTS or not msg.points:
         return None
 

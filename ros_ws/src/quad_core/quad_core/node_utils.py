@@ -8,6 +8,7 @@ offending parameter and the process exits with status 2.
 """
 
 import math
+import os
 import signal
 import sys
 
@@ -114,7 +115,6 @@ def make_executor(context=None):
     :param context: rclpy context (default: the global one).
     :returns: executor.
     """
-    import os
     if os.environ.get('QUAD_EXECUTOR', 'events') == 'events':
         try:
             from rclpy.experimental import EventsExecutor
