@@ -1,4 +1,5 @@
-"""pytest markers of the whole workspace, registered in one place.
+"""
+pytest markers of the whole workspace, registered in one place.
 
 * ``integration``: starts real node processes (each test in its own ROS domain);
 * ``slow``: a pure test that takes more than a few seconds (long offline flights);

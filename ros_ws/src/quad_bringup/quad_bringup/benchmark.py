@@ -1,4 +1,5 @@
-"""Benchmark: prints a table (never asserts on time).
+"""
+Benchmark: prints a table (never asserts on time).
 
 Rows:
 
@@ -56,7 +57,8 @@ def _cpu_seconds(pgid):
 
 
 def bench_offline(seconds=10.0):
-    """Return (physics steps/s, control steps/s) of the cores.
+    """
+    Return (physics steps/s, control steps/s) of the cores.
 
     :param seconds: simulated seconds of each measurement.
     :returns: tuple of floats.
@@ -73,7 +75,8 @@ def bench_offline(seconds=10.0):
 
 
 def bench_controllers(seconds=5.0):
-    """Return the mean wall time of one ``compute`` call per controller core (us).
+    """
+    Return the mean wall time of one ``compute`` call per controller core (us).
 
     Each core flies the chapter3 scenario offline; only its ``compute`` calls are timed.
 
@@ -108,7 +111,8 @@ class _RelayObserver(VehicleObserver):
 
 
 def bench_relay(domain_id, run_dir, n=2000):
-    """Return the odometry-to-command latencies (ms) through a bare rclpy relay process.
+    """
+    Return the odometry-to-command latencies (ms) through a bare rclpy relay process.
 
     :param domain_id: ROS domain.
     :param run_dir: run folder (logs).
@@ -130,7 +134,8 @@ def bench_relay(domain_id, run_dir, n=2000):
 
 
 def bench_graph(duration_s, domain_id, run_dir):
-    """Run the Chapter 2 lock-step graph at full speed; return a dict of figures.
+    """
+    Run the Chapter 2 lock-step graph at full speed; return a dict of figures.
 
     :param duration_s: simulated seconds of the graph run.
     :param domain_id: ROS domain of the run.

@@ -1,4 +1,5 @@
-"""The Chapter 2 flight (LQR tracking, thesis section 2.4) as a node graph, beside offline.
+"""
+The Chapter 2 flight (LQR tracking, thesis section 2.4) as a node graph, beside offline.
 
 Runs the ``chapter2`` description (:func:`quad_bringup.graph.single_vehicle_graph`: clock,
 simulator and controller processes) through the harness, records odometry and commands in
@@ -26,7 +27,8 @@ FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,
 
 def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, domain_id=None,
                progress=True, lockstep=True):
-    """Fly the scenario as a node graph and compare it with the offline run.
+    """
+    Fly the scenario as a node graph and compare it with the offline run.
 
     :param scenario: scenario name.
     :param duration_s: sim seconds.

@@ -1,4 +1,5 @@
-"""Chapter 3 flights: Theorem 3.1 and 3.2 controllers offline and as a node graph.
+"""
+Chapter 3 flights: Theorem 3.1 and 3.2 controllers offline and as a node graph.
 
 ``chapter3 --controller robust_adaptive`` (or ``saturated_robust_adaptive``) flies the chapter3
 scenario (``quad_bringup/config/chapter3.yaml``) as a node graph (clock, simulator, controller
@@ -38,7 +39,8 @@ def _overrides(kind, overrides=None):
 
 
 def run_offline(kind, duration_s, overrides=None):
-    """Fly the chapter3 scenario offline with controller ``kind``.
+    """
+    Fly the chapter3 scenario offline with controller ``kind``.
 
     :param kind: controller kind.
     :param duration_s: sim seconds.
@@ -50,7 +52,8 @@ def run_offline(kind, duration_s, overrides=None):
 
 
 def off_nominal_overrides():
-    """Return the controller overrides of the comparison: nominal model off the truth.
+    """
+    Return the controller overrides of the comparison: nominal model off the truth.
 
     :returns: dict for :func:`run_offline`.
     """
@@ -60,7 +63,8 @@ def off_nominal_overrides():
 
 
 def compare(duration_s=120.0):
-    """Fly LQR and both adaptive controllers with the nominal model off; return table rows.
+    """
+    Fly LQR and both adaptive controllers with the nominal model off; return table rows.
 
     :param duration_s: sim seconds.
     :returns: list of dicts (controller, rms_error_after_60s_m, peak_abs_torque_nm,
@@ -84,7 +88,8 @@ def compare(duration_s=120.0):
 
 
 def format_table(rows):
-    """Return the comparison rows as a text table.
+    """
+    Return the comparison rows as a text table.
 
     :param rows: from :func:`compare`.
     :returns: str.
@@ -102,7 +107,8 @@ def format_table(rows):
 
 
 def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True):
-    """Fly the chapter3 scenario as a node graph with a recorder; return the bag's arrays.
+    """
+    Fly the chapter3 scenario as a node graph with a recorder; return the bag's arrays.
 
     :param kind: controller kind.
     :param duration_s: sim seconds.

@@ -1,4 +1,5 @@
-"""Chapter 3 summary and figures, from an offline run or any bag (no rclpy).
+"""
+Chapter 3 summary and figures, from an offline run or any bag (no rclpy).
 
 ``chapter3_report BAG`` makes the summary and figures like thesis Figures 3.1-3.4 (Theorem 3.1)
 or 3.5-3.8 (Theorem 3.2) from any bag of the topics ``/quadN/odom``, ``/quadN/cmd_wrench`` and
@@ -34,7 +35,8 @@ FLOORS = {'robust_adaptive': {'position_error_after_120s_m': 0.05},
 
 
 def truth():
-    """Return the simulator's true mass and inertia of the chapter3 scenario.
+    """
+    Return the simulator's true mass and inertia of the chapter3 scenario.
 
     :returns: (mass_kg, inertia_kgm2 array).
     """
@@ -43,7 +45,8 @@ def truth():
 
 
 def arrays_from_offline(log):
-    """Return the Chapter 3 arrays of an offline log (see :func:`summary`).
+    """
+    Return the Chapter 3 arrays of an offline log (see :func:`summary`).
 
     :param log: dict from :func:`quad_offline.lockstep.run_lockstep`.
     :returns: dict of arrays.
@@ -65,7 +68,8 @@ def arrays_from_offline(log):
 
 
 def summary(a, true_mass, true_inertia):
-    """Return the Chapter 3 figures of one flight.
+    """
+    Return the Chapter 3 figures of one flight.
 
     :param a: dict of arrays ``t, p, pd, thrust, torque, q_err, inv_mass_est, inertia_est``
         and ``limits`` (name -> bool array).
@@ -97,7 +101,8 @@ def summary(a, true_mass, true_inertia):
 
 
 def floors_pass(kind, s):
-    """Return whether a summary meets the floors of its controller.
+    """
+    Return whether a summary meets the floors of its controller.
 
     :param kind: controller kind.
     :param s: summary dict.
@@ -113,7 +118,8 @@ def floors_pass(kind, s):
 
 
 def read_bag(bag_dir, namespace='/quad1', trajectory='chapter3'):
-    """Read a Chapter 3 bag into the arrays of :func:`summary`, at the stamps with all three.
+    """
+    Read a Chapter 3 bag into the arrays of :func:`summary`, at the stamps with all three.
 
     :param bag_dir: bag directory.
     :param namespace: vehicle namespace.
@@ -159,7 +165,8 @@ def read_bag(bag_dir, namespace='/quad1', trajectory='chapter3'):
 
 
 def plot(graph, offline, kind, out_dir):
-    """Draw the figures of thesis Figures 3.1-3.4 (or 3.5-3.8) as PNG files.
+    """
+    Draw the figures of thesis Figures 3.1-3.4 (or 3.5-3.8) as PNG files.
 
     :param graph: arrays of the node-graph run (or of any bag), or None.
     :param offline: arrays of the offline run (dashed), or None.
@@ -226,7 +233,8 @@ def plot(graph, offline, kind, out_dir):
 
 
 def format_summary(title, s):
-    """Return a printable block of a Chapter 3 summary.
+    """
+    Return a printable block of a Chapter 3 summary.
 
     :param title: heading.
     :param s: dict from :func:`summary`.

@@ -1,4 +1,5 @@
-"""The main job: the Chapter 4 formation as a ROS 2 node graph, recorded and reported.
+"""
+The main job: the Chapter 4 formation as a ROS 2 node graph, recorded and reported.
 
 Runs the formation description (:func:`quad_bringup.graph.formation_graph`: the clock, the
 topology manager, the virtual leader, per agent a simulator, a controller in formation mode
@@ -29,7 +30,8 @@ from .observers import FormationObserver
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True):
-    """Fly the formation as a node graph, then report.
+    """
+    Fly the formation as a node graph, then report.
 
     :param cfg_path: formation YAML (default: the installed one).
     :param duration_s: sim seconds.

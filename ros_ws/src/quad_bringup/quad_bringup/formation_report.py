@@ -1,4 +1,5 @@
-"""Report of a formation run from its bag: metrics and figures like thesis Figures 4.3-4.6.
+"""
+Report of a formation run from its bag: metrics and figures like thesis Figures 4.3-4.6.
 
 Works on a bag written by the project's recorder (also one cut short by SIGKILL: the splits
 listed in its metadata.yaml) or by ``ros2 bag record`` of the same topics, MCAP or SQLite3.
@@ -31,7 +32,8 @@ import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only bac
 
 
 def read_bag(bag_dir, n):
-    """Read a formation bag into arrays at the stamps every agent has.
+    """
+    Read a formation bag into arrays at the stamps every agent has.
 
     :param bag_dir: bag directory.
     :param n: number of agents.
@@ -102,7 +104,8 @@ def read_bag(bag_dir, n):
 
 
 def plot_report(graph, offline, offsets, out_dir):
-    """Write the figures (PNG) of a run.
+    """
+    Write the figures (PNG) of a run.
 
     :param graph: arrays of the node-graph run.
     :param offline: arrays of the offline run (or None).
@@ -193,7 +196,8 @@ def plot_report(graph, offline, offsets, out_dir):
 
 
 def make_report(bag_dir, out_dir, cfg, offline=True):
-    """Read a bag, compute the metrics of it and of the offline run, draw the figures.
+    """
+    Read a bag, compute the metrics of it and of the offline run, draw the figures.
 
     :param bag_dir: bag directory.
     :param out_dir: folder for the figures.
@@ -217,7 +221,8 @@ def make_report(bag_dir, out_dir, cfg, offline=True):
 
 
 def format_metrics(res):
-    """Return a printable summary of :func:`make_report`'s result.
+    """
+    Return a printable summary of :func:`make_report`'s result.
 
     :param res: result dict.
     :returns: str.

@@ -1,4 +1,5 @@
-"""Declarative node-graph descriptions of the scenarios (pure: no rclpy).
+"""
+Declarative node-graph descriptions of the scenarios (pure: no rclpy).
 
 A :class:`GraphSpec` lists every node process of a scenario in start order, each a
 :class:`NodeSpec` (name, package, executable, namespace, parameter files and overrides, remaps,
@@ -35,7 +36,8 @@ STOP_ORDER = ('clock', 'controller', 'estimator', 'leader', 'topology', 'sim', '
 
 @dataclass
 class NodeSpec:
-    """One node process of a graph.
+    """
+    One node process of a graph.
 
     :param name: unique name of the process in the graph (e.g. ``sim1``); logs are
         ``<name>.log``.
@@ -65,7 +67,8 @@ class NodeSpec:
     host: str = 'local'
 
     def ros_args(self):
-        """Return the arguments after ``--ros-args``.
+        """
+        Return the arguments after ``--ros-args``.
 
         :returns: list of str.
         """
@@ -74,7 +77,8 @@ class NodeSpec:
                         remaps=self.remaps)
 
     def argv(self, use_ros2=None):
-        """Return the command that starts the node (``ros2 run`` when present).
+        """
+        Return the command that starts the node (``ros2 run`` when present).
 
         :param use_ros2: force (True) or avoid (False) ``ros2 run``.
         :returns: list of str.
@@ -82,7 +86,8 @@ class NodeSpec:
         return node_command(self.package, self.executable, self.ros_args(), use_ros2=use_ros2)
 
     def command_line(self):
-        """Return the ``ros2 run`` command line of the node, quoted for a shell.
+        """
+        Return the ``ros2 run`` command line of the node, quoted for a shell.
 
         :returns: str.
         """
@@ -91,7 +96,8 @@ class NodeSpec:
 
 @dataclass
 class GraphSpec:
-    """A scenario's node graph.
+    """
+    A scenario's node graph.
 
     :param scenario: scenario name.
     :param nodes: node processes in start order (the clock last).
@@ -113,7 +119,8 @@ class GraphSpec:
     config: dict = field(default_factory=dict)
 
     def node(self, name):
-        """Return the node called ``name``.
+        """
+        Return the node called ``name``.
 
         :param name: process name.
         :returns: NodeSpec.
@@ -130,7 +137,8 @@ class GraphSpec:
         return [n.name for n in self.nodes]
 
     def stop_groups(self):
-        """Return the process names grouped by role, in the order the harness stops them.
+        """
+        Return the process names grouped by role, in the order the harness stops them.
 
         :returns: list of lists of str (:data:`STOP_ORDER`).
         """
@@ -140,7 +148,8 @@ class GraphSpec:
         return [g for g in groups if g]
 
     def command_lines(self):
-        """Return one ``ros2 run`` command line per node, in start order.
+        """
+        Return one ``ros2 run`` command line per node, in start order.
 
         :returns: list of str.
         """
@@ -164,7 +173,8 @@ def _recorder(topics, bag_dir, ack_topics):
 
 
 def single_vehicle_topics(namespace, adaptive):
-    """Return the topics a recorder keeps for one vehicle.
+    """
+    Return the topics a recorder keeps for one vehicle.
 
     :param namespace: e.g. ``/quad1``.
     :param adaptive: also the adaptive diagnostics.
@@ -177,7 +187,8 @@ def single_vehicle_topics(namespace, adaptive):
 
 def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep=True,
                          bag_dir=None, overrides=None, observed=True, files=None):
-    """Describe the single-vehicle graph of Chapter 2 or 3.
+    """
+    Describe the single-vehicle graph of Chapter 2 or 3.
 
     :param scenario: ``chapter2`` or ``chapter3`` (a parameter file in quad_bringup/config).
     :param duration_s: sim seconds.
@@ -220,7 +231,8 @@ def _file_value(files, node, key, default):
 
 
 def formation_topics(n):
-    """Return the topics the recorder keeps for ``n`` agents.
+    """
+    Return the topics the recorder keeps for ``n`` agents.
 
     :param n: number of agents.
     :returns: list of str.
@@ -241,7 +253,8 @@ def _floats(v):
 
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
                     observed=True, estimator_params=None):
-    """Describe the Chapter 4 formation graph from a formation file.
+    """
+    Describe the Chapter 4 formation graph from a formation file.
 
     :param cfg_path: formation YAML (default: the installed one).
     :param duration_s: sim seconds.

@@ -1,4 +1,5 @@
-"""The one harness that runs a node-graph description (:mod:`quad_bringup.graph`).
+"""
+The one harness that runs a node-graph description (:mod:`quad_bringup.graph`).
 
 Every flight, the benchmark and every integration test run their graph through
 :class:`Harness`::
@@ -48,7 +49,8 @@ class GraphError(RuntimeError):
 
 
 class Observer:
-    """A watcher inside the harness process (its subscriptions live on the harness node).
+    """
+    A watcher inside the harness process (its subscriptions live on the harness node).
 
     Subclasses override :meth:`attach` (create subscriptions, return those that must match
     before the clock starts), :attr:`t_ns` (newest sim time seen), :meth:`progress` and
@@ -59,7 +61,8 @@ class Observer:
     progress_period_s = 1.0
 
     def attach(self, node):
-        """Create the observer's subscriptions on ``node``.
+        """
+        Create the observer's subscriptions on ``node``.
 
         :param node: the harness's rclpy node.
         :returns: list of subscriptions that must match a publisher before readiness.
@@ -72,7 +75,8 @@ class Observer:
         return None
 
     def progress(self, t_s, rtf):
-        """Return the progress line at sim time ``t_s``.
+        """
+        Return the progress line at sim time ``t_s``.
 
         :param t_s: sim time (s).
         :param rtf: real-time factor so far.
@@ -81,7 +85,8 @@ class Observer:
         return '  sim t=%6.2f s  real-time factor %.2f' % (t_s, rtf)
 
     def complete(self, end_ns):
-        """Return whether every sample up to ``end_ns`` has arrived (the drain stops then).
+        """
+        Return whether every sample up to ``end_ns`` has arrived (the drain stops then).
 
         :param end_ns: the clock's final tick (ns).
         :returns: bool.
@@ -91,7 +96,8 @@ class Observer:
 
 @dataclass
 class RunResult:
-    """What :meth:`Harness.run` measured.
+    """
+    What :meth:`Harness.run` measured.
 
     :param wall_s: wall seconds from the first observed sample to the clock's exit.
     :param sim_s: sim seconds observed over that time.
@@ -109,7 +115,8 @@ class RunResult:
 
 
 class Harness:
-    """Runs a :class:`quad_bringup.graph.GraphSpec`; see the module docstring.
+    """
+    Runs a :class:`quad_bringup.graph.GraphSpec`; see the module docstring.
 
     :param graph: the description.
     :param run_dir: run folder (created; logs in ``logs/``).
@@ -163,7 +170,8 @@ class Harness:
                 os.environ[key] = before
 
     def start(self):
-        """Create the run folder, the context and observer, start every process, announce.
+        """
+        Create the run folder, the context and observer, start every process, announce.
 
         :returns: True when the observer's subscriptions matched in time.
         """
@@ -185,7 +193,8 @@ class Harness:
         return self.ready
 
     def stop(self, timeout_s=5.0):
-        """Stop every process, role by role in :data:`quad_bringup.graph.STOP_ORDER`.
+        """
+        Stop every process, role by role in :data:`quad_bringup.graph.STOP_ORDER`.
 
         The processes of one role are signalled together; then the observer node is destroyed
         and the context shut down.
@@ -208,14 +217,16 @@ class Harness:
 
     # -- running -------------------------------------------------------------------------------
     def spin_once(self, timeout_s=0.05):
-        """Spin the observer node once.
+        """
+        Spin the observer node once.
 
         :param timeout_s: longest wait.
         """
         self.executor.spin_once(timeout_sec=timeout_s)
 
     def spin_until(self, cond, timeout_s):
-        """Spin until ``cond()`` holds or ``timeout_s`` passes.
+        """
+        Spin until ``cond()`` holds or ``timeout_s`` passes.
 
         :param cond: callable.
         :param timeout_s: wall seconds.
@@ -227,7 +238,8 @@ class Harness:
         return cond()
 
     def signal(self, name, sig):
-        """Send ``sig`` to a process on purpose (it may then exit without being an error).
+        """
+        Send ``sig`` to a process on purpose (it may then exit without being an error).
 
         :param name: process name.
         :param sig: signal number.
@@ -236,7 +248,8 @@ class Harness:
         self.procs[name].signal(sig)
 
     def check(self, tail_chars=3000):
-        """Raise if a process other than the clock has exited without being signalled.
+        """
+        Raise if a process other than the clock has exited without being signalled.
 
         :param tail_chars: how much of the dead process's log to include.
         :raises GraphError: naming the dead processes, with the end of the first one's log.
@@ -252,7 +265,8 @@ class Harness:
         return self.procs['clock'].poll() is None
 
     def run(self, timeout_s=None, on_spin=None, drain_s=2.0):
-        """Spin until the clock exits, checking liveness and printing progress.
+        """
+        Spin until the clock exits, checking liveness and printing progress.
 
         :param timeout_s: optional longest wall time (then the run stops early).
         :param on_spin: optional callable ``on_spin(harness)`` after every spin (tests use it
@@ -289,7 +303,8 @@ class Harness:
         return RunResult(wall, sim, status)
 
     def log_text(self, name):
-        """Return what process ``name`` printed so far.
+        """
+        Return what process ``name`` printed so far.
 
         :param name: process name.
         :returns: str.
@@ -298,7 +313,8 @@ class Harness:
 
 
 def add_run_arguments(parser, duration_s, rtf):
-    """Add the options every flight tool shares to an argparse parser.
+    """
+    Add the options every flight tool shares to an argparse parser.
 
     ``--duration``, ``--rtf``, ``--run-dir``, ``--domain-id`` and ``--print-graph``.
 

@@ -6,7 +6,8 @@ from quad_core.rotations import wrap_angle
 
 
 def sample_at(t, values, t_query):
-    """Return the rows of ``values`` at the samples nearest to each query time.
+    """
+    Return the rows of ``values`` at the samples nearest to each query time.
 
     :param t: sorted sample times.
     :param values: array with one row per sample.
@@ -19,7 +20,8 @@ def sample_at(t, values, t_query):
 
 def flight_summary(t, p, psi, thrust, reference, check_times=(20.0, 40.0, 60.0),
                    settle_s=20.0):
-    """Return the Chapter 2 figures of a flight.
+    """
+    Return the Chapter 2 figures of a flight.
 
     :param t: sample times (s).
     :param p: positions, one row per sample.
@@ -48,7 +50,8 @@ def flight_summary(t, p, psi, thrust, reference, check_times=(20.0, 40.0, 60.0),
 
 
 def format_value(v):
-    """Return a summary value as text: floats to 6 digits, lists joined, dicts as pairs.
+    """
+    Return a summary value as text: floats to 6 digits, lists joined, dicts as pairs.
 
     :param v: value.
     :returns: str.
@@ -63,7 +66,8 @@ def format_value(v):
 
 
 def format_summary(title, summary, width=28):
-    """Return a printable block of a summary.
+    """
+    Return a printable block of a summary.
 
     :param title: heading.
     :param summary: dict (from :func:`flight_summary` or the Chapter 3 summary).
@@ -77,7 +81,8 @@ def format_summary(title, summary, width=28):
 
 
 def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
-    """Return the Chapter 4 figures of a run (offline or node graph).
+    """
+    Return the Chapter 4 figures of a run (offline or node graph).
 
     :param log: arrays as returned by :func:`quad_offline.lockstep.run_formation` (or read
         from a bag by :func:`quad_bringup.formation_report.read_bag`).
@@ -118,7 +123,8 @@ FORMATION_FLOORS = {'estimate_within_5cm_by_3s': 0.05, 'offline_formation_rms_m'
 
 
 def formation_floors_pass(metrics):
-    """Return whether the Chapter 4 floors hold in a report's metrics.
+    """
+    Return whether the Chapter 4 floors hold in a report's metrics.
 
     :param metrics: from :func:`quad_bringup.formation_report.make_report`.
     :returns: bool.

@@ -1,4 +1,5 @@
-"""Observers of a running graph (:class:`quad_bringup.harness.Observer`): progress and samples.
+"""
+Observers of a running graph (:class:`quad_bringup.harness.Observer`): progress and samples.
 
 * :class:`VehicleObserver`: one vehicle's odometry and commands, by stamp (Chapter 2 and 3
   flights, the benchmark's latency, the integration tests);
@@ -23,7 +24,8 @@ from .harness import Observer
 
 
 class VehicleObserver(Observer):
-    """Records odometry and commands of one vehicle.
+    """
+    Records odometry and commands of one vehicle.
 
     :param namespace: vehicle namespace, e.g. ``/quad1``.
     :param reference: optional trajectory (``sample(t)``) for the progress line's error.
@@ -72,11 +74,12 @@ class VehicleObserver(Observer):
         return line
 
     def complete(self, end_ns):
-        """The command of the final state has arrived."""
+        """Return whether the command of the final state has arrived."""
         return end_ns in self.cmd
 
     def latencies_ms(self):
-        """Return, per stamp, the wall time from receiving the state to receiving its command.
+        """
+        Return, per stamp, the wall time from receiving the state to receiving its command.
 
         :returns: numpy array in ms.
         """
@@ -95,7 +98,8 @@ class VehicleObserver(Observer):
 
 
 class FormationObserver(Observer):
-    """Watches the formation for the progress line.
+    """
+    Watches the formation for the progress line.
 
     :param n: number of agents.
     :param offsets: d_i0, (n, 3).

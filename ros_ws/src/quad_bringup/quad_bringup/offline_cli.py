@@ -1,4 +1,5 @@
-"""``scripts/offline.sh``: fly a scenario offline (no ROS graph) and print its summary.
+"""
+``scripts/offline.sh``: fly a scenario offline (no ROS graph) and print its summary.
 
 ``offline --scenario chapter2|chapter3|formation --duration S [--config FILE]
 [--controller KIND]`` runs :mod:`quad_offline.lockstep` with the scenario's files and prints

@@ -1,4 +1,5 @@
-"""Starting and stopping node processes as ``ros2 run`` would (no launch on PyPI machines).
+"""
+Starting and stopping node processes as ``ros2 run`` would (no launch on PyPI machines).
 
 :func:`node_command` uses ``ros2 run <pkg> <exe>`` when the ``ros2`` command exists (a machine
 with ROS installed), else the executable that colcon installed in ``<prefix>/lib/<pkg>/``, which
@@ -16,7 +17,8 @@ from ament_index_python.packages import get_package_prefix
 
 
 def executable_path(package, executable):
-    """Return the installed executable of a package.
+    """
+    Return the installed executable of a package.
 
     :param package: package name.
     :param executable: executable name.
@@ -26,7 +28,8 @@ def executable_path(package, executable):
 
 
 def node_command(package, executable, ros_args=(), use_ros2=None):
-    """Return the argv that starts a node.
+    """
+    Return the argv that starts a node.
 
     :param package: package name.
     :param executable: executable name.
@@ -43,7 +46,8 @@ def node_command(package, executable, ros_args=(), use_ros2=None):
 
 def ros_args(name=None, namespace=None, params_files=(), params=None, use_sim_time=True,
              log_level=None, remaps=None):
-    """Build the ``--ros-args`` part of a node command.
+    """
+    Build the ``--ros-args`` part of a node command.
 
     :param name: node name remap.
     :param namespace: namespace, e.g. ``/quad1``.
@@ -73,7 +77,8 @@ def ros_args(name=None, namespace=None, params_files=(), params=None, use_sim_ti
 
 
 def format_param(v):
-    """Format a parameter value for ``-p name:=value``.
+    """
+    Format a parameter value for ``-p name:=value``.
 
     :param v: bool, number, str or list.
     :returns: str.
@@ -90,7 +95,8 @@ def format_param(v):
 
 
 def isolated_env(domain_id, base=None):
-    """Return an environment for a graph in its own ROS domain, discovery kept to this host.
+    """
+    Return an environment for a graph in its own ROS domain, discovery kept to this host.
 
     :param domain_id: ROS_DOMAIN_ID.
     :param base: environment to start from (default: this process's).
@@ -106,7 +112,8 @@ def isolated_env(domain_id, base=None):
 
 
 class Process:
-    """A started node process with its log file.
+    """
+    A started node process with its log file.
 
     :param argv: command.
     :param env: environment.
@@ -150,7 +157,8 @@ class Process:
 
 
 def stop_all(procs, timeout_s=5.0):
-    """Stop processes: SIGINT, then SIGTERM, then SIGKILL, each with a timeout.
+    """
+    Stop processes: SIGINT, then SIGTERM, then SIGKILL, each with a timeout.
 
     :param procs: iterable of :class:`Process`.
     :param timeout_s: wait per stage.

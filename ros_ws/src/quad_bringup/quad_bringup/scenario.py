@@ -1,4 +1,5 @@
-"""Scenario files: where they are installed, and what they give each node (no rclpy).
+"""
+Scenario files: where they are installed, and what they give each node (no rclpy).
 
 The node graph passes the same files to the nodes with ``--params-file``; the offline runs read
 them here (:func:`quad_core.config.node_params`), so both use one configuration.
@@ -16,7 +17,8 @@ SCENARIOS = ('chapter2', 'chapter3', 'formation')
 
 
 def share_file(package, *parts):
-    """Return a file installed in a package's share directory.
+    """
+    Return a file installed in a package's share directory.
 
     :param package: package name.
     :param parts: path inside ``share/<package>``.
@@ -26,7 +28,8 @@ def share_file(package, *parts):
 
 
 def scenario_files(name):
-    """Return the parameter files of a single-vehicle scenario, package defaults first.
+    """
+    Return the parameter files of a single-vehicle scenario, package defaults first.
 
     :param name: scenario name (a YAML file in quad_bringup/config).
     :returns: list of paths.
@@ -38,7 +41,8 @@ def scenario_files(name):
 
 
 def default_formation_file():
-    """Return the installed default formation file.
+    """
+    Return the installed default formation file.
 
     :returns: path.
     """
@@ -46,7 +50,8 @@ def default_formation_file():
 
 
 def formation_config(path=None, allow_unreachable=False):
-    """Load a formation file, requiring every estimator gain.
+    """
+    Load a formation file, requiring every estimator gain.
 
     :param path: formation YAML (default: the installed one).
     :param allow_unreachable: accept graphs in which the leader misses agents.
@@ -57,7 +62,8 @@ def formation_config(path=None, allow_unreachable=False):
 
 
 def single_params(files, overrides=None):
-    """Return the (simulator, controller) parameters that files and overrides give.
+    """
+    Return the (simulator, controller) parameters that files and overrides give.
 
     :param files: parameter files.
     :param overrides: ``{'sim_node': {...}, 'controller_node': {...}}`` applied last.

@@ -1,4 +1,5 @@
-"""One vehicle (Chapters 2 and 3): the node-graph flight and the offline run of a scenario.
+"""
+One vehicle (Chapters 2 and 3): the node-graph flight and the offline run of a scenario.
 
 Both take the scenario's parameter files (package defaults first) and the same overrides, so
 the two runs use one configuration; the graph runs through :class:`quad_bringup.harness.Harness`.
@@ -16,7 +17,8 @@ from .scenario import scenario_files, single_params
 
 
 def fly_offline(scenario, duration_s, overrides=None, files=None):
-    """Fly a single-vehicle scenario offline.
+    """
+    Fly a single-vehicle scenario offline.
 
     :param scenario: ``chapter2`` or ``chapter3``.
     :param duration_s: sim seconds.
@@ -32,7 +34,8 @@ def fly_offline(scenario, duration_s, overrides=None, files=None):
 
 def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, overrides=None,
               bag_dir=None, progress=True, progress_period_s=5.0, lockstep=True):
-    """Fly a single-vehicle scenario as a node graph.
+    """
+    Fly a single-vehicle scenario as a node graph.
 
     :param scenario: ``chapter2`` or ``chapter3``.
     :param duration_s: sim seconds.

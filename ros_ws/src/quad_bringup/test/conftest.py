@@ -10,7 +10,7 @@ _DOMAINS = itertools.count(20 + os.getpid() % 40)
 
 @pytest.fixture
 def domain_id(monkeypatch):
-    """A fresh ROS domain id, set in the environment with discovery kept to localhost."""
+    """Return a fresh ROS domain id, set in the environment, discovery kept to localhost."""
     dom = next(_DOMAINS) % 100 + 1
     monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

@@ -1,4 +1,5 @@
-"""Integration: the formation graph as real processes, in its own ROS domain.
+"""
+Integration: the formation graph as real processes, in its own ROS domain.
 
 * a short 5-agent run in lock-step: estimates converge, the graph switches, the graph equals
   the offline run; the recorder is killed with SIGKILL mid-run, its bag still reads and the

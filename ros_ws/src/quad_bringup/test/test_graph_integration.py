@@ -1,4 +1,5 @@
-"""Integration: the real node executables as separate processes, each test in its own domain.
+"""
+Integration: the real node executables as separate processes, each test in its own domain.
 
 Every graph is a description (:mod:`quad_bringup.graph`) run by the harness
 (:mod:`quad_bringup.harness`), which starts the processes as ``ros2 run`` would and stops them
@@ -162,8 +163,12 @@ def test_bad_parameter_stops_node_naming_it(domain_id, pkg, exe, params, key):
 
 
 def test_first_command_may_come_later_than_lockstep_wait(domain_id, tmp_path):
-    """Start-up discovery can be slow: the first command gets ``start_wait_s`` (also while no
-    command publisher is discovered yet), later ones ``lockstep_wait_s``."""
+    """
+    Start-up discovery can be slow: the first command waits longer than the others.
+
+    The first command gets ``start_wait_s`` (also while no command publisher is discovered
+    yet), later ones ``lockstep_wait_s``.
+    """
     graph = _sim_and_clock({'lockstep': True, 'lockstep_wait_s': 1.0, 'start_wait_s': 30.0},
                            {'lockstep': True, 'real_time_factor': 0.0, 'duration_s': 0.5,
                             'odom_topics': ['/quad1/odom']})

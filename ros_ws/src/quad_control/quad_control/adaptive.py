@@ -1,4 +1,5 @@
-"""Chapter 3: robust adaptive (Theorem 3.1) and saturated robust adaptive (Theorem 3.2) tracking.
+"""
+Chapter 3: robust adaptive (Theorem 3.1) and saturated robust adaptive (Theorem 3.2) tracking.
 
 Both controllers are quaternion based and behind the :class:`~quad_control.base.Controller`
 interface. Notation follows thesis sections 3.4-3.5 with docs/theory.md, corrections 7-10.
@@ -63,7 +64,8 @@ from .base import ControlOutput, Controller
 
 
 def saturation(x, bound, slope=None):
-    """Smooth monotone saturation ``bound tanh(slope x / bound)``.
+    """
+    Smooth monotone saturation ``bound tanh(slope x / bound)``.
 
     Meets (a)-(c) of thesis section 3.3. ``slope=None`` is the thesis's ``M tanh(x)`` (slope
     ``M`` at zero).
@@ -80,7 +82,8 @@ def saturation(x, bound, slope=None):
 
 
 def smooth_sign(g, delta):
-    """Return ``h(G, delta)`` of (3.17), element-wise ``G / sqrt(G^2 + delta^2)``.
+    """
+    Return ``h(G, delta)`` of (3.17), element-wise ``G / sqrt(G^2 + delta^2)``.
 
     :param g: array or ArrayJet.
     :param delta: positive number or scalar ArrayJet.
@@ -93,7 +96,8 @@ def smooth_sign(g, delta):
 
 
 def projection(x, rate, lo, hi):
-    """Projection operator of (3.14): the rate, or 0 where it would leave ``[lo, hi]``.
+    """
+    Projection operator of (3.14): the rate, or 0 where it would leave ``[lo, hi]``.
 
     :param x: current estimate(s).
     :param rate: unconstrained rate(s).
@@ -107,7 +111,8 @@ def projection(x, rate, lo, hi):
 
 
 def project_step(x, rate, dt, lo, hi):
-    """One explicit Euler step of a projected update law, clipped to ``[lo, hi]``.
+    """
+    One explicit Euler step of a projected update law, clipped to ``[lo, hi]``.
 
     :param x: estimate(s).
     :param rate: rate(s) from :func:`projection`.
@@ -120,7 +125,8 @@ def project_step(x, rate, dt, lo, hi):
 
 
 def quat_rate_matrix(q):
-    """Return ``A(q)`` of (3.10), with ``q' = A(q) omega / 2``.
+    """
+    Return ``A(q)`` of (3.10), with ``q' = A(q) omega / 2``.
 
     :param q: unit quaternion (w, x, y, z).
     :returns: 4x3 array.
@@ -129,7 +135,8 @@ def quat_rate_matrix(q):
 
 
 def quat_exp_step(q, nu, dt):
-    """Advance ``q' = q (x) (0, nu) / 2`` over ``dt`` with constant body rate ``nu``.
+    """
+    Advance ``q' = q (x) (0, nu) / 2`` over ``dt`` with constant body rate ``nu``.
 
     :param q: unit quaternion.
     :param nu: body rate (rad/s).
@@ -147,7 +154,8 @@ def quat_exp_step(q, nu, dt):
 
 
 def vee(M):
-    """Return the vector of the skew part of a 3x3 matrix (inverse of ``skew``).
+    """
+    Return the vector of the skew part of a 3x3 matrix (inverse of ``skew``).
 
     :param M: 3x3 array.
     :returns: 3-vector.
@@ -156,7 +164,8 @@ def vee(M):
 
 
 def heading_jets(ref):
-    """Return the jets of ``b2d`` (from the yaw) and ``b3d`` (from pd'') of a reference.
+    """
+    Return the jets of ``b2d`` (from the yaw) and ``b3d`` (from pd'') of a reference.
 
     :param ref: RefSample.
     :returns: (b2d, b3d) ArrayJets.
@@ -170,7 +179,8 @@ def heading_jets(ref):
 
 
 def desired_rotation(r3, b2d, b3d):
-    """Return ``R_d = [r1, r2, r3]`` of (3.22)-(3.24) as a matrix ArrayJet.
+    """
+    Return ``R_d = [r1, r2, r3]`` of (3.22)-(3.24) as a matrix ArrayJet.
 
     :param r3: unit thrust direction, ArrayJet.
     :param b2d: desired heading direction, ArrayJet.
@@ -185,7 +195,8 @@ def desired_rotation(r3, b2d, b3d):
 
 
 def body_rate_jet(Rj):
-    """Return ``omega`` and ``omega'`` of a rotation jet, ``S(omega) = R^T R'``.
+    """
+    Return ``omega`` and ``omega'`` of a rotation jet, ``S(omega) = R^T R'``.
 
     :param Rj: ArrayJet of a rotation matrix with two derivatives.
     :returns: (omega, omega') 3-vectors.
@@ -194,7 +205,8 @@ def body_rate_jet(Rj):
 
 
 def thrust_bound(m1, m2, d1, mp, mass_max):
-    """Upper bound (3.20), corrected (docs/theory.md, correction 8), on ``|alpha|``.
+    """
+    Upper bound (3.20), corrected (docs/theory.md, correction 8), on ``|alpha|``.
 
     :param m1: M1.
     :param m2: M2.
@@ -208,7 +220,8 @@ def thrust_bound(m1, m2, d1, mp, mass_max):
 
 @dataclass
 class AdaptiveParams:
-    """Parameters of the Theorem 3.1 controller (defaults: thesis section 3.6 where given).
+    """
+    Parameters of the Theorem 3.1 controller (defaults: thesis section 3.6 where given).
 
     :param mass_kg: nominal mass: the initial estimate ``beta(0) = 1/mass_kg``.
     :param inertia_kgm2: nominal diagonal inertia: the initial inertia estimate.
@@ -283,7 +296,8 @@ class AdaptiveParams:
                              'must be > 0, or alpha may vanish' % (self.m1 + self.m2, margin))
 
     def bound(self):
-        """Return the bound (3.20) on the thrust, corrected (docs/theory.md, correction 8).
+        """
+        Return the thrust bound of (3.20), corrected (docs/theory.md, correction 8).
 
         :returns: N.
         """
@@ -293,7 +307,8 @@ class AdaptiveParams:
 
 @dataclass
 class SaturatedParams(AdaptiveParams):
-    """Parameters of the Theorem 3.2 controller (adds to :class:`AdaptiveParams`).
+    """
+    Parameters of the Theorem 3.2 controller (adds to :class:`AdaptiveParams`).
 
     :param torque_max_nm: M_tau = M3, the bound on each torque component.
     :param sigma3_slope: slope of sigma3 at zero (1: tau = tau_d below saturation).
@@ -330,7 +345,8 @@ class SaturatedParams(AdaptiveParams):
 
 
 def params_from_dict(cls, values):
-    """Build a parameter dataclass from a dict, ignoring unknown keys.
+    """
+    Build a parameter dataclass from a dict, ignoring unknown keys.
 
     :param cls: AdaptiveParams or SaturatedParams.
     :param values: dict of field values.
@@ -384,7 +400,8 @@ class _AdaptiveBase(Controller):
         return alpha, G
 
     def _thrust_vector(self, t, state, ref, R):
-        """Position loop with analytic derivatives (see the module docstring).
+        """
+        Position loop with analytic derivatives (see the module docstring).
 
         :returns: (alpha jet, G jet, f, f', beta jet, delta jet, e_p).
         """
@@ -423,7 +440,8 @@ class _AdaptiveBase(Controller):
         return Rd, wd, wd1, qd
 
     def _limits(self, f, est, rate, lo, hi, saturated=False):
-        """Clamp f to M_f and name the active limits.
+        """
+        Clamp f to M_f and name the active limits.
 
         :param f: thrust from (3.21).
         :param est: inertia estimate (a^ or theta^), ``rate`` its projected rate, ``lo`` and
@@ -455,7 +473,8 @@ class _AdaptiveBase(Controller):
         return max(dt, 0.0)
 
     def _mu(self, qt, qt_dot, Rt, Rt_dot, wd, wd1, beta_j, f, f1, Rm, G, aux=None):
-        """Return the first-order jet of the virtual rate (3.31) or, with ``aux``, (3.49).
+        """
+        Return the first-order jet of the virtual rate (3.31) or, with ``aux``, (3.49).
 
         :param qt: tracking-error quaternion q~ and ``qt_dot`` its derivative.
         :param Rt: R~ and ``Rt_dot`` its derivative.
@@ -476,7 +495,8 @@ class _AdaptiveBase(Controller):
 
 
 class RobustAdaptiveController(_AdaptiveBase):
-    """Thesis Theorem 3.1 controller; see the module docstring.
+    """
+    Thesis Theorem 3.1 controller; see the module docstring.
 
     :param params: :class:`AdaptiveParams`.
     """
@@ -495,7 +515,8 @@ class RobustAdaptiveController(_AdaptiveBase):
         self.a_hat_dot = np.zeros(3)
 
     def compute(self, t, state, ref):
-        """Return the Theorem 3.1 command.
+        """
+        Return the Theorem 3.1 command.
 
         :param t: time in s.
         :param state: QuadState.
@@ -536,7 +557,8 @@ class RobustAdaptiveController(_AdaptiveBase):
 
 
 class SaturatedAdaptiveController(_AdaptiveBase):
-    """Thesis Theorem 3.2 controller; see the module docstring.
+    """
+    Thesis Theorem 3.2 controller; see the module docstring.
 
     :param params: :class:`SaturatedParams`.
     """
@@ -564,7 +586,8 @@ class SaturatedAdaptiveController(_AdaptiveBase):
         self.w_a_dot = np.zeros(3)
 
     def compute(self, t, state, ref):
-        """Return the Theorem 3.2 command.
+        """
+        Return the Theorem 3.2 command.
 
         :param t: time in s.
         :param state: QuadState.

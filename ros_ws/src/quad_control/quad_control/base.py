@@ -15,7 +15,8 @@ DIAG_KEYS = ('inv_mass_est', 'inertia_est', 'inv_inertia_est', 'pi_est', 'q_err'
 
 @dataclass
 class ControlOutput:
-    """One control step's result.
+    """
+    One control step's result.
 
     :param thrust: collective thrust along body z (N).
     :param torque: body torque (N m).
@@ -30,7 +31,8 @@ class ControlOutput:
 
 
 class Controller:
-    """Base class: ``compute(t, state, ref)`` returns a :class:`ControlOutput`.
+    """
+    Base class: ``compute(t, state, ref)`` returns a :class:`ControlOutput`.
 
     ``state`` is a :class:`quad_core.state.QuadState`, ``ref`` a
     :class:`quad_core.trajectories.RefSample`. Controllers with internal states integrate them
@@ -43,7 +45,8 @@ class Controller:
         """Forget internal state (adaptive estimates, filters)."""
 
     def compute(self, t, state, ref):
-        """Return the command for the state at time ``t``.
+        """
+        Return the command for the state at time ``t``.
 
         :param t: time in s.
         :param state: QuadState.
@@ -54,7 +57,8 @@ class Controller:
 
 
 def diagnostics_labels(info):
-    """Return the labels of the diagnostics array for a core's ``info``.
+    """
+    Return the labels of the diagnostics array for a core's ``info``.
 
     :param info: ``ControlOutput.info`` of an adaptive core.
     :returns: list of str: ``t_s``, the estimates (``_x.._z``, quaternions ``_w.._z``), the
@@ -69,7 +73,8 @@ def diagnostics_labels(info):
 
 
 def diagnostics_values(t_s, out):
-    """Return the diagnostics array of one step, in the order of :func:`diagnostics_labels`.
+    """
+    Return the diagnostics array of one step, in the order of :func:`diagnostics_labels`.
 
     :param t_s: time of the step (s).
     :param out: ControlOutput.

@@ -1,4 +1,5 @@
-"""Controller node: tracks a reference with a selectable controller core.
+"""
+Controller node: tracks a reference with a selectable controller core.
 
 Subscribes ``odom`` (nav_msgs/Odometry) and, with ``reference_source: topic``, ``reference``
 (trajectory_msgs/JointTrajectory with joints x, y, z, yaw, the encoding of
@@ -42,7 +43,8 @@ from .factory import CONTROLLERS, NODE_PARAMS, build_controller
 
 
 def make_core(node, kind):
-    """Declare the parameters of core ``kind`` on ``node`` and build it.
+    """
+    Declare the parameters of core ``kind`` on ``node`` and build it.
 
     :param node: rclpy node.
     :param kind: one of :data:`quad_control.factory.CONTROLLERS`.
@@ -128,7 +130,8 @@ class ControllerNode(Node):
             self._command(*self.pending)
 
     def reference(self, t_ns):
-        """Return the reference for ``t_ns``, or None to wait for it.
+        """
+        Return the reference for ``t_ns``, or None to wait for it.
 
         :param t_ns: time in ns.
         :returns: RefSample or None.

@@ -1,4 +1,5 @@
-"""Controller cores built from parameters (no ROS imports).
+"""
+Controller cores built from parameters (no ROS imports).
 
 One table per core names each parameter, its default, its description (with units) and its
 range. The controller node declares exactly these (with descriptors) and the offline runner
@@ -99,7 +100,8 @@ NODE_PARAMS = (
 
 
 def core_table(kind):
-    """Return the parameter table of core ``kind`` with the defaults of its dataclass.
+    """
+    Return the parameter table of core ``kind`` with the defaults of its dataclass.
 
     :param kind: one of :data:`CONTROLLERS`.
     :returns: tuple of :class:`quad_core.config.Param`.
@@ -112,7 +114,8 @@ def core_table(kind):
 
 
 def node_table():
-    """Return every parameter the controller node may declare (all cores, no duplicates).
+    """
+    Return every parameter the controller node may declare (all cores, no duplicates).
 
     :returns: tuple of :class:`quad_core.config.Param`.
     """
@@ -124,7 +127,8 @@ def node_table():
 
 
 def build_controller(kind, get):
-    """Build the core ``kind`` with parameter values from ``get``.
+    """
+    Build the core ``kind`` with parameter values from ``get``.
 
     :param kind: one of :data:`CONTROLLERS`.
     :param get: callable ``get(param, default)`` returning the value of a :class:`Param`
@@ -149,7 +153,8 @@ def build_controller(kind, get):
 
 
 def build_from_dict(params, where='controller parameters'):
-    """Build the core named by ``params['controller']`` from a flat parameter dict.
+    """
+    Build the core named by ``params['controller']`` from a flat parameter dict.
 
     Values are checked against the table as the node's declarations would check them.
 

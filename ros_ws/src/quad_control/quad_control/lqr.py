@@ -1,4 +1,5 @@
-"""Chapter 2: LQR tracking controller (thesis section 2.3 with docs/theory.md, corrections).
+"""
+Chapter 2: LQR tracking controller (thesis section 2.3 with docs/theory.md, corrections).
 
 Position loop (2.9)-(2.15): ``e = [p - pd, v - pd']``, ``nu = -K1 e`` with
 ``K1 = R1^-1 B1^T P1`` from the continuous algebraic Riccati equation (correction 4),
@@ -36,7 +37,8 @@ from .base import ControlOutput, Controller
 
 
 def double_integrator(n=3):
-    """Return (A, B) of ``n`` decoupled double integrators, state ``[x, x']``.
+    """
+    Return (A, B) of ``n`` decoupled double integrators, state ``[x, x']``.
 
     :param n: number of axes.
     :returns: (A, B).
@@ -46,7 +48,8 @@ def double_integrator(n=3):
 
 
 def lqr_gain(A, B, Q, R):
-    """Return the infinite-horizon LQR gain ``K = R^-1 B^T P`` and ``P``.
+    """
+    Return the infinite-horizon LQR gain ``K = R^-1 B^T P`` and ``P``.
 
     :param A: state matrix.
     :param B: input matrix.
@@ -61,7 +64,8 @@ def lqr_gain(A, B, Q, R):
 
 @dataclass
 class LqrParams:
-    """Parameters of the Chapter 2 controller.
+    """
+    Parameters of the Chapter 2 controller.
 
     :param mass_kg: nominal mass used by the control law.
     :param inertia_kgm2: nominal diagonal inertia.
@@ -117,7 +121,8 @@ def _w_and_wdot(phi, theta, phi_d1, theta_d1):
 
 
 class LqrTrackingController(Controller):
-    """Thesis Theorem 2.1 controller.
+    """
+    Thesis Theorem 2.1 controller.
 
     :param params: :class:`LqrParams`.
     """
@@ -156,7 +161,8 @@ class LqrTrackingController(Controller):
         return a, tuple(limits)
 
     def desired_attitude(self, alpha, alpha_d1, alpha_d2, ref):
-        """Return Theta_d and its first two derivatives from alpha and the yaw reference.
+        """
+        Return Theta_d and its first two derivatives from alpha and the yaw reference.
 
         :param alpha: desired thrust vector (N).
         :param alpha_d1: its time derivative.
@@ -174,7 +180,8 @@ class LqrTrackingController(Controller):
                 np.array([j.d2 for j in out]))
 
     def compute(self, t, state, ref):
-        """Return the Chapter 2 command; see the module docstring.
+        """
+        Return the Chapter 2 command; see the module docstring.
 
         :param t: time in s (unused: the law is static).
         :param state: QuadState.

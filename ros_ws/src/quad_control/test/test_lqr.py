@@ -1,5 +1,8 @@
-"""The Chapter 2 controller core: gains against closed forms, desired attitude, bad params
-(closed loops with the simulator are tested in quad_offline)."""
+"""
+The Chapter 2 controller core: gains against closed forms, desired attitude, bad params.
+
+Closed loops with the simulator are tested in quad_offline.
+"""
 
 import math
 

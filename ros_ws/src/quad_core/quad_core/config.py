@@ -1,4 +1,5 @@
-"""Configuration without ROS: the one error type, parameter tables, and parameter files.
+"""
+Configuration without ROS: the one error type, parameter tables, and parameter files.
 
 * :class:`ConfigError`: every malformed parameter or configuration file, in a node or offline,
   raises it with a message naming the file and the key.
@@ -24,7 +25,8 @@ class ConfigError(ValueError):
 
 @dataclass(frozen=True)
 class Param:
-    """One declared parameter of a node or core.
+    """
+    One declared parameter of a node or core.
 
     :param name: ROS parameter name (units in the name or the description).
     :param default: default value; its type is the parameter's type (None: set by the
@@ -48,7 +50,7 @@ class Param:
 
     @property
     def key(self):
-        """The dataclass field the value goes to."""
+        """Return the dataclass field the value goes to."""
         return self.field or self.name
 
 
@@ -67,7 +69,8 @@ def _kind(v):
 
 
 def check_value(p, value, where):
-    """Return ``value`` checked against the table entry ``p`` (ints widen to floats).
+    """
+    Return ``value`` checked against the table entry ``p`` (ints widen to floats).
 
     :param p: :class:`Param`.
     :param value: the value given.
@@ -110,7 +113,8 @@ def check_value(p, value, where):
 
 
 def check_values(table, values, where, allow_unknown=()):
-    """Check a flat dict of parameter values against a table.
+    """
+    Check a flat dict of parameter values against a table.
 
     :param table: iterable of :class:`Param`.
     :param values: dict name -> value.
@@ -133,7 +137,8 @@ def check_values(table, values, where, allow_unknown=()):
 
 
 def defaults(table):
-    """Return the defaults of a table as a dict.
+    """
+    Return the defaults of a table as a dict.
 
     :param table: iterable of :class:`Param`.
     :returns: dict name -> default.
@@ -143,7 +148,8 @@ def defaults(table):
 
 
 def with_defaults(table, values, where='parameters'):
-    """Return the table's defaults updated with checked ``values``.
+    """
+    Return the table's defaults updated with checked ``values``.
 
     :param table: iterable of :class:`Param`.
     :param values: dict of given values (unknown names are kept unchecked).
@@ -158,7 +164,8 @@ def with_defaults(table, values, where='parameters'):
 
 
 def flatten(d, prefix=''):
-    """Return a nested dict with keys joined by dots, as ROS names nested parameters.
+    """
+    Return a nested dict with keys joined by dots, as ROS names nested parameters.
 
     :param d: dict.
     :param prefix: prefix of every key.
@@ -174,7 +181,8 @@ def flatten(d, prefix=''):
 
 
 def load_yaml(path):
-    """Return the document of a YAML file.
+    """
+    Return the document of a YAML file.
 
     :param path: file.
     :returns: the parsed document.
@@ -188,7 +196,8 @@ def load_yaml(path):
 
 
 def param_sections(path):
-    """Return the sections of a ROS parameter file: node key -> flat parameters.
+    """
+    Return the sections of a ROS parameter file: node key -> flat parameters.
 
     :param path: YAML parameter file.
     :returns: dict.
@@ -207,7 +216,8 @@ def param_sections(path):
 
 
 def section_applies(key, node_name):
-    """Return whether a parameter-file section key applies to a node (any namespace).
+    """
+    Return whether a parameter-file section key applies to a node (any namespace).
 
     :param key: section key, e.g. ``/**``, ``/**/sim_node``, ``sim_node``.
     :param node_name: node name.
@@ -217,7 +227,8 @@ def section_applies(key, node_name):
 
 
 def node_params(files, node_name):
-    """Merge the parameters that ``files`` give a node, later files winning.
+    """
+    Merge the parameters that ``files`` give a node, later files winning.
 
     Sections named ``/**``, ``/**/<node_name>`` or ``<node_name>`` apply.
 

@@ -1,4 +1,5 @@
-"""Second-order time jets: exact first and second time derivatives by the chain rule.
+"""
+Second-order time jets: exact first and second time derivatives by the chain rule.
 
 A :class:`Jet` carries ``(value, d/dt value, d2/dt2 value)`` of a scalar signal. Arithmetic and
 the elementary functions propagate the derivatives exactly (truncated Taylor arithmetic), so a
@@ -13,7 +14,8 @@ import numpy as np
 
 
 class Jet:
-    """A scalar with its first and second time derivatives.
+    """
+    A scalar with its first and second time derivatives.
 
     :param v: value.
     :param d1: first time derivative.
@@ -32,7 +34,8 @@ class Jet:
 
     @staticmethod
     def lift(x):
-        """Return ``x`` as a Jet (a constant if it is a number).
+        """
+        Return ``x`` as a Jet (a constant if it is a number).
 
         :param x: Jet or number.
         :returns: Jet.
@@ -72,7 +75,8 @@ class Jet:
         return Jet.lift(o) / self
 
     def apply(self, f0, f1, f2):
-        """Return ``f(self)`` given ``f``, ``f'`` and ``f''`` evaluated at the value.
+        """
+        Return ``f(self)`` given ``f``, ``f'`` and ``f''`` evaluated at the value.
 
         :param f0: f(v).
         :param f1: f'(v).
@@ -83,7 +87,8 @@ class Jet:
 
 
 def sin(a):
-    """Sine of a Jet.
+    """
+    Sine of a Jet.
 
     :param a: Jet.
     :returns: Jet.
@@ -93,7 +98,8 @@ def sin(a):
 
 
 def cos(a):
-    """Cosine of a Jet.
+    """
+    Cosine of a Jet.
 
     :param a: Jet.
     :returns: Jet.
@@ -103,7 +109,8 @@ def cos(a):
 
 
 def tan(a):
-    """Tangent of a Jet.
+    """
+    Tangent of a Jet.
 
     :param a: Jet.
     :returns: Jet.
@@ -114,7 +121,8 @@ def tan(a):
 
 
 def sqrt(a):
-    """Square root of a positive Jet.
+    """
+    Square root of a positive Jet.
 
     :param a: Jet.
     :returns: Jet.
@@ -124,7 +132,8 @@ def sqrt(a):
 
 
 def asin(a):
-    """Arc sine of a Jet with ``|value| < 1``.
+    """
+    Arc sine of a Jet with ``|value| < 1``.
 
     :param a: Jet.
     :returns: Jet.
@@ -135,7 +144,8 @@ def asin(a):
 
 
 def atan2(y, x):
-    """Four-quadrant arc tangent of two Jets.
+    """
+    Four-quadrant arc tangent of two Jets.
 
     :param y: Jet.
     :param x: Jet.
@@ -150,7 +160,8 @@ def atan2(y, x):
 
 
 class ArrayJet:
-    """An array signal with its first and second time derivatives (element-wise jets).
+    """
+    An array signal with its first and second time derivatives (element-wise jets).
 
     Arithmetic broadcasts like numpy and follows the product and quotient rules; ``@`` is the
     matrix product with ``(AB)' = A'B + AB'`` and ``(AB)'' = A''B + 2A'B' + AB''``. Used by the
@@ -174,7 +185,8 @@ class ArrayJet:
 
     @staticmethod
     def lift(x):
-        """Return ``x`` as an ArrayJet (a constant unless it is one).
+        """
+        Return ``x`` as an ArrayJet (a constant unless it is one).
 
         :param x: ArrayJet, array or number.
         :returns: ArrayJet.
@@ -186,7 +198,7 @@ class ArrayJet:
 
     @property
     def T(self):
-        """The transpose."""
+        """Return the transpose."""
         return ArrayJet(self.v.T, self.d1.T, self.d2.T)
 
     def __add__(self, o):
@@ -230,7 +242,8 @@ class ArrayJet:
         return ArrayJet.lift(o) @ self
 
     def apply(self, f0, f1, f2):
-        """Return ``f(self)`` element-wise given ``f``, ``f'`` and ``f''`` at the value.
+        """
+        Return ``f(self)`` element-wise given ``f``, ``f'`` and ``f''`` at the value.
 
         :param f0: f(v).
         :param f1: f'(v).
@@ -240,7 +253,8 @@ class ArrayJet:
         return ArrayJet(f0, f1 * self.d1, f2 * self.d1 * self.d1 + f1 * self.d2)
 
     def sum(self):
-        """Return the sum of the elements.
+        """
+        Return the sum of the elements.
 
         :returns: ArrayJet of shape ().
         """
@@ -248,7 +262,8 @@ class ArrayJet:
 
 
 def tanh_array(a):
-    """Element-wise hyperbolic tangent of an ArrayJet.
+    """
+    Element-wise hyperbolic tangent of an ArrayJet.
 
     :param a: ArrayJet.
     :returns: ArrayJet.
@@ -259,7 +274,8 @@ def tanh_array(a):
 
 
 def asqrt(a):
-    """Element-wise square root of a positive ArrayJet.
+    """
+    Element-wise square root of a positive ArrayJet.
 
     :param a: ArrayJet.
     :returns: ArrayJet.
@@ -269,7 +285,8 @@ def asqrt(a):
 
 
 def adot(a, b):
-    """Dot product of two 3-vector ArrayJets.
+    """
+    Dot product of two 3-vector ArrayJets.
 
     :param a: ArrayJet.
     :param b: ArrayJet.
@@ -279,7 +296,8 @@ def adot(a, b):
 
 
 def anorm(a):
-    """Euclidean norm of a vector ArrayJet (nonzero).
+    """
+    Euclidean norm of a vector ArrayJet (nonzero).
 
     :param a: ArrayJet.
     :returns: ArrayJet of shape ().
@@ -288,7 +306,8 @@ def anorm(a):
 
 
 def across(a, b):
-    """Cross product of two 3-vector ArrayJets.
+    """
+    Cross product of two 3-vector ArrayJets.
 
     :param a: ArrayJet.
     :param b: ArrayJet.
@@ -300,7 +319,8 @@ def across(a, b):
 
 
 def askew(a):
-    """The skew matrix ``S(a)`` of a 3-vector ArrayJet (linear, so derivative-wise).
+    """
+    Return the skew matrix ``S(a)`` of a 3-vector ArrayJet (linear, so derivative-wise).
 
     :param a: ArrayJet.
     :returns: ArrayJet of shape (3, 3).
@@ -311,7 +331,8 @@ def askew(a):
 
 
 def acolumns(*cols):
-    """Stack 3-vector ArrayJets as the columns of a matrix.
+    """
+    Stack 3-vector ArrayJets as the columns of a matrix.
 
     :param cols: ArrayJets.
     :returns: ArrayJet of shape (3, len(cols)).

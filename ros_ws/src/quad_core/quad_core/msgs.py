@@ -1,4 +1,5 @@
-"""Conversions between the core's arrays and standard ROS messages.
+"""
+Conversions between the core's arrays and standard ROS messages.
 
 One home for every encoding used on the wire:
 
@@ -25,7 +26,8 @@ from .trajectories import RefSample
 
 
 def state_to_wire(state):
-    """Return the Odometry encoding of a state as arrays.
+    """
+    Return the Odometry encoding of a state as arrays.
 
     :param state: QuadState.
     :returns: (position, quaternion xyzw, body linear velocity, body angular velocity).
@@ -37,7 +39,8 @@ def state_to_wire(state):
 
 
 def wire_to_state(pos, quat_xyzw, v_body, w_body):
-    """Inverse of :func:`state_to_wire`; the quaternion is renormalised.
+    """
+    Inverse of :func:`state_to_wire`; the quaternion is renormalised.
 
     :param pos: position.
     :param quat_xyzw: orientation as x, y, z, w.
@@ -53,7 +56,8 @@ def wire_to_state(pos, quat_xyzw, v_body, w_body):
 
 
 def stamp_to_ns(stamp):
-    """Return a builtin_interfaces/Time as integer nanoseconds.
+    """
+    Return a builtin_interfaces/Time as integer nanoseconds.
 
     :param stamp: message stamp.
     :returns: int.
@@ -62,7 +66,8 @@ def stamp_to_ns(stamp):
 
 
 def ns_to_stamp(t_ns, stamp):
-    """Fill a builtin_interfaces/Time from integer nanoseconds.
+    """
+    Fill a builtin_interfaces/Time from integer nanoseconds.
 
     :param t_ns: time in ns.
     :param stamp: message stamp to fill.
@@ -74,7 +79,8 @@ def ns_to_stamp(t_ns, stamp):
 
 
 def fill_odometry(msg, t_ns, state, frame_id, child_frame_id):
-    """Fill a nav_msgs/Odometry from a state.
+    """
+    Fill a nav_msgs/Odometry from a state.
 
     :param msg: Odometry to fill.
     :param t_ns: stamp in ns.
@@ -97,7 +103,8 @@ def fill_odometry(msg, t_ns, state, frame_id, child_frame_id):
 
 
 def odometry_to_state(msg):
-    """Return (t_ns, QuadState) of a nav_msgs/Odometry; None if any field is not finite.
+    """
+    Return (t_ns, QuadState) of a nav_msgs/Odometry; None if any field is not finite.
 
     :param msg: Odometry.
     :returns: (int, QuadState) or None.
@@ -114,7 +121,8 @@ def odometry_to_state(msg):
 
 
 def fill_wrench(msg, t_ns, thrust, torque, frame_id):
-    """Fill a geometry_msgs/WrenchStamped command.
+    """
+    Fill a geometry_msgs/WrenchStamped command.
 
     :param msg: WrenchStamped to fill.
     :param t_ns: stamp in ns (the time of the state the command was computed from).
@@ -135,7 +143,8 @@ def fill_wrench(msg, t_ns, thrust, torque, frame_id):
 
 
 def wrench_to_command(msg):
-    """Return (t_ns, thrust, torque) of a WrenchStamped command (values unchecked).
+    """
+    Return (t_ns, thrust, torque) of a WrenchStamped command (values unchecked).
 
     :param msg: WrenchStamped.
     :returns: (int, float, numpy array).
@@ -149,7 +158,8 @@ REFERENCE_JOINTS = ['x', 'y', 'z', 'yaw']
 
 
 def fill_reference(msg, t_ns, ref, frame_id):
-    """Fill a trajectory_msgs/JointTrajectory with a reference (a leader state or estimate).
+    """
+    Fill a trajectory_msgs/JointTrajectory with a reference (a leader state or estimate).
 
     ``joint_names`` are ``x, y, z, yaw`` (world frame, m and rad). ``points[0]`` holds the
     derivative orders 0-2 in ``positions``, ``velocities`` and ``accelerations``; ``points[1]``
@@ -178,7 +188,8 @@ def fill_reference(msg, t_ns, ref, frame_id):
 
 
 def reference_from_msg(msg):
-    """Return (t_ns, RefSample) of a reference JointTrajectory, or None if malformed.
+    """
+    Return (t_ns, RefSample) of a reference JointTrajectory, or None if malformed.
 
     Accepts the encoding of :func:`fill_reference`; a message with only ``points[0]`` (no
     jerk and snap) is accepted with those set to 0, and missing velocities or accelerations
@@ -214,7 +225,8 @@ def reference_from_msg(msg):
 
 
 def fill_labelled(msg, labels, values):
-    """Fill a std_msgs/Float64MultiArray with one labelled dimension per entry.
+    """
+    Fill a std_msgs/Float64MultiArray with one labelled dimension per entry.
 
     The layout used by ``/leader/bounds`` and ``adaptive_diagnostics``: ``layout.dim[k]`` has
     label ``labels[k]``, size 1 and stride 1; ``data[k]`` is its value.
@@ -233,7 +245,8 @@ def fill_labelled(msg, labels, values):
 
 
 def labelled_values(msg):
-    """Return the dict label -> value of a labelled Float64MultiArray (:func:`fill_labelled`).
+    """
+    Return the dict label -> value of a labelled Float64MultiArray (:func:`fill_labelled`).
 
     :param msg: Float64MultiArray (also a deserialised bag message).
     :returns: dict.

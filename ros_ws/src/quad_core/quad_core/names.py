@@ -1,4 +1,5 @@
-"""Every topic name, the topology encoding and the leader-bound names, defined once (no ROS).
+"""
+Every topic name, the topology encoding and the leader-bound names, defined once (no ROS).
 
 Topics of one agent are relative names resolved in its namespace ``/quad<i>``; the functions
 here give the absolute names that observers, the recorder and the clock use.
@@ -51,7 +52,8 @@ BOUND_FOR_GAIN = {b[3]: b[0] for b in LEADER_BOUNDS_TABLE}
 
 
 def namespace(i):
-    """Return the namespace of agent ``i`` (1-based).
+    """
+    Return the namespace of agent ``i`` (1-based).
 
     :param i: agent number.
     :returns: e.g. ``/quad1``.
@@ -60,7 +62,8 @@ def namespace(i):
 
 
 def agent_topic(i, name):
-    """Return the absolute name of an agent's topic.
+    """
+    Return the absolute name of an agent's topic.
 
     :param i: agent number (1-based).
     :param name: relative topic, e.g. :data:`ODOM`.
@@ -70,7 +73,8 @@ def agent_topic(i, name):
 
 
 def body_frame(i):
-    """Return the body frame of agent ``i`` (REP 105: FLU).
+    """
+    Return the body frame of agent ``i`` (REP 105: FLU).
 
     :param i: agent number.
     :returns: e.g. ``quad1/base_link``.
@@ -79,7 +83,8 @@ def body_frame(i):
 
 
 def agent_of_topic(topic):
-    """Return (agent number, relative name) of an absolute agent topic, or None.
+    """
+    Return (agent number, relative name) of an absolute agent topic, or None.
 
     :param topic: e.g. ``/quad3/odom``.
     :returns: (int, str) or None.
@@ -91,7 +96,8 @@ def agent_of_topic(topic):
 
 
 def encode_schedule(n, period_s, graphs):
-    """Return the JSON text of :data:`TOPOLOGY_GRAPHS`.
+    """
+    Return the JSON text of :data:`TOPOLOGY_GRAPHS`.
 
     :param n: number of agents.
     :param period_s: switching period (s).
@@ -103,7 +109,8 @@ def encode_schedule(n, period_s, graphs):
 
 
 def decode_schedule(text):
-    """Return (n, period_s, graphs as nested lists) of a :data:`TOPOLOGY_GRAPHS` message.
+    """
+    Return (n, period_s, graphs as nested lists) of a :data:`TOPOLOGY_GRAPHS` message.
 
     :param text: JSON text.
     :returns: tuple.
@@ -117,7 +124,8 @@ def decode_schedule(text):
 
 
 def encode_current(index, since_s, adjacency):
-    """Return the JSON text of :data:`TOPOLOGY_CURRENT`.
+    """
+    Return the JSON text of :data:`TOPOLOGY_CURRENT`.
 
     :param index: active graph, 1-based.
     :param since_s: sim time the graph became active (s).
@@ -129,7 +137,8 @@ def encode_current(index, since_s, adjacency):
 
 
 def decode_current(text):
-    """Return (index 1-based, since_s) of a :data:`TOPOLOGY_CURRENT` message.
+    """
+    Return (index 1-based, since_s) of a :data:`TOPOLOGY_CURRENT` message.
 
     :param text: JSON text.
     :returns: tuple.

@@ -1,4 +1,5 @@
-"""Helpers every node shares: parameter declaration with descriptors and the Jazzy main().
+"""
+Helpers every node shares: parameter declaration with descriptors and the Jazzy main().
 
 The ``main()`` idiom follows ros2/demos on the ``jazzy`` branch: ``rclpy.init``, spin, catch
 ``KeyboardInterrupt`` and ``ExternalShutdownException``, then ``destroy_node`` and
@@ -28,7 +29,8 @@ __all__ = ['CONFIG_EXIT_CODE', 'ConfigError', 'declare', 'declare_vector', 'decl
 
 
 def declare(node, name, default, description, lo=None, hi=None, read_only=True):
-    """Declare a parameter with a descriptor and return its value.
+    """
+    Declare a parameter with a descriptor and return its value.
 
     :param node: rclpy node.
     :param name: parameter name (units in the name or the description).
@@ -58,7 +60,8 @@ def declare(node, name, default, description, lo=None, hi=None, read_only=True):
 
 
 def declare_vector(node, name, default, description, length, positive=False):
-    """Declare a float-array parameter and check its length and values.
+    """
+    Declare a float-array parameter and check its length and values.
 
     :param node: rclpy node.
     :param name: parameter name.
@@ -81,7 +84,8 @@ def declare_vector(node, name, default, description, length, positive=False):
 
 
 def declare_param(node, p, default=None):
-    """Declare one table entry (:class:`quad_core.config.Param`) and return its value.
+    """
+    Declare one table entry (:class:`quad_core.config.Param`) and return its value.
 
     :param node: rclpy node.
     :param p: the Param.
@@ -95,7 +99,8 @@ def declare_param(node, p, default=None):
 
 
 def declare_table(node, table):
-    """Declare every parameter of a table; return name -> value.
+    """
+    Declare every parameter of a table; return name -> value.
 
     :param node: rclpy node.
     :param table: iterable of :class:`quad_core.config.Param`.
@@ -105,7 +110,8 @@ def declare_table(node, table):
 
 
 def make_executor(context=None):
-    """Return the executor the nodes spin with.
+    """
+    Return the executor the nodes spin with.
 
     rclpy's C++ ``EventsExecutor`` (``rclpy.experimental``, shipped with Jazzy's rclpy 7.1)
     by default: it roughly doubled the formation graph's real-time factor here (0.37 -> 0.64
@@ -126,7 +132,8 @@ def make_executor(context=None):
 
 
 def run_node(factory, args=None, spin=None):
-    """Run a node with the Jazzy ``main()`` idiom.
+    """
+    Run a node with the Jazzy ``main()`` idiom.
 
     SIGINT and SIGTERM only set a stop flag that the spin loop checks every 0.1 s, so a signal
     never interrupts rclpy's C++ code (where a KeyboardInterrupt surfaces as a RuntimeError)

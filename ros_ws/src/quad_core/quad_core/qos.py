@@ -1,4 +1,5 @@
-"""QoS profiles of every topic in the workspace, defined once.
+"""
+QoS profiles of every topic in the workspace, defined once.
 
 * ``/clock``: reliable, keep last 10. The simulators step on every tick, so ticks must not be
   dropped; a reliable publisher still serves rclpy's best-effort time-source subscription.

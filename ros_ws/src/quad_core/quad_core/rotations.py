@@ -1,4 +1,5 @@
-"""Rotation conventions used everywhere in the workspace (no ROS imports).
+"""
+Rotation conventions used everywhere in the workspace (no ROS imports).
 
 Conventions (docs/theory.md, corrections 1-3):
 
@@ -18,7 +19,8 @@ E3 = np.array([0.0, 0.0, 1.0])
 
 
 def skew(a):
-    """Return the skew matrix S(a) with ``S(a) @ b == a x b``.
+    """
+    Return the skew matrix S(a) with ``S(a) @ b == a x b``.
 
     :param a: 3-vector.
     :returns: 3x3 numpy array.
@@ -29,7 +31,8 @@ def skew(a):
 
 
 def euler_to_rot(phi, theta, psi):
-    """Return ``Rz(psi) Ry(theta) Rx(phi)`` (body to world).
+    """
+    Return ``Rz(psi) Ry(theta) Rx(phi)`` (body to world).
 
     :param phi: roll in rad.
     :param theta: pitch in rad.
@@ -46,7 +49,8 @@ def euler_to_rot(phi, theta, psi):
 
 
 def rot_to_euler(R):
-    """Return (phi, theta, psi) of a rotation matrix, the inverse of :func:`euler_to_rot`.
+    """
+    Return (phi, theta, psi) of a rotation matrix, the inverse of :func:`euler_to_rot`.
 
     :param R: 3x3 rotation matrix.
     :returns: numpy array ``[phi, theta, psi]``, pitch in [-pi/2, pi/2].
@@ -58,7 +62,8 @@ def rot_to_euler(R):
 
 
 def quat_to_rot(q):
-    """Return the rotation matrix of a unit quaternion ``(w, x, y, z)``.
+    """
+    Return the rotation matrix of a unit quaternion ``(w, x, y, z)``.
 
     Equal to the thesis's ``I + 2 eta S(eps) + 2 S(eps)^2``.
 
@@ -73,7 +78,8 @@ def quat_to_rot(q):
 
 
 def rot_to_quat(R, prev=None):
-    """Return the unit quaternion ``(w, x, y, z)`` of a rotation matrix.
+    """
+    Return the unit quaternion ``(w, x, y, z)`` of a rotation matrix.
 
     Shepperd's method (the standard conversion cited as (166)-(168) in the thesis). The sign is
     chosen with ``w >= 0``, or, when ``prev`` is given, to be closest to ``prev`` so that a
@@ -108,7 +114,8 @@ def rot_to_quat(R, prev=None):
 
 
 def quat_mul(a, b):
-    """Return the Hamilton product ``a (x) b`` of two scalar-first quaternions.
+    """
+    Return the Hamilton product ``a (x) b`` of two scalar-first quaternions.
 
     :param a: 4-vector.
     :param b: 4-vector.
@@ -123,7 +130,8 @@ def quat_mul(a, b):
 
 
 def quat_conj(q):
-    """Return the inverse of a unit quaternion.
+    """
+    Return the inverse of a unit quaternion.
 
     :param q: 4-vector, scalar first.
     :returns: numpy array of 4.
@@ -132,7 +140,8 @@ def quat_conj(q):
 
 
 def yaw_quat(psi):
-    """Return the quaternion of a pure yaw rotation.
+    """
+    Return the quaternion of a pure yaw rotation.
 
     :param psi: yaw in rad.
     :returns: numpy array of 4, scalar first.
@@ -141,7 +150,8 @@ def yaw_quat(psi):
 
 
 def quat_yaw(q):
-    """Return the yaw (Z-Y-X convention) of scalar-first quaternion(s).
+    """
+    Return the yaw (Z-Y-X convention) of scalar-first quaternion(s).
 
     :param q: array (..., 4) as (w, x, y, z).
     :returns: yaw in rad, shape (...).
@@ -152,7 +162,8 @@ def quat_yaw(q):
 
 
 def euler_rate_matrix(phi, theta):
-    """Return W(Theta) with ``Theta_dot = W @ omega`` (docs/theory.md, correction 3).
+    """
+    Return W(Theta) with ``Theta_dot = W @ omega`` (docs/theory.md, correction 3).
 
     :param phi: roll in rad.
     :param theta: pitch in rad, away from +-pi/2.
@@ -166,7 +177,8 @@ def euler_rate_matrix(phi, theta):
 
 
 def wrap_angle(a):
-    """Wrap an angle (or array of angles) to [-pi, pi).
+    """
+    Wrap an angle (or array of angles) to [-pi, pi).
 
     :param a: angle in rad.
     :returns: wrapped angle.

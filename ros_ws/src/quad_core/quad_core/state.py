@@ -9,7 +9,8 @@ GRAVITY = 9.81  # m/s^2 (docs/theory.md, Model)
 
 @dataclass
 class QuadState:
-    """Full state of one vehicle.
+    """
+    Full state of one vehicle.
 
     :param p: position (m), world ENU.
     :param v: velocity (m/s), world.
@@ -23,7 +24,8 @@ class QuadState:
     w: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def to_vector(self):
-        """Return the 13-vector ``[p, v, q, w]``.
+        """
+        Return the 13-vector ``[p, v, q, w]``.
 
         :returns: numpy array.
         """
@@ -31,7 +33,8 @@ class QuadState:
 
     @staticmethod
     def from_vector(x):
-        """Build a state from a 13-vector.
+        """
+        Build a state from a 13-vector.
 
         :param x: ``[p, v, q, w]``.
         :returns: QuadState.

@@ -1,4 +1,5 @@
-"""Named reference trajectories with analytic time derivatives (no ROS imports).
+"""
+Named reference trajectories with analytic time derivatives (no ROS imports).
 
 Each trajectory is a sum of elementary terms per axis, so position derivatives up to the fourth
 (snap) and yaw derivatives up to the second are exact. The thesis scenarios:
@@ -23,7 +24,8 @@ YAW_ORDER = 3       # value and derivatives 1..2
 
 @dataclass
 class RefSample:
-    """A reference at one instant.
+    """
+    A reference at one instant.
 
     :param p: position (m), world ENU.
     :param v: velocity (m/s).
@@ -70,7 +72,8 @@ def _axis_derivs(terms, t, order):
 
 
 class TermTrajectory:
-    """A trajectory given as sums of terms per axis.
+    """
+    A trajectory given as sums of terms per axis.
 
     A term is ``('const', c)``, ``('lin', c)`` (c t), ``('cos', A, w)`` (A cos(w t)),
     ``('sin', A, w)`` or ``('exp', A, lam)`` (A exp(lam t)).
@@ -84,7 +87,8 @@ class TermTrajectory:
         self.yaw = yaw
 
     def sample(self, t):
-        """Return the :class:`RefSample` at time ``t``.
+        """
+        Return the :class:`RefSample` at time ``t``.
 
         :param t: time in s.
         :returns: RefSample.
@@ -133,7 +137,8 @@ TRAJECTORIES = {
 
 
 def make_trajectory(name):
-    """Return the named trajectory.
+    """
+    Return the named trajectory.
 
     :param name: one of :data:`TRAJECTORIES`.
     :returns: TermTrajectory.

@@ -1,4 +1,5 @@
-"""Estimator node: one agent's distributed sliding-mode estimate of the virtual leader.
+"""
+Estimator node: one agent's distributed sliding-mode estimate of the virtual leader.
 
 Subscribes ``/clock``, ``/topology/graphs`` (the switching schedule, latched) and
 ``/leader/bounds`` (latched; warns at start if a gain does not exceed its bound), and, at every

@@ -1,4 +1,5 @@
-"""Parameter table of the estimator node and the gains of a formation file (no ROS).
+"""
+Parameter table of the estimator node and the gains of a formation file (no ROS).
 
 The node declares :data:`ESTIMATOR_PARAMS` (descriptors, ranges); the formation flight passes
 the formation file's values under these names; the offline runner builds the same core with
@@ -38,7 +39,8 @@ ESTIMATOR_PARAMS = (
 
 
 def gains_from_config(cfg):
-    """Return the estimator gains of a loaded formation file.
+    """
+    Return the estimator gains of a loaded formation file.
 
     :param cfg: result of :func:`quad_topology.formation_config.load_formation` (its
         ``gains`` dict).

@@ -1,4 +1,5 @@
-"""Distributed second-order sliding-mode estimators of the virtual leader (no ROS imports).
+"""
+Distributed second-order sliding-mode estimators of the virtual leader (no ROS imports).
 
 Thesis (4.7) and (4.10) with docs/theory.md, corrections 11-12, component-wise sign::
 
@@ -30,7 +31,8 @@ from quad_core.trajectories import RefSample
 
 
 def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
-    """Return the convergence-time bound of a directly connected agent (see module doc).
+    """
+    Return the convergence-time bound of a directly connected agent (see module doc).
 
     :param x_err0: initial position-like error per component.
     :param y_err0: initial rate error per component.
@@ -47,7 +49,8 @@ def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
 
 
 def disagreement(x_i, neighbours):
-    """Return ``sum_j a_ij (x_i - x_j)``.
+    """
+    Return ``sum_j a_ij (x_i - x_j)``.
 
     :param x_i: own value (array).
     :param neighbours: list of (weight, value).
@@ -60,7 +63,8 @@ def disagreement(x_i, neighbours):
 
 
 class SmcEstimator:
-    """One agent's estimator of a second-order leader signal.
+    """
+    One agent's estimator of a second-order leader signal.
 
     :param x0: initial estimate of the position-like signal.
     :param y0: initial estimate of its rate.
@@ -75,7 +79,8 @@ class SmcEstimator:
         self.beta = float(beta)
 
     def step(self, dt, x_neighbours, y_neighbours):
-        """Advance one Euler step with the neighbours' current values.
+        """
+        Advance one Euler step with the neighbours' current values.
 
         With no neighbour the estimate coasts (``x' = y``, ``y' = 0``).
 
@@ -90,7 +95,8 @@ class SmcEstimator:
 
 
 def first_order_step(z, dt, beta, neighbours):
-    """Advance a first-order sign consensus ``z' = -beta sgn(sum_j a_ij (z - z_j))`` one step.
+    """
+    Advance a first-order sign consensus ``z' = -beta sgn(sum_j a_ij (z - z_j))`` one step.
 
     It reaches a leader signal z0 in finite time when ``beta`` exceeds the bound on |z0'|
     (Cao and Ren 2012, first-order case).
@@ -106,7 +112,8 @@ def first_order_step(z, dt, beta, neighbours):
 
 @dataclass
 class EstimatorGains:
-    """Gains of one agent's leader estimator.
+    """
+    Gains of one agent's leader estimator.
 
     :param alpha1: position gain of (4.7) (m/s).
     :param beta1: velocity gain of (4.7) (m/s^2), > the leader's acceleration bound.
@@ -143,7 +150,8 @@ def predict(ref, tau):
 
 
 class LeaderEstimator:
-    """One agent's estimate of the virtual leader: (4.7), (4.10) and feed-forward channels.
+    """
+    One agent's estimate of the virtual leader: (4.7), (4.10) and feed-forward channels.
 
     Position and velocity follow (4.7) with (alpha1, beta1); yaw and yaw rate follow (4.10) with
     (alpha2, beta2). The thesis's controller needs the second derivative of the estimated
@@ -178,7 +186,8 @@ class LeaderEstimator:
                          e.psi_d1, e.psi_d2)
 
     def step(self, period, substeps, neighbours):
-        """Advance one exchange period.
+        """
+        Advance one exchange period.
 
         :param period: period in s.
         :param substeps: Euler steps in the period.

@@ -1,5 +1,8 @@
-"""The leader estimator core: the leader's bound and the feed-forward channels (networks of
-estimators on switching digraphs are tested in quad_offline, which runs them)."""
+"""
+The leader estimator core: the leader's bound and the feed-forward channels.
+
+Networks of estimators on switching digraphs are tested in quad_offline, which runs them.
+"""
 
 
 import numpy as np

@@ -1,4 +1,5 @@
-"""Offline lock-step runners (no ROS): the node graph's cores in one loop, one module.
+"""
+Offline lock-step runners (no ROS): the node graph's cores in one loop, one module.
 
 The same cores the nodes run, built from the same parameter names, stepped in the order the
 node graph follows in lock-step mode, including the Odometry encoding round trip, so a node
@@ -42,7 +43,8 @@ __all__ = ['run_lockstep', 'run_single', 'run_formation', 'step_estimators', 'ru
 
 
 def controller_from_params(params, where='controller_node parameters'):
-    """Build the controller core named by the ``controller`` parameter.
+    """
+    Build the controller core named by the ``controller`` parameter.
 
     :param params: flat dict of controller_node parameters (dotted keys).
     :param where: names the source in error messages.
@@ -52,7 +54,8 @@ def controller_from_params(params, where='controller_node parameters'):
 
 
 def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_step=None):
-    """Fly one vehicle in lock-step and return the logged arrays.
+    """
+    Fly one vehicle in lock-step and return the logged arrays.
 
     :param sim: :class:`quad_sim.dynamics.QuadSimulator`.
     :param controller: a :class:`quad_control.base.Controller`.
@@ -95,7 +98,8 @@ def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_ste
 
 
 def run_single(sim_params, controller_params, duration_s):
-    """Fly one vehicle offline from its nodes' parameters (Chapters 2 and 3).
+    """
+    Fly one vehicle offline from its nodes' parameters (Chapters 2 and 3).
 
     :param sim_params: ``sim_node`` parameters (dict; table defaults for the rest).
     :param controller_params: ``controller_node`` parameters (dict).
@@ -116,7 +120,8 @@ def _leader_estimators(cfg, gains):
 
 def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
                   controller_params=None):
-    """Fly the formation offline; return the logged arrays.
+    """
+    Fly the formation offline; return the logged arrays.
 
     :param cfg: result of :func:`quad_topology.formation_config.load_formation`.
     :param duration_s: simulated seconds.
@@ -175,7 +180,8 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
 
 
 def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None):
-    """Advance every estimator one exchange period with its in-neighbours in graph ``g``.
+    """
+    Advance every estimator one exchange period with its in-neighbours in graph ``g``.
 
     :param ests: list of :class:`quad_estimator.smc.LeaderEstimator`, agent 1 first.
     :param cfg: formation config.
@@ -195,7 +201,8 @@ def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None):
 
 
 def run_estimators(cfg, duration_s, agents=None):
-    """Run only the formation's estimators (no vehicles) in lock-step; return their estimates.
+    """
+    Run only the formation's estimators (no vehicles) in lock-step; return their estimates.
 
     :param cfg: formation config.
     :param duration_s: simulated seconds.
@@ -219,7 +226,8 @@ def run_estimators(cfg, duration_s, agents=None):
 
 
 def run_network(graphs, period_s, leader, x_init, y_init, alpha, beta, dt, duration_s):
-    """Run n second-order sliding-mode estimators on a switching graph.
+    """
+    Run n second-order sliding-mode estimators on a switching graph.
 
     Every agent steps in lock-step with the values of its current in-neighbours from the
     previous step (the leader's true state for j = 0).
@@ -258,7 +266,8 @@ def run_network(graphs, period_s, leader, x_init, y_init, alpha, beta, dt, durat
 
 
 def convergence_time(log, tol):
-    """Return, per agent, the first time after which its estimate stays within ``tol``.
+    """
+    Return, per agent, the first time after which its estimate stays within ``tol``.
 
     :param log: result of :func:`run_network`.
     :param tol: tolerance on the largest component error of x.

@@ -1,4 +1,5 @@
-"""Closed loops offline: the controller cores flying the simulator core in lock-step.
+"""
+Closed loops offline: the controller cores flying the simulator core in lock-step.
 
 These need the simulator (quad_sim) and a controller (quad_control) together, so they live
 here, above both, not in either package.

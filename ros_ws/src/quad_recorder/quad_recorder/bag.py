@@ -1,4 +1,5 @@
-"""rosbag2 bags without ROS: the crash-safe split writer and the one reader every report uses.
+"""
+rosbag2 bags without ROS: the crash-safe split writer and the one reader every report uses.
 
 * :class:`SplitBagWriter` writes a rosbag2 bag (metadata.yaml + MCAP, Jazzy message
   definitions and QoS profiles) with ``rosbags`` as consecutive complete MCAP splits;
@@ -25,7 +26,8 @@ from quad_core.config import ConfigError
 
 
 def qos_dict(profile):
-    """Return a QoS profile as the dict rosbag2 metadata uses.
+    """
+    Return a QoS profile as the dict rosbag2 metadata uses.
 
     :param profile: rclpy QoSProfile (only its attributes are read).
     :returns: dict.
@@ -42,7 +44,8 @@ def qos_dict(profile):
 
 
 def _split_writer_class():
-    """Return a rosbags Writer whose close() skips ruamel and returns the split's metadata.
+    """
+    Return a rosbags Writer whose close() skips ruamel and returns the split's metadata.
 
     rosbags' own ``close`` dumps metadata.yaml twice with ruamel (pure Python), which made up
     most of the recorder's time under load; a split needs only the metadata record inside its
@@ -80,7 +83,8 @@ def _split_writer_class():
 
 
 class SplitBagWriter:
-    """A rosbag2 bag written as consecutive complete MCAP splits.
+    """
+    A rosbag2 bag written as consecutive complete MCAP splits.
 
     :param path: bag directory (must not exist).
     :raises ConfigError: when it exists.
@@ -116,7 +120,8 @@ class SplitBagWriter:
             topic, type_name, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=qos)
 
     def add_topic(self, topic, type_name, qos_dicts):
-        """Declare a topic before writing it.
+        """
+        Declare a topic before writing it.
 
         :param topic: topic name.
         :param type_name: ROS type, e.g. ``nav_msgs/msg/Odometry``.
@@ -128,7 +133,8 @@ class SplitBagWriter:
         self._connect(topic)
 
     def write(self, topic, t_ns, data):
-        """Write one serialized message.
+        """
+        Write one serialized message.
 
         :param topic: topic name.
         :param t_ns: time stamp in ns.
@@ -138,7 +144,8 @@ class SplitBagWriter:
         self.count += 1
 
     def split(self, final=False):
-        """Close the current split, fold it into the bag's metadata, start the next one.
+        """
+        Close the current split, fold it into the bag's metadata, start the next one.
 
         :param final: do not start another split.
         """
@@ -185,7 +192,8 @@ class SplitBagWriter:
 
 
 def read_messages(bag_dir, topics):
-    """Yield ``(topic, bag time ns, message)`` of the chosen topics, in bag order.
+    """
+    Yield ``(topic, bag time ns, message)`` of the chosen topics, in bag order.
 
     :param bag_dir: bag directory (metadata.yaml inside).
     :param topics: topic names to read (others are skipped without deserialising).
@@ -199,7 +207,8 @@ def read_messages(bag_dir, topics):
 
 
 def bag_topics(bag_dir):
-    """Return topic -> message count of a bag, from its metadata.
+    """
+    Return topic -> message count of a bag, from its metadata.
 
     :param bag_dir: bag directory.
     :returns: dict.

@@ -1,4 +1,5 @@
-"""Recorder node: writes a rosbag2 bag (MCAP storage) from serialized messages.
+"""
+Recorder node: writes a rosbag2 bag (MCAP storage) from serialized messages.
 
 ``ros2 run quad_recorder recorder --ros-args -p topics:=[/quad1/odom] -p output_dir:=bag``
 
@@ -47,7 +48,8 @@ RECORDER_PARAMS = (
 
 
 def message_class(type_name):
-    """Return the Python class of ``pkg/msg/Name``.
+    """
+    Return the Python class of ``pkg/msg/Name``.
 
     :param type_name: ROS type string.
     :returns: class.
@@ -88,7 +90,8 @@ class RecorderNode(Node):
                                 % (self.bag.index - 1, n, time.monotonic() - t0))
 
     def discover(self):
-        """Subscribe to wanted topics once they have a publisher; announce when all matched.
+        """
+        Subscribe to wanted topics once they have a publisher; announce when all matched.
 
         ``/recorder/ready`` (std_msgs/Empty, latched) is published once every wanted topic is
         subscribed and matched, so a clock can wait for it before the first tick.

@@ -1,4 +1,5 @@
-"""The single /clock source of a simulated graph.
+"""
+The single /clock source of a simulated graph.
 
 Publishes rosgraph_msgs/Clock every ``1 / rate_hz`` of simulated time, paced at
 ``real_time_factor`` times wall time (0 runs as fast as the graph allows). In lock-step mode
@@ -90,7 +91,8 @@ class ClockNode(Node):
         self.pub.publish(self.msg)
 
     def spin(self, executor, stopped):
-        """Run the clock until the duration is reached or a stop is requested.
+        """
+        Run the clock until the duration is reached or a stop is requested.
 
         :param executor: executor the node is added to.
         :param stopped: callable, true once the process should stop.

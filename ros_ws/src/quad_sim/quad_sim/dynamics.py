@@ -1,4 +1,5 @@
-"""6-DOF rigid-body quadrotor model and fixed-step RK4 integrator (no ROS imports).
+"""
+6-DOF rigid-body quadrotor model and fixed-step RK4 integrator (no ROS imports).
 
 Model (thesis 2.2-2.5 with 3.1-3.4; docs/theory.md, Model)::
 
@@ -26,7 +27,8 @@ __all__ = ['GRAVITY', 'QuadState', 'QuadSimulator', 'VehicleParams', 'FailsafePa
 
 @dataclass
 class VehicleParams:
-    """True physical parameters of one simulated vehicle.
+    """
+    True physical parameters of one simulated vehicle.
 
     :param mass_kg: mass.
     :param inertia_kgm2: diagonal of the inertia matrix.
@@ -42,7 +44,8 @@ class VehicleParams:
 
 @dataclass
 class FailsafeParams:
-    """What the vehicle does when commands stop arriving.
+    """
+    What the vehicle does when commands stop arriving.
 
     While the newest valid command is younger than ``command_timeout_s`` it is held (zero-order
     hold). After that the on-board failsafe holds thrust ``m g`` with zero-mean rate damping
@@ -62,7 +65,8 @@ class FailsafeParams:
 
 @dataclass
 class CommandStats:
-    """Counters of command handling.
+    """
+    Counters of command handling.
 
     :param accepted: commands accepted.
     :param rejected_nonfinite: commands with NaN or inf, rejected and not applied.
@@ -79,7 +83,8 @@ class CommandStats:
 
 
 def derivative(x, thrust, tau, mass, inertia, d1, d2):
-    """Return the time derivative of the 13-vector state.
+    """
+    Return the time derivative of the 13-vector state.
 
     :param x: state ``[p, v, q, w]``.
     :param thrust: collective thrust along body z (N).
@@ -112,7 +117,8 @@ def derivative(x, thrust, tau, mass, inertia, d1, d2):
 
 
 def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
-    """Advance the state by one classical Runge-Kutta step, inputs held over the step.
+    """
+    Advance the state by one classical Runge-Kutta step, inputs held over the step.
 
     The quaternion is renormalised after the step.
 
@@ -136,7 +142,8 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
 
 
 class QuadSimulator:
-    """One vehicle: state, held command, failsafe, disturbances and the integrator.
+    """
+    One vehicle: state, held command, failsafe, disturbances and the integrator.
 
     Time is kept as an integer count of nanoseconds so that many simulators driven by one clock
     stay exactly in step.
@@ -177,16 +184,17 @@ class QuadSimulator:
 
     @property
     def t(self):
-        """Simulation time in s."""
+        """Return the simulation time in s."""
         return self.t_ns * 1e-9
 
     @property
     def state(self):
-        """Current :class:`QuadState` (a copy)."""
+        """Return the current :class:`QuadState` (a copy)."""
         return QuadState.from_vector(self.x)
 
     def set_command(self, thrust, tau, t_ns=None):
-        """Validate and hold a command.
+        """
+        Validate and hold a command.
 
         NaN or inf anywhere: rejected and counted, the held command is kept. Negative thrust:
         clamped to 0 and counted. Beyond the vehicle limits: clamped and counted. Stamped before
@@ -219,7 +227,8 @@ class QuadSimulator:
         return True
 
     def effective_input(self):
-        """Return the (thrust, torque) applied now, with the failsafe of :class:`FailsafeParams`.
+        """
+        Return the (thrust, torque) applied now, with the failsafe of :class:`FailsafeParams`.
 
         Also sets :attr:`mode` to ``command``, ``failsafe_hold`` or ``motors_off``.
 
@@ -248,7 +257,8 @@ class QuadSimulator:
         self.t_ns += self.dt_ns
 
     def advance_to(self, t_ns):
-        """Integrate in whole physics steps up to ``t_ns`` (never past it).
+        """
+        Integrate in whole physics steps up to ``t_ns`` (never past it).
 
         :param t_ns: target time in ns.
         :returns: number of steps taken.
@@ -260,7 +270,8 @@ class QuadSimulator:
         return n
 
     def rotation(self):
-        """Return the current rotation matrix (body to world).
+        """
+        Return the current rotation matrix (body to world).
 
         :returns: 3x3 numpy array.
         """

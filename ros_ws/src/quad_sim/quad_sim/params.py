@@ -1,4 +1,5 @@
-"""Parameter tables of the simulator node and the clock, and the core built from them (no ROS).
+"""
+Parameter tables of the simulator node and the clock, and the core built from them (no ROS).
 
 One home for every default of ``sim_node`` and ``sim_clock``: the nodes declare these tables
 (with descriptors and ranges), the offline runner builds its simulator with
@@ -66,7 +67,8 @@ CLOCK_PARAMS = (
 
 
 def simulator_from_params(values, where='sim_node parameters'):
-    """Build the simulator core from ``sim_node`` parameters (table defaults for the rest).
+    """
+    Build the simulator core from ``sim_node`` parameters (table defaults for the rest).
 
     :param values: dict of parameter values (names of :data:`SIM_PARAMS`; others ignored).
     :param where: names the source in error messages.

@@ -1,4 +1,5 @@
-"""Simulator node: one 6-DOF quadrotor, stepped by /clock.
+"""
+Simulator node: one 6-DOF quadrotor, stepped by /clock.
 
 Subscribes ``cmd_wrench`` (geometry_msgs/WrenchStamped, force.z = thrust N along body z,
 torque = body torque N m) and ``/clock``; publishes ``odom`` (nav_msgs/Odometry, pose in

@@ -1,4 +1,5 @@
-"""The formation file (Chapter 4 scenario): one parser for every reader (no ROS).
+"""
+The formation file (Chapter 4 scenario): one parser for every reader (no ROS).
 
 The topology manager, the formation flight, the report and the offline runner all read the
 file through :func:`load_formation`, so a malformed file gives the same error everywhere: a
@@ -62,7 +63,8 @@ ESTIMATOR_SETTINGS = ('rate_hz', 'substeps_n')
 
 
 def load_formation(path, allow_unreachable=False, gain_names=None):
-    """Read and validate a formation file.
+    """
+    Read and validate a formation file.
 
     :param path: YAML file.
     :param allow_unreachable: accept graphs in which the leader misses agents.
@@ -121,7 +123,8 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
 
 
 def gain_warnings(cfg):
-    """Return warnings for gains that do not exceed the leader's declared bounds.
+    """
+    Return warnings for gains that do not exceed the leader's declared bounds.
 
     :param cfg: result of :func:`load_formation`.
     :returns: list of str.

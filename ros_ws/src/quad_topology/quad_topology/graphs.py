@@ -1,4 +1,5 @@
-"""Directed communication graphs over a virtual leader (node 0) and n agents (no ROS).
+"""
+Directed communication graphs over a virtual leader (node 0) and n agents (no ROS).
 
 A graph is an ``(n, n + 1)`` adjacency matrix ``A`` with rows for agents 1..n and columns for
 nodes 0..n: ``A[i-1, j] > 0`` means agent i receives node j's state (docs/theory.md,
@@ -16,7 +17,8 @@ class GraphError(ValueError):
 
 
 def as_adjacency(matrix, n, name='graph'):
-    """Validate and return an adjacency matrix as a float array.
+    """
+    Validate and return an adjacency matrix as a float array.
 
     :param matrix: nested list or array, shape (n, n + 1).
     :param n: number of agents.
@@ -41,7 +43,8 @@ def as_adjacency(matrix, n, name='graph'):
 
 
 def unreachable_agents(a):
-    """Return the agents (1-based) with no directed path from the leader.
+    """
+    Return the agents (1-based) with no directed path from the leader.
 
     :param a: adjacency (n, n + 1).
     :returns: sorted list of agent numbers.
@@ -59,7 +62,8 @@ def unreachable_agents(a):
 
 
 def check_graphs(graphs, n, allow_unreachable=False):
-    """Validate a list of graphs; each must let the leader reach every agent.
+    """
+    Validate a list of graphs; each must let the leader reach every agent.
 
     :param graphs: list of matrices.
     :param n: number of agents.
@@ -83,7 +87,8 @@ def check_graphs(graphs, n, allow_unreachable=False):
 
 
 def graph_index(t, period_s, count):
-    """Return the index (0-based) of the active graph at time ``t``: 0, 1, ..., 0, 1, ...
+    """
+    Return the index (0-based) of the active graph at time ``t``: 0, 1, ..., 0, 1, ...
 
     :param t: time in s.
     :param period_s: switching period.
@@ -94,7 +99,8 @@ def graph_index(t, period_s, count):
 
 
 def in_neighbours(a, agent):
-    """Return the nodes (0 = leader) that ``agent`` (1-based) receives.
+    """
+    Return the nodes (0 = leader) that ``agent`` (1-based) receives.
 
     :param a: adjacency (n, n + 1).
     :param agent: agent number.

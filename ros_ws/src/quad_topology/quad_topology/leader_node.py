@@ -1,4 +1,5 @@
-"""Virtual leader node: publishes the leader's state from a named trajectory, stepped by /clock.
+"""
+Virtual leader node: publishes the leader's state from a named trajectory, stepped by /clock.
 
 Publishes ``/leader/state`` (trajectory_msgs/JointTrajectory, joints x, y, z, yaw: position,
 velocity, acceleration, jerk and snap, yaw and its two derivatives; the encoding of
@@ -53,7 +54,8 @@ class LeaderNode(Node):
                                % (name, rate, dict(self.bounds)))
 
     def on_clock(self, msg):
-        """Publish the leader's state at every publish instant up to the tick.
+        """
+        Publish the leader's state at every publish instant up to the tick.
 
         Instants between two ticks that arrive late are all published (never skipped), since
         the estimators wait for the leader's sample of every period.

@@ -1,4 +1,5 @@
-"""Topology manager: the switching schedule of directed graphs over the leader and n agents.
+"""
+Topology manager: the switching schedule of directed graphs over the leader and n agents.
 
 Reads ``config_file`` (YAML: ``n``, ``switching_period_s``, ``graphs``; default the package's
 ``config/formation.yaml``), checks at start that in every graph the leader reaches every agent
@@ -30,7 +31,8 @@ from .graphs import graph_index
 
 
 def default_config_file():
-    """Return the installed default formation file, or '' outside an installed workspace.
+    """
+    Return the installed default formation file, or '' outside an installed workspace.
 
     :returns: path.
     """
