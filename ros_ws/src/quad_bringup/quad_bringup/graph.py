@@ -23,10 +23,14 @@ import shlex
 from dataclasses import dataclass, field
 
 from quad_core import names
-from quad_core.config import node_params
+from quad_control.factory import node_table
+from quad_core.config import check_values, node_params
+from quad_topology.formation_config import follower_controller_params
 
 from .procs import node_command, ros_args
 from .scenario import formation_config, scenario_files, share_file
+
+CONTROLLER_TABLE = node_table()
 
 #: the order in which the harness stops a graph, by role (written once): the clock first so
 #: nothing advances, the recorder last so it keeps every message sent before.
@@ -251,8 +255,27 @@ def _floats(v):
     return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
 
 
+def estimator_params(cfg, i, lockstep=True):
+    """
+    Return the parameters of agent ``i``'s estimator node from a formation file.
+
+    :param cfg: loaded formation file (:func:`quad_bringup.scenario.formation_config`).
+    :param i: agent number (1-based).
+    :param lockstep: lock-step stepping.
+    :returns: dict of estimator_node parameters.
+    """
+    e = {k: float(x) for k, x in cfg['gains'].items()}
+    e.update({'agent_id': i, 'initial_position_m': _floats(cfg['est_p0'][i - 1]),
+              'initial_yaw_rad': float(cfg['est_psi0'][i - 1]),
+              'rate_hz': cfg['estimator_rate_hz'], 'substeps_n': int(cfg['substeps']),
+              'lockstep': bool(lockstep), 'information': cfg['information']})
+    if cfg['neighbour_rate_tau_s'] is not None:
+        e['neighbour_rate_tau_s'] = float(cfg['neighbour_rate_tau_s'])
+    return e
+
+
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
-                    observed=True, estimator_params=None):
+                    observed=True, extra_estimator_params=None):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -262,7 +285,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param lockstep: lock-step stepping.
     :param bag_dir: start a recorder writing this bag (None: no recorder).
     :param observed: the clock also waits for the harness observer.
-    :param estimator_params: extra parameters for every estimator.
+    :param extra_estimator_params: extra parameters for every estimator.
     :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
     :raises quad_core.config.ConfigError: for a malformed formation file.
     """
@@ -289,7 +312,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                                  'initial_position_m': _floats(cfg['p0'][i - 1]),
                                  'initial_yaw_rad': float(cfg['psi0'][i - 1]),
                                  'publish_rate_hz': rate, 'lockstep': bool(lockstep)}))
-        c = {k: _floats(x) for k, x in cfg['controller'].items()}
+        c = check_values(CONTROLLER_TABLE, follower_controller_params(cfg),
+                         '%s [controller]' % cfg_path)
         c.update({'reference_source': 'topic', 'control_rate_hz': rate,
                   'formation_offset_m': _floats(cfg['offsets'][i - 1]),
                   'body_frame_id': names.body_frame(i), 'wait_for_reference': bool(lockstep)})
@@ -297,11 +321,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                               role='controller', namespace=ns, agent=i,
                               params_files=[lqr_yaml], params=c,
                               remaps={names.REFERENCE: names.ESTIMATE}))
-        e = {k: float(x) for k, x in cfg['gains'].items()}
-        e.update({'agent_id': i, 'initial_position_m': _floats(cfg['est_p0'][i - 1]),
-                  'initial_yaw_rad': float(cfg['est_psi0'][i - 1]), 'rate_hz': rate,
-                  'substeps_n': int(cfg['substeps']), 'lockstep': bool(lockstep)})
-        e.update(estimator_params or {})
+        e = dict(estimator_params(cfg, i, lockstep), **(extra_estimator_params or {}))
         ests.append(NodeSpec('estimator%d' % i, 'quad_estimator', 'estimator_node',
                              role='estimator', namespace=ns, agent=i, params=e))
         agents.append(ns)
@@ -309,8 +329,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     nodes.append(NodeSpec('topology', 'quad_topology', 'topology_node', role='topology',
                           params={'config_file': cfg_path}))
     nodes.append(NodeSpec('leader', 'quad_topology', 'leader_node', role='leader',
-                          params=dict({'trajectory': cfg['leader_trajectory'], 'rate_hz': rate},
-                                      **cfg['bounds'])))
+                          params=dict({'trajectory': cfg['leader_trajectory'], 'rate_hz': rate,
+                                       'information': cfg['information']}, **cfg['bounds'])))
     odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
     topics = formation_topics(n) if bag_dir else []
     if bag_dir:

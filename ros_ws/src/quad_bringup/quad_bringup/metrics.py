@@ -119,7 +119,7 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
 
 
 FORMATION_FLOORS = {'estimate_within_5cm_by_3s': 0.05, 'offline_formation_rms_m': 0.02,
-                    'graph_formation_rms_m': 0.05}
+                    'graph_formation_rms_m': 0.03}
 
 
 def formation_floors_pass(metrics):

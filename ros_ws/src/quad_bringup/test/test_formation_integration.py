@@ -19,7 +19,7 @@ import yaml
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from quad_bringup.formation_report import read_bag
-from quad_bringup.graph import GraphSpec, NodeSpec, formation_graph
+from quad_bringup.graph import GraphSpec, NodeSpec, estimator_params, formation_graph
 from quad_bringup.harness import Harness, Observer
 from quad_bringup.observers import FormationObserver
 from quad_bringup.procs import executable_path, isolated_env
@@ -118,10 +118,7 @@ def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
                       params={'config_file': cfg_path}),
              NodeSpec('leader', 'quad_topology', 'leader_node', role='leader')]
     for i in (1, 2):
-        params = dict(cfg['gains'])
-        params.update({'agent_id': i, 'initial_position_m': list(map(float, cfg['est_p0'][i - 1])),
-                       'initial_yaw_rad': float(cfg['est_psi0'][i - 1]),
-                       'substeps_n': cfg['substeps']})
+        params = estimator_params(cfg, i)
         nodes.append(NodeSpec('estimator%d' % i, 'quad_estimator', 'estimator_node',
                               role='estimator', namespace='/quad%d' % i, params=params))
     nodes.append(NodeSpec('clock', 'quad_sim', 'sim_clock', role='clock', use_sim_time=False,

@@ -6,7 +6,7 @@ import numpy as np
 
 #: every limit a core may report in ``ControlOutput.limits``
 LIMITS = ('thrust_min', 'thrust_max', 'tilt', 'torque_saturation', 'mass_projection',
-          'inertia_projection')
+          'inertia_projection', 'virtual_input')
 
 #: the ``info`` entries of the adaptive cores that go on the diagnostics topic, in order
 DIAG_KEYS = ('inv_mass_est', 'inertia_est', 'inv_inertia_est', 'pi_est', 'q_err', 'q_aux',

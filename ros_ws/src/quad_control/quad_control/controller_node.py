@@ -40,6 +40,7 @@ from quad_core.trajectories import RefSample, make_trajectory
 
 from .base import diagnostics_labels, diagnostics_values
 from .factory import CONTROLLERS, NODE_PARAMS, build_controller
+from .feedforward import ReferenceDerivatives
 
 
 def make_core(node, kind):
@@ -75,6 +76,17 @@ class ControllerNode(Node):
         self.frame = v['body_frame_id']
         self.offset = np.array(v['formation_offset_m'])
         self.wait_ref = v['wait_for_reference']
+        if v['reference_derivatives'] == 'fit':
+            try:
+                self.derive = ReferenceDerivatives(v['reference_fit_window_n'],
+                                                   v['reference_fit_degree'], 1.0 / rate)
+            except ValueError as exc:
+                raise ConfigError(str(exc))
+        elif v['reference_derivatives'] == 'given':
+            self.derive = None
+        else:
+            raise ConfigError("parameter reference_derivatives must be 'given' or 'fit' "
+                              '(got %r)' % (v['reference_derivatives'],))
         if self.source == 'trajectory':
             try:
                 self.trajectory = make_trajectory(name)
@@ -174,6 +186,8 @@ class ControllerNode(Node):
             self.pending = (t_ns, state)
             return
         self.pending = None
+        if self.derive is not None and self.trajectory is None:
+            ref = self.derive.update(t_ns * 1e-9, ref)
         try:
             out = self.controller.compute(t_ns * 1e-9, state, ref)
         except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:

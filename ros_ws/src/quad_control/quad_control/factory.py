@@ -69,6 +69,8 @@ SPECS = {
         _p('thrust_min_n', 'thrust_min_n', 'smallest thrust (N)', lo=0.0),
         _p('thrust_max_n', 'thrust_max_n', 'largest thrust (N)', lo=1e-6),
         _p('max_tilt_rad', 'max_tilt_rad', 'largest commanded tilt (rad)', lo=1e-3, hi=1.5),
+        _p('lqr.max_virtual_accel_mps2', 'max_virtual_accel_mps2',
+           'largest norm of the virtual input nu (m/s^2; 0: unbounded)', lo=0.0),
     ]),
     'robust_adaptive': (AdaptiveParams, RobustAdaptiveController, _adaptive_common() + _gains(
         'robust_adaptive', ('m1', 'm2', 'k1', 'k2', 'k3', 'k4', 'gamma1', 'gamma2', 'delta1',
@@ -96,6 +98,13 @@ NODE_PARAMS = (
           length=3),
     Param('wait_for_reference', True, 'topic reference: the command for state t waits for the '
           'reference stamped t (lock-step)'),
+    Param('reference_derivatives', 'given', 'topic reference: given (use its acceleration, '
+          'jerk, snap) or fit (derive them from its velocity, docs/theory.md, Chapter 4)'),
+    Param('reference_fit_window_n', 40,
+          'reference_derivatives fit: samples (control periods) in the polynomial window',
+          lo=2, hi=10000),
+    Param('reference_fit_degree', 3, 'reference_derivatives fit: polynomial degree', lo=1,
+          hi=4),
 )
 
 

@@ -17,7 +17,8 @@ Attitude loop (2.21)-(2.26), correction 5:
 ``tau = J W^-1 (u - W' w + Theta_d'') + w x (J w)`` with ``u = -K2 [Theta~, Theta~']``, so
 that ``Theta~'' = u``.
 
-Limits: ``alpha`` is kept inside a cone of half angle ``max_tilt_rad`` about e3 (so the pitch
+Limits: ``nu`` is kept within ``max_virtual_accel_mps2`` in norm (when set); ``alpha`` is kept
+inside a cone of half angle ``max_tilt_rad`` about e3 (so the pitch
 stays away from the W singularity) and ``thrust_min_n <= f <= thrust_max_n``. While a limit is
 active the feed-forward derivatives of the desired angles are dropped (the limited ``alpha`` is
 not differentiable there); the names of active limits are returned with every command.
@@ -78,6 +79,8 @@ class LqrParams:
     :param thrust_min_n: smallest thrust commanded.
     :param thrust_max_n: largest thrust commanded.
     :param max_tilt_rad: largest angle between the thrust direction and e3.
+    :param max_virtual_accel_mps2: largest norm of the virtual input nu (0: unbounded); a
+        stiff position loop stays inside the vehicle's limits while the error is large.
     """
 
     mass_kg: float = 3.5
@@ -91,13 +94,14 @@ class LqrParams:
     thrust_min_n: float = 0.5
     thrust_max_n: float = 150.0
     max_tilt_rad: float = 1.0
+    max_virtual_accel_mps2: float = 0.0
 
     def validate(self):
         """Raise ValueError naming the first parameter out of its range."""
         for name in ('mass_kg', 'q_pos', 'r_pos', 'q_att', 'r_att', 'thrust_max_n'):
             if not getattr(self, name) > 0.0:
                 raise ValueError('%s must be > 0 (got %r)' % (name, getattr(self, name)))
-        for name in ('q_vel', 'q_rate', 'thrust_min_n'):
+        for name in ('q_vel', 'q_rate', 'thrust_min_n', 'max_virtual_accel_mps2'):
             if not getattr(self, name) >= 0.0:
                 raise ValueError('%s must be >= 0 (got %r)' % (name, getattr(self, name)))
         if len(self.inertia_kgm2) != 3 or not all(j > 0.0 for j in self.inertia_kgm2):
@@ -195,8 +199,15 @@ class LqrTrackingController(Controller):
         e_v = state.v - ref.v
         K1p, K1v = self.K1[:, :3], self.K1[:, 3:]
         nu = -K1p @ e_p - K1v @ e_v
+        nu_max = self.params.max_virtual_accel_mps2
+        nu_norm = float(np.linalg.norm(nu))
+        saturated = nu_max > 0.0 and nu_norm > nu_max
+        if saturated:
+            nu = nu * (nu_max / nu_norm)
         alpha_raw = m * (nu + GRAVITY * E3 + ref.a)
         alpha, limits = self._limit_alpha(alpha_raw)
+        if saturated:
+            limits = ('virtual_input',) + limits
         f = float(np.linalg.norm(alpha))
         b3 = R[:, 2]
         if limits:

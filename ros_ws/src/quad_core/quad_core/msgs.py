@@ -157,7 +157,7 @@ def wrench_to_command(msg):
 REFERENCE_JOINTS = ['x', 'y', 'z', 'yaw']
 
 
-def fill_reference(msg, t_ns, ref, frame_id):
+def fill_reference(msg, t_ns, ref, frame_id, information='extended'):
     """
     Fill a trajectory_msgs/JointTrajectory with a reference (a leader state or estimate).
 
@@ -171,6 +171,9 @@ def fill_reference(msg, t_ns, ref, frame_id):
     :param t_ns: stamp in ns.
     :param ref: RefSample.
     :param frame_id: world frame name.
+    :param information: ``extended`` (every order above) or ``thesis``: ``points[0]`` holds
+        positions and velocities only and there is no ``points[1]`` (position, velocity, yaw
+        and yaw rate: what (4.7) and (4.10) estimate).
     :returns: the message.
     """
     from trajectory_msgs.msg import JointTrajectoryPoint
@@ -180,6 +183,10 @@ def fill_reference(msg, t_ns, ref, frame_id):
     p0, p1 = JointTrajectoryPoint(), JointTrajectoryPoint()
     p0.positions = [float(ref.p[0]), float(ref.p[1]), float(ref.p[2]), float(ref.psi)]
     p0.velocities = [float(ref.v[0]), float(ref.v[1]), float(ref.v[2]), float(ref.psi_d1)]
+    if information == 'thesis':
+        p0.accelerations = []
+        msg.points = [p0]
+        return msg
     p0.accelerations = [float(ref.a[0]), float(ref.a[1]), float(ref.a[2]), float(ref.psi_d2)]
     p1.positions = [float(ref.j[0]), float(ref.j[1]), float(ref.j[2]), 0.0]
     p1.velocities = [float(ref.s[0]), float(ref.s[1]), float(ref.s[2]), 0.0]

@@ -47,6 +47,29 @@ class RefSample:
     psi_d2: float
 
 
+#: what the virtual leader offers the agents (docs/theory.md, correction 16): ``thesis``, the
+#: states (4.7) and (4.10) estimate (position, velocity, yaw, yaw rate); ``extended``, also
+#: acceleration, jerk, snap and yaw acceleration (an extension beyond the thesis).
+INFORMATION = ('thesis', 'extended')
+
+
+def leader_information(ref, information):
+    """
+    Return what the leader offers of its state ``ref`` under an information pattern.
+
+    :param ref: RefSample (the leader's full state).
+    :param information: one of :data:`INFORMATION`.
+    :returns: RefSample; with ``thesis`` the acceleration, jerk, snap and yaw acceleration are 0.
+    :raises ValueError: for an unknown pattern.
+    """
+    if information == 'extended':
+        return ref
+    if information != 'thesis':
+        raise ValueError('information must be one of %s (got %r)' % (INFORMATION, information))
+    z = np.zeros(3)
+    return RefSample(ref.p, ref.v, z, z.copy(), z.copy(), ref.psi, ref.psi_d1, 0.0)
+
+
 def _term_derivs(term, t, order):
     kind = term[0]
     if kind == 'const':

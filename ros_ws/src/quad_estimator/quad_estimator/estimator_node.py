@@ -30,6 +30,7 @@ from quad_core import names
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
+from quad_core.trajectories import INFORMATION
 from quad_topology.graphs import GraphError, check_graphs, graph_index, in_neighbours
 
 from .params import ESTIMATOR_PARAMS, GAIN_NAMES
@@ -46,6 +47,11 @@ class EstimatorNode(Node):
         p0, psi0, rate = p['initial_position_m'], p['initial_yaw_rad'], p['rate_hz']
         self.substeps = p['substeps_n']
         gains = EstimatorGains(**{k: p[k] for k in GAIN_NAMES})
+        self.information = p['information']
+        if self.information not in INFORMATION:
+            raise ConfigError('parameter information must be one of %s (got %r)'
+                              % (INFORMATION, self.information))
+        tau = p['neighbour_rate_tau_s']
         self.lockstep = p['lockstep']
         self.wait_s = p['lockstep_wait_s']
         self.start_wait_s = p['start_wait_s']
@@ -54,7 +60,8 @@ class EstimatorNode(Node):
         self.topic_fmt = p['estimate_topic_format']
         self.frame = p['world_frame_id']
         try:
-            self.core = LeaderEstimator(p0, psi0, gains)
+            self.core = LeaderEstimator(p0, psi0, gains, information=self.information,
+                                        neighbour_rate_tau_s=tau if tau >= 0.0 else None)
         except ValueError as exc:
             raise ConfigError(str(exc))
         self.gains = gains
@@ -141,7 +148,8 @@ class EstimatorNode(Node):
         self.advance()
 
     def _publish(self):
-        fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame)
+        fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame,
+                       self.information)
         self.pub.publish(self.msg)
 
     def advance(self):
@@ -171,15 +179,17 @@ class EstimatorNode(Node):
                     return
                 self.late += 1
             self.wait_started = None
-            used = []
+            used, ids = [], []
             for j, w in nbrs:
                 have = self.samples[j]
                 if self.t_ns in have:
                     used.append((w, have[self.t_ns]))
+                    ids.append(j)
                     continue
                 older = [s for s in have if s <= self.t_ns]
                 if older and (self.t_ns - max(older)) * 1e-9 <= self.timeout_s:
                     used.append((w, predict(have[max(older)], (self.t_ns - max(older)) * 1e-9)))
+                    ids.append(j)
                     continue
                 self.left_out[j] = self.left_out.get(j, 0) + 1
                 if self.left_out[j] in (1, 100) or self.left_out[j] % 1000 == 0:
@@ -187,7 +197,7 @@ class EstimatorNode(Node):
                                            't=%.3f s: left out (%d periods so far)'
                                            % (j, self.timeout_s, self.t_ns * 1e-9,
                                               self.left_out[j]))
-            self.core.step(self.period_ns * 1e-9, self.substeps, used)
+            self.core.step(self.period_ns * 1e-9, self.substeps, used, ids, self.t_ns * 1e-9)
             for have in self.samples.values():
                 for s in [s for s in have if s < self.t_ns - 1_000_000_000]:
                     del have[s]

@@ -35,6 +35,10 @@ ESTIMATOR_PARAMS = (
     Param('estimate_topic_format', '/quad{}/estimate',
           'topic of agent j estimate, {} replaced by j'),
     Param('world_frame_id', 'world', 'world frame (ENU)'),
+    Param('information', 'thesis', 'what is exchanged: thesis (position, velocity, yaw, yaw '
+          'rate) or extended (also the feed-forward channels)'),
+    Param('neighbour_rate_tau_s', -1.0, 'thesis: low-pass time constant of each neighbour\'s '
+          'estimated rates, used to extrapolate it within a period (s; < 0: held linear)'),
 )
 
 

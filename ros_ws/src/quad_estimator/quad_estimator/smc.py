@@ -149,6 +149,52 @@ def predict(ref, tau):
                      ref.psi_d1 + tau * ref.psi_d2, ref.psi_d2)
 
 
+class NeighbourRate:
+    """
+    A neighbour's acceleration and yaw acceleration, estimated from its samples (no ROS).
+
+    With the thesis's information a neighbour offers only position, velocity, yaw and yaw rate,
+    which an estimator must hold over each exchange period; held constant, a velocity that
+    changes lags by half a period at every hop. The receiver therefore estimates the rates of
+    what it receives itself: the difference quotient of consecutive samples, smoothed by a
+    first-order low-pass filter of time constant ``tau_s``, used only to extrapolate the
+    neighbour's sample within the period (:func:`predict`). The first sample after a
+    (re)start gives 0.
+
+    :param tau_s: filter time constant (s); 0 takes the difference quotient unfiltered.
+    """
+
+    def __init__(self, tau_s):
+        self.tau_s = float(tau_s)
+        self.prev = None
+        self.a = None
+        self.psi_d2 = 0.0
+
+    def update(self, t, ref):
+        """
+        Take the neighbour's sample of time ``t``; return it with the estimated rates.
+
+        :param t: time (s), one period after the previous call.
+        :param ref: RefSample (position, velocity, yaw, yaw rate used).
+        :returns: RefSample with ``a`` and ``psi_d2`` estimated, ``j`` and ``s`` 0.
+        """
+        z = np.zeros(3)
+        if self.prev is not None and t > self.prev[0]:
+            dt = t - self.prev[0]
+            a = (ref.v - self.prev[1]) / dt
+            w2 = (ref.psi_d1 - self.prev[2]) / dt
+            if self.a is not None and self.tau_s > 0.0:
+                k = dt / (self.tau_s + dt)
+                a = self.a + k * (a - self.a)
+                w2 = self.psi_d2 + k * (w2 - self.psi_d2)
+            self.a, self.psi_d2 = a, float(w2)
+        if self.prev is None or t > self.prev[0]:
+            self.prev = (t, np.array(ref.v, dtype=float), float(ref.psi_d1))
+        a = z if self.a is None else self.a.copy()
+        return RefSample(ref.p, ref.v, a, z.copy(), z.copy(), ref.psi, ref.psi_d1,
+                         self.psi_d2 if self.a is not None else 0.0)
+
+
 class LeaderEstimator:
     """
     One agent's estimate of the virtual leader: (4.7), (4.10) and feed-forward channels.
@@ -165,14 +211,29 @@ class LeaderEstimator:
     start are extrapolated by their own derivatives (:func:`predict`) over ``substeps`` Euler
     steps, so the estimator can exchange messages at the control rate and integrate at 1 kHz.
 
+    With ``information='thesis'`` (the default) only (4.7) and (4.10) run: the estimate has
+    position, velocity, yaw and yaw rate, and its acceleration, jerk, snap and yaw acceleration
+    stay 0 (the follower derives what it needs itself, docs/theory.md, Chapter 4). With
+    ``'extended'`` the four feed-forward channels run as well.
+
     :param p0: initial position estimate.
     :param psi0: initial yaw estimate.
     :param gains: :class:`EstimatorGains`.
     :param v0: initial velocity estimate (default 0).
+    :param information: ``thesis`` or ``extended``.
+    :param neighbour_rate_tau_s: with ``thesis``, the filter of :class:`NeighbourRate` that
+        estimates each neighbour's rates for the extrapolation (None: neighbours held linear).
     """
 
-    def __init__(self, p0, psi0, gains, v0=None):
+    def __init__(self, p0, psi0, gains, v0=None, information='thesis',
+                 neighbour_rate_tau_s=None):
         gains.validate()
+        if information not in ('thesis', 'extended'):
+            raise ValueError("information must be 'thesis' or 'extended' (got %r)"
+                             % (information,))
+        self.extended = information == 'extended'
+        self.rate_tau_s = None if self.extended else neighbour_rate_tau_s
+        self.rates = {}
         self.g = gains
         z = np.zeros(3)
         self.est = RefSample(np.array(p0, dtype=float),
@@ -185,15 +246,24 @@ class LeaderEstimator:
         return RefSample(e.p.copy(), e.v.copy(), e.a.copy(), e.j.copy(), e.s.copy(), e.psi,
                          e.psi_d1, e.psi_d2)
 
-    def step(self, period, substeps, neighbours):
+    def step(self, period, substeps, neighbours, ids=None, t=None):
         """
         Advance one exchange period.
 
         :param period: period in s.
         :param substeps: Euler steps in the period.
-        :param neighbours: list of (a_ij, RefSample) of the in-neighbours (the leader's true
-            state for j = 0) at the period's start. Empty: the estimate coasts.
+        :param neighbours: list of (a_ij, RefSample) of the in-neighbours (the leader's state
+            for j = 0) at the period's start. Empty: the estimate coasts.
+        :param ids: the neighbours' node numbers (j), parallel to ``neighbours``; with the
+            thesis's information and ``neighbour_rate_tau_s`` set, each one's rates are
+            estimated (:class:`NeighbourRate`, restarted when j becomes a neighbour again).
+        :param t: the period's start (s), with ``ids``.
         """
+        if self.rate_tau_s is not None and ids is not None:
+            for j in [j for j in self.rates if j not in ids]:
+                del self.rates[j]
+            neighbours = [(w, self.rates.setdefault(j, NeighbourRate(self.rate_tau_s))
+                           .update(t, r)) for j, (w, r) in zip(ids, neighbours)]
         g, e = self.g, self.est
         h = period / substeps
         for k in range(substeps):
@@ -203,11 +273,14 @@ class LeaderEstimator:
             sy = np.sign(disagreement(np.array([e.psi]), [(w, [r.psi]) for w, r in nb]))[0]
             sr = np.sign(disagreement(np.array([e.psi_d1]),
                                       [(w, [r.psi_d1]) for w, r in nb]))[0]
-            a = first_order_step(e.a, h, g.beta_acc, [(w, r.a) for w, r in nb])
-            j = first_order_step(e.j, h, g.beta_jerk, [(w, r.j) for w, r in nb])
-            s = first_order_step(e.s, h, g.beta_snap, [(w, r.s) for w, r in nb])
-            ya = first_order_step(np.array([e.psi_d2]), h, g.beta_yaw_acc,
-                                  [(w, [r.psi_d2]) for w, r in nb])[0]
+            if self.extended:
+                a = first_order_step(e.a, h, g.beta_acc, [(w, r.a) for w, r in nb])
+                j = first_order_step(e.j, h, g.beta_jerk, [(w, r.j) for w, r in nb])
+                s = first_order_step(e.s, h, g.beta_snap, [(w, r.s) for w, r in nb])
+                ya = first_order_step(np.array([e.psi_d2]), h, g.beta_yaw_acc,
+                                      [(w, [r.psi_d2]) for w, r in nb])[0]
+            else:
+                a, j, s, ya = e.a, e.j, e.s, e.psi_d2
             p = e.p + h * (e.v - g.alpha1 * sp)
             v = e.v - h * g.beta1 * sv
             psi = e.psi + h * (e.psi_d1 - g.alpha2 * sy)

@@ -21,7 +21,7 @@ def test_leader_acceleration_bound():
 
 
 def test_leader_estimator_feed_forward_channels_converge():
-    e = LeaderEstimator([1.0, -2.0, 0.5], 0.3, EstimatorGains())
+    e = LeaderEstimator([1.0, -2.0, 0.5], 0.3, EstimatorGains(), information='extended')
     dt = 0.01
     for k in range(400):
         e.step(dt, 10, [(1.0, LEADER.sample(k * dt))])

@@ -29,16 +29,19 @@ digraph, for the finite-time checks of docs/theory.md, Chapter 4).
 import numpy as np
 
 from quad_control.factory import NODE_PARAMS, build_from_dict
+from quad_control.feedforward import ReferenceDerivatives
 from quad_core.config import with_defaults
 from quad_core.msgs import state_to_wire, wire_to_state
 from quad_core.rotations import quat_yaw
-from quad_core.trajectories import make_trajectory
+from quad_core.trajectories import leader_information, make_trajectory
 from quad_estimator.params import gains_from_config
 from quad_estimator.smc import LeaderEstimator, SmcEstimator
 from quad_sim.params import simulator_from_params
+from quad_topology.formation_config import follower_controller_params
 from quad_topology.graphs import graph_index, in_neighbours
 
 __all__ = ['run_lockstep', 'run_single', 'run_formation', 'step_estimators', 'run_estimators',
+           'reference_filter',
            'run_network', 'convergence_time', 'simulator_from_params', 'controller_from_params']
 
 
@@ -114,8 +117,25 @@ def run_single(sim_params, controller_params, duration_s):
 
 
 def _leader_estimators(cfg, gains):
-    return [LeaderEstimator(cfg['est_p0'][i], cfg['est_psi0'][i], gains)
+    return [LeaderEstimator(cfg['est_p0'][i], cfg['est_psi0'][i], gains,
+                            information=cfg['information'],
+                            neighbour_rate_tau_s=cfg['neighbour_rate_tau_s'])
             for i in range(cfg['n'])]
+
+
+def reference_filter(params):
+    """
+    Return the follower's feed-forward filter its controller parameters ask for, or None.
+
+    :param params: controller_node parameters (``reference_derivatives``,
+        ``reference_filter_tau_s``; table defaults for missing ones).
+    :returns: :class:`quad_control.feedforward.ReferenceDerivatives` or None (``given``).
+    """
+    p = with_defaults(NODE_PARAMS, params, 'controller_node parameters')
+    if p['reference_derivatives'] == 'fit':
+        return ReferenceDerivatives(p['reference_fit_window_n'], p['reference_fit_degree'],
+                                    1.0 / p['control_rate_hz'])
+    return None
 
 
 def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
@@ -135,13 +155,14 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
         raise ValueError('control rate must equal the estimator rate in lock-step')
     n = cfg['n']
     leader = make_trajectory(cfg['leader_trajectory'])
-    sims, ctrls = [], []
+    sims, ctrls, filters = [], [], []
+    cp = dict(follower_controller_params(cfg), **(controller_params or {}))
     for i in range(n):
         sp = dict(cfg['vehicle'], initial_position_m=list(cfg['p0'][i]),
                   initial_yaw_rad=float(cfg['psi0'][i]), **(sim_params or {}))
         sims.append(simulator_from_params(sp))
-        ctrls.append(controller_from_params(dict(cfg['controller'],
-                                                 **(controller_params or {}))))
+        ctrls.append(controller_from_params(cp))
+        filters.append(reference_filter(cp))
     ests = _leader_estimators(cfg, gains_from_config(cfg))
     period_ns = int(round(1e9 / control_rate_hz))
     steps = int(round(duration_s * 1e9 / period_ns))
@@ -159,6 +180,8 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
             state = wire_to_state(*state_to_wire(sims[i].state))
             ref = E[i]
             ref.p = ref.p + cfg['offsets'][i]
+            if filters[i] is not None:
+                ref = filters[i].update(t, ref)
             out = ctrls[i].compute(t, state, ref)
             sims[i].set_command(out.thrust, out.torque, t_ns)
             ps.append(state.p)
@@ -175,11 +198,12 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
         log['psi0'].append(L.psi)
         log['graph'].append(g)
         log['att_err'].append(atts)
-        step_estimators(ests, cfg, g, L, period_ns * 1e-9)
+        step_estimators(ests, cfg, g, leader_information(L, cfg['information']),
+                        period_ns * 1e-9, t=t)
     return {k: np.array(v) for k, v in log.items()}
 
 
-def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None):
+def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None, t=None):
     """
     Advance every estimator one exchange period with its in-neighbours in graph ``g``.
 
@@ -190,14 +214,16 @@ def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None):
     :param period_s: period.
     :param keep: optional set of agents (1-based) that run; the others neither step nor
         enter anyone's update.
+    :param t: the period's start (s), for the neighbours' rate estimates.
     """
     samples = [leader_sample] + [e.estimate() for e in ests]
     for i, e in enumerate(ests, start=1):
         if keep is not None and i not in keep:
             continue
-        nb = [(w, samples[j]) for j, w in in_neighbours(cfg['graphs'][g], i)
+        nb = [(j, w) for j, w in in_neighbours(cfg['graphs'][g], i)
               if keep is None or j == 0 or j in keep]
-        e.step(period_s, cfg['substeps'], nb)
+        e.step(period_s, cfg['substeps'], [(w, samples[j]) for j, w in nb],
+               ids=[j for j, _ in nb], t=t)
 
 
 def run_estimators(cfg, duration_s, agents=None):
@@ -221,7 +247,8 @@ def run_estimators(cfg, duration_s, agents=None):
         log['est_p'].append([e.est.p.copy() for e in ests])
         log['est_psi'].append([e.est.psi for e in ests])
         g = graph_index(t, cfg['period_s'], len(cfg['graphs']))
-        step_estimators(ests, cfg, g, leader.sample(t), period_ns * 1e-9, keep)
+        step_estimators(ests, cfg, g, leader_information(leader.sample(t), cfg['information']),
+                        period_ns * 1e-9, keep, t)
     return {k: np.array(v) for k, v in log.items()}
 
 

@@ -24,6 +24,12 @@ graphs:
      [0, 0, 1, 0, 0, 0]]
 leader:
   trajectory: formation_leader     # p0 = [sin 2t + t/5, sin 1.5t + 2t, cos 2t], psi0 = (pi/2) sin 0.2t
+  # what the leader offers and the agents exchange (docs/theory.md, correction 16):
+  #   thesis   - position, velocity, yaw, yaw rate only: (4.7) and (4.10) exactly; each follower
+  #              derives its feed-forward itself (controller reference_derivatives: fit)
+  #   extended - also acceleration, jerk, snap, yaw acceleration, with four more sign-consensus
+  #              channels (beta_acc ... beta_yaw_acc) and the bounds below (beyond the thesis)
+  information: thesis
   # bounds the estimator gains must exceed (per component): |p0''| <= 4, |p0'''| <= 8,
   # |p0''''| <= 16, |p0'''''| <= 32, |psi0''| <= 0.063, |psi0'''| <= 0.0127
   accel_bound_mps2: 4.0
@@ -35,8 +41,11 @@ leader:
 estimator:
   rate_hz: 100.0       # exchange rate (sim time): one estimate message per agent per period
   substeps_n: 10       # Euler steps per period (1 kHz integration)
-  alpha1: 5.0
-  beta1: 10.0
+  # how fast a receiver's estimate of each neighbour's rates (difference quotient of its
+  # samples, low-pass filtered) follows; used only to extrapolate within the period (thesis)
+  neighbour_rate_tau_s: 0.02
+  alpha1: 3.0          # position gain of (4.7) (m/s)
+  beta1: 6.0           # velocity gain of (4.7) (m/s^2), > the leader's 4 m/s^2
   alpha2: 2.0
   beta2: 0.5
   beta_acc: 12.0
@@ -63,3 +72,11 @@ controller:          # nominal parameters and LQR weights of every follower
   inertia_kgm2: [0.04856, 0.04856, 0.09801]
   thrust_max_n: 30.0
   thrust_min_n: 0.1
+  lqr:                 # stiffer than the Chapter 2 weights: position poles about -2.3 +- 2.2j,
+    q_pos: 100.0       # attitude about -7.3 +- 6.8j rad/s; nu bounded so that the large
+    q_att: 10000.0     # initial estimate errors do not saturate thrust and tilt
+    max_virtual_accel_mps2: 6.0
+  # with information: thesis, acceleration, jerk and snap of the estimated reference from a
+  # cubic least-squares fit of its last 40 velocity samples (0.4 s), docs/theory.md
+  reference_fit_window_n: 40
+  reference_fit_degree: 3

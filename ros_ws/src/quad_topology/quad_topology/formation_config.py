@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from quad_core.config import ConfigError, load_yaml
+from quad_core.config import ConfigError, flatten, load_yaml
 from quad_core.names import BOUND_FOR_GAIN, LEADER_BOUND_NAMES
-from quad_core.trajectories import make_trajectory
+from quad_core.trajectories import INFORMATION, make_trajectory
 
 from .graphs import GraphError, check_graphs
 
@@ -59,7 +59,16 @@ class _Doc:
         return v
 
 
-ESTIMATOR_SETTINGS = ('rate_hz', 'substeps_n')
+def _optional_tau(d, est):
+    if 'neighbour_rate_tau_s' not in est:
+        return None
+    v = est['neighbour_rate_tau_s']
+    if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
+        raise d.error("'estimator.neighbour_rate_tau_s' must be a number >= 0 (got %r)" % (v,))
+    return float(v)
+
+
+ESTIMATOR_SETTINGS = ('rate_hz', 'substeps_n', 'neighbour_rate_tau_s')
 
 
 def load_formation(path, allow_unreachable=False, gain_names=None):
@@ -74,8 +83,8 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
     :returns: dict: ``n``, ``graphs`` (arrays), ``unreachable``, ``period_s``,
         ``leader_trajectory``, ``bounds`` (name -> value), ``accel_bound``,
         ``yaw_accel_bound``, ``estimator_rate_hz``, ``substeps``, ``gains`` (name -> value),
-        ``est_p0``, ``est_psi0``, ``p0``, ``psi0``, ``offsets``, ``vehicle``, ``controller``,
-        ``path``.
+        ``est_p0``, ``est_psi0``, ``p0``, ``psi0``, ``offsets``, ``vehicle``, ``controller``
+        (flat), ``information`` (``thesis`` or ``extended``), ``path``.
     :raises ConfigError: naming the file and the offending key.
     """
     raw = load_yaml(path)
@@ -105,6 +114,7 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
         'yaw_accel_bound': bounds['yaw_accel_bound_radps2'],
         'estimator_rate_hz': d.positive('estimator.rate_hz'),
         'substeps': d.integer('estimator.substeps_n', 1),
+        'neighbour_rate_tau_s': _optional_tau(d, est),
         'gains': {k: d.positive('estimator.' + k) for k in names},
         'est_p0': d.matrix('initial_estimates.position_m', n, 3),
         'est_psi0': d.matrix('initial_estimates.yaw_rad', n, None),
@@ -113,8 +123,12 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
         'offsets': d.matrix('agents.offsets_m', n, 3),
         'vehicle': {k: d.get('vehicle.' + k) for k in (
             'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
-        'controller': dict(d.get('controller')),
+        'controller': flatten(d.get('controller')),
+        'information': d.doc['leader'].get('information', 'thesis'),
     }
+    if cfg['information'] not in INFORMATION:
+        raise d.error("'leader.information' must be one of %s (got %r)"
+                      % (', '.join(INFORMATION), cfg['information']))
     try:
         make_trajectory(cfg['leader_trajectory'])
     except ValueError as exc:
@@ -133,3 +147,20 @@ def gain_warnings(cfg):
     return ['%s = %g does not exceed the leader bound %s = %g: no finite-time convergence'
             % (name, g[name], bound, b[bound])
             for name, bound in BOUND_FOR_GAIN.items() if name in g and not g[name] > b[bound]]
+
+
+def follower_controller_params(cfg):
+    """
+    Return the controller parameters every follower gets from the formation file.
+
+    The ``controller`` section, plus how the follower obtains its feed-forward: with the
+    thesis's information it derives acceleration, jerk and snap itself
+    (``reference_derivatives: fit``, docs/theory.md, Chapter 4); with ``extended`` it takes
+    the estimated ones.
+
+    :param cfg: result of :func:`load_formation`.
+    :returns: flat dict of controller_node parameters.
+    """
+    out = {'reference_derivatives': 'fit' if cfg['information'] == 'thesis' else 'given'}
+    out.update(cfg['controller'])
+    return out

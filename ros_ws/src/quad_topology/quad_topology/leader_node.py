@@ -19,12 +19,14 @@ from quad_core.config import ConfigError, Param
 from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
 from quad_core.node_utils import declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
-from quad_core.trajectories import make_trajectory
+from quad_core.trajectories import INFORMATION, make_trajectory
 
 LEADER_PARAMS = (
     Param('trajectory', 'formation_leader', 'built-in trajectory name'),
     Param('rate_hz', 100.0, 'publish rate in sim time (Hz)', lo=0.1, hi=1e5),
     Param('world_frame_id', names.WORLD_FRAME, 'world frame (ENU)'),
+    Param('information', 'thesis', 'what the leader offers: thesis (position, velocity, yaw, '
+          'yaw rate) or extended (also acceleration, jerk, snap, yaw acceleration)'),
 ) + tuple(Param(n, d, desc, lo=0.0) for n, d, desc, _ in names.LEADER_BOUNDS_TABLE)
 
 
@@ -42,6 +44,10 @@ class LeaderNode(Node):
         rate = p['rate_hz']
         self.period_ns = int(round(1e9 / rate))
         self.frame = p['world_frame_id']
+        self.information = p['information']
+        if self.information not in INFORMATION:
+            raise ConfigError('parameter information must be one of %s (got %r)'
+                              % (INFORMATION, self.information))
         self.bounds = [(n, p[n]) for n in names.LEADER_BOUND_NAMES]
         self.pub = self.create_publisher(JointTrajectory, names.LEADER_STATE, ESTIMATE_QOS)
         self._bpub = self.create_publisher(Float64MultiArray, names.LEADER_BOUNDS, LATCHED_QOS)
@@ -64,7 +70,8 @@ class LeaderNode(Node):
         last = t_ns - t_ns % self.period_ns
         t_pub = last if self.last_ns is None else self.last_ns + self.period_ns
         while t_pub <= last:
-            fill_reference(self.msg, t_pub, self.traj.sample(t_pub * 1e-9), self.frame)
+            fill_reference(self.msg, t_pub, self.traj.sample(t_pub * 1e-9), self.frame,
+                           self.information)
             self.pub.publish(self.msg)
             self.last_ns = t_pub
             t_pub += self.period_ns
