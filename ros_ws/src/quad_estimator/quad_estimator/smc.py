@@ -48,6 +48,37 @@ def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
     return float(np.max(t1 + (ex + t1 * np.maximum(0.0, ey - alpha)) / alpha))
 
 
+def network_bound(x_err0, y_err0, alpha, beta, xi):
+    """
+    Return a convergence-time bound of the whole estimator network (corrected (4.8)).
+
+    The printed (4.8) is not consistent in its units (a position error times t1 over alpha1
+    is s^2). Implemented, per component, with the max-norm argument of the cited estimator
+    (Cao and Ren, IEEE TAC 2012) on digraphs in which the leader reaches every agent at every
+    instant: the largest rate error ``V0 = max_i |y^_i(0) - y0(0)|`` decreases at least at
+    ``beta - xi``, so every rate estimate is exact by ``t1 = V0 / (beta - xi)`` (this is
+    (4.9)); until then the largest position-like error grows at most at ``V0``, so it is at
+    most ``X0 + V0 t1`` at t1 (``X0 = max_i |x^_i(0) - x0(0)|``), and afterwards it decreases
+    at ``alpha``: every estimate is exact by ``T = t1 + (X0 + V0 t1) / alpha``, the largest
+    over the components. The same T holds for every agent (the max-norm argument does not
+    separate them).
+
+    :param x_err0: initial position-like errors, (n, k) (agent, component).
+    :param y_err0: initial rate errors, (n, k).
+    :param alpha: position gain.
+    :param beta: rate gain, must exceed ``xi``.
+    :param xi: bound on the leader's |y0'| per component.
+    :returns: the bound in s (inf if beta <= xi).
+    """
+    ex = np.abs(np.atleast_2d(np.asarray(x_err0, dtype=float)))
+    ey = np.abs(np.atleast_2d(np.asarray(y_err0, dtype=float)))
+    if beta <= xi:
+        return float('inf')
+    v0 = ey.max(axis=0)
+    t1 = v0 / (beta - xi)
+    return float(np.max(t1 + (ex.max(axis=0) + v0 * t1) / alpha))
+
+
 def disagreement(x_i, neighbours):
     """
     Return ``sum_j a_ij (x_i - x_j)``.

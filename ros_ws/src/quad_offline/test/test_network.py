@@ -7,8 +7,10 @@ import numpy as np
 import yaml
 
 from quad_core.trajectories import make_trajectory
-from quad_estimator.smc import finite_time_bound
-from quad_offline.lockstep import convergence_time, run_network
+from quad_estimator.params import GAIN_NAMES
+from quad_estimator.smc import finite_time_bound, network_bound
+from quad_offline.lockstep import convergence_time, run_estimators, run_network
+from quad_topology.formation_config import load_formation
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'quad_topology', 'config',
                       'formation.yaml')
@@ -81,3 +83,21 @@ def test_beta_below_acceleration_bound_does_not_converge():
     verr = np.abs(log['y'] - log['y0'][:, None, :]).max(axis=2)[log['t'] > 5.0]
     assert verr.max() > 0.5
     assert math.isinf(finite_time_bound([1.0], [1.0], 5.0, 2.0, XI))
+
+
+def test_formation_estimates_settle_within_the_network_bound_on_the_switching_graphs():
+    """Each agent's measured settle time (5 cm) is below the bound (4.8), corrected."""
+    cfg = load_formation(CONFIG, gain_names=GAIN_NAMES)
+    log = run_estimators(cfg, 6.0)
+    s0 = LEADER.sample(0.0)
+    bound = network_bound(cfg['est_p0'] - s0.p, np.zeros((5, 3)) - s0.v, cfg['gains']['alpha1'],
+                          cfg['gains']['beta1'], XI)
+    err = np.linalg.norm(log['est_p'] - np.array([LEADER.sample(t).p for t in log['t']])[:, None],
+                         axis=2)
+    for i in range(5):
+        late = np.nonzero(err[:, i] > 0.05)[0]
+        settle = log['t'][late[-1] + 1] if len(late) else 0.0
+        assert 0.5 < settle < bound, (i, settle, bound)
+    assert bound < 6.0
+    # below the bound's assumption (beta1 <= xi) there is none
+    assert network_bound(cfg['est_p0'], np.ones((5, 3)), 3.0, XI, XI) == float('inf')

@@ -108,3 +108,45 @@ def in_neighbours(a, agent):
     """
     row = a[agent - 1]
     return [(j, float(w)) for j, w in enumerate(row) if w > 0.0]
+
+
+def random_reaching_graph(n, rng, extra_edge_p=0.15):
+    """
+    Return a random digraph in which the leader reaches every agent.
+
+    A random spanning tree rooted at the leader (agents taken in a random order, each one
+    receiving from the leader or an agent placed before it, chosen uniformly), plus each other
+    possible edge j -> i with probability ``extra_edge_p``. Weights are 1.
+
+    :param n: number of agents.
+    :param rng: numpy Generator.
+    :param extra_edge_p: probability of each extra edge.
+    :returns: numpy array (n, n + 1).
+    """
+    a = np.zeros((n, n + 1))
+    placed = [0]
+    for i in rng.permutation(np.arange(1, n + 1)):
+        a[i - 1, placed[rng.integers(len(placed))]] = 1.0
+        placed.append(int(i))
+    extra = rng.random((n, n + 1)) < extra_edge_p
+    for i in range(1, n + 1):
+        extra[i - 1, i] = False
+    a[extra] = 1.0
+    return a
+
+
+def depth(a):
+    """
+    Return, per agent, the number of hops from the leader (inf if unreachable).
+
+    :param a: adjacency matrix (n, n + 1).
+    :returns: numpy array (n,).
+    """
+    n = a.shape[0]
+    d = np.full(n + 1, np.inf)
+    d[0] = 0.0
+    for _ in range(n):
+        for i in range(1, n + 1):
+            for j in np.nonzero(a[i - 1] > 0)[0]:
+                d[i] = min(d[i], d[j] + 1.0)
+    return d[1:]

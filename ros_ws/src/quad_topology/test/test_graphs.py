@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from quad_topology.graphs import GraphError, check_graphs, graph_index, unreachable_agents
+from quad_topology.graphs import (GraphError, check_graphs, depth, graph_index,
+                                  random_reaching_graph, unreachable_agents)
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config', 'formation.yaml')
 
@@ -50,3 +51,17 @@ def test_malformed_graphs(bad, msg):
 def test_switching_sequence():
     seq = [graph_index(t, 1.0, 2) for t in (0.0, 0.5, 0.999, 1.0, 1.5, 2.0, 3.2)]
     assert seq == [0, 0, 0, 1, 1, 0, 1]
+
+
+def test_random_graphs_reach_every_agent_and_are_seeded():
+    rng = np.random.default_rng(3)
+    graphs = [random_reaching_graph(5, rng) for _ in range(50)]
+    assert all(not unreachable_agents(g) for g in graphs)
+    assert all(np.all(np.diag(g[:, 1:]) == 0) for g in graphs)
+    assert all(np.all(np.isfinite(depth(g))) and depth(g).min() == 1 for g in graphs)
+    again = [random_reaching_graph(5, np.random.default_rng(3)) for _ in range(1)]
+    assert np.array_equal(again[0], graphs[0])
+    assert len({g.tobytes() for g in graphs}) > 40
+    chain = np.zeros((3, 4))
+    chain[0, 0] = chain[1, 1] = chain[2, 2] = 1
+    assert list(depth(chain)) == [1, 2, 3]
