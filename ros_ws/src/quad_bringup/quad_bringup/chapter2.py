@@ -5,7 +5,8 @@ Runs the ``chapter2`` description (:func:`quad_bringup.graph.single_vehicle_grap
 simulator and controller processes) through the harness, records odometry and commands in
 the observer, prints progress (sim time, real-time factor, position error), and after the
 clock has run its duration prints the Chapter 2 summary beside the offline lock-step run of
-the same configuration, compared at the same sim times. Exit status 1 if a floor is not met.
+the same configuration, compared at the same sim times, and draws thesis Figures 2.2-2.5 in the
+run folder (graph solid, offline dashed). Exit status 1 if a floor is not met.
 """
 
 import argparse
@@ -16,6 +17,7 @@ import time
 
 import numpy as np
 
+from . import chapter2_report as ch2
 from .graph import single_vehicle_graph
 from .harness import add_run_arguments
 from .metrics import flight_summary, format_summary, sample_at
@@ -63,8 +65,12 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     }
     passed = all(v is not None and v < FLOORS[k] for k, v in checks.items())
     passed = passed and offline['thrust_min_n'] > 0.0 and graph['thrust_min_n'] > 0.0
+    figures = ch2.plot(ch2.arrays(t, p, psi, thrust, obs.torques(), traj),
+                       ch2.arrays(log['t'], log['p'], log['psi'], log['thrust'], log['torque'],
+                                  traj), run_dir)
     result = {'scenario': scenario, 'duration_s': duration_s, 'graph': graph,
               'offline': offline, 'compare': compare, 'floors': FLOORS, 'passed': passed,
+              'figures': figures,
               'clock_log_tail': h.log_text('clock').strip().splitlines()[-1:]}
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
         json.dump(result, f, indent=2)
@@ -86,6 +92,7 @@ def main(argv=None):
     print(format_summary('node graph', result['graph']))
     print(format_summary('offline lock-step', result['offline']))
     print(format_summary('graph vs offline (same sim times)', result['compare']))
+    print('figures: %s' % ', '.join(result['figures']))
     print('floors %s: %s' % (json.dumps(FLOORS), 'PASS' if passed else 'FAIL'))
     return 0 if passed else 1
 

@@ -96,6 +96,11 @@ class VehicleObserver(Observer):
         thrust = np.array([self.cmd[s][0] for s in stamps])
         return t, p, psi, thrust
 
+    def torques(self):
+        """Return the commanded torques, one row per stamp of :meth:`arrays`."""
+        stamps = sorted(set(self.odom) & set(self.cmd))
+        return np.array([self.cmd[s][1] for s in stamps])
+
 
 class FormationObserver(Observer):
     """

@@ -5,6 +5,7 @@ import os
 import numpy as np
 import pytest
 
+from quad_bringup import chapter2_report as ch2
 from quad_bringup.metrics import flight_summary
 from quad_bringup.single import fly_offline
 
@@ -27,3 +28,13 @@ def test_chapter2_offline_floors():
     assert abs(s['final_yaw_error_rad']) < 1e-3
     assert s['error_at_60s_m'] < s['error_at_20s_m'] < 1e-3
     assert not np.any(log['limited'])
+
+
+def test_chapter2_figures_are_drawn(tmp_path):
+    log, traj, _ = fly_offline('chapter2', 3.0, files=_files())
+    a = ch2.arrays(log['t'], log['p'], log['psi'], log['thrust'], log['torque'], traj)
+    assert np.allclose(a['e_p'], log['p'] - log['pd'])
+    names = ch2.plot(a, a, str(tmp_path))
+    assert names == ['fig2_2_position_error.png', 'fig2_3_thrust.png', 'fig2_4_yaw_error.png',
+                     'fig2_5_torque.png']
+    assert all((tmp_path / n).stat().st_size > 10000 for n in names)
