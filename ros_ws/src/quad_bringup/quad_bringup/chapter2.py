@@ -49,7 +49,8 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     graph = flight_summary(t, p, psi, thrust, traj)
     graph['real_time_factor'] = run.real_time_factor
     log, _, offline_wall = fly_offline(scenario, duration_s)
-    offline = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj)
+    offline = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj,
+                             limits=log['limits'])
     offline['real_time_factor'] = duration_s / offline_wall
     p_off = sample_at(log['t'], log['p'], t)
     diff = np.linalg.norm(p - p_off, axis=1)

@@ -22,8 +22,9 @@ import time
 
 import numpy as np
 
-from .chapter3_report import (ADAPTIVE, FLOORS, SCENARIO, arrays_from_offline, floors_pass,
-                              format_summary, plot, read_bag, summary, truth)
+from .chapter3_report import (ADAPTIVE, SCENARIO, STARTS, arrays_from_offline, files_for,
+                              floors_for, floors_pass, format_summary, plot, read_bag, summary,
+                              truth)
 from .graph import single_vehicle_graph
 from .harness import add_run_arguments
 from .metrics import sample_at
@@ -38,16 +39,18 @@ def _overrides(kind, overrides=None):
     return ov
 
 
-def run_offline(kind, duration_s, overrides=None):
+def run_offline(kind, duration_s, overrides=None, start='flying'):
     """
     Fly the chapter3 scenario offline with controller ``kind``.
 
     :param kind: controller kind.
     :param duration_s: sim seconds.
     :param overrides: optional parameter overrides per node.
+    :param start: ``flying`` or ``rest``.
     :returns: (arrays, trajectory, wall seconds).
     """
-    log, traj, wall = fly_offline(SCENARIO, duration_s, _overrides(kind, overrides))
+    log, traj, wall = fly_offline(SCENARIO, duration_s, _overrides(kind, overrides),
+                                  files_for(start))
     return arrays_from_offline(log), traj, wall
 
 
@@ -106,7 +109,7 @@ def format_table(rows):
     return '\n'.join(lines)
 
 
-def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True):
+def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True, start='flying'):
     """
     Fly the chapter3 scenario as a node graph with a recorder; return the bag's arrays.
 
@@ -116,11 +119,13 @@ def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True):
     :param run_dir: run folder (bag, logs).
     :param domain_id: ROS domain (default: the environment's, or 0).
     :param progress: print progress lines.
+    :param start: ``flying`` or ``rest``.
     :returns: (arrays, real-time factor measured).
     """
     bag = os.path.join(run_dir, 'bag')
     _, run, _, _ = fly_graph(SCENARIO, duration_s, rtf, run_dir, domain_id, _overrides(kind),
-                             bag_dir=bag, progress=progress, progress_period_s=10.0)
+                             bag_dir=bag, progress=progress, progress_period_s=10.0,
+                             files=files_for(start))
     return read_bag(bag), run.real_time_factor
 
 
@@ -128,6 +133,8 @@ def main(argv=None):
     """Entry point of ``chapter3``."""
     ap = argparse.ArgumentParser(description='Chapter 3 flights (Theorems 3.1 and 3.2).')
     ap.add_argument('--controller', default='robust_adaptive', choices=ADAPTIVE)
+    ap.add_argument('--start', default='flying', choices=STARTS,
+                    help='flying (at the reference speed) or rest (chapter3_rest.yaml)')
     ap.add_argument('--offline-only', action='store_true')
     ap.add_argument('--compare', action='store_true',
                     help='only the off-nominal comparison LQR / Theorem 3.1 / Theorem 3.2')
@@ -135,7 +142,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.print_graph:
         g = single_vehicle_graph(SCENARIO, a.duration, a.rtf, bag_dir='bag',
-                                 overrides=_overrides(a.controller))
+                                 overrides=_overrides(a.controller), files=files_for(a.start))
         print('\n'.join(g.command_lines()))
         return 0
     if a.compare:
@@ -145,29 +152,30 @@ def main(argv=None):
               flush=True)
         print(format_table(compare(a.duration)))
         return 0
-    run_dir = a.run_dir or os.path.join('runs', '%s-%s-%s' % (
-        SCENARIO, a.controller, time.strftime('%Y%m%d-%H%M%S')))
+    run_dir = a.run_dir or os.path.join('runs', '%s-%s-%s-%s' % (
+        SCENARIO, a.controller, a.start, time.strftime('%Y%m%d-%H%M%S')))
     os.makedirs(run_dir, exist_ok=True)
     m, J = truth()
-    result = {'controller': a.controller, 'duration_s': a.duration}
+    result = {'controller': a.controller, 'start': a.start, 'duration_s': a.duration}
     graph = None
     if not a.offline_only:
         print('chapter3 %s: node graph, %.0f s of sim time, real-time factor target %s'
               % (a.controller, a.duration, a.rtf or 'max'), flush=True)
-        graph, rtf = run_graph(a.controller, a.duration, a.rtf, run_dir, a.domain_id)
+        graph, rtf = run_graph(a.controller, a.duration, a.rtf, run_dir, a.domain_id,
+                               start=a.start)
         result['graph'] = dict(summary(graph, m, J), real_time_factor=rtf)
         print(format_summary('node graph', result['graph']))
-    offline, _, wall = run_offline(a.controller, a.duration)
+    offline, _, wall = run_offline(a.controller, a.duration, start=a.start)
     result['offline'] = dict(summary(offline, m, J), real_time_factor=a.duration / wall)
     print(format_summary('offline lock-step', result['offline']))
-    passed, checks = floors_pass(a.controller, result['offline'])
+    passed, checks = floors_pass(a.controller, result['offline'], a.start)
     if graph is not None:
         diff = np.linalg.norm(graph['p'] - sample_at(offline['t'], offline['p'], graph['t']),
                               axis=1)
         result['max_graph_vs_offline_m'] = float(diff.max())
         print('graph vs offline: %d samples, max position difference %.3g m'
               % (len(graph['t']), diff.max()))
-        ok_g, checks_g = floors_pass(a.controller, result['graph'])
+        ok_g, checks_g = floors_pass(a.controller, result['graph'], a.start)
         passed = passed and ok_g
         checks = {'offline': checks, 'graph': checks_g}
     result['floors'] = checks
@@ -176,7 +184,8 @@ def main(argv=None):
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
         json.dump(result, f, indent=2)
     print('figures: %s' % ', '.join(result['figures']))
-    print('floors %s: %s' % (json.dumps(FLOORS[a.controller]), 'PASS' if passed else 'FAIL'))
+    print('floors %s: %s' % (json.dumps(floors_for(a.controller, a.start)),
+                             'PASS' if passed else 'FAIL'))
     print('run folder: %s' % run_dir)
     return 0 if passed else 1
 

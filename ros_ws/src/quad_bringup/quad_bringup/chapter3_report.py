@@ -21,7 +21,7 @@ from quad_recorder.bag import read_messages
 
 from . import metrics
 from .metrics import sample_at
-from .scenario import node_params, scenario_files
+from .scenario import node_params, scenario_files, share_file
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
@@ -30,8 +30,39 @@ CHECK_TIMES = (20.0, 60.0, 120.0)
 FIGURES = {'robust_adaptive': (1, 2, 3, 4), 'saturated_robust_adaptive': (5, 6, 7, 8)}
 ADAPTIVE = tuple(FIGURES)
 SCENARIO = 'chapter3'
+STARTS = ('flying', 'rest')
 FLOORS = {'robust_adaptive': {'position_error_after_120s_m': 0.05},
           'saturated_robust_adaptive': {'thrust_max_n': 12.0, 'max_abs_torque_nm': 0.05}}
+#: from rest Theorem 3.2 has to converge to within 1 m by 120 s as well
+REST_FLOORS = {'robust_adaptive': FLOORS['robust_adaptive'],
+               'saturated_robust_adaptive': dict(FLOORS['saturated_robust_adaptive'],
+                                                 position_error_after_120s_m=1.0)}
+
+
+def floors_for(kind, start='flying'):
+    """
+    Return the floors of a Chapter 3 flight.
+
+    :param kind: controller kind.
+    :param start: ``flying`` or ``rest``.
+    :returns: dict name -> bound.
+    """
+    return (REST_FLOORS if start == 'rest' else FLOORS).get(kind, {})
+
+
+def files_for(start='flying'):
+    """
+    Return the parameter files of the Chapter 3 scenario with the given start.
+
+    :param start: ``flying`` (chapter3.yaml) or ``rest`` (then chapter3_rest.yaml).
+    :returns: list of paths.
+    """
+    if start not in STARTS:
+        raise ValueError('start must be one of %s (got %r)' % (STARTS, start))
+    files = scenario_files(SCENARIO)
+    if start == 'rest':
+        files.append(share_file('quad_bringup', 'config', 'chapter3_rest.yaml'))
+    return files
 
 
 def truth():
@@ -100,17 +131,18 @@ def summary(a, true_mass, true_inertia):
     return out
 
 
-def floors_pass(kind, s):
+def floors_pass(kind, s, start='flying'):
     """
     Return whether a summary meets the floors of its controller.
 
     :param kind: controller kind.
     :param s: summary dict.
+    :param start: ``flying`` or ``rest``.
     :returns: (bool, dict of checked values).
     """
     checks = {}
     ok = s['thrust_min_n'] > 0.0
-    for key, bound in FLOORS.get(kind, {}).items():
+    for key, bound in floors_for(kind, start).items():
         v = s.get(key)
         checks[key] = v
         ok = ok and v is not None and v <= bound

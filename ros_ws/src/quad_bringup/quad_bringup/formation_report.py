@@ -24,7 +24,7 @@ from quad_offline.lockstep import run_formation
 from quad_recorder.bag import read_messages
 
 from .graph import formation_topics
-from .metrics import formation_metrics
+from .metrics import format_value, formation_metrics
 from .scenario import default_formation_file, formation_config
 
 matplotlib.use('Agg')
@@ -235,7 +235,8 @@ def format_metrics(res):
         lines.append('%s:' % ('node graph' if run == 'graph' else 'offline lock-step'))
         for k, v in m.items():
             if isinstance(v, list):
-                v = ', '.join('%.4g' % x if isinstance(x, float) else str(x) for x in v)
+                v = '; '.join('%.4g' % x if isinstance(x, float) else format_value(x)
+                              for x in v)
             elif isinstance(v, float):
                 v = '%.4g' % v
             lines.append('  %-40s %s' % (k, v))

@@ -19,7 +19,7 @@ def sample_at(t, values, t_query):
 
 
 def flight_summary(t, p, psi, thrust, reference, check_times=(20.0, 40.0, 60.0),
-                   settle_s=20.0):
+                   settle_s=20.0, limits=None):
     """
     Return the Chapter 2 figures of a flight.
 
@@ -30,6 +30,8 @@ def flight_summary(t, p, psi, thrust, reference, check_times=(20.0, 40.0, 60.0),
     :param reference: trajectory with ``sample(t)``.
     :param check_times: times at which the position error is reported.
     :param settle_s: the largest error is taken over ``t >= settle_s``.
+    :param limits: optional names of the active limits per sample (the offline log's): the
+        summary then says how long each was active.
     :returns: dict of floats.
     """
     t = np.asarray(t)
@@ -46,6 +48,10 @@ def flight_summary(t, p, psi, thrust, reference, check_times=(20.0, 40.0, 60.0),
     out['thrust_min_n'] = float(np.min(thrust))
     out['thrust_max_n'] = float(np.max(thrust))
     out['final_yaw_error_rad'] = float(wrap_angle(psi[-1] - psid[-1]))
+    if limits is not None:
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+        names = sorted({n for lim in limits for n in lim})
+        out['limit_active_s'] = {n: sum(n in lim for lim in limits) * dt for n in names}
     return out
 
 
@@ -115,6 +121,8 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
         'thrust_max_n': float(np.max(log['thrust'])),
         'graph_switches': int(np.count_nonzero(np.diff(log['graph']))),
     }
+    if 'limit_active_s' in log:
+        out['limit_active_s'] = log['limit_active_s']
     return out
 
 

@@ -66,7 +66,8 @@ def main(argv=None):
         s['real_time_factor'] = duration / wall
         print(ch3.format_summary('offline lock-step', s))
         return 0
-    s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj)
+    s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj,
+                       limits=log['limits'])
     s['real_time_factor'] = duration / wall
     print(format_summary('offline lock-step (%.1f s sim in %.2f s wall)' % (duration, wall), s))
     return 0

@@ -33,7 +33,7 @@ def fly_offline(scenario, duration_s, overrides=None, files=None):
 
 
 def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, overrides=None,
-              bag_dir=None, progress=True, progress_period_s=5.0, lockstep=True):
+              bag_dir=None, progress=True, progress_period_s=5.0, lockstep=True, files=None):
     """
     Fly a single-vehicle scenario as a node graph.
 
@@ -47,10 +47,12 @@ def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, overrides=None
     :param progress: print progress lines.
     :param progress_period_s: sim seconds between them.
     :param lockstep: lock-step stepping.
+    :param files: parameter files (default: the scenario's).
     :returns: (:class:`~quad_bringup.observers.VehicleObserver`,
         :class:`~quad_bringup.harness.RunResult`, the harness (stopped), the graph).
     """
-    graph = single_vehicle_graph(scenario, duration_s, rtf, lockstep, bag_dir, overrides)
+    graph = single_vehicle_graph(scenario, duration_s, rtf, lockstep, bag_dir, overrides,
+                                 files=files)
     _, cp = single_params(graph.config['files'], overrides)
     obs = VehicleObserver(graph.namespaces[0], make_trajectory(cp.get('trajectory',
                                                                       'chapter2')),

@@ -34,6 +34,23 @@ def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
     assert qv[a['t'] >= 10.0].max() < 0.05                       # the thesis's 0.05 bound
 
 
+@pytest.mark.slow
+def test_from_rest_both_theorems_converge_within_their_floors():
+    m, J = truth()
+    s1 = summary(run_offline('robust_adaptive', 120.0, start='rest')[0], m, J)
+    assert floors_pass('robust_adaptive', s1, 'rest')[0]
+    assert s1['position_error_after_120s_m'] < 0.05
+    a2 = run_offline('saturated_robust_adaptive', 120.0, start='rest')[0]
+    s2 = summary(a2, m, J)
+    ok, checks = floors_pass('saturated_robust_adaptive', s2, 'rest')
+    assert ok, checks
+    assert np.all(a2['thrust'] > 0.0) and np.all(a2['thrust'] <= 12.0)
+    assert np.all(np.abs(a2['torque']) <= 0.05)
+    err = np.linalg.norm(a2['p'] - a2['pd'], axis=1)
+    assert err[0] < err.max() and err[-1] < 1.0 and err[-1] < err.max() / 5   # it did move off
+    assert s2['limit_active_s'].get('torque_saturation', 0.0) > 0.5             # and saturated
+
+
 @pytest.mark.integration
 @pytest.mark.parametrize('kind', ['robust_adaptive', 'saturated_robust_adaptive'])
 def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, domain_id):

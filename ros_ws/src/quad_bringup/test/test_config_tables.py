@@ -44,7 +44,8 @@ def test_shipped_formation_file_loads():
 
 def test_every_shipped_file_is_checked():
     assert {os.path.basename(f) for f in PARAM_FILES} == {
-        'sim.yaml', 'lqr.yaml', 'adaptive.yaml', 'chapter2.yaml', 'chapter3.yaml'}
+        'sim.yaml', 'lqr.yaml', 'adaptive.yaml', 'chapter2.yaml', 'chapter3.yaml',
+        'chapter3_rest.yaml'}
 
 
 @pytest.mark.parametrize('section,mutate,msg', [

@@ -149,7 +149,8 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
     :param sim_params: extra simulator parameters (dict, as the node's).
     :param controller_params: extra controller parameters (dict, as the node's).
     :returns: dict of arrays: ``t``; ``p``, ``psi``, ``thrust``, ``att_err`` per agent;
-        ``est_p``, ``est_psi``; ``p0``, ``psi0``; ``graph``.
+        ``est_p``, ``est_psi``; ``p0``, ``psi0``; ``graph``; and ``limit_active_s``, per agent
+        a dict limit name -> seconds it was active.
     """
     if abs(control_rate_hz - cfg['estimator_rate_hz']) > 1e-9:
         raise ValueError('control rate must equal the estimator rate in lock-step')
@@ -168,6 +169,7 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
     steps = int(round(duration_s * 1e9 / period_ns))
     log = {k: [] for k in ('t', 'p', 'psi', 'thrust', 'est_p', 'est_psi', 'p0', 'psi0',
                            'graph', 'att_err')}
+    limit_steps = [dict() for _ in range(n)]
     for k in range(steps + 1):
         t_ns = k * period_ns
         t = t_ns * 1e-9
@@ -184,6 +186,8 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
                 ref = filters[i].update(t, ref)
             out = ctrls[i].compute(t, state, ref)
             sims[i].set_command(out.thrust, out.torque, t_ns)
+            for name in out.limits:
+                limit_steps[i][name] = limit_steps[i].get(name, 0) + 1
             ps.append(state.p)
             psis.append(float(quat_yaw(state.q)))
             fs.append(out.thrust)
@@ -200,7 +204,10 @@ def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
         log['att_err'].append(atts)
         step_estimators(ests, cfg, g, leader_information(L, cfg['information']),
                         period_ns * 1e-9, t=t)
-    return {k: np.array(v) for k, v in log.items()}
+    out = {k: np.array(v) for k, v in log.items()}
+    out['limit_active_s'] = [{name: c * period_ns * 1e-9 for name, c in sorted(d.items())}
+                             for d in limit_steps]
+    return out
 
 
 def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None, t=None):
