@@ -12,10 +12,15 @@ offline run dashed beside it. ``--offline-only`` skips the graph.
 the truth (mass 20 % low: the truth is 1.2 times the nominal; inertia 30 % low), with the
 Chapter 2 LQR and both adaptive controllers, and prints the table of RMS position error after
 60 s, peak |tau| and thrust range.
+
+``chapter3 --disturbances`` flies the LQR and both adaptive controllers offline under each
+disturbance profile of the simulator (white, constant at the bound, a slow sinusoid, a step) and
+without disturbance with two delta(t) floors, in parallel, and prints the error at 60 and 120 s.
 """
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
 import time
@@ -90,6 +95,61 @@ def compare(duration_s=120.0):
     return rows
 
 
+#: the disturbance study: (label, sim_node overrides, controller_node overrides)
+DISTURBANCE_CASES = (
+    ('white (default)', {}, {}),
+    ('constant', {'disturbance_profile': 'constant'}, {}),
+    ('sinusoid 0.05 Hz', {'disturbance_profile': 'sinusoid', 'disturbance_frequency_hz': 0.05},
+     {}),
+    ('step at 60 s', {'disturbance_profile': 'step', 'disturbance_step_time_s': 60.0}, {}),
+    ('none, delta_floor 0.05', {'d1_bound_mps2': 0.0, 'd2_bound_nm': 0.0}, {}),
+    ('none, delta_floor 0.01', {'d1_bound_mps2': 0.0, 'd2_bound_nm': 0.0},
+     {'robust_adaptive.delta_floor': 0.01, 'saturated.delta_floor': 0.01}),
+)
+
+
+def _disturbance_case(args):
+    kind, label, sim, ctrl, duration_s = args
+    a, _, _ = run_offline(kind, duration_s, {'sim_node': sim, 'controller_node': ctrl})
+    err = np.linalg.norm(a['p'] - a['pd'], axis=1)
+    at = {tc: float(sample_at(a['t'], err, [tc])[0]) for tc in (60.0, 120.0)
+          if tc <= a['t'][-1] + 1e-9}
+    return {'controller': kind, 'case': label, 'error_at_60s_m': at.get(60.0),
+            'error_at_120s_m': at.get(120.0), 'peak_abs_torque_nm':
+            float(np.max(np.abs(a['torque']))), 'finite': bool(np.all(np.isfinite(err)))}
+
+
+def disturbance_study(duration_s=120.0, processes=None):
+    """
+    Fly every controller offline under every disturbance case; return table rows.
+
+    :param duration_s: sim seconds.
+    :param processes: worker processes (default: the machine's cores).
+    :returns: list of dicts (controller, case, error at 60 and 120 s, peak |tau|).
+    """
+    jobs = [(kind, label, sim, ctrl, duration_s) for label, sim, ctrl in DISTURBANCE_CASES
+            for kind in ('lqr',) + ADAPTIVE]
+    with multiprocessing.Pool(processes or os.cpu_count()) as pool:
+        return pool.map(_disturbance_case, jobs)
+
+
+def format_disturbance_table(rows):
+    """
+    Return the disturbance rows as a text table.
+
+    :param rows: from :func:`disturbance_study`.
+    :returns: str.
+    """
+    head = '%-24s %-27s %12s %12s %14s' % (
+        'case', 'controller', 'err 60 s m', 'err 120 s m', 'peak |tau| Nm')
+    lines = [head, '-' * len(head)]
+    for r in rows:
+        lines.append('%-24s %-27s %12.4g %12.4g %14.4g'
+                     % (r['case'], r['controller'], r['error_at_60s_m'] or float('nan'),
+                        r['error_at_120s_m'] or float('nan'), r['peak_abs_torque_nm']))
+    return '\n'.join(lines)
+
+
 def format_table(rows):
     """
     Return the comparison rows as a text table.
@@ -138,12 +198,19 @@ def main(argv=None):
     ap.add_argument('--offline-only', action='store_true')
     ap.add_argument('--compare', action='store_true',
                     help='only the off-nominal comparison LQR / Theorem 3.1 / Theorem 3.2')
+    ap.add_argument('--disturbances', action='store_true',
+                    help='only the disturbance study: every controller under every profile')
     add_run_arguments(ap, 120.0, 0.0)
     a = ap.parse_args(argv)
     if a.print_graph:
         g = single_vehicle_graph(SCENARIO, a.duration, a.rtf, bag_dir='bag',
                                  overrides=_overrides(a.controller), files=files_for(a.start))
         print('\n'.join(g.command_lines()))
+        return 0
+    if a.disturbances:
+        print('disturbance study: %.0f s offline, D1 = D2 = 0.05 unless none' % a.duration,
+              flush=True)
+        print(format_disturbance_table(disturbance_study(a.duration)))
         return 0
     if a.compare:
         print('comparison: true mass %.0f %% above the nominal, inertia %.0f %% above; '

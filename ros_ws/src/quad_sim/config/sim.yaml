@@ -13,6 +13,9 @@
     d1_bound_mps2: 0.0
     d2_bound_nm: 0.0
     disturbance_seed: 0
+    disturbance_profile: white     # white | constant | sinusoid | step (at d1/d2 bounds)
+    disturbance_frequency_hz: 0.05
+    disturbance_step_time_s: 10.0
     max_thrust_n: 200.0
     max_torque_nm: 20.0
     command_timeout_s: 0.5

@@ -9,8 +9,11 @@ Model (thesis 2.2-2.5 with 3.1-3.4; docs/theory.md, Model)::
     J w' = -w x (J w) + tau + d2
 
 The attitude state is a unit quaternion (scalar first), renormalised after every step. The
-bounded disturbances d1 (m/s^2) and d2 (N m) are drawn uniformly in [-D, D] per component,
-once per physics step, from a seeded generator, so a run is reproducible bit for bit.
+bounded disturbances d1 (m/s^2) and d2 (N m) follow a profile (:class:`DisturbanceParams`),
+evaluated once per physics step: ``white`` draws them uniformly in [-D, D] per component from a
+seeded generator, so a run is reproducible bit for bit; ``constant`` holds the worst case +D on
+every component; ``sinusoid`` is D sin(2 pi f t + k pi / 3) on component k; ``step`` is 0 until
+a given time, then +D.
 """
 
 import math
@@ -22,7 +25,11 @@ from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
 
 __all__ = ['GRAVITY', 'QuadState', 'QuadSimulator', 'VehicleParams', 'FailsafeParams',
-           'CommandStats', 'derivative', 'rk4_step']
+           'DisturbanceParams', 'DISTURBANCE_PROFILES', 'CommandStats', 'derivative',
+           'rk4_step']
+
+#: the disturbance profiles (:class:`DisturbanceParams`)
+DISTURBANCE_PROFILES = ('white', 'constant', 'sinusoid', 'step')
 
 
 @dataclass
@@ -61,6 +68,46 @@ class FailsafeParams:
     command_timeout_s: float = 0.5
     motor_cutoff_s: float = 3.0
     rate_damping: float = 5.0
+
+
+@dataclass
+class DisturbanceParams:
+    """
+    How the bounded disturbances d1, d2 evolve (their bounds are the simulator's D1, D2).
+
+    :param profile: one of :data:`DISTURBANCE_PROFILES`.
+    :param frequency_hz: frequency of ``sinusoid``.
+    :param step_time_s: time at which ``step`` switches on.
+    """
+
+    profile: str = 'white'
+    frequency_hz: float = 0.05
+    step_time_s: float = 10.0
+
+    def validate(self):
+        """Raise ValueError naming a bad field."""
+        if self.profile not in DISTURBANCE_PROFILES:
+            raise ValueError('disturbance_profile must be one of %s (got %r)'
+                             % (', '.join(DISTURBANCE_PROFILES), self.profile))
+        if not self.frequency_hz >= 0.0:
+            raise ValueError('disturbance_frequency_hz must be >= 0 (got %r)'
+                             % (self.frequency_hz,))
+
+    def unit(self, t, rng):
+        """
+        Return the six components (d1, then d2) divided by their bounds, at time ``t``.
+
+        :param t: time (s) at the start of the physics step.
+        :param rng: the simulator's seeded generator (``white`` only).
+        :returns: numpy array (6,), each in [-1, 1].
+        """
+        if self.profile == 'white':
+            return rng.uniform(-1.0, 1.0, 6)
+        if self.profile == 'constant':
+            return np.ones(6)
+        if self.profile == 'sinusoid':
+            return np.sin(2.0 * math.pi * self.frequency_hz * t + np.arange(6) * math.pi / 3.0)
+        return np.ones(6) if t >= self.step_time_s else np.zeros(6)
 
 
 @dataclass
@@ -155,12 +202,15 @@ class QuadSimulator:
     :param d2_bound: bound D2 of the torque disturbance (N m).
     :param seed: seed of the disturbance generator.
     :param failsafe: behaviour without commands.
+    :param disturbance: :class:`DisturbanceParams` (default: white noise).
     """
 
     def __init__(self, vehicle, initial, physics_rate_hz=1000.0, d1_bound=0.0, d2_bound=0.0,
-                 seed=0, failsafe=None):
+                 seed=0, failsafe=None, disturbance=None):
         self.vehicle = vehicle
         self.failsafe = failsafe or FailsafeParams()
+        self.disturbance = disturbance or DisturbanceParams()
+        self.disturbance.validate()
         self.dt_ns = int(round(1e9 / physics_rate_hz))
         if self.dt_ns <= 0 or abs(self.dt_ns - 1e9 / physics_rate_hz) > 1e-3:
             raise ValueError('physics_rate_hz=%r does not give a whole number of ns per step'
@@ -249,7 +299,7 @@ class QuadSimulator:
         """Advance by one physics step."""
         thrust, tau = self.effective_input()
         if self.d1_bound > 0.0 or self.d2_bound > 0.0:
-            d = self.rng.uniform(-1.0, 1.0, 6)
+            d = self.disturbance.unit(self.t_ns * 1e-9, self.rng)
             self.last_d1 = d[:3] * self.d1_bound
             self.last_d2 = d[3:] * self.d2_bound
         self.x = rk4_step(self.x, self.dt, thrust, tau, self.mass, self.inertia,

@@ -13,9 +13,11 @@ from quad_core.config import ConfigError, Param, with_defaults
 from quad_core.rotations import yaw_quat
 from quad_core.state import QuadState
 
-from .dynamics import FailsafeParams, QuadSimulator, VehicleParams
+from .dynamics import (DISTURBANCE_PROFILES, DisturbanceParams, FailsafeParams, QuadSimulator,
+                       VehicleParams)
 
-_V, _F = VehicleParams(), FailsafeParams()   # the vehicle and failsafe defaults live there
+# the vehicle, failsafe and disturbance defaults live in the core's dataclasses
+_V, _F, _D = VehicleParams(), FailsafeParams(), DisturbanceParams()
 
 SIM_PARAMS = (
     Param('quad_id', 1, 'vehicle number, used in frame names', lo=0),
@@ -32,6 +34,11 @@ SIM_PARAMS = (
           'bound D1 of the uniform force disturbance per unit mass (m/s^2)', lo=0.0),
     Param('d2_bound_nm', 0.0, 'bound D2 of the uniform torque disturbance (N m)', lo=0.0),
     Param('disturbance_seed', 0, 'seed of the disturbance generator', lo=0),
+    Param('disturbance_profile', _D.profile, 'profile of d1, d2 at their bounds: '
+          + ', '.join(DISTURBANCE_PROFILES)),
+    Param('disturbance_frequency_hz', _D.frequency_hz, 'frequency of the sinusoid profile (Hz)',
+          lo=0.0),
+    Param('disturbance_step_time_s', _D.step_time_s, 'when the step profile switches on (s)'),
     Param('max_thrust_n', _V.max_thrust_n, 'rotor thrust limit (N)', lo=0.0),
     Param('max_torque_nm', _V.max_torque_nm, 'rotor torque limit per axis (N m)', lo=0.0),
     Param('command_timeout_s', _F.command_timeout_s, 'command age (sim s) after which the '
@@ -86,6 +93,8 @@ def simulator_from_params(values, where='sim_node parameters'):
             VehicleParams(p['mass_kg'], tuple(p['inertia_kgm2']), p['max_thrust_n'],
                           p['max_torque_nm']),
             init, p['physics_rate_hz'], p['d1_bound_mps2'], p['d2_bound_nm'],
-            p['disturbance_seed'], fs)
+            p['disturbance_seed'], fs,
+            DisturbanceParams(p['disturbance_profile'], p['disturbance_frequency_hz'],
+                              p['disturbance_step_time_s']))
     except ValueError as exc:
         raise ConfigError('%s: %s' % (where, exc))

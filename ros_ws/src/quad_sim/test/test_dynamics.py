@@ -7,7 +7,8 @@ import pytest
 
 from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
-from quad_sim.dynamics import FailsafeParams, QuadSimulator, VehicleParams, rk4_step
+from quad_sim.dynamics import (DisturbanceParams, FailsafeParams, QuadSimulator, VehicleParams,
+                               rk4_step)
 
 J = np.array([0.13, 0.2, 0.31])
 
@@ -124,3 +125,35 @@ def test_older_command_is_ignored():
     assert not sim.set_command(20.0, np.zeros(3), 1_000_000)   # replayed history
     assert sim.cmd_thrust == 10.0 and sim.stats.ignored_old == 1
     assert sim.set_command(30.0, np.zeros(3), 2_000_000)       # same stamp: replaces
+
+
+@pytest.mark.parametrize('profile', ['constant', 'sinusoid', 'step', 'white'])
+def test_disturbance_profiles_stay_at_or_inside_their_bounds(profile):
+    dist = DisturbanceParams(profile, frequency_hz=0.5, step_time_s=0.2)
+    sim = QuadSimulator(VehicleParams(), QuadState(), 1000.0, 0.05, 0.02, seed=3,
+                        disturbance=dist)
+    sim.set_command(3.5 * 9.81, np.zeros(3), 0)
+    seen = []
+    for _ in range(1000):
+        t = sim.t
+        sim.step()
+        seen.append((t, sim.last_d1.copy(), sim.last_d2.copy()))
+    d1 = np.array([s[1] for s in seen])
+    d2 = np.array([s[2] for s in seen])
+    assert np.abs(d1).max() <= 0.05 + 1e-15 and np.abs(d2).max() <= 0.02 + 1e-15
+    t = np.array([s[0] for s in seen])
+    if profile == 'constant':
+        assert np.all(d1 == 0.05) and np.all(d2 == 0.02)
+    elif profile == 'step':
+        assert np.all(d1[t < 0.2] == 0.0) and np.all(d1[t >= 0.2] == 0.05)
+    elif profile == 'sinusoid':
+        want = 0.05 * np.sin(2 * np.pi * 0.5 * t[:, None] + np.arange(3) * np.pi / 3)
+        assert np.allclose(d1, want, atol=1e-15)
+        assert np.allclose(d2[:, 0], 0.02 * np.sin(2 * np.pi * 0.5 * t + np.pi), atol=1e-15)
+    else:
+        assert abs(d1.mean()) < 0.005 and d1.std() > 0.02      # uniform in [-D, D]
+
+
+def test_unknown_disturbance_profile_is_refused():
+    with pytest.raises(ValueError, match='disturbance_profile'):
+        QuadSimulator(VehicleParams(), QuadState(), disturbance=DisturbanceParams('pink'))
