@@ -28,8 +28,8 @@ import time
 import numpy as np
 
 from .chapter3_report import (ADAPTIVE, SCENARIO, STARTS, arrays_from_offline, files_for,
-                              floors_for, floors_pass, format_summary, plot, read_bag, summary,
-                              truth)
+                              floors_for, floors_pass, format_summary, lyapunov, plot,
+                              plot_lyapunov, plot_quaternion_errors, read_bag, summary, truth)
 from .graph import single_vehicle_graph
 from .harness import add_run_arguments
 from .metrics import sample_at
@@ -248,6 +248,12 @@ def main(argv=None):
     result['floors'] = checks
     result['passed'] = passed
     result['figures'] = plot(graph, offline, a.controller, run_dir)
+    V = lyapunov(offline, a.controller, files_for(a.start))
+    result['offline']['lyapunov_at_5_60_120s'] = [
+        float(V[min(int(round(tc * 100)), len(V) - 1)].sum()) for tc in (5.0, 60.0, 120.0)]
+    result['figures'].append(plot_lyapunov(offline['t'], V, a.controller, run_dir))
+    if a.controller == 'saturated_robust_adaptive':
+        result['figures'].append(plot_quaternion_errors(offline, run_dir))
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
         json.dump(result, f, indent=2)
     print('figures: %s' % ', '.join(result['figures']))

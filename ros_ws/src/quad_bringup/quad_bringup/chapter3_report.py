@@ -14,14 +14,16 @@ import matplotlib
 import numpy as np
 
 from quad_control.base import LIMITS
+from quad_control.lyapunov import v3, v5
 from quad_core import names
 from quad_core.msgs import labelled_values, odometry_to_state, wrench_to_command
 from quad_core.trajectories import make_trajectory
+from quad_offline.lockstep import controller_from_params
 from quad_recorder.bag import read_messages
 
 from . import metrics
 from .metrics import sample_at
-from .scenario import node_params, scenario_files, share_file
+from .scenario import node_params, scenario_files, share_file, single_params
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
@@ -94,8 +96,81 @@ def arrays_from_offline(log):
         'torque': log['torque'], 'q_err': col('q_err', 4),
         'inv_mass_est': col('inv_mass_est', 1)[:, 0],
         'inertia_est': col('inertia_est', 3),
+        'q_aux': col('q_aux', 4), 'w_aux': col('w_aux', 3),
+        'q_err_thesis': col('q_err_thesis', 4), 'info': info,
         'limits': {name: np.array([name in lim for lim in log['limits']]) for name in LIMITS},
     }
+
+
+def lyapunov(log, kind, files=None):
+    """
+    Return V3 (Theorem 3.1) or V5 (Theorem 3.2) at every step of an offline flight.
+
+    :param log: dict from :func:`quad_offline.lockstep.run_lockstep` (its ``info``).
+    :param kind: ``robust_adaptive`` or ``saturated_robust_adaptive``.
+    :param files: the flight's parameter files (default: the flying start's).
+    :returns: numpy array (steps, 2): the tracking part (V1 + 2(1 - eta~) + the body-rate
+        term, with the mass estimate's) and the inertia estimates' part; V is their sum.
+    """
+    sp, cp = single_params(files or files_for('flying'),
+                           {'controller_node': {'controller': kind}})
+    params = controller_from_params(cp).params
+    m, J = float(sp['mass_kg']), np.asarray(sp['inertia_kgm2'], dtype=float)
+    fn = v3 if kind == 'robust_adaptive' else v5
+    return np.array([fn(i['e_p'], i['e_v'], i, params, m, J, parts=True)
+                     for i in log['info']])
+
+
+def plot_lyapunov(t, V, kind, out_dir):
+    """
+    Draw V3 or V5 along a flight (log scale) as ``lyapunov_<V>.png``.
+
+    :param t: times.
+    :param V: values from :func:`lyapunov`.
+    :param kind: controller kind.
+    :param out_dir: folder.
+    :returns: file name.
+    """
+    v = 'V3' if kind == 'robust_adaptive' else 'V5'
+    name = 'lyapunov_%s.png' % v
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.semilogy(t, np.maximum(V.sum(axis=1), 1e-12), label=v)
+    ax.semilogy(t, np.maximum(V[:, 0], 1e-12), '--', label='tracking part')
+    ax.semilogy(t, np.maximum(V[:, 1], 1e-12), ':', label='inertia-estimate part')
+    ax.set_xlabel('t (s)')
+    ax.set_ylabel(v)
+    ax.set_title('%s along the offline flight (%s)' % (v, kind))
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, name), dpi=110)
+    plt.close(fig)
+    return name
+
+
+def plot_quaternion_errors(a, out_dir):
+    """
+    Draw the two error quaternions of Theorem 3.2, one above the other.
+
+    The thesis's Figure 3.6 quantity q_d^-1 (x) q beside the error the law and the bound (3.46)
+    use, q~ = q_d^-1 (x) q_a^-1 (x) q (offline arrays).
+
+    :param a: arrays of :func:`arrays_from_offline` of a Theorem 3.2 flight.
+    :param out_dir: folder.
+    :returns: file name.
+    """
+    name = 'fig3_6b_quaternion_errors_compared.png'
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for ax, key, title in ((axes[0], 'q_err_thesis', 'q_d^-1 (x) q (thesis Figure 3.6)'),
+                           (axes[1], 'q_err', 'q~ = q_d^-1 (x) q_a^-1 (x) q, used in (3.46)')):
+        for j, c in enumerate(('eta', 'eps1', 'eps2', 'eps3')):
+            ax.plot(a['t'], a[key][:, j], color='C%d' % j, label=c)
+        ax.set_title(title)
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel('t (s)')
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, name), dpi=110)
+    plt.close(fig)
+    return name
 
 
 def summary(a, true_mass, true_inertia):

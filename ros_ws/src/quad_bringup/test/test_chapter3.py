@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 from quad_bringup.chapter3 import run_graph, run_offline
-from quad_bringup.chapter3_report import floors_pass, plot, read_bag, summary, truth
+from quad_bringup.chapter3_report import (files_for, floors_pass, lyapunov, plot,
+                                          plot_lyapunov, read_bag, summary, truth)
+from quad_bringup.single import fly_offline
 
 
 @pytest.mark.slow
@@ -32,6 +34,11 @@ def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
     assert err[-1] < 0.05
     qv = np.linalg.norm(a['q_err'][:, 1:], axis=1)
     assert qv[a['t'] >= 10.0].max() < 0.05                       # the thesis's 0.05 bound
+    # f <= 12 N by the law's own bound (3.20), corrected: the guard clamp never acts
+    assert not a['limits']['thrust_max'].any()
+    # the auxiliary system (3.43)-(3.45) stays bounded and its quaternion a unit one
+    assert np.all(np.isfinite(a['w_aux'])) and np.abs(a['w_aux']).max() < 1.0
+    assert np.allclose(np.linalg.norm(a['q_aux'], axis=1), 1.0, atol=1e-9)
 
 
 @pytest.mark.slow
@@ -66,3 +73,21 @@ def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, domain_id):
     assert len(names) == 4 and all((tmp_path / n).stat().st_size > 10000 for n in names)
     log = (tmp_path / 'logs' / 'controller.log').read_text()
     assert 'controller %s' % kind in log
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('kind', ['robust_adaptive', 'saturated_robust_adaptive'])
+def test_lyapunov_function_does_not_grow_after_the_transient(kind, tmp_path):
+    """V3 / V5 along the 120 s flight: non-increasing after 5 s within a 2 % ultimate band."""
+    log, _, _ = fly_offline('chapter3', 120.0, {'controller_node': {'controller': kind}},
+                            files_for('flying'))
+    parts = lyapunov(log, kind)
+    V = parts.sum(axis=1)
+    t = log['t']
+    k5 = int(np.searchsorted(t, 5.0))
+    tail_max = np.maximum.accumulate(V[::-1])[::-1]          # max over [t, 120]
+    assert np.all(tail_max[k5:] <= V[k5:] * 1.02 + 1e-9)
+    assert V[0] > V[k5] > 0.0
+    track = parts[:, 0]
+    assert track[-1] < track[k5] / 1.5                        # the tracking part decays
+    assert plot_lyapunov(t, parts, kind, str(tmp_path)).startswith('lyapunov_V')

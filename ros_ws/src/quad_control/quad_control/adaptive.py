@@ -550,7 +550,7 @@ class RobustAdaptiveController(_AdaptiveBase):
         f, limits = self._limits(f, self.a_hat, self.a_hat_dot, p.inertia_min_kgm2,
                                  p.inertia_max_kgm2)
         return ControlOutput(f, tau, limits, {
-            'e_p': e_p, 'q_err': qt, 'inv_mass_est': self.beta,
+            'e_p': e_p, 'e_v': state.v - ref.v, 'q_err': qt, 'inv_mass_est': self.beta,
             'inertia_est': self.a_hat.copy(), 'theta_err': self._euler_error(R, Rd.v),
             'omega_err': w_err,
             'mu': mu.v, 'mu_dot': mu.d1})
@@ -643,7 +643,8 @@ class SaturatedAdaptiveController(_AdaptiveBase):
                                  self.theta_hi, bool(np.any(np.abs(tau_d) > p.torque_max_nm)))
         err = self._euler_error(R, Ra @ Rd.v)
         return ControlOutput(f, tau, limits, {
-            'e_p': e_p, 'q_err': qt, 'inv_mass_est': self.beta,
+            'e_p': e_p, 'e_v': state.v - ref.v, 'q_err': qt, 'inv_mass_est': self.beta,
             'inv_inertia_est': self.theta_hat.copy(), 'inertia_est': 1.0 / self.theta_hat,
-            'pi_est': self.pi_hat.copy(), 'q_aux': qa.copy(), 'tau_d': tau_d,
+            'pi_est': self.pi_hat.copy(), 'q_aux': qa.copy(), 'w_aux': wa.copy(),
+            'tau_d': tau_d, 'q_err_thesis': quat_mul(quat_conj(qd), state.q),
             'theta_err': err, 'omega_err': w_err, 'mu': mu.v, 'mu_dot': mu.d1})

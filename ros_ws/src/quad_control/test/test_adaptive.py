@@ -12,25 +12,11 @@ from quad_control.adaptive import (AdaptiveParams, RobustAdaptiveController,
                                    smooth_sign)
 from quad_control.factory import build_from_dict
 from quad_core.jets import ArrayJet, anorm
-from quad_core.rotations import quat_conj, quat_mul, quat_to_rot, rot_to_quat, yaw_quat
+from quad_core.rotations import quat_conj, quat_mul, rot_to_quat, yaw_quat
 from quad_core.state import QuadState
 from quad_core.trajectories import make_trajectory
 
 TRUE_J = (0.04856, 0.04856, 0.09801)
-
-
-def test_projection_keeps_estimates_inside_for_any_input():
-    rng = np.random.default_rng(3)
-    lo, hi = 1.0, 1.0 / 0.7
-    x = np.full(1000, 1.2)
-    for _ in range(200):
-        rate = projection(x, rng.normal(0.0, 1e3, x.shape), lo, hi)
-        x = project_step(x, rate, rng.uniform(0.0, 0.1), lo, hi)
-        assert np.all((x >= lo) & (x <= hi))
-    # at a bound, a rate pointing out is cut and one pointing in is kept
-    assert projection(lo, -1.0, lo, hi) == 0.0 and projection(lo, 2.0, lo, hi) == 2.0
-    assert projection(hi, 1.0, lo, hi) == 0.0 and projection(hi, -2.0, lo, hi) == -2.0
-    assert projection(1.2, -5.0, lo, hi) == -5.0
 
 
 @pytest.mark.parametrize('bound,slope', [(4.0, None), (0.05, 1.0), (0.4, None)])
@@ -106,19 +92,6 @@ def _ref_state(t=0.0):
                                 q=yaw_quat(ref.psi + 0.1))
 
 
-@pytest.mark.parametrize('cls', [RobustAdaptiveController, SaturatedAdaptiveController])
-def test_quaternion_error_is_identity_when_attitude_equals_desired(cls):
-    _, ref, state = _ref_state(5.0)
-    c = cls()
-    c.compute(5.0, state, ref)
-    qd = c.qd_prev.copy()
-    if cls is SaturatedAdaptiveController:
-        qd = quat_mul(c.q_a, qd)                 # the vehicle tracks R_a R_d
-    c.reset()
-    out = c.compute(5.0, QuadState(state.p, state.v, qd, np.zeros(3)), ref)
-    assert np.allclose(out.info['q_err'], [1.0, 0.0, 0.0, 0.0], atol=1e-12)
-
-
 def test_thrust_condition_and_lemma_1_are_enforced():
     with pytest.raises(ValueError, match=r'm1 \+ m2 = 8 cannot keep f <= thrust_max_n = 12'):
         SaturatedAdaptiveController(SaturatedParams(m1=4.0, m2=4.0))
@@ -141,15 +114,51 @@ def test_factory_reads_the_namespaced_gains():
     assert r.params.k3 == 3.0 and isinstance(r, RobustAdaptiveController)
 
 
-def test_saturated_torque_never_exceeds_its_bound():
+def test_projection_never_increases_the_estimation_error_term():
+    """Property of (3.14) that the proofs use: (x* - x)(Proj(rate) - rate) >= 0 on the set."""
+    rng = np.random.default_rng(3)
+    lo, hi = 1.0, 1.0 / 0.7
+    x = np.concatenate([rng.uniform(lo, hi, 2000), np.full(500, lo), np.full(500, hi)])
+    rate = rng.normal(0.0, 10.0, x.shape)
+    true = rng.uniform(lo, hi, x.shape)
+    pr = projection(x, rate, lo, hi)
+    assert np.all((true - x) * (pr - rate) >= 0.0)
+    assert np.all(np.abs(pr) <= np.abs(rate))                  # never amplifies
+    inside = (x > lo) & (x < hi)
+    assert np.array_equal(pr[inside], rate[inside])            # the law itself inside
+    out = ((x <= lo) & (rate < 0)) | ((x >= hi) & (rate > 0))
+    assert out.any() and np.all(pr[out] == 0.0)                # cut only when leaving
+    # one Euler step of a projected law stays in the set
+    assert np.all((project_step(x, pr, 0.05, lo, hi) >= lo)
+                  & (project_step(x, pr, 0.05, lo, hi) <= hi))
+
+
+@pytest.mark.parametrize('cls', [RobustAdaptiveController, SaturatedAdaptiveController])
+def test_quaternion_error_follows_a_known_attitude_offset(cls):
+    """q~ = q_d^-1 (x) q: an attitude rotated by a about body x from q_d gives [cos, sin, 0, 0]."""
+    _, ref, state = _ref_state(5.0)
+    c = cls()
+    c.compute(5.0, state, ref)
+    qd = c.qd_prev.copy()
+    if cls is SaturatedAdaptiveController:
+        qd = quat_mul(c.q_a, qd)                 # the vehicle tracks R_a R_d
+    for a in (0.0, 0.3, -1.1):
+        c.reset()
+        off = np.array([math.cos(a / 2), math.sin(a / 2), 0.0, 0.0])
+        out = c.compute(5.0, QuadState(state.p, state.v, quat_mul(qd, off), np.zeros(3)), ref)
+        assert np.allclose(out.info['q_err'], off, atol=1e-9), (a, out.info['q_err'])
+
+
+def test_saturated_thrust_stays_below_its_corrected_bound_without_the_clamp():
+    """The thrust |alpha| <= (3.20) corrected for any state: the clamp never has to act."""
     traj, ref, state = _ref_state(2.0)
     c = SaturatedAdaptiveController()
+    bound = c.params.bound()
+    assert bound <= c.params.thrust_max_n
     rng = np.random.default_rng(1)
-    for k in range(200):
-        s = QuadState(state.p + rng.normal(0, 2, 3), state.v + rng.normal(0, 2, 3),
+    for k in range(300):
+        s = QuadState(state.p + rng.normal(0, 20, 3), state.v + rng.normal(0, 10, 3),
                       quat_mul(state.q, quat_conj(yaw_quat(rng.normal(0, 0.5)))),
                       rng.normal(0, 1, 3))
         out = c.compute(2.0 + 0.01 * k, s, traj.sample(2.0 + 0.01 * k))
-        assert np.all(np.abs(out.torque) <= 0.05) and 0.0 < out.thrust <= 12.0
-        assert np.allclose(quat_to_rot(out.info['q_aux']).T @ quat_to_rot(out.info['q_aux']),
-                           np.eye(3))
+        assert 0.0 < out.thrust <= bound + 1e-9 and 'thrust_max' not in out.limits

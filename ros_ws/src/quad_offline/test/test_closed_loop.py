@@ -49,15 +49,11 @@ def test_tilt_limit_keeps_pitch_away_from_singularity():
     assert np.linalg.norm(sim.state.p - [0.0, 0.0, 1.0]) < 0.05
 
 
-@pytest.mark.slow
-def test_mu_dot_matches_the_closed_loop_derivative():
-    """With exact parameters and no disturbance, mu' is the derivative of mu along the flight."""
+def _mu_dot_error(controller):
     traj, _, init = _ref_state()
     sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 10000.0)
-    c = RobustAdaptiveController(AdaptiveParams(inertia_kgm2=TRUE_J, gamma1=1e-9,
-                                                gamma2=1e-9))
     infos = []
-    run_lockstep(sim, c, traj, 1.0, 10000.0,
+    run_lockstep(sim, controller, traj, 1.0, 10000.0,
                  on_step=lambda t, s, r, o: infos.append(o.info))
     mu = np.array([i['mu'] for i in infos])
     mu_dot = np.array([i['mu_dot'] for i in infos])
@@ -65,7 +61,29 @@ def test_mu_dot_matches_the_closed_loop_derivative():
     k = slice(5000, 9000)
     scale = np.abs(mu_dot[1:-1][k]).max()
     assert scale > 1e-3
-    assert np.abs(fd[k] - mu_dot[1:-1][k]).max() < 0.02 * scale
+    return np.abs(fd[k] - mu_dot[1:-1][k]).max() / scale
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('case,bound', [
+    ('3.1 exact parameters, no adaptation', 0.02),
+    ('3.1 off-nominal inertia, adapting', 0.01),
+    ('3.2 unsaturated, adapting, with the auxiliary chain', 1e-3),
+])
+def test_mu_dot_matches_the_closed_loop_derivative(case, bound):
+    """The mu' of (3.34), (3.50) is the derivative of mu along the flight (finite differences)."""
+    off = (0.06, 0.06, 0.08)
+    controller = {
+        '3.1 exact parameters, no adaptation': lambda: RobustAdaptiveController(
+            AdaptiveParams(inertia_kgm2=TRUE_J, gamma1=1e-9, gamma2=1e-9)),
+        '3.1 off-nominal inertia, adapting': lambda: RobustAdaptiveController(
+            AdaptiveParams(inertia_kgm2=off)),
+        # with the torque bound out of reach the deficit tau - tau_d is 0, so the chain's
+        # omega_a' = -k4 omega_a is exact (docs/theory.md, Chapter 3: the algebraic loop)
+        '3.2 unsaturated, adapting, with the auxiliary chain': lambda: (
+            SaturatedAdaptiveController(SaturatedParams(inertia_kgm2=off, torque_max_nm=10.0))),
+    }[case]()
+    assert _mu_dot_error(controller) < bound
 
 
 @pytest.mark.slow
