@@ -16,6 +16,9 @@ Chapter 2 LQR and both adaptive controllers, and prints the table of RMS positio
 ``chapter3 --disturbances`` flies the LQR and both adaptive controllers offline under each
 disturbance profile of the simulator (white, constant at the bound, a slow sinusoid, a step) and
 without disturbance with two delta(t) floors, in parallel, and prints the error at 60 and 120 s.
+
+``chapter3 --maps [--grid N]`` draws where each controller converges
+(:mod:`quad_bringup.maps`).
 """
 
 import argparse
@@ -30,6 +33,7 @@ import numpy as np
 from .chapter3_report import (ADAPTIVE, SCENARIO, STARTS, arrays_from_offline, files_for,
                               floors_for, floors_pass, format_summary, lyapunov, plot,
                               plot_lyapunov, plot_quaternion_errors, read_bag, summary, truth)
+from . import maps
 from .graph import single_vehicle_graph
 from .harness import add_run_arguments
 from .metrics import sample_at
@@ -200,12 +204,26 @@ def main(argv=None):
                     help='only the off-nominal comparison LQR / Theorem 3.1 / Theorem 3.2')
     ap.add_argument('--disturbances', action='store_true',
                     help='only the disturbance study: every controller under every profile')
+    ap.add_argument('--maps', action='store_true',
+                    help='only the convergence maps: a grid of initial errors per controller')
+    ap.add_argument('--grid', type=int, default=4, help='--maps: points per axis')
     add_run_arguments(ap, 120.0, 0.0)
     a = ap.parse_args(argv)
     if a.print_graph:
         g = single_vehicle_graph(SCENARIO, a.duration, a.rtf, bag_dir='bag',
                                  overrides=_overrides(a.controller), files=files_for(a.start))
         print('\n'.join(g.command_lines()))
+        return 0
+    if a.maps:
+        out = a.run_dir or os.path.join('runs', 'maps')
+        print('convergence maps: %d x %d grid, %.0f s offline per flight, 3 controllers'
+              % (a.grid, a.grid, a.duration), flush=True)
+        rows = maps.run_maps(a.grid, a.duration, out)
+        print(maps.format_maps(rows))
+        maps.plot_maps(rows, os.path.join(out, 'maps.png'))
+        with open(os.path.join(out, 'maps.json'), 'w') as f:
+            json.dump(rows, f, indent=1)
+        print('figure: %s' % os.path.join(out, 'maps.png'))
         return 0
     if a.disturbances:
         print('disturbance study: %.0f s offline, D1 = D2 = 0.05 unless none' % a.duration,

@@ -229,4 +229,6 @@ class LqrTrackingController(Controller):
         err_d1 = theta_dot - th_d1
         u = -self.K2[:, :3] @ err - self.K2[:, 3:] @ err_d1
         tau = J * np.linalg.solve(W, u - Wd @ w + th_d2) + np.cross(w, J * w)
-        return ControlOutput(f, tau, limits, {'e_p': e_p, 'theta_err': err, 'theta_d': th_d})
+        return ControlOutput(f, tau, limits, {'e_p': e_p, 'theta_err': err, 'theta_d': th_d,
+                                              'alpha': alpha, 'alpha_d1': alpha_d1,
+                                              'alpha_d2': alpha_d2})

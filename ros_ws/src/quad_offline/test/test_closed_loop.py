@@ -106,3 +106,21 @@ def test_closed_loop_converges_to_hover():
     err = np.linalg.norm(log['p'] - log['pd'], axis=1)
     assert err[0] > 1.0 and err[-1] < 1e-4
     assert abs(log['psi'][-1]) < 1e-4
+
+
+def test_lqr_feed_forward_derivatives_match_finite_differences_along_a_flight():
+    """The analytic alpha' and alpha'' of the Chapter 2 law are the flight's derivatives."""
+    traj = make_trajectory('chapter2')
+    sim = QuadSimulator(VehicleParams(), QuadState(p=np.array([0.3, -0.2, 0.4])), 10000.0)
+    infos = []
+    run_lockstep(sim, LqrTrackingController(), traj, 2.0, 10000.0,
+                 on_step=lambda t, s, r, o: infos.append(o.info))
+    a = np.array([i['alpha'] for i in infos])
+    a1 = np.array([i['alpha_d1'] for i in infos])
+    a2 = np.array([i['alpha_d2'] for i in infos])
+    h = 1e-4
+    k = slice(5000, 19000)                      # after the first transient, no limit active
+    fd1 = (a[2:] - a[:-2]) / (2 * h)
+    fd2 = (a1[2:] - a1[:-2]) / (2 * h)
+    assert np.abs(fd1[k] - a1[1:-1][k]).max() < 1e-3 * np.abs(a1[1:-1][k]).max()
+    assert np.abs(fd2[k] - a2[1:-1][k]).max() < 1e-2 * np.abs(a2[1:-1][k]).max()

@@ -8,6 +8,7 @@
     initial_position_m: [0.0, 0.0, 0.0]
     initial_velocity_mps: [0.0, 0.0, 0.0]
     initial_yaw_rad: 0.0
+    initial_roll_pitch_rad: [0.0, 0.0]
     physics_rate_hz: 1000.0
     publish_rate_hz: 100.0
     d1_bound_mps2: 0.0

@@ -10,7 +10,7 @@ J = diag(0.13, 0.13, 0.13) kg m^2; :class:`~quad_sim.dynamics.FailsafeParams`).
 """
 
 from quad_core.config import ConfigError, Param, with_defaults
-from quad_core.rotations import yaw_quat
+from quad_core.rotations import euler_to_rot, rot_to_quat, yaw_quat
 from quad_core.state import QuadState
 
 from .dynamics import (DISTURBANCE_PROFILES, DisturbanceParams, FailsafeParams, QuadSimulator,
@@ -28,6 +28,8 @@ SIM_PARAMS = (
     Param('initial_velocity_mps', [0.0, 0.0, 0.0], 'initial velocity, world ENU (m/s)',
           length=3),
     Param('initial_yaw_rad', 0.0, 'initial yaw (rad)'),
+    Param('initial_roll_pitch_rad', [0.0, 0.0], 'initial roll and pitch (rad; Z-Y-X angles '
+          'with initial_yaw_rad)', length=2),
     Param('physics_rate_hz', 1000.0, 'RK4 integration rate (Hz)', lo=1.0, hi=1e6),
     Param('publish_rate_hz', 100.0, 'odometry rate in sim time (Hz)', lo=0.1, hi=1e5),
     Param('d1_bound_mps2', 0.0,
@@ -73,6 +75,19 @@ CLOCK_PARAMS = (
 )
 
 
+def initial_attitude(roll_pitch, yaw):
+    """
+    Return the initial attitude quaternion from Z-Y-X angles.
+
+    :param roll_pitch: (roll, pitch) in rad.
+    :param yaw: yaw in rad.
+    :returns: unit quaternion, scalar first (exactly :func:`yaw_quat` when level).
+    """
+    if roll_pitch[0] == 0.0 and roll_pitch[1] == 0.0:
+        return yaw_quat(yaw)
+    return rot_to_quat(euler_to_rot(roll_pitch[0], roll_pitch[1], yaw))
+
+
 def simulator_from_params(values, where='sim_node parameters'):
     """
     Build the simulator core from ``sim_node`` parameters (table defaults for the rest).
@@ -87,7 +102,7 @@ def simulator_from_params(values, where='sim_node parameters'):
     if fs.motor_cutoff_s < fs.command_timeout_s:
         raise ConfigError('%s: motor_cutoff_s must be >= command_timeout_s' % where)
     init = QuadState(p=list(p['initial_position_m']), v=list(p['initial_velocity_mps']),
-                     q=yaw_quat(p['initial_yaw_rad']))
+                     q=initial_attitude(p['initial_roll_pitch_rad'], p['initial_yaw_rad']))
     try:
         return QuadSimulator(
             VehicleParams(p['mass_kg'], tuple(p['inertia_kgm2']), p['max_thrust_n'],

@@ -9,6 +9,7 @@ from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
 from quad_sim.dynamics import (DisturbanceParams, FailsafeParams, QuadSimulator, VehicleParams,
                                rk4_step)
+from quad_sim.params import simulator_from_params
 
 J = np.array([0.13, 0.2, 0.31])
 
@@ -157,3 +158,20 @@ def test_disturbance_profiles_stay_at_or_inside_their_bounds(profile):
 def test_unknown_disturbance_profile_is_refused():
     with pytest.raises(ValueError, match='disturbance_profile'):
         QuadSimulator(VehicleParams(), QuadState(), disturbance=DisturbanceParams('pink'))
+
+
+def test_thrust_acts_along_the_tilted_body_axis():
+    """With roll phi held (no rates, no torque), v' = (f/m) R e3 - g e3 exactly."""
+    phi, m = 0.3, 3.5
+    sim = simulator_from_params({'mass_kg': m, 'initial_roll_pitch_rad': [phi, 0.0],
+                                 'initial_yaw_rad': 0.4})
+    R = quat_to_rot(sim.state.q)
+    f = m * GRAVITY / math.cos(phi)
+    sim.set_command(f, np.zeros(3), 0)
+    sim.advance_to(100_000_000)                 # 0.1 s
+    want = (f / m * R[:, 2] - np.array([0.0, 0.0, GRAVITY])) * 0.1
+    assert np.allclose(sim.state.v, want, atol=1e-12)
+    assert abs(sim.state.v[2]) < 1e-12          # f cos(phi) = m g: no vertical motion
+    horiz = np.hypot(*sim.state.v[:2])
+    assert horiz == pytest.approx(GRAVITY * math.tan(phi) * 0.1, rel=1e-12)
+    assert np.allclose(quat_to_rot(sim.state.q), R, atol=1e-12)   # attitude held
