@@ -1,8 +1,9 @@
-"""Chapter 3 scenario floors offline (issue 4) and one short node-graph run per adaptive core."""
+"""Chapter 3: scenario floors offline, Lyapunov checks, maps, one short graph run per core."""
 
 import numpy as np
 import pytest
 
+from quad_bringup import maps
 from quad_bringup.chapter3 import run_graph, run_offline
 from quad_bringup.chapter3_report import (files_for, floors_pass, lyapunov, plot,
                                           plot_lyapunov, read_bag, summary, truth)
@@ -91,3 +92,19 @@ def test_lyapunov_function_does_not_grow_after_the_transient(kind, tmp_path):
     track = parts[:, 0]
     assert track[-1] < track[k5] / 1.5                        # the tracking part decays
     assert plot_lyapunov(t, parts, kind, str(tmp_path)).startswith('lyapunov_V')
+
+
+@pytest.mark.slow
+def test_convergence_maps_classify_and_cache(tmp_path):
+    rows = maps.run_maps(2, 12.0, str(tmp_path), processes=2, progress=False)
+    assert len(rows) == 3 * 4 and {r['class'] for r in rows} <= set(maps.CLASSES)
+    again = maps.run_maps(2, 12.0, str(tmp_path), processes=2, progress=False)
+    assert again == rows                                       # from the cache
+    origin = [r for r in rows if r['position_error_m'] == 0.0 and r['attitude_error_deg'] == 0]
+    assert all(r['class'] != 'diverged' for r in origin)
+    assert maps.classify([0, 5, 10, 20], [1.0, 0.5, 0.2, 0.01]) == 'converged'
+    assert maps.classify([0, 5, 10, 20], [1.0, 0.5, 0.2, 0.5]) == 'bounded'
+    assert maps.classify([0, 5, 10, 20], [1.0, 2.0, 3.0, 50.0]) == 'diverged'
+    assert maps.classify([0, 5], [1.0, float('nan')]) == 'diverged'
+    maps.plot_maps(rows, str(tmp_path / 'maps.png'))
+    assert 'robust_adaptive' in maps.format_maps(rows)
