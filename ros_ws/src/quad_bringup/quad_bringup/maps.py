@@ -63,11 +63,12 @@ def classify(t, err):
     :param err: position error norms.
     :returns: one of :data:`CLASSES`.
     """
+    t, err = np.asarray(t, dtype=float), np.asarray(err, dtype=float)
     if not np.all(np.isfinite(err)):
         return 'diverged'
     if err[-1] < CONVERGED_M:
         return 'converged'
-    early = err[np.asarray(t) <= 10.0].max()
+    early = err[t <= 10.0].max()
     return 'bounded' if err[-1] < BOUNDED_M and err[-1] <= early else 'diverged'
 
 
