@@ -270,6 +270,11 @@ def main(argv=None):
     result['offline']['lyapunov_at_5_60_120s'] = [
         float(V[min(int(round(tc * 100)), len(V) - 1)].sum()) for tc in (5.0, 60.0, 120.0)]
     result['figures'].append(plot_lyapunov(offline['t'], V, a.controller, run_dir))
+    print('offline %s at 5 / 60 / 120 s: %s (tracking part %s)'
+          % ('V3' if a.controller == 'robust_adaptive' else 'V5',
+             ' / '.join('%.4g' % v for v in result['offline']['lyapunov_at_5_60_120s']),
+             ' / '.join('%.3g' % V[min(int(round(tc * 100)), len(V) - 1), 0]
+                        for tc in (5.0, 60.0, 120.0))))
     if a.controller == 'saturated_robust_adaptive':
         result['figures'].append(plot_quaternion_errors(offline, run_dir))
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
