@@ -18,4 +18,7 @@ setup(
     maintainer_email='maintainers@quadrotor-tracking.org',
     description='Offline lock-step runners (no ROS): the node graph cores in one loop.',
     license='Apache-2.0',
+    entry_points={'console_scripts': [
+        'make_fixtures = quad_offline.fixtures:main',
+    ]},
 )
