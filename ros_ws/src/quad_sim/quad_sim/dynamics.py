@@ -142,25 +142,10 @@ def derivative(x, thrust, tau, mass, inertia, d1, d2):
     :param d2: torque disturbance (N m), 3-vector.
     :returns: numpy array of 13.
     """
-    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-    w1, w2, w3 = x[10], x[11], x[12]
-    a = thrust / mass
-    # third column of R(q)
-    b3x = 2.0 * (qx * qz + qw * qy)
-    b3y = 2.0 * (qy * qz - qw * qx)
-    b3z = 1.0 - 2.0 * (qx * qx + qy * qy)
-    j1, j2, j3 = inertia[0], inertia[1], inertia[2]
-    h1, h2, h3 = j1 * w1, j2 * w2, j3 * w3
-    return np.array([
-        x[3], x[4], x[5],
-        a * b3x + d1[0], a * b3y + d1[1], a * b3z - GRAVITY + d1[2],
-        0.5 * (-qx * w1 - qy * w2 - qz * w3),
-        0.5 * (qw * w1 + qy * w3 - qz * w2),
-        0.5 * (qw * w2 - qx * w3 + qz * w1),
-        0.5 * (qw * w3 + qx * w2 - qy * w1),
-        (tau[0] + d2[0] - (w2 * h3 - w3 * h2)) / j1,
-        (tau[1] + d2[1] - (w3 * h1 - w1 * h3)) / j2,
-        (tau[2] + d2[2] - (w1 * h2 - w2 * h1)) / j3])
+    return np.array(_derivative_floats(
+        [float(c) for c in x], float(thrust), float(tau[0]), float(tau[1]), float(tau[2]),
+        float(mass), (float(inertia[0]), float(inertia[1]), float(inertia[2])),
+        (float(d1[0]), float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]), float(d2[2]))))
 
 
 def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
@@ -179,13 +164,60 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
     :param d2: torque disturbance.
     :returns: new state 13-vector.
     """
-    k1 = derivative(x, thrust, tau, mass, inertia, d1, d2)
-    k2 = derivative(x + 0.5 * dt * k1, thrust, tau, mass, inertia, d1, d2)
-    k3 = derivative(x + 0.5 * dt * k2, thrust, tau, mass, inertia, d1, d2)
-    k4 = derivative(x + dt * k3, thrust, tau, mass, inertia, d1, d2)
-    xn = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    # plain floats, the same operations in the same order as the array form
+    #   k1 = f(x); k2 = f(x + dt/2 k1); k3 = f(x + dt/2 k2); k4 = f(x + dt k3)
+    #   x' = x + dt/6 (k1 + 2 k2 + 2 k3 + k4), quaternion renormalised
+    # (numpy's float64 element operations round as Python's floats do, so the result is
+    # the same to the bit; about three times faster than 13-element array temporaries)
+    x = [float(c) for c in x]
+    f, m = float(thrust), float(mass)
+    t0, t1, t2 = float(tau[0]), float(tau[1]), float(tau[2])
+    j = (float(inertia[0]), float(inertia[1]), float(inertia[2]))
+    e = (float(d1[0]), float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]), float(d2[2]))
+    h = 0.5 * dt
+    k1 = _derivative_floats(x, f, t0, t1, t2, m, j, e)
+    k2 = _derivative_floats([a + h * b for a, b in zip(x, k1)], f, t0, t1, t2, m, j, e)
+    k3 = _derivative_floats([a + h * b for a, b in zip(x, k2)], f, t0, t1, t2, m, j, e)
+    k4 = _derivative_floats([a + dt * b for a, b in zip(x, k3)], f, t0, t1, t2, m, j, e)
+    c = dt / 6.0
+    xn = np.array([a + c * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                   for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)])
     xn[6:10] /= math.sqrt(xn[6] ** 2 + xn[7] ** 2 + xn[8] ** 2 + xn[9] ** 2)
     return xn
+
+
+def _derivative_floats(x, thrust, t0, t1, t2, mass, j, e):
+    """
+    Return the model's derivative (the one home of the equations of :func:`derivative`).
+
+    :param x: state as 13 floats.
+    :param thrust: thrust (N).
+    :param t0: torque x (N m).
+    :param t1: torque y.
+    :param t2: torque z.
+    :param mass: mass (kg).
+    :param j: inertia diagonal, 3 floats.
+    :param e: disturbances d1 then d2, 6 floats.
+    :returns: list of 13 floats.
+    """
+    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+    w1, w2, w3 = x[10], x[11], x[12]
+    a = thrust / mass
+    b3x = 2.0 * (qx * qz + qw * qy)
+    b3y = 2.0 * (qy * qz - qw * qx)
+    b3z = 1.0 - 2.0 * (qx * qx + qy * qy)
+    j1, j2, j3 = j
+    h1, h2, h3 = j1 * w1, j2 * w2, j3 * w3
+    return [
+        x[3], x[4], x[5],
+        a * b3x + e[0], a * b3y + e[1], a * b3z - GRAVITY + e[2],
+        0.5 * (-qx * w1 - qy * w2 - qz * w3),
+        0.5 * (qw * w1 + qy * w3 - qz * w2),
+        0.5 * (qw * w2 - qx * w3 + qz * w1),
+        0.5 * (qw * w3 + qx * w2 - qy * w1),
+        (t0 + e[3] - (w2 * h3 - w3 * h2)) / j1,
+        (t1 + e[4] - (w3 * h1 - w1 * h3)) / j2,
+        (t2 + e[5] - (w1 * h2 - w2 * h1)) / j3]
 
 
 class QuadSimulator:
