@@ -56,7 +56,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from quad_core.jets import ArrayJet, acolumns, across, adot, anorm, askew, asqrt, tanh_array
-from quad_core.rotations import E3, quat_conj, quat_mul, quat_to_rot, rot_to_euler, \
+from quad_core.rotations import E3, cross3, quat_conj, quat_mul, quat_to_rot, rot_to_euler, \
     rot_to_quat, skew, wrap_angle
 from quad_core.state import GRAVITY
 
@@ -421,7 +421,7 @@ class _AdaptiveBase(Controller):
         alpha1, G1 = self._alpha(ArrayJet(e_p, e_v), ArrayJet(e_v, e_v1),
                                  ArrayJet(beta, beta_rate), delta, ArrayJet(ref.a, ref.j))
         f1 = float(alpha1.v @ alpha1.d1) / f
-        fb3_1 = f1 * b3 + f * (R @ np.cross(w, E3))
+        fb3_1 = f1 * b3 + f * (R @ cross3(w, E3))
         e_v2 = beta_rate * fb3 + beta * fb3_1 - ref.j
         beta_acc = p.gamma1 * float(G1.d1 @ fb3 + G1.v @ fb3_1) if beta_rate != 0.0 else 0.0
         beta_j = ArrayJet(beta, beta_rate, beta_acc)

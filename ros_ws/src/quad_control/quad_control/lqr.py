@@ -31,7 +31,8 @@ import numpy as np
 from scipy.linalg import solve_continuous_are
 
 from quad_core import jets
-from quad_core.rotations import E3, euler_rate_matrix, quat_to_rot, rot_to_euler, wrap_angle
+from quad_core.rotations import (E3, cross3, euler_rate_matrix, quat_to_rot, rot_to_euler,
+                                 wrap_angle)
 from quad_core.state import GRAVITY
 
 from .base import ControlOutput, Controller
@@ -217,7 +218,7 @@ class LqrTrackingController(Controller):
             e_v_d1 = (f / m) * b3 - GRAVITY * E3 - ref.a
             alpha_d1 = m * (-K1p @ e_v - K1v @ e_v_d1 + ref.j)
             f_d1 = float(alpha @ alpha_d1) / f
-            jerk = (f_d1 * b3 + f * (R @ np.cross(w, E3))) / m
+            jerk = (f_d1 * b3 + f * (R @ cross3(w, E3))) / m
             e_v_d2 = jerk - ref.j
             alpha_d2 = m * (-K1p @ e_v_d1 - K1v @ e_v_d2 + ref.s)
         th_d, th_d1, th_d2 = self.desired_attitude(alpha, alpha_d1, alpha_d2, ref)
@@ -228,7 +229,7 @@ class LqrTrackingController(Controller):
         err[2] = float(wrap_angle(err[2]))
         err_d1 = theta_dot - th_d1
         u = -self.K2[:, :3] @ err - self.K2[:, 3:] @ err_d1
-        tau = J * np.linalg.solve(W, u - Wd @ w + th_d2) + np.cross(w, J * w)
+        tau = J * np.linalg.solve(W, u - Wd @ w + th_d2) + cross3(w, J * w)
         return ControlOutput(f, tau, limits, {'e_p': e_p, 'theta_err': err, 'theta_d': th_d,
                                               'alpha': alpha, 'alpha_d1': alpha_d1,
                                               'alpha_d2': alpha_d2})

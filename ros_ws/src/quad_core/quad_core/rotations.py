@@ -30,6 +30,22 @@ def skew(a):
                      [-a[1], a[0], 0.0]])
 
 
+def cross3(a, b):
+    """
+    Return the cross product ``a x b`` of two 3-vectors.
+
+    The arithmetic of ``numpy.cross`` (``a1 b2 - a2 b1``, ...), without its axis handling,
+    which dominates its cost for one pair of 3-vectors; the result is the same to the bit.
+
+    :param a: 3-vector.
+    :param b: 3-vector.
+    :returns: numpy array (3,).
+    """
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def euler_to_rot(phi, theta, psi):
     """
     Return ``Rz(psi) Ry(theta) Rx(phi)`` (body to world).

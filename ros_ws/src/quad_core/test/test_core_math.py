@@ -8,7 +8,7 @@ from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
 from quad_core import jets
-from quad_core.rotations import (euler_rate_matrix, euler_to_rot, quat_mul, quat_to_rot,
+from quad_core.rotations import (cross3, euler_rate_matrix, euler_to_rot, quat_mul, quat_to_rot,
                                  rot_to_euler, rot_to_quat, skew, wrap_angle)
 from quad_core.trajectories import TRAJECTORIES, make_trajectory
 
@@ -102,3 +102,10 @@ def test_chapter2_trajectory_values():
     assert np.allclose(s.v, [0.0, 10 * math.pi / 180, 1.8])
     with pytest.raises(ValueError, match='known'):
         make_trajectory('nope')
+
+
+def test_cross3_equals_numpy_cross_to_the_bit():
+    rng = np.random.default_rng(11)
+    for _ in range(1000):
+        a, b = rng.normal(size=3) * 10 ** rng.integers(-5, 5), rng.normal(size=3)
+        assert np.array_equal(cross3(a, b), np.cross(a, b))
