@@ -107,5 +107,5 @@ def test_chapter2_trajectory_values():
 def test_cross3_equals_numpy_cross_to_the_bit():
     rng = np.random.default_rng(11)
     for _ in range(1000):
-        a, b = rng.normal(size=3) * 10 ** rng.integers(-5, 5), rng.normal(size=3)
+        a, b = rng.normal(size=3) * 10.0 ** rng.integers(-5, 5), rng.normal(size=3)
         assert np.array_equal(cross3(a, b), np.cross(a, b))
