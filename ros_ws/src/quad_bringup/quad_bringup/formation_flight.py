@@ -54,6 +54,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         run = h.run()
     metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg)
     metrics['graph']['real_time_factor'] = run.real_time_factor
+    metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
     passed = formation_floors_pass(metrics)
     metrics['passed'] = passed
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:

@@ -102,11 +102,19 @@ class RunResult:
     :param wall_s: wall seconds from the first observed sample to the clock's exit.
     :param sim_s: sim seconds observed over that time.
     :param clock_status: the clock's exit status.
+    :param harness_cpu_s: CPU seconds the harness process itself (observer, progress) used
+        over that time.
     """
 
     wall_s: float
     sim_s: float
     clock_status: int
+    harness_cpu_s: float = 0.0
+
+    @property
+    def harness_cpu_pct(self):
+        """Return the harness's CPU in percent of one core over the run, or None."""
+        return 100.0 * self.harness_cpu_s / self.wall_s if self.wall_s > 0 else None
 
     @property
     def real_time_factor(self):
@@ -290,17 +298,19 @@ class Harness:
                 continue
             if wall0 is None:
                 wall0, t0 = time.monotonic(), t_ns
+                cpu0 = time.process_time()
             t = t_ns * 1e-9
             if self.progress_enabled and t >= next_print:
                 next_print += obs.progress_period_s
                 el = max(time.monotonic() - wall0, 1e-9)
                 print(obs.progress(t, (t_ns - t0) * 1e-9 / el), flush=True)
         wall = time.monotonic() - wall0 if wall0 is not None else 0.0
+        cpu = time.process_time() - cpu0 if wall0 is not None else 0.0
         sim = ((obs.t_ns or 0) - (t0 or 0)) * 1e-9
         end_ns = int(round(self.graph.duration_s * 1e9))
         self.spin_until(lambda: obs.complete(end_ns), drain_s)
         status = self.procs['clock'].poll()
-        return RunResult(wall, sim, status)
+        return RunResult(wall, sim, status, cpu)
 
     def log_text(self, name):
         """

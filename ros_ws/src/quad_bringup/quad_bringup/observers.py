@@ -7,11 +7,13 @@ Observers of a running graph (:class:`quad_bringup.harness.Observer`): progress 
   graph, for the progress line (worst estimation and formation error).
 """
 
+import struct
 import time
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
@@ -102,9 +104,20 @@ class VehicleObserver(Observer):
         return np.array([self.cmd[s][1] for s in stamps])
 
 
+def _stamp_ns(data):
+    """Return the header stamp of a serialized message that opens with a std_msgs/Header."""
+    sec, nsec = struct.unpack_from('<iI', data, 4)     # after the 4-byte CDR encapsulation
+    return sec * 1_000_000_000 + nsec
+
+
 class FormationObserver(Observer):
     """
-    Watches the formation for the progress line.
+    Watches the formation for the progress line, cheaply.
+
+    It subscribes to the serialized messages (``raw=True``) and reads only their header stamps
+    (the newest sim time, and when every vehicle's final state has arrived); a message is
+    deserialised only when a progress line is printed, once per second of sim time: the
+    newest odometry and estimate of each agent and the leader's sample of the same stamp.
 
     :param n: number of agents.
     :param offsets: d_i0, (n, 3).
@@ -114,22 +127,24 @@ class FormationObserver(Observer):
 
     def __init__(self, n, offsets):
         self.n, self.offsets = n, np.asarray(offsets)
-        self.pos = [None] * n
-        self.est = [None] * n
-        self.leader = {}
+        self.odom_raw = [None] * n
+        self.est_raw = [None] * n
+        self.odom_ns = [None] * n
+        self.leader_raw = {}
         self.graph = None
         self._t_ns = None
 
     def attach(self, node):
         """Subscribe to the leader, every odometry and estimate, and the current graph."""
         subs = [node.create_subscription(JointTrajectory, names.LEADER_STATE, self.on_leader,
-                                         ESTIMATE_QOS)]
+                                         ESTIMATE_QOS, raw=True)]
         for i in range(self.n):
             subs.append(node.create_subscription(
-                Odometry, names.agent_topic(i + 1, names.ODOM), self._odom(i), STATE_QOS))
+                Odometry, names.agent_topic(i + 1, names.ODOM), self._odom(i), STATE_QOS,
+                raw=True))
             subs.append(node.create_subscription(
                 JointTrajectory, names.agent_topic(i + 1, names.ESTIMATE), self._est(i),
-                ESTIMATE_QOS))
+                ESTIMATE_QOS, raw=True))
         node.create_subscription(String, names.TOPOLOGY_CURRENT, self.on_graph, LATCHED_QOS)
         return subs
 
@@ -138,47 +153,57 @@ class FormationObserver(Observer):
         """Newest odometry stamp."""
         return self._t_ns
 
-    def on_leader(self, msg):
-        """Keep recent leader samples by stamp."""
-        parsed = reference_from_msg(msg)
-        if parsed:
-            self.leader[parsed[0]] = parsed[1].p
-            if len(self.leader) > 500:
-                del self.leader[min(self.leader)]
+    def on_leader(self, data):
+        """Keep the recent serialized leader samples by stamp."""
+        self.leader_raw[_stamp_ns(data)] = data
+        if len(self.leader_raw) > 300:
+            del self.leader_raw[min(self.leader_raw)]
 
     def on_graph(self, msg):
         """Keep the current graph index."""
         self.graph = names.decode_current(msg.data)[0]
 
     def _odom(self, i):
-        def cb(msg):
-            parsed = odometry_to_state(msg)
-            if parsed:
-                self.pos[i] = parsed
-                self._t_ns = parsed[0] if self._t_ns is None else max(self._t_ns, parsed[0])
+        def cb(data):
+            t = _stamp_ns(data)
+            if self.odom_ns[i] is None or t >= self.odom_ns[i]:
+                self.odom_ns[i], self.odom_raw[i] = t, data
+                self._t_ns = t if self._t_ns is None else max(self._t_ns, t)
         return cb
 
     def _est(self, i):
-        def cb(msg):
-            parsed = reference_from_msg(msg)
-            if parsed:
-                self.est[i] = (parsed[0], parsed[1].p)
+        def cb(data):
+            self.est_raw[i] = data
         return cb
 
     def complete(self, end_ns):
-        """Every vehicle's final state has arrived."""
-        return all(p is not None and p[0] >= end_ns for p in self.pos)
+        """Return whether every vehicle's final state has arrived."""
+        return all(t is not None and t >= end_ns for t in self.odom_ns)
 
     def errors(self):
         """Return (worst estimation error, worst formation error) at the newest samples."""
         est_err, form_err = 0.0, 0.0
+        leader = {}
+
+        def leader_at(t):
+            if t not in leader and t in self.leader_raw:
+                parsed = reference_from_msg(deserialize_message(self.leader_raw[t],
+                                                                JointTrajectory))
+                leader[t] = parsed[1].p if parsed else None
+            return leader.get(t)
         for i in range(self.n):
-            if self.est[i] and self.est[i][0] in self.leader:
-                est_err = max(est_err, float(np.linalg.norm(self.est[i][1] -
-                                                            self.leader[self.est[i][0]])))
-            if self.pos[i] and self.pos[i][0] in self.leader:
-                form_err = max(form_err, float(np.linalg.norm(
-                    self.pos[i][1].p - self.leader[self.pos[i][0]] - self.offsets[i])))
+            if self.est_raw[i] is not None:
+                parsed = reference_from_msg(deserialize_message(self.est_raw[i],
+                                                                JointTrajectory))
+                p0 = leader_at(parsed[0]) if parsed else None
+                if p0 is not None:
+                    est_err = max(est_err, float(np.linalg.norm(parsed[1].p - p0)))
+            if self.odom_raw[i] is not None:
+                parsed = odometry_to_state(deserialize_message(self.odom_raw[i], Odometry))
+                p0 = leader_at(parsed[0]) if parsed else None
+                if p0 is not None:
+                    form_err = max(form_err, float(np.linalg.norm(
+                        parsed[1].p - p0 - self.offsets[i])))
         return est_err, form_err
 
     def progress(self, t_s, rtf):
