@@ -7,13 +7,11 @@ tau; graph solid, offline dashed (no rclpy).
 
 import os
 
-import matplotlib
 import numpy as np
 
 from quad_core.rotations import wrap_angle
 
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
+from .plotting import plt
 
 
 def arrays(t, p, psi, thrust, torque, reference):

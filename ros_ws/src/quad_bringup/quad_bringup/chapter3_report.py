@@ -10,7 +10,6 @@ import argparse
 import os
 import sys
 
-import matplotlib
 import numpy as np
 
 from quad_control.base import LIMITS
@@ -23,10 +22,9 @@ from quad_recorder.bag import read_messages
 
 from . import metrics
 from .metrics import sample_at
+from .plotting import plt
 from .scenario import node_params, scenario_files, share_file, single_params
 
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
 
 CHECK_TIMES = (20.0, 60.0, 120.0)
 FIGURES = {'robust_adaptive': (1, 2, 3, 4), 'saturated_robust_adaptive': (5, 6, 7, 8)}

@@ -13,7 +13,6 @@ import json
 import os
 import sys
 
-import matplotlib
 import numpy as np
 
 from quad_core import names
@@ -25,10 +24,8 @@ from quad_recorder.bag import read_messages
 
 from .graph import formation_topics
 from .metrics import format_value, formation_metrics
+from .plotting import plt
 from .scenario import default_formation_file, formation_config
-
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
 
 
 def read_bag(bag_dir, n):

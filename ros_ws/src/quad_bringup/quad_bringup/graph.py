@@ -209,8 +209,8 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
     ns = names.namespace(1)
     odom, cmd = names.agent_topic(1, names.ODOM), names.agent_topic(1, names.CMD_WRENCH)
     ctrl = dict({'body_frame_id': names.body_frame(1)}, **overrides.get('controller_node', {}))
-    adaptive = ctrl.get('controller', _file_value(files, 'controller_node', 'controller',
-                                                  'lqr')) != 'lqr'
+    adaptive = ctrl.get('controller', node_params(files, 'controller_node').get(
+        'controller', 'lqr')) != 'lqr'
     nodes = [
         NodeSpec('sim', 'quad_sim', 'sim_node', role='sim', namespace=ns, agent=1,
                  params_files=files, params=dict({'quad_id': 1, 'lockstep': bool(lockstep)},
@@ -228,10 +228,6 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
     nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), files))
     return GraphSpec(scenario, nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      [ns], {'files': files, 'overrides': overrides})
-
-
-def _file_value(files, node, key, default):
-    return node_params(files, node).get(key, default)
 
 
 def formation_topics(n):

@@ -25,7 +25,6 @@ import os
 import sys
 import time
 
-import matplotlib
 import numpy as np
 
 import quad_control
@@ -34,10 +33,9 @@ import quad_offline
 import quad_sim
 
 from .chapter3_report import files_for
+from .plotting import matplotlib, plt
 from .single import fly_offline
 
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
 
 KINDS = ('lqr', 'robust_adaptive', 'saturated_robust_adaptive')
 CONVERGED_M = 0.05

@@ -15,16 +15,13 @@ import os
 import sys
 import time
 
-import matplotlib
 import numpy as np
 
 from quad_offline.lockstep import run_formation
 from quad_topology.graphs import depth, random_reaching_graph
 
 from .metrics import formation_metrics
-
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402  (after choosing the file-only backend)
+from .plotting import plt
 
 
 def sweep_pairs(n, count, seed):

@@ -52,6 +52,12 @@ def v1(e_p, e_v, beta, inv_mass, k1, k2, m1, m2, gamma1):
                  + (inv_mass - beta) ** 2 / (2.0 * gamma1))
 
 
+def _position_attitude(e_p, e_v, info, p, mass):
+    """Return V1 + 2 (1 - eta~), the part V3 and V5 share (V2 and V4 of the thesis)."""
+    return (v1(e_p, e_v, info['inv_mass_est'], 1.0 / mass, p.k1, p.k2, p.m1, p.m2, p.gamma1)
+            + 2.0 * (1.0 - float(info['q_err'][0])))
+
+
 def v3(e_p, e_v, info, params, mass, inertia, parts=False):
     """
     Return V3 (Theorem 3.1) at one step.
@@ -69,8 +75,7 @@ def v3(e_p, e_v, info, params, mass, inertia, parts=False):
     J = np.asarray(inertia, dtype=float)
     w = np.asarray(info['omega_err'])
     da = J - np.asarray(info['inertia_est'])
-    track = (v1(e_p, e_v, info['inv_mass_est'], 1.0 / mass, p.k1, p.k2, p.m1, p.m2, p.gamma1)
-             + 2.0 * (1.0 - float(info['q_err'][0])) + 0.5 * float(w @ (J * w)))
+    track = _position_attitude(e_p, e_v, info, p, mass) + 0.5 * float(w @ (J * w))
     est = float(da @ da) / (2.0 * p.gamma2)
     return (track, est) if parts else track + est
 
@@ -94,7 +99,6 @@ def v5(e_p, e_v, info, params, mass, inertia, parts=False):
     w = np.asarray(info['omega_err'])
     dth = 1.0 / J - np.asarray(info['inv_inertia_est'])
     dpi = pi - np.asarray(info['pi_est'])
-    track = (v1(e_p, e_v, info['inv_mass_est'], 1.0 / mass, p.k1, p.k2, p.m1, p.m2, p.gamma1)
-             + 2.0 * (1.0 - float(info['q_err'][0])) + 0.5 * float(w @ w))
+    track = _position_attitude(e_p, e_v, info, p, mass) + 0.5 * float(w @ w)
     est = float(dth @ dth) / (2.0 * p.gamma2) + float(dpi @ dpi) / (2.0 * p.gamma3)
     return (track, est) if parts else track + est

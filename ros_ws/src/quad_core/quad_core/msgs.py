@@ -236,7 +236,9 @@ def fill_labelled(msg, labels, values):
     Fill a std_msgs/Float64MultiArray with one labelled dimension per entry.
 
     The layout used by ``/leader/bounds`` and ``adaptive_diagnostics``: ``layout.dim[k]`` has
-    label ``labels[k]``, size 1 and stride 1; ``data[k]`` is its value.
+    label ``labels[k]``, size 1 and stride 1; ``data[k]`` is its value. A message that is
+    filled again (the same labels, as a publishing node does) keeps its layout: only the data
+    are written.
 
     :param msg: Float64MultiArray to fill.
     :param labels: entry names.
@@ -244,8 +246,7 @@ def fill_labelled(msg, labels, values):
     :returns: the message.
     """
     from std_msgs.msg import MultiArrayDimension
-    if len(msg.layout.dim) != len(labels) or any(
-            d.label != n for d, n in zip(msg.layout.dim, labels)):
+    if len(msg.layout.dim) != len(labels):
         msg.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1) for n in labels]
     msg.data = [float(v) for v in values]
     return msg

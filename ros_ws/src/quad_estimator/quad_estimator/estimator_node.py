@@ -30,7 +30,6 @@ from quad_core import names
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
-from quad_core.trajectories import INFORMATION
 from quad_topology.graphs import GraphError, check_graphs, graph_index, in_neighbours
 
 from .params import ESTIMATOR_PARAMS, GAIN_NAMES
@@ -47,10 +46,7 @@ class EstimatorNode(Node):
         p0, psi0, rate = p['initial_position_m'], p['initial_yaw_rad'], p['rate_hz']
         self.substeps = p['substeps_n']
         gains = EstimatorGains(**{k: p[k] for k in GAIN_NAMES})
-        self.information = p['information']
-        if self.information not in INFORMATION:
-            raise ConfigError('parameter information must be one of %s (got %r)'
-                              % (INFORMATION, self.information))
+        self.information = p['information']     # checked by the core below
         tau = p['neighbour_rate_tau_s']
         self.lockstep = p['lockstep']
         self.wait_s = p['lockstep_wait_s']

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_core.trajectories import RefSample
+from quad_core.trajectories import INFORMATION, RefSample
 
 
 def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
@@ -259,9 +259,9 @@ class LeaderEstimator:
     def __init__(self, p0, psi0, gains, v0=None, information='thesis',
                  neighbour_rate_tau_s=None):
         gains.validate()
-        if information not in ('thesis', 'extended'):
-            raise ValueError("information must be 'thesis' or 'extended' (got %r)"
-                             % (information,))
+        if information not in INFORMATION:
+            raise ValueError('information must be one of %s (got %r)'
+                             % (', '.join(INFORMATION), information))
         self.extended = information == 'extended'
         self.rate_tau_s = None if self.extended else neighbour_rate_tau_s
         self.rates = {}

@@ -45,11 +45,12 @@ class _Doc:
             raise self.error('%r has NaN or inf' % key)
         return a
 
-    def positive(self, key):
+    def positive(self, key, allow_zero=False):
         v = self.get(key)
         if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) \
-                or v <= 0:
-            raise self.error('%r must be a number > 0 (got %r)' % (key, v))
+                or v < 0 or (v == 0 and not allow_zero):
+            raise self.error('%r must be a number %s 0 (got %r)'
+                             % (key, '>=' if allow_zero else '>', v))
         return float(v)
 
     def integer(self, key, lo):
@@ -57,15 +58,6 @@ class _Doc:
         if not isinstance(v, int) or isinstance(v, bool) or v < lo:
             raise self.error('%r must be an integer >= %d (got %r)' % (key, lo, v))
         return v
-
-
-def _optional_tau(d, est):
-    if 'neighbour_rate_tau_s' not in est:
-        return None
-    v = est['neighbour_rate_tau_s']
-    if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
-        raise d.error("'estimator.neighbour_rate_tau_s' must be a number >= 0 (got %r)" % (v,))
-    return float(v)
 
 
 ESTIMATOR_SETTINGS = ('rate_hz', 'substeps_n', 'neighbour_rate_tau_s')
@@ -114,7 +106,8 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
         'yaw_accel_bound': bounds['yaw_accel_bound_radps2'],
         'estimator_rate_hz': d.positive('estimator.rate_hz'),
         'substeps': d.integer('estimator.substeps_n', 1),
-        'neighbour_rate_tau_s': _optional_tau(d, est),
+        'neighbour_rate_tau_s': (d.positive('estimator.neighbour_rate_tau_s', allow_zero=True)
+                                 if 'neighbour_rate_tau_s' in est else None),
         'gains': {k: d.positive('estimator.' + k) for k in names},
         'est_p0': d.matrix('initial_estimates.position_m', n, 3),
         'est_psi0': d.matrix('initial_estimates.yaw_rad', n, None),
