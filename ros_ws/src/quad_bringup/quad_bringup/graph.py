@@ -171,9 +171,22 @@ def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, files=(), rate_
                     params=params, use_sim_time=False)
 
 
-def _recorder(topics, bag_dir, ack_topics):
-    return NodeSpec('recorder', 'quad_recorder', 'recorder', role='recorder', params={
-        'topics': list(topics), 'output_dir': bag_dir, 'ack_topics': list(ack_topics)})
+def _recorder(topics, bag_dir, ack_topics, snapshot_topics=()):
+    params = {'topics': list(topics), 'output_dir': bag_dir, 'ack_topics': list(ack_topics)}
+    if snapshot_topics:
+        params['snapshot_topics'] = list(snapshot_topics)
+    return NodeSpec('recorder', 'quad_recorder', 'recorder', role='recorder', params=params)
+
+
+def formation_snapshot_topics(n):
+    """
+    Return the topics the recorder republishes once per second for the progress monitor.
+
+    :param n: number of agents.
+    :returns: list of str (the leader's state, every odometry and estimate).
+    """
+    return [names.LEADER_STATE] + [names.agent_topic(i, t) for i in range(1, n + 1)
+                                   for t in (names.ODOM, names.ESTIMATE)]
 
 
 def single_vehicle_topics(namespace, adaptive):
@@ -330,7 +343,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
     topics = formation_topics(n) if bag_dir else []
     if bag_dir:
-        nodes.append(_recorder(topics, bag_dir, odoms))
+        nodes.append(_recorder(topics, bag_dir, odoms, formation_snapshot_topics(n)))
         wait.append(names.RECORDER_READY)
     if observed:
         wait.append(names.HARNESS_READY)

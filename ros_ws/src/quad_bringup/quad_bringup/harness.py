@@ -35,10 +35,10 @@ import time
 from dataclasses import dataclass
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Empty
 
 from quad_core import names
+from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS
 
 from .procs import Process, isolated_env, stop_all
@@ -186,7 +186,7 @@ class Harness:
         os.makedirs(self.log_dir, exist_ok=True)
         self._init_context()
         self.node = rclpy.create_node('harness', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(context=self.context)
         self.executor.add_node(self.node)
         subs = self.observer.attach(self.node)
         for spec in self.graph.nodes:
@@ -286,11 +286,17 @@ class Harness:
         start = time.monotonic()
         wall0 = t0 = None
         next_print = 0.0
-        while self.clock_running():
-            if timeout_s is not None and time.monotonic() - start > timeout_s:
+        next_check = 0.0
+        while True:
+            now = time.monotonic()
+            if now >= next_check:       # process liveness at 20 Hz of wall time, not per spin
+                next_check = now + 0.05
+                if not self.clock_running():
+                    break
+                self.check()
+            if timeout_s is not None and now - start > timeout_s:
                 break
             self.spin_once(0.05)
-            self.check()
             if on_spin is not None:
                 on_spin(self)
             t_ns = obs.t_ns

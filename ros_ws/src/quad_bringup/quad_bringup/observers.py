@@ -7,19 +7,20 @@ Observers of a running graph (:class:`quad_bringup.harness.Observer`): progress 
   graph, for the progress line (worst estimation and formation error).
 """
 
-import struct
 import time
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from quad_core import names
-from quad_core.msgs import odometry_to_state, reference_from_msg, wrench_to_command
-from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS
+from quad_core.msgs import (header_stamp_ns, odometry_to_state, reference_from_msg,
+                            wrench_to_command)
+from quad_core.qos import CLOCK_QOS, COMMAND_QOS, LATCHED_QOS, STATE_QOS, STATUS_QOS
 from quad_core.rotations import quat_yaw
 
 from .harness import Observer
@@ -104,60 +105,76 @@ class VehicleObserver(Observer):
         return np.array([self.cmd[s][1] for s in stamps])
 
 
-def _stamp_ns(data):
-    """Return the header stamp of a serialized message that opens with a std_msgs/Header."""
-    sec, nsec = struct.unpack_from('<iI', data, 4)     # after the 4-byte CDR encapsulation
-    return sec * 1_000_000_000 + nsec
-
-
 class FormationObserver(Observer):
     """
     Watches the formation for the progress line, cheaply.
 
-    It subscribes to the serialized messages (``raw=True``) and reads only their header stamps
-    (the newest sim time, and when every vehicle's final state has arrived); a message is
-    deserialised only when a progress line is printed, once per second of sim time: the
-    newest odometry and estimate of each agent and the leader's sample of the same stamp.
+    The newest sim time comes from ``/clock`` (serialized, only the stamp is read). The errors
+    come from the recorder's snapshots (:data:`quad_core.names.SNAPSHOT_PREFIX`): once per
+    second of sim time the recorder republishes the odometry and estimate of every agent and
+    the leader's sample, all stamped at that second, so the observer takes a handful of
+    messages per second instead of every 100 Hz topic, and every line compares samples of one
+    stamp. Without a recorder (``snapshots=False``) it subscribes to the topics themselves.
 
     :param n: number of agents.
     :param offsets: d_i0, (n, 3).
+    :param snapshots: read the recorder's snapshots (the graph records with
+        ``snapshot_topics``, :func:`quad_bringup.graph.formation_graph`).
     """
 
     progress_period_s = 1.0
 
-    def __init__(self, n, offsets):
+    def __init__(self, n, offsets, snapshots=True):
         self.n, self.offsets = n, np.asarray(offsets)
-        self.odom_raw = [None] * n
-        self.est_raw = [None] * n
+        self.snapshots = snapshots
+        self.odom_raw = [{} for _ in range(n)]      # stamp -> serialized, recent only
+        self.est_raw = [{} for _ in range(n)]
         self.odom_ns = [None] * n
         self.leader_raw = {}
         self.graph = None
         self._t_ns = None
 
+    def _topic(self, topic):
+        return names.snapshot_topic(topic) if self.snapshots else topic
+
     def attach(self, node):
-        """Subscribe to the leader, every odometry and estimate, and the current graph."""
-        subs = [node.create_subscription(JointTrajectory, names.LEADER_STATE, self.on_leader,
-                                         ESTIMATE_QOS, raw=True)]
+        """Subscribe to the snapshots (or topics), ``/clock`` and the current graph."""
+        qos = STATUS_QOS if self.snapshots else STATE_QOS
+        subs = [node.create_subscription(JointTrajectory, self._topic(names.LEADER_STATE),
+                                         self.on_leader, qos, raw=True)]
         for i in range(self.n):
             subs.append(node.create_subscription(
-                Odometry, names.agent_topic(i + 1, names.ODOM), self._odom(i), STATE_QOS,
+                Odometry, self._topic(names.agent_topic(i + 1, names.ODOM)), self._odom(i), qos,
                 raw=True))
             subs.append(node.create_subscription(
-                JointTrajectory, names.agent_topic(i + 1, names.ESTIMATE), self._est(i),
-                ESTIMATE_QOS, raw=True))
+                JointTrajectory, self._topic(names.agent_topic(i + 1, names.ESTIMATE)),
+                self._est(i), qos, raw=True))
         node.create_subscription(String, names.TOPOLOGY_CURRENT, self.on_graph, LATCHED_QOS)
+        node.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS, raw=True)
         return subs
 
     @property
     def t_ns(self):
-        """Newest odometry stamp."""
+        """Newest ``/clock`` tick."""
         return self._t_ns
+
+    def on_clock(self, data):
+        """Keep the newest tick (the stamp opens the serialized rosgraph_msgs/Clock)."""
+        t = header_stamp_ns(data)
+        if self._t_ns is None or t > self._t_ns:
+            self._t_ns = t
+
+    @staticmethod
+    def _keep(store, data):
+        t = header_stamp_ns(data)
+        store[t] = data
+        if len(store) > 300:
+            del store[min(store)]
+        return t
 
     def on_leader(self, data):
         """Keep the recent serialized leader samples by stamp."""
-        self.leader_raw[_stamp_ns(data)] = data
-        if len(self.leader_raw) > 300:
-            del self.leader_raw[min(self.leader_raw)]
+        self._keep(self.leader_raw, data)
 
     def on_graph(self, msg):
         """Keep the current graph index."""
@@ -165,49 +182,52 @@ class FormationObserver(Observer):
 
     def _odom(self, i):
         def cb(data):
-            t = _stamp_ns(data)
-            if self.odom_ns[i] is None or t >= self.odom_ns[i]:
-                self.odom_ns[i], self.odom_raw[i] = t, data
-                self._t_ns = t if self._t_ns is None else max(self._t_ns, t)
+            t = self._keep(self.odom_raw[i], data)
+            if self.odom_ns[i] is None or t > self.odom_ns[i]:
+                self.odom_ns[i] = t
         return cb
 
     def _est(self, i):
         def cb(data):
-            self.est_raw[i] = data
+            self._keep(self.est_raw[i], data)
         return cb
 
     def complete(self, end_ns):
-        """Return whether every vehicle's final state has arrived."""
-        return all(t is not None and t >= end_ns for t in self.odom_ns)
+        """Return whether every vehicle's last snapshot at or before ``end_ns`` has arrived."""
+        period = int(round(self.progress_period_s * 1e9)) if self.snapshots else 1
+        last = end_ns - end_ns % period
+        return all(t is not None and t >= last for t in self.odom_ns)
 
     def errors(self):
-        """Return (worst estimation error, worst formation error) at the newest samples."""
-        est_err, form_err = 0.0, 0.0
-        leader = {}
+        """
+        Return (stamp ns, worst estimation error, worst formation error).
 
-        def leader_at(t):
-            if t not in leader and t in self.leader_raw:
-                parsed = reference_from_msg(deserialize_message(self.leader_raw[t],
-                                                                JointTrajectory))
-                leader[t] = parsed[1].p if parsed else None
-            return leader.get(t)
+        At the newest stamp for which the leader's sample and every agent's odometry and
+        estimate are all at hand; (None, None, None) while there is none.
+        """
+        common = set(self.leader_raw)
         for i in range(self.n):
-            if self.est_raw[i] is not None:
-                parsed = reference_from_msg(deserialize_message(self.est_raw[i],
-                                                                JointTrajectory))
-                p0 = leader_at(parsed[0]) if parsed else None
-                if p0 is not None:
-                    est_err = max(est_err, float(np.linalg.norm(parsed[1].p - p0)))
-            if self.odom_raw[i] is not None:
-                parsed = odometry_to_state(deserialize_message(self.odom_raw[i], Odometry))
-                p0 = leader_at(parsed[0]) if parsed else None
-                if p0 is not None:
-                    form_err = max(form_err, float(np.linalg.norm(
-                        parsed[1].p - p0 - self.offsets[i])))
-        return est_err, form_err
+            common &= set(self.odom_raw[i]) & set(self.est_raw[i])
+        if not common:
+            return None, None, None
+        t = max(common)
+        p0 = reference_from_msg(deserialize_message(self.leader_raw[t], JointTrajectory))[1].p
+        est_err = form_err = 0.0
+        for i in range(self.n):
+            est = reference_from_msg(deserialize_message(self.est_raw[i][t], JointTrajectory))
+            odom = odometry_to_state(deserialize_message(self.odom_raw[i][t], Odometry))
+            if est is None or odom is None:
+                return t, None, None
+            est_err = max(est_err, float(np.linalg.norm(est[1].p - p0)))
+            form_err = max(form_err, float(np.linalg.norm(odom[1].p - p0 - self.offsets[i])))
+        return t, est_err, form_err
 
     def progress(self, t_s, rtf):
-        """Sim time, real-time factor, worst errors and the current graph."""
-        e_est, e_form = self.errors()
-        return ('  sim t=%6.2f s  rtf %.2f  worst estimate error %.3f m  worst formation '
-                'error %.3f m  graph %s' % (t_s, rtf, e_est, e_form, self.graph))
+        """Sim time, real-time factor, worst errors (n/a: nothing to compare) and graph."""
+        t, e_est, e_form = self.errors()
+        if e_est is None:
+            errs = 'worst estimate error n/a  worst formation error n/a'
+        else:
+            errs = ('at t=%.2f s: worst estimate error %.3f m  worst formation error %.3f m'
+                    % (t * 1e-9, e_est, e_form))
+        return '  sim t=%6.2f s  rtf %.2f  %s  graph %s' % (t_s, rtf, errs, self.graph)

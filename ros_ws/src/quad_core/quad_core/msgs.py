@@ -17,6 +17,7 @@ Message modules are imported lazily so the pure functions work without ROS insta
 """
 
 import math
+import struct
 
 import numpy as np
 
@@ -63,6 +64,23 @@ def stamp_to_ns(stamp):
     :returns: int.
     """
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def header_stamp_ns(data):
+    """
+    Return the header stamp of a serialized message that opens with a std_msgs/Header.
+
+    The stamp (int32 sec, uint32 nanosec, little-endian CDR) sits right after the 4-byte CDR
+    encapsulation header, so a raw subscription can order messages without deserialising them.
+
+    :param data: CDR bytes (Odometry, WrenchStamped, JointTrajectory, Vector3Stamped, ...).
+    :returns: int ns.
+    """
+    sec, nsec = _STAMP.unpack_from(data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+_STAMP = struct.Struct('<iI')
 
 
 def ns_to_stamp(t_ns, stamp):

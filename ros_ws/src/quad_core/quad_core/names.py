@@ -21,6 +21,9 @@ TOPOLOGY_CURRENT = '/topology/current'
 RECORDER_ACK = '/recorder/ack'
 #: the recorder's readiness (std_msgs/Empty, latched)
 RECORDER_READY = '/recorder/ready'
+#: the recorder republishes, once per ``snapshot_period_s`` of sim time, the message of each
+#: snapshot topic stamped at that instant under this prefix (``/recorder/snapshot/quad1/odom``)
+SNAPSHOT_PREFIX = '/recorder/snapshot'
 #: the harness observer's readiness (std_msgs/Empty, latched): the clock waits for it
 HARNESS_READY = '/harness/ready'
 
@@ -149,3 +152,13 @@ def decode_current(text):
         return int(doc['index']), float(doc['since_s'])
     except (KeyError, TypeError) as exc:
         raise ValueError('malformed current graph: %s' % exc)
+
+
+def snapshot_topic(topic):
+    """
+    Return the recorder's low-rate mirror of an absolute topic.
+
+    :param topic: e.g. ``/quad1/odom``.
+    :returns: e.g. ``/recorder/snapshot/quad1/odom``.
+    """
+    return SNAPSHOT_PREFIX + topic

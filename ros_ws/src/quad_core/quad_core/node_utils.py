@@ -131,6 +131,28 @@ def make_executor(context=None):
     return SingleThreadedExecutor(context=context)
 
 
+def _start_profile():
+    """Start a CPU-time cProfile when ``QUAD_PROFILE_DIR`` names a folder (see the README)."""
+    if not os.environ.get('QUAD_PROFILE_DIR'):
+        return None
+    import cProfile
+    import time
+    profile = cProfile.Profile(time.process_time)     # CPU time: waiting costs nothing
+    profile.enable()
+    return profile
+
+
+def _stop_profile(profile, node):
+    """Write ``<QUAD_PROFILE_DIR>/<namespace>_<node>.prof``."""
+    if profile is None:
+        return
+    profile.disable()
+    folder = os.environ['QUAD_PROFILE_DIR']
+    os.makedirs(folder, exist_ok=True)
+    stem = (node.get_namespace().strip('/').replace('/', '_') + '_' + node.get_name()).strip('_')
+    profile.dump_stats(os.path.join(folder, '%s.prof' % stem))
+
+
 def run_node(factory, args=None, spin=None):
     """
     Run a node with the Jazzy ``main()`` idiom.
@@ -166,13 +188,17 @@ def run_node(factory, args=None, spin=None):
                 ParameterException) as exc:
             print('[FATAL] configuration error: %s' % (exc,), file=sys.stderr, flush=True)
             return CONFIG_EXIT_CODE
-        if spin is not None:
-            spin(node, stopped)
-        else:
-            executor = make_executor()
-            executor.add_node(node)
-            while not stopped():
-                executor.spin_once(timeout_sec=0.1)
+        profile = _start_profile()
+        try:
+            if spin is not None:
+                spin(node, stopped)
+            else:
+                executor = make_executor()
+                executor.add_node(node)
+                while not stopped():
+                    executor.spin_once(timeout_sec=0.1)
+        finally:
+            _stop_profile(profile, node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

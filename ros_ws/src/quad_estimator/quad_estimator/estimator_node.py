@@ -67,7 +67,8 @@ class EstimatorNode(Node):
         self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
                                  LATCHED_QOS)
-        self.create_timer(0.01, self.advance, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(0.05, self.advance,  # releases lock-step waits
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.schedule = None
         self.subs = {}
         self.samples = {}

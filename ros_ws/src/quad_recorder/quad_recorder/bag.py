@@ -17,7 +17,8 @@ from pathlib import Path
 
 import yaml
 from rosbags.highlevel import AnyReader
-from rosbags.interfaces import ConnectionExtRosbag2
+from rosbags.interfaces import (Connection, ConnectionExtRosbag2, MessageDefinition,
+                                MessageDefinitionFormat)
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 from rosbags.typesys import Stores, get_typestore
@@ -47,12 +48,30 @@ def _split_writer_class():
     """
     Return a rosbags Writer whose close() skips ruamel and returns the split's metadata.
 
-    rosbags' own ``close`` dumps metadata.yaml twice with ruamel (pure Python), which made up
-    most of the recorder's time under load; a split needs only the metadata record inside its
-    MCAP file, built here from the same fields (rosbags 0.11, uncompressed) and dumped with
-    libyaml. The bag's metadata.yaml is written by :class:`SplitBagWriter`.
+    rosbags' own ``close`` dumps metadata.yaml twice with ruamel (pure Python), and its
+    ``add_connection`` dumps each topic's QoS profiles with ruamel again, once per split; under
+    load that was most of the recorder's time. A split needs only the metadata record inside
+    its MCAP file, built here from the same fields (rosbags 0.11, uncompressed) and dumped with
+    libyaml, and a topic's QoS text is dumped once for the whole bag. The bag's metadata.yaml
+    is written by :class:`SplitBagWriter`.
     """
     class SplitWriter(Writer):
+        def add_connection_fast(self, topic, type_name, msgdef, rihs01, qos, qos_yaml):
+            """Add a connection as ``add_connection`` does, its QoS YAML dumped once."""
+            conn = Connection(id=len(self.connections) + 1, topic=topic, msgtype=type_name,
+                              msgdef=MessageDefinition(MessageDefinitionFormat.MSG, msgdef),
+                              digest=rihs01, msgcount=0,
+                              ext=ConnectionExtRosbag2(serialization_format='cdr',
+                                                       offered_qos_profiles=list(qos)),
+                              owner=self)
+            if type_name not in self.added_types:
+                self.storage.add_msgtype(conn)
+                self.added_types.add(type_name)
+            self.storage.add_connection(conn, qos_yaml)
+            self.connections.append(conn)
+            self.counts[conn.id] = 0
+            return conn
+
         def close(self):
             storage, self.storage = self.storage, None
             start = self.min_timestamp if self.counts and sum(self.counts.values()) else 0
@@ -96,7 +115,7 @@ class SplitBagWriter:
         os.makedirs(path)
         self.path = path
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
-        self.topics = {}          # topic -> (type, parsed QoS, msgdef, rihs01)
+        self.topics = {}          # topic -> (type, parsed QoS, msgdef, rihs01, QoS YAML)
         self.meta = None
         self.index = 0
         self.writer = None
@@ -115,9 +134,9 @@ class SplitBagWriter:
         self.count = 0
 
     def _connect(self, topic):
-        type_name, qos, msgdef, rihs01 = self.topics[topic]
-        self.conns[topic] = self.writer.add_connection(
-            topic, type_name, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=qos)
+        type_name, qos, msgdef, rihs01, qos_yaml = self.topics[topic]
+        self.conns[topic] = self.writer.add_connection_fast(topic, type_name, msgdef, rihs01,
+                                                            qos, qos_yaml)
 
     def add_topic(self, topic, type_name, qos_dicts):
         """
@@ -128,8 +147,11 @@ class SplitBagWriter:
         :param qos_dicts: offered QoS profiles as dicts (:func:`qos_dict`).
         """
         msgdef, _ = self.typestore.generate_msgdef(type_name, ros_version=2)
-        self.topics[topic] = (type_name, parse_qos(qos_dicts), msgdef,
-                              self.typestore.hash_rihs01(type_name))
+        qos = parse_qos(qos_dicts)
+        qos_yaml = yaml.dump(dump_qos_v9(qos), Dumper=yaml.CSafeDumper,
+                             default_flow_style=False).strip()
+        self.topics[topic] = (type_name, qos, msgdef, self.typestore.hash_rihs01(type_name),
+                              qos_yaml)
         self._connect(topic)
 
     def write(self, topic, t_ns, data):

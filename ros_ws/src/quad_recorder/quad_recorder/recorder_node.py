@@ -16,13 +16,18 @@ encapsulation), and ``/recorder/ack`` (rosgraph_msgs/Clock) carries the oldest o
 that waits for it cannot run ahead of the recorder, so the bag is complete however loaded the
 machine is.
 
+Snapshots for cheap observers: each topic in ``snapshot_topics`` (header-stamped) is
+republished, serialized as received, on :func:`quad_core.names.snapshot_topic` (``/recorder/
+snapshot/quad1/odom``) whenever its stamp is a multiple of ``snapshot_period_s`` of sim time. A
+progress monitor subscribes to those instead of every 100 Hz topic: the recorder already holds
+the bytes, so a line per second costs a few messages per second.
+
 Crash safety: the bag is written in splits of ``split_s`` wall seconds (0.5); each split is a
 complete MCAP file and ``metadata.yaml`` is rewritten (atomically) after each, so a recorder
 killed with SIGKILL loses at most the split in progress. SIGINT closes the last split.
 """
 
 import importlib
-import struct
 import time
 
 from rclpy.clock import Clock, ClockType
@@ -34,8 +39,9 @@ from std_msgs.msg import Empty
 
 from quad_core import names
 from quad_core.config import ConfigError, Param
+from quad_core.msgs import header_stamp_ns
 from quad_core.node_utils import declare_table, run_node
-from quad_core.qos import LATCHED_QOS, STATE_QOS
+from quad_core.qos import LATCHED_QOS, STATE_QOS, STATUS_QOS
 
 from .bag import SplitBagWriter, qos_dict
 
@@ -44,6 +50,9 @@ RECORDER_PARAMS = (
     Param('output_dir', 'bag', 'bag directory to create'),
     Param('split_s', 0.5, 'wall seconds per bag split', lo=0.05),
     Param('ack_topics', [''], 'topics whose stamps /recorder/ack reports'),
+    Param('snapshot_topics', [''], 'header-stamped topics republished under '
+          '/recorder/snapshot at each multiple of snapshot_period_s'),
+    Param('snapshot_period_s', 1.0, 'sim seconds between snapshots', lo=0.001),
 )
 
 
@@ -73,6 +82,13 @@ class RecorderNode(Node):
         self.ack_msg = ClockMsg()
         if not self.wanted:
             raise ConfigError('parameter topics must list at least one topic')
+        snap = [t for t in p['snapshot_topics'] if t]
+        unknown = [t for t in snap if t not in self.wanted]
+        if unknown:
+            raise ConfigError('parameter snapshot_topics: %s not in topics' % unknown)
+        self.snapshot_ns = int(round(p['snapshot_period_s'] * 1e9))
+        self.snapshot_pubs = {}
+        self.snapshot_topics = snap
         self.bag = SplitBagWriter(out)
         self.subs = {}
         self.received = {}
@@ -100,6 +116,13 @@ class RecorderNode(Node):
                 s.get_publisher_count() > 0 for s in self.subs.values()):
             self.ready = self.create_publisher(Empty, names.RECORDER_READY, LATCHED_QOS)
             self.ready.publish(Empty())
+        for topic in self.ack_topics:
+            sub = self.subs.get(topic)
+            if sub is not None and topic in self.latest and sub.get_publisher_count() == 0 \
+                    and self.latest[topic] >= 0:
+                del self.latest[topic]      # its publisher is gone: the ack no longer waits
+                self.get_logger().warn('%s has no publisher any more: not acknowledged' % topic)
+                self._ack()
         for topic in self.wanted:
             if topic in self.subs:
                 continue
@@ -119,24 +142,40 @@ class RecorderNode(Node):
             qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=rel,
                              durability=dur)
             self.bag.add_topic(topic, type_name, [qos_dict(i.qos_profile) for i in infos])
+            if topic in self.snapshot_topics:
+                self.snapshot_pubs[topic] = self.create_publisher(
+                    message_class(type_name), names.snapshot_topic(topic), STATUS_QOS)
             self.subs[topic] = self.create_subscription(
                 message_class(type_name), topic, self._writer(topic), qos, raw=True)
 
+    def _ack(self):
+        if not self.latest:
+            return
+        oldest = min(self.latest.values())
+        if oldest > self.acked:
+            self.acked = oldest
+            self.ack_msg.clock.sec = oldest // 1_000_000_000
+            self.ack_msg.clock.nanosec = oldest % 1_000_000_000
+            self.ack_pub.publish(self.ack_msg)
+
     def _writer(self, topic):
-        ack = topic in self.latest
+        ack = topic in self.ack_topics
+        snap = topic in self.snapshot_topics
+        received = self.received
+        received[topic] = 0
+        write = self.bag.write
+        now = self.get_clock().now
 
         def cb(data):
-            self.received[topic] = self.received.get(topic, 0) + 1
-            self.bag.write(topic, self.get_clock().now().nanoseconds, data)
-            if ack:
-                sec, nsec = struct.unpack_from('<iI', data, 4)
-                self.latest[topic] = max(self.latest[topic], sec * 1_000_000_000 + nsec)
-                oldest = min(self.latest.values())
-                if oldest > self.acked:
-                    self.acked = oldest
-                    self.ack_msg.clock.sec = oldest // 1_000_000_000
-                    self.ack_msg.clock.nanosec = oldest % 1_000_000_000
-                    self.ack_pub.publish(self.ack_msg)
+            received[topic] += 1
+            write(topic, now().nanoseconds, data)
+            if ack or snap:
+                t = header_stamp_ns(data)
+                if snap and t % self.snapshot_ns == 0:
+                    self.snapshot_pubs[topic].publish(data)
+                if ack and topic in self.latest and t > self.latest[topic]:
+                    self.latest[topic] = t
+                    self._ack()
         return cb
 
     def destroy_node(self):

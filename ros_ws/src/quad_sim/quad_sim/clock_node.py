@@ -24,7 +24,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from quad_core.msgs import ns_to_stamp, stamp_to_ns
+from quad_core.msgs import header_stamp_ns, ns_to_stamp
 from quad_core import names
 from quad_core.node_utils import declare_table, make_executor, run_node
 from quad_core.qos import CLOCK_QOS, STATE_QOS
@@ -52,32 +52,37 @@ class ClockNode(Node):
         self.period_ns = int(round(1e9 / rate))
         self.pub = self.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)
         self.acked = {}
+        # serialized (raw) subscriptions: only the stamp is read, nothing is deserialised
         for topic in self.odom_topics:
             self.acked[topic] = -1
-            self.create_subscription(Odometry, topic, self._ack_cb(topic), STATE_QOS)
+            self.create_subscription(Odometry, topic, self._ack_cb(topic), STATE_QOS, raw=True)
         for topic in self.ack_topics:
             self.acked[topic] = -1
-            self.create_subscription(ClockMsg, topic, self._clock_ack_cb(topic), STATE_QOS)
+            self.create_subscription(ClockMsg, topic, self._ack_cb(topic), STATE_QOS, raw=True)
+        self.checked_wall = 0.0
         self.late_ticks = 0
         self.gone = set()
         self.tick_ns = 0
         self.msg = ClockMsg()
 
     def _ack_cb(self, topic):
-        def cb(msg):
-            self.acked[topic] = max(self.acked[topic], stamp_to_ns(msg.header.stamp))
-        return cb
+        acked = self.acked
 
-    def _clock_ack_cb(self, topic):
-        def cb(msg):
-            self.acked[topic] = max(self.acked[topic], stamp_to_ns(msg.clock))
+        def cb(data):
+            t = header_stamp_ns(data)   # Odometry's header stamp, or Clock's clock: both open
+            if t > acked[topic]:        # the serialized message
+                acked[topic] = t
         return cb
 
     def _all_acked(self):
+        now = time.monotonic()
+        check = now - self.checked_wall > 0.05      # the graph query is not free: 20 Hz
+        if check:
+            self.checked_wall = now
         for topic, v in self.acked.items():
             if v >= self.tick_ns or topic in self.gone:
                 continue
-            if self.count_publishers(topic) == 0:
+            if check and self.count_publishers(topic) == 0:
                 if topic not in self.gone:
                     self.gone.add(topic)
                     self.get_logger().warn('%s has no publisher any more: not waiting for it'

@@ -52,7 +52,8 @@ class SimNode(Node):
         self.cmd_sub = self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_command,
                                                 COMMAND_QOS)
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
-        self.create_timer(0.01, self.advance, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(0.05, self.advance,  # releases lock-step waits
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.target_ns = None
         self.last_pub_ns = None
         self.wait_started = None
