@@ -28,6 +28,7 @@ setup(
         'offline = quad_bringup.offline_cli:main',
         'benchmark = quad_bringup.benchmark:main',
         'bench_relay = quad_bringup.benchmark:relay_main',
+        'node_group = quad_bringup.group:main',
         'formation_flight = quad_bringup.formation_flight:main',
         'report = quad_bringup.formation_report:main',
         'chapter3 = quad_bringup.chapter3:main',

@@ -22,14 +22,14 @@ from quad_core.config import ConfigError
 from quad_topology.formation_config import gain_warnings
 
 from .formation_report import format_metrics, make_report
-from .graph import formation_graph
+from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
 from .metrics import FORMATION_FLOORS, formation_floors_pass
 from .observers import FormationObserver
 
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
-                         domain_id=None, progress=True):
+                         domain_id=None, progress=True, layout='per-node'):
     """
     Fly the formation as a node graph, then report.
 
@@ -39,11 +39,13 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param run_dir: output folder (default ``runs/formation-<time>``).
     :param domain_id: ROS_DOMAIN_ID (default: the environment's, or 0).
     :param progress: print progress lines.
+    :param layout: process layout (:data:`quad_bringup.graph.LAYOUTS`).
     :returns: (metrics dict, passed bool).
     :raises ConfigError: for a malformed formation file (before anything starts).
     """
     run_dir = run_dir or os.path.join('runs', 'formation-' + time.strftime('%Y%m%d-%H%M%S'))
-    graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'))
+    graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
+                            layout=layout)
     cfg = graph.config['cfg']
     for w in gain_warnings(cfg):
         print('WARNING: ' + w, flush=True)
@@ -54,7 +56,10 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         run = h.run()
     metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg)
     metrics['graph']['real_time_factor'] = run.real_time_factor
+    metrics['graph']['layout'] = layout
     metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
+    metrics['graph']['cpu_pct_of_a_core_by_node'] = {
+        n: round(c, 1) for n, c in run.cpu_pct().items()}
     passed = formation_floors_pass(metrics)
     metrics['passed'] = passed
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
@@ -66,18 +71,22 @@ def main(argv=None):
     """Entry point of ``formation_flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 4 formation as a node graph.')
     ap.add_argument('--config', default=None, help='formation YAML')
+    ap.add_argument('--layout', default='per-node', choices=LAYOUTS,
+                    help='one process per node (default) or per agent (simulator, controller '
+                    'and estimator in one process)')
     add_run_arguments(ap, 20.0, 1.0)
     a = ap.parse_args(argv)
     try:
         if a.print_graph:
             g = formation_graph(a.config, a.duration, a.rtf,
-                                bag_dir=os.path.join(a.run_dir or 'runs/formation', 'bag'))
+                                bag_dir=os.path.join(a.run_dir or 'runs/formation', 'bag'),
+                                layout=a.layout)
             print('\n'.join(g.command_lines()))
             return 0
         print('formation flight: %.0f s of sim time, real-time factor target %s'
               % (a.duration, a.rtf or 'max'), flush=True)
         metrics, passed = run_formation_flight(a.config, a.duration, a.rtf, a.run_dir,
-                                               a.domain_id)
+                                               a.domain_id, layout=a.layout)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2

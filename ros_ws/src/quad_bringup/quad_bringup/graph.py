@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 from quad_core import names
 from quad_control.factory import node_table
-from quad_core.config import check_values, node_params
+from quad_core.config import ConfigError, check_values, node_params
 from quad_topology.formation_config import follower_controller_params
 
 from .procs import node_command, ros_args
@@ -34,8 +34,12 @@ CONTROLLER_TABLE = node_table()
 
 #: the order in which the harness stops a graph, by role (written once): the clock first so
 #: nothing advances, the recorder last so it keeps every message sent before.
-STOP_ORDER = ('clock', 'controller', 'estimator', 'leader', 'topology', 'sim', 'other',
+STOP_ORDER = ('clock', 'controller', 'estimator', 'agent', 'leader', 'topology', 'sim', 'other',
               'recorder')
+
+#: process layouts of the formation: one process per node (the design), or one process per
+#: agent hosting its simulator, controller and estimator (:mod:`quad_bringup.group`)
+LAYOUTS = ('per-node', 'per-agent')
 
 
 @dataclass
@@ -47,8 +51,9 @@ class NodeSpec:
         ``<name>.log``.
     :param package: ROS package.
     :param executable: executable in the package.
-    :param role: ``clock``, ``sim``, ``controller``, ``estimator``, ``leader``, ``topology``,
-        ``recorder`` or ``other`` (sets the stop order, :data:`STOP_ORDER`).
+    :param role: ``clock``, ``sim``, ``controller``, ``estimator``, ``agent`` (a group),
+        ``leader``, ``topology``, ``recorder`` or ``other`` (sets the stop order,
+        :data:`STOP_ORDER`).
     :param namespace: node namespace (e.g. ``/quad1``), or ''.
     :param params_files: parameter files, applied in order.
     :param params: parameter overrides (given after the files, as ``-p``).
@@ -56,6 +61,8 @@ class NodeSpec:
     :param use_sim_time: set ``use_sim_time``.
     :param agent: agent number (1-based) or None.
     :param host: the host the node runs on.
+    :param members: for a process hosting several nodes (``node_group``), their NodeSpecs;
+        the group's own namespace, files and parameters are then unused.
     """
 
     name: str
@@ -69,6 +76,7 @@ class NodeSpec:
     use_sim_time: bool = True
     agent: int = None
     host: str = 'local'
+    members: list = field(default_factory=list)
 
     def ros_args(self):
         """
@@ -87,6 +95,11 @@ class NodeSpec:
         :param use_ros2: force (True) or avoid (False) ``ros2 run``.
         :returns: list of str.
         """
+        if self.members:
+            args = []
+            for m in self.members:
+                args += ['--node', m.executable, '--ros-args'] + m.ros_args()
+            return node_command(self.package, self.executable, use_ros2=use_ros2) + args
         return node_command(self.package, self.executable, self.ros_args(), use_ros2=use_ros2)
 
     def command_line(self):
@@ -284,7 +297,7 @@ def estimator_params(cfg, i, lockstep=True):
 
 
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
-                    observed=True, extra_estimator_params=None):
+                    observed=True, extra_estimator_params=None, layout='per-node'):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -295,9 +308,12 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param bag_dir: start a recorder writing this bag (None: no recorder).
     :param observed: the clock also waits for the harness observer.
     :param extra_estimator_params: extra parameters for every estimator.
+    :param layout: one of :data:`LAYOUTS`.
     :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
-    :raises quad_core.config.ConfigError: for a malformed formation file.
+    :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
+    if layout not in LAYOUTS:
+        raise ConfigError('layout must be one of %s (got %r)' % (LAYOUTS, layout))
     cfg_path = os.path.abspath(cfg_path or share_file('quad_topology', 'config',
                                                       'formation.yaml'))
     cfg = formation_config(cfg_path)
@@ -334,7 +350,12 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         ests.append(NodeSpec('estimator%d' % i, 'quad_estimator', 'estimator_node',
                              role='estimator', namespace=ns, agent=i, params=e))
         agents.append(ns)
-    nodes = sims + ctrls + ests
+    if layout == 'per-agent':
+        nodes = [NodeSpec('agent%d' % (k + 1), 'quad_bringup', 'node_group', role='agent',
+                          namespace=sim.namespace, agent=k + 1, members=[sim, ctrl, est])
+                 for k, (sim, ctrl, est) in enumerate(zip(sims, ctrls, ests))]
+    else:
+        nodes = sims + ctrls + ests
     nodes.append(NodeSpec('topology', 'quad_topology', 'topology_node', role='topology',
                           params={'config_file': cfg_path}))
     nodes.append(NodeSpec('leader', 'quad_topology', 'leader_node', role='leader',
@@ -349,4 +370,4 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         wait.append(names.HARNESS_READY)
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), rate_hz=rate))
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,
-                     agents, {'cfg': cfg, 'path': cfg_path})
+                     agents, {'cfg': cfg, 'path': cfg_path, 'layout': layout})

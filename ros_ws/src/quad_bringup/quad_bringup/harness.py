@@ -41,7 +41,7 @@ from quad_core import names
 from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS
 
-from .procs import Process, isolated_env, stop_all
+from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
 
 
 class GraphError(RuntimeError):
@@ -104,12 +104,21 @@ class RunResult:
     :param clock_status: the clock's exit status.
     :param harness_cpu_s: CPU seconds the harness process itself (observer, progress) used
         over that time.
+    :param cpu_s: CPU seconds of each node process over that time (sampled at 2 Hz while it
+        runs, so a process that exits early counts up to its last sample).
     """
 
     wall_s: float
     sim_s: float
     clock_status: int
     harness_cpu_s: float = 0.0
+    cpu_s: dict = None
+
+    def cpu_pct(self):
+        """Return name -> CPU in percent of one core over the run."""
+        if not self.cpu_s or self.wall_s <= 0:
+            return {}
+        return {n: 100.0 * c / self.wall_s for n, c in self.cpu_s.items()}
 
     @property
     def harness_cpu_pct(self):
@@ -286,7 +295,8 @@ class Harness:
         start = time.monotonic()
         wall0 = t0 = None
         next_print = 0.0
-        next_check = 0.0
+        next_check = next_cpu = 0.0
+        proc0, proc1 = {}, {}
         while True:
             now = time.monotonic()
             if now >= next_check:       # process liveness at 20 Hz of wall time, not per spin
@@ -294,6 +304,10 @@ class Harness:
                 if not self.clock_running():
                     break
                 self.check()
+            if wall0 is not None and now >= next_cpu:
+                next_cpu = now + 0.5
+                self._sample_cpu(proc1)
+                proc0 = proc0 or dict(proc1)
             if timeout_s is not None and now - start > timeout_s:
                 break
             self.spin_once(0.05)
@@ -316,7 +330,14 @@ class Harness:
         end_ns = int(round(self.graph.duration_s * 1e9))
         self.spin_until(lambda: obs.complete(end_ns), drain_s)
         status = self.procs['clock'].poll()
-        return RunResult(wall, sim, status, cpu)
+        return RunResult(wall, sim, status, cpu,
+                         {n: proc1[n] - proc0.get(n, proc1[n]) for n in proc1})
+
+    def _sample_cpu(self, latest):
+        by_group = cpu_seconds_by_group()
+        for name, p in self.procs.items():
+            if p.pid in by_group:
+                latest[name] = by_group[p.pid]
 
     def log_text(self, name):
         """

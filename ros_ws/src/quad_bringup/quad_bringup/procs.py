@@ -111,6 +111,30 @@ def isolated_env(domain_id, base=None):
     return env
 
 
+def cpu_seconds_by_group():
+    """
+    Return CPU seconds (user + system) per process group, over all live processes.
+
+    One pass over ``/proc``, so a node started through ``ros2 run`` (its own group, with the
+    ``ros2`` wrapper) counts as one.
+
+    :returns: dict pgid -> seconds.
+    """
+    tick = os.sysconf('SC_CLK_TCK')
+    out = {}
+    for pid in os.listdir('/proc'):
+        if not pid.isdigit():
+            continue
+        try:
+            with open('/proc/%s/stat' % pid) as f:
+                fields = f.read().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        g = int(fields[2])
+        out[g] = out.get(g, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+    return out
+
+
 class Process:
     """
     A started node process with its log file.

@@ -57,8 +57,8 @@ def make_core(node, kind):
 class ControllerNode(Node):
     """The controller node; see the module docstring."""
 
-    def __init__(self):
-        super().__init__('controller_node')
+    def __init__(self, **kwargs):
+        super().__init__('controller_node', **kwargs)
         own = {p.name: p for p in NODE_PARAMS}
         kind = declare_param(self, own['controller'])
         if kind not in CONTROLLERS:

@@ -142,13 +142,14 @@ def _start_profile():
     return profile
 
 
-def _stop_profile(profile, node):
-    """Write ``<QUAD_PROFILE_DIR>/<namespace>_<node>.prof``."""
+def _stop_profile(profile, nodes):
+    """Write ``<QUAD_PROFILE_DIR>/<namespace>_<node>.prof`` (the first node names it)."""
     if profile is None:
         return
     profile.disable()
     folder = os.environ['QUAD_PROFILE_DIR']
     os.makedirs(folder, exist_ok=True)
+    node = nodes[0]
     stem = (node.get_namespace().strip('/').replace('/', '_') + '_' + node.get_name()).strip('_')
     profile.dump_stats(os.path.join(folder, '%s.prof' % stem))
 
@@ -164,7 +165,8 @@ def run_node(factory, args=None, spin=None):
     the node is constructed is reported with its message (which names the key) and gives exit
     status :data:`CONFIG_EXIT_CODE`; any other exception shows its traceback.
 
-    :param factory: callable returning the node (called after ``rclpy.init``).
+    :param factory: callable returning the node, or a list of nodes that then share one
+        executor (called after ``rclpy.init``).
     :param args: command-line arguments for ``rclpy.init``.
     :param spin: optional callable ``spin(node, stopped)`` replacing the default loop;
         ``stopped()`` becomes true once a signal arrived.
@@ -180,29 +182,31 @@ def run_node(factory, args=None, spin=None):
 
     def stopped():
         return bool(stop) or not rclpy.ok()
-    node = None
+    nodes = []
     try:
         try:
-            node = factory()
+            made = factory()
         except (ConfigError, InvalidParameterValueException, InvalidParameterTypeException,
                 ParameterException) as exc:
             print('[FATAL] configuration error: %s' % (exc,), file=sys.stderr, flush=True)
             return CONFIG_EXIT_CODE
+        nodes = list(made) if isinstance(made, (list, tuple)) else [made]
         profile = _start_profile()
         try:
             if spin is not None:
-                spin(node, stopped)
+                spin(nodes[0], stopped)
             else:
                 executor = make_executor()
-                executor.add_node(node)
+                for node in nodes:
+                    executor.add_node(node)
                 while not stopped():
                     executor.spin_once(timeout_sec=0.1)
         finally:
-            _stop_profile(profile, node)
+            _stop_profile(profile, nodes)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

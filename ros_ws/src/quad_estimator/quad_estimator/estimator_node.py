@@ -39,8 +39,8 @@ from .smc import EstimatorGains, LeaderEstimator, predict
 class EstimatorNode(Node):
     """The estimator node; see the module docstring."""
 
-    def __init__(self):
-        super().__init__('estimator_node')
+    def __init__(self, **kwargs):
+        super().__init__('estimator_node', **kwargs)
         p = declare_table(self, ESTIMATOR_PARAMS)
         self.agent = p['agent_id']
         p0, psi0, rate = p['initial_position_m'], p['initial_yaw_rad'], p['rate_hz']

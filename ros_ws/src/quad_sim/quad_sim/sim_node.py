@@ -35,8 +35,8 @@ from .params import SIM_PARAMS, simulator_from_params
 class SimNode(Node):
     """The simulator node; see the module docstring."""
 
-    def __init__(self):
-        super().__init__('sim_node')
+    def __init__(self, **kwargs):
+        super().__init__('sim_node', **kwargs)
         p = declare_table(self, SIM_PARAMS)
         self.sim = simulator_from_params(p, 'parameters')
         self.lockstep = p['lockstep']

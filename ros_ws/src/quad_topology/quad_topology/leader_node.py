@@ -33,8 +33,8 @@ LEADER_PARAMS = (
 class LeaderNode(Node):
     """The virtual leader; see the module docstring."""
 
-    def __init__(self):
-        super().__init__('leader_node')
+    def __init__(self, **kwargs):
+        super().__init__('leader_node', **kwargs)
         p = declare_table(self, LEADER_PARAMS)
         name = p['trajectory']
         try:

@@ -53,8 +53,8 @@ TOPOLOGY_PARAMS = (
 class TopologyNode(Node):
     """The topology manager; see the module docstring."""
 
-    def __init__(self):
-        super().__init__('topology_node')
+    def __init__(self, **kwargs):
+        super().__init__('topology_node', **kwargs)
         p = declare_table(self, TOPOLOGY_PARAMS)
         cfg = load_formation(p['config_file'] or default_config_file(), p['allow_unreachable'])
         self.n, self.period, self.graphs = cfg['n'], cfg['period_s'], cfg['graphs']
