@@ -41,6 +41,13 @@ STOP_ORDER = ('clock', 'controller', 'estimator', 'agent', 'leader', 'topology',
 #: agent hosting its simulator, controller and estimator (:mod:`quad_bringup.group`)
 LAYOUTS = ('per-node', 'per-agent')
 
+#: ticks the formation's clock may run ahead of the slowest acknowledgement
+#: (``lockstep_window_n``); measured in the README's performance section
+LOCKSTEP_WINDOW_N = 10
+
+#: executables that subscribe to /clock themselves (they step on its ticks)
+CLOCK_STEPPED = ('sim_node', 'estimator_node', 'leader_node')
+
 
 @dataclass
 class NodeSpec:
@@ -173,11 +180,31 @@ class GraphSpec:
         return ['# %s (host %s)\n%s' % (n.name, n.host, n.command_line()) for n in self.nodes]
 
 
-def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, files=(), rate_hz=None):
+def clock_subscriptions(nodes):
+    """
+    Return how many /clock subscriptions the nodes make (the clock waits for them to match).
+
+    rclpy's time source subscribes once in every node with ``use_sim_time``; the nodes stepped
+    by /clock (:data:`CLOCK_STEPPED`) subscribe once more.
+
+    :param nodes: NodeSpecs (groups count their members).
+    :returns: int.
+    """
+    n = 0
+    for spec in nodes:
+        for m in spec.members or [spec]:
+            n += int(m.use_sim_time) + int(m.executable in CLOCK_STEPPED)
+    return n
+
+
+def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=(), rate_hz=None,
+           window_n=1):
     params = {'duration_s': float(duration_s), 'real_time_factor': float(rtf),
               'lockstep': bool(lockstep), 'odom_topics': list(odom_topics),
               'wait_for_topics': list(wait),
-              'ack_topics': [names.RECORDER_ACK] if record else ['']}
+              'ack_topics': [names.RECORDER_ACK] if record else [''],
+              'lockstep_window_n': int(window_n),
+              'clock_subscriptions_n': clock_subscriptions(nodes)}
     if rate_hz is not None:
         params = dict({'rate_hz': float(rate_hz)}, **params)
     return NodeSpec('clock', 'quad_sim', 'sim_clock', role='clock', params_files=list(files),
@@ -251,7 +278,7 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
         wait.append(names.RECORDER_READY)
     if observed:
         wait.append(names.HARNESS_READY)
-    nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), files))
+    nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), nodes, files))
     return GraphSpec(scenario, nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      [ns], {'files': files, 'overrides': overrides})
 
@@ -297,7 +324,8 @@ def estimator_params(cfg, i, lockstep=True):
 
 
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
-                    observed=True, extra_estimator_params=None, layout='per-node'):
+                    observed=True, extra_estimator_params=None, layout='per-node',
+                    window_n=LOCKSTEP_WINDOW_N):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -309,6 +337,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param observed: the clock also waits for the harness observer.
     :param extra_estimator_params: extra parameters for every estimator.
     :param layout: one of :data:`LAYOUTS`.
+    :param window_n: the clock's ``lockstep_window_n`` (ticks it may run ahead).
     :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
     :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
@@ -368,6 +397,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         wait.append(names.RECORDER_READY)
     if observed:
         wait.append(names.HARNESS_READY)
-    nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), rate_hz=rate))
+    nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
+                        rate_hz=rate, window_n=window_n))
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      agents, {'cfg': cfg, 'path': cfg_path, 'layout': layout})

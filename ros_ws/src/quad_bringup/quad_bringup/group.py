@@ -1,4 +1,4 @@
-"""
+r"""
 Several nodes in one process: ``ros2 run quad_bringup node_group``.
 
 Used by the ``per-agent`` layout (:func:`quad_bringup.graph.formation_graph`): one process

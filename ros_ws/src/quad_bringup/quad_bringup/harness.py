@@ -31,6 +31,8 @@ started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled th
 """
 
 import os
+import signal
+import threading
 import time
 from dataclasses import dataclass
 
@@ -42,6 +44,10 @@ from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS
 
 from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
+
+
+def _interrupt(signum, _frame):
+    raise KeyboardInterrupt('signal %d' % signum)
 
 
 class GraphError(RuntimeError):
@@ -164,13 +170,32 @@ class Harness:
 
     # -- lifecycle -----------------------------------------------------------------------------
     def __enter__(self):
-        """Start the graph."""
-        self.start()
+        """
+        Start the graph.
+
+        SIGTERM (``timeout``, ``kill``) is turned into KeyboardInterrupt while the graph runs,
+        so the processes are stopped as on Ctrl-C instead of being left running.
+        """
+        self._old_term = None
+        if threading.current_thread() is threading.main_thread():
+            self._old_term = signal.signal(signal.SIGTERM, _interrupt)
+        try:
+            self.start()
+        except BaseException:
+            self.__exit__()
+            raise
         return self
 
     def __exit__(self, *exc):
-        """Stop the graph, also on an exception."""
-        self.stop()
+        """Stop the graph, also on an exception (a further SIGTERM does not cut that short)."""
+        if self._old_term is not None:
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        try:
+            self.stop()
+        finally:
+            if self._old_term is not None:
+                signal.signal(signal.SIGTERM, self._old_term)
+                self._old_term = None
         return False
 
     def _init_context(self):

@@ -4,6 +4,8 @@ Integration: the formation graph as real processes, in its own ROS domain.
 * a short 5-agent run in lock-step: estimates converge, the graph switches, the graph equals
   the offline run; the recorder is killed with SIGKILL mid-run, its bag still reads and the
   report tool turns it into figures;
+* the per-agent layout (an agent's three nodes in one process) flies the same numbers, and its
+  progress monitor reads the recorder's snapshots (one per second, every agent at one stamp);
 * a non-neighbour publishing garbage on its estimate topic changes nothing;
 * a bad formation file stops the topology manager with a message naming the problem.
 """
@@ -75,6 +77,27 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
     for i in range(1, 6):
         text = h.log_text('estimator%d' % i)
         assert 'in-neighbours' in text and 'rejected samples 0' in text
+
+
+def test_per_agent_layout_equals_offline(domain_id, tmp_path):
+    graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent')
+    cfg = graph.config['cfg']
+    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    lines = []
+    with Harness(graph, str(tmp_path), domain_id, obs, progress=False) as h:
+        assert h.ready
+        run = h.run(timeout_s=180.0, on_spin=lambda _: lines.append(obs.errors()))
+        assert run.clock_status == 0, h.log_text('clock')[-2000:]
+        assert set(run.cpu_s) == set(graph.names)
+    stamps = {t for t, _, _ in lines if t is not None}
+    assert stamps and all(t % 1_000_000_000 == 0 for t in stamps)   # snapshots only
+    assert max(stamps) >= 2_000_000_000
+    log = read_bag(str(tmp_path / 'bag'), cfg['n'])
+    assert log['t'][-1] == pytest.approx(3.0)
+    off = run_formation(cfg, 3.0)
+    idx = np.searchsorted(off['t'], log['t'] - 1e-9)
+    assert np.abs(off['p'][idx] - log['p']).max() == 0.0
+    assert np.abs(off['est_p'][idx] - log['est_p']).max() == 0.0
 
 
 def _three_agent_config(tmp_path):

@@ -1,8 +1,11 @@
 """
 QoS profiles of every topic in the workspace, defined once.
 
-* ``/clock``: reliable, keep last 10. The simulators step on every tick, so ticks must not be
-  dropped; a reliable publisher still serves rclpy's best-effort time-source subscription.
+* ``/clock``: reliable, keep last 100. The simulators and estimators step on the ticks and
+  start at the first one they take, so no tick may be dropped, also when the clock runs up to
+  ``lockstep_window_n`` (at most 50) ticks ahead and a reader's queue holds several: a reliable
+  keep-last reader drops its oldest samples once its queue is full. A reliable publisher
+  still serves rclpy's best-effort time-source subscription.
 * State (Odometry) and commands (WrenchStamped): reliable, keep last 100 (1 s at 100 Hz),
   transient local. In lock-step every message carries one control period, so none may be lost:
   the deep history lets a slower observer (a monitor or recorder) keep up with a graph running
@@ -20,7 +23,7 @@ QoS profiles of every topic in the workspace, defined once.
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,

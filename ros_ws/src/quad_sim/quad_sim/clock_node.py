@@ -6,14 +6,20 @@ Publishes rosgraph_msgs/Clock every ``1 / rate_hz`` of simulated time, paced at
 it publishes the next tick only when every topic in ``odom_topics`` has delivered a message
 stamped at the current tick (each simulator's acknowledgement that it has reached it), or
 ``lockstep_wait_s`` of wall time has passed (counted and logged); topics in ``ack_topics``
-(rosgraph_msgs/Clock, e.g. ``/recorder/ack``) must also have reached the tick. A topic that
+(rosgraph_msgs/Clock, e.g. ``/recorder/ack``) must also have reached the tick. With
+``lockstep_window_n`` = W > 1 it may run W - 1 ticks ahead of the slowest acknowledgement: every
+node still waits for its own inputs of each period (commands, references, neighbours'
+samples), so the results are the same, and the nodes of different agents overlap in time
+instead of taking turns. A topic that
 loses its last publisher (its node died), or an ``ack_topics`` entry that misses one wait, is
 no longer waited for, with a warning. So simulated
 results do not depend on machine load: a slow node slows the clock instead of missing control
 periods.
 
-It starts once every topic in ``wait_for_topics`` has a publisher (or ``start_timeout_s``
-passes) and a further ``start_delay_s`` has let discovery settle, logs the measured real-time
+It starts once every topic in ``wait_for_topics`` has a publisher and its /clock publisher has
+matched ``clock_subscriptions_n`` subscriptions (so no node misses the first ticks, which
+matters most when ``lockstep_window_n`` lets several ticks out at once), or ``start_timeout_s``
+passes, then a further ``start_delay_s`` lets discovery settle, logs the measured real-time
 factor every ``report_period_s`` of sim time, and exits by itself after ``duration_s`` of sim
 time (0: never).
 """
@@ -44,12 +50,14 @@ class ClockNode(Node):
         self.odom_topics = p['odom_topics']
         self.ack_topics = [t for t in p['ack_topics'] if t]
         self.wait_topics = [t for t in p['wait_for_topics'] if t]
+        self.readers_n = p['clock_subscriptions_n']
         self.lockstep_wait_s = p['lockstep_wait_s']
         self.start_timeout_s = p['start_timeout_s']
         self.start_delay_s = p['start_delay_s']
         self.duration_s = p['duration_s']
         self.report_s = p['report_period_s']
         self.period_ns = int(round(1e9 / rate))
+        self.window_ns = (p['lockstep_window_n'] - 1) * self.period_ns
         self.pub = self.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)
         self.acked = {}
         # serialized (raw) subscriptions: only the stamp is read, nothing is deserialised
@@ -79,8 +87,9 @@ class ClockNode(Node):
         check = now - self.checked_wall > 0.05      # the graph query is not free: 20 Hz
         if check:
             self.checked_wall = now
+        need = self.tick_ns - self.window_ns
         for topic, v in self.acked.items():
-            if v >= self.tick_ns or topic in self.gone:
+            if v >= need or topic in self.gone:
                 continue
             if check and self.count_publishers(topic) == 0:
                 if topic not in self.gone:
@@ -104,20 +113,24 @@ class ClockNode(Node):
         """
         log = self.get_logger()
         t0 = time.monotonic()
-        while not stopped() and self.wait_topics:
+        while not stopped() and (self.wait_topics or self.readers_n):
             missing = [t for t in self.wait_topics if self.count_publishers(t) == 0]
-            if not missing:
+            readers = self.pub.get_subscription_count()
+            if not missing and readers >= self.readers_n:
                 break
             if time.monotonic() - t0 > self.start_timeout_s:
-                log.warn('starting without publishers on %s' % missing)
+                log.warn('starting without publishers on %s, %d of %d /clock subscriptions '
+                         'matched' % (missing, readers, self.readers_n))
                 break
             executor.spin_once(timeout_sec=0.05)
         t0 = time.monotonic()
         while not stopped() and time.monotonic() - t0 < self.start_delay_s:
             executor.spin_once(timeout_sec=0.05)
-        log.info('clock starts: %.0f Hz, real_time_factor %s, lockstep %s, duration %s s'
+        log.info('clock starts: %.0f Hz, real_time_factor %s, lockstep %s (window %d), '
+                 'duration %s s, %d /clock subscriptions'
                  % (1e9 / self.period_ns, self.rtf or 'max', self.lockstep,
-                    self.duration_s or 'inf'))
+                    self.window_ns // self.period_ns + 1, self.duration_s or 'inf',
+                    self.pub.get_subscription_count()))
         wall0 = time.monotonic()
         last_report = (wall0, 0)
         end_ns = int(round(self.duration_s * 1e9)) if self.duration_s > 0 else None
@@ -132,10 +145,12 @@ class ClockNode(Node):
                 self.late_ticks += 1
                 log.warn('tick %.3f s not acknowledged by %s after %.1f s wall (%d so far)'
                          % (self.tick_ns * 1e-9,
-                            [k for k, v in self.acked.items() if v < self.tick_ns],
+                            [k for k, v in self.acked.items()
+                             if v < self.tick_ns - self.window_ns],
                             self.lockstep_wait_s, self.late_ticks))
                 for topic in self.ack_topics:
-                    if self.acked[topic] < self.tick_ns and topic not in self.gone:
+                    if (self.acked[topic] < self.tick_ns - self.window_ns
+                            and topic not in self.gone):
                         self.gone.add(topic)
                         log.warn('%s missed a tick: no longer waited for' % topic)
             if end_ns is not None and self.tick_ns >= end_ns:

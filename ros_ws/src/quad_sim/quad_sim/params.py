@@ -65,7 +65,13 @@ CLOCK_PARAMS = (
     Param('ack_topics', [''], 'rosgraph_msgs/Clock topics that acknowledge ticks too '
           '(e.g. a recorder in lock-step)'),
     Param('wait_for_topics', [''], 'topics that need a publisher before the clock starts'),
+    Param('clock_subscriptions_n', 0, '/clock subscriptions that must match before the first '
+          'tick (each node with use_sim_time has one, a node stepped by /clock one more)',
+          lo=0),
     Param('lockstep_wait_s', 2.0, 'longest wall wait for acknowledgements (s)', lo=0.0),
+    Param('lockstep_window_n', 1, 'ticks the clock may run ahead of the slowest '
+          'acknowledgement (1: wait for each tick); the nodes keep their own lock-step on '
+          'their inputs, so results do not change', lo=1, hi=50),
     Param('start_timeout_s', 60.0, 'longest wall wait for wait_for_topics (s)', lo=0.0),
     Param('start_delay_s', 1.0, 'wall time between finding those publishers and the first '
           'tick, so that discovery settles (s)', lo=0.0),
