@@ -29,6 +29,7 @@ setup(
         'benchmark = quad_bringup.benchmark:main',
         'bench_relay = quad_bringup.benchmark:relay_main',
         'node_group = quad_bringup.group:main',
+        'bench_agent_relay = quad_bringup.relay:main',
         'formation_flight = quad_bringup.formation_flight:main',
         'report = quad_bringup.formation_report:main',
         'chapter3 = quad_bringup.chapter3:main',

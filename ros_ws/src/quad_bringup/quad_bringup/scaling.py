@@ -1,0 +1,288 @@
+"""
+Scaling benchmark: ``scripts/benchmark.sh --scaling`` (a table, never a test).
+
+For each number of agents N (default 1, 2, 5, 8, 12, 16) it generates a formation file
+(:func:`scaling_config`: the default file's gains and vehicle, offsets on a regular polygon of
+radius 1.5 m, two switching digraphs that are trees rooted at the leader, so the leader reaches
+everyone in each) and, for each process layout, flies:
+
+* the formation graph (lock-step, clock at full speed, recorder on);
+* the same graph with every simulator, controller and estimator replaced by a relay
+  (:mod:`quad_bringup.relay`): same topics, types, rates and lock-step waits, no computation,
+  i.e. the transport's own limit on this machine;
+
+and the offline lock-step runner on the same file. Per run: real-time factor, CPU per node
+kind (percent of one core), message deliveries per second of wall time (each message counted
+once per matched subscription), DDS participants (one per process in Jazzy, the harness
+included) and wall time to discovery (start of the processes to the first tick). Prints the
+table, writes ``benchmark.json`` and ``scaling.png`` in ``--out``.
+"""
+
+import argparse
+import json
+import math
+import os
+import time
+
+import yaml
+
+from quad_core import names
+from quad_offline.lockstep import run_formation
+from quad_recorder.bag import bag_topics
+
+from .graph import LAYOUTS, NodeSpec, formation_graph
+from .harness import Harness
+from .observers import FormationObserver
+from .scenario import default_formation_file, formation_config
+
+DEFAULT_AGENTS = (1, 2, 5, 8, 12, 16)
+
+
+def tree_graphs(n):
+    """
+    Return two n x (n + 1) adjacency matrices (column 0 the leader): binary trees at the leader.
+
+    The first has parent(i) = i // 2 (agent 1 hears the leader); the second is the same tree
+    over the agents in reverse order (agent n hears the leader).
+
+    :param n: number of agents.
+    :returns: list of two nested lists.
+    """
+    g1 = [[0] * (n + 1) for _ in range(n)]
+    g2 = [[0] * (n + 1) for _ in range(n)]
+    for i in range(1, n + 1):
+        g1[i - 1][i // 2] = 1
+        r = n + 1 - i                    # reversed numbering: node r plays i
+        parent = i // 2
+        g2[r - 1][0 if parent == 0 else n + 1 - parent] = 1
+    return [g1, g2]
+
+
+def scaling_config(n, path, base=None):
+    """
+    Write an n-agent formation file derived from the default one.
+
+    :param n: number of agents.
+    :param path: output YAML.
+    :param base: formation file to start from (default: the installed one).
+    :returns: path.
+    """
+    with open(base or default_formation_file()) as f:
+        doc = yaml.safe_load(f)
+    p0 = doc['agents']['initial_position_m']
+    psi0 = doc['agents']['initial_yaw_rad']
+    e0 = doc['initial_estimates']['position_m']
+    epsi = doc['initial_estimates']['yaw_rad']
+    k = len(p0)
+    doc['n'] = n
+    doc['graphs'] = tree_graphs(n)
+    doc['agents']['offsets_m'] = [[round(1.5 * math.cos(2 * math.pi * i / n), 4),
+                                   round(1.5 * math.sin(2 * math.pi * i / n), 4), 0.0]
+                                  for i in range(n)]
+    doc['agents']['initial_position_m'] = [[p0[i % k][0], p0[i % k][1],
+                                            p0[i % k][2] + 0.1 * (i // k)] for i in range(n)]
+    doc['agents']['initial_yaw_rad'] = [psi0[i % k] for i in range(n)]
+    doc['initial_estimates']['position_m'] = [e0[i % k] for i in range(n)]
+    doc['initial_estimates']['yaw_rad'] = [epsi[i % k] for i in range(n)]
+    with open(path, 'w') as f:
+        yaml.safe_dump(doc, f, default_flow_style=None, sort_keys=False)
+    return path
+
+
+def relay_graph(graph):
+    """
+    Return the graph with every simulator, controller and estimator replaced by a relay.
+
+    :param graph: a formation GraphSpec.
+    :returns: GraphSpec (the same object, modified).
+    """
+    cfg = graph.config['cfg']
+    first = cfg['graphs'][0]
+
+    def relay(spec):
+        mode = {'sim_node': 'sim', 'controller_node': 'controller',
+                'estimator_node': 'estimator'}[spec.executable]
+        params = {'mode': mode, 'rate_hz': float(cfg['estimator_rate_hz'])}
+        if mode == 'estimator':
+            i = spec.agent
+            params['neighbours'] = [j for j in range(cfg['n'] + 1) if first[i - 1][j] > 0]
+        return NodeSpec(spec.name, 'quad_bringup', 'bench_agent_relay', role=spec.role,
+                        namespace=spec.namespace, agent=spec.agent, params=params,
+                        remaps=dict(spec.remaps))
+    for spec in graph.nodes:
+        if spec.members:
+            spec.members = [relay(m) for m in spec.members]
+    graph.nodes = [relay(s) if s.executable in ('sim_node', 'controller_node',
+                                                'estimator_node') else s
+                   for s in graph.nodes]
+    return graph
+
+
+def fly(graph, run_dir, domain_id, timeout_s=900.0):
+    """
+    Run a formation graph and measure it.
+
+    :param graph: GraphSpec (with a recorder).
+    :param run_dir: run folder.
+    :param domain_id: ROS domain.
+    :param timeout_s: longest wall time of the flight.
+    :returns: dict of figures.
+    """
+    cfg = graph.config['cfg']
+    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    subs = {}
+    first_tick = []
+    t0 = time.monotonic()
+    half = int(graph.duration_s * 0.5e9)
+
+    def on_spin(h):
+        if not first_tick and obs.t_ns is not None:
+            first_tick.append(time.monotonic() - t0)
+        if not subs and (obs.t_ns or 0) >= half:
+            for topic, _ in h.node.get_topic_names_and_types():
+                subs[topic] = h.node.count_subscribers(topic)
+    with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
+        run = h.run(timeout_s=timeout_s, on_spin=on_spin)
+    rate = float(cfg['estimator_rate_hz'])
+    counts = bag_topics(os.path.join(run_dir, 'bag'))
+    per_sim_s = 0.0
+    for topic, n_subs in subs.items():
+        if topic in counts:
+            r = counts[topic] / graph.duration_s
+        elif topic in (names.CLOCK, names.RECORDER_ACK):
+            r = rate
+        elif topic.startswith(names.SNAPSHOT_PREFIX):
+            r = 1.0 / obs.progress_period_s
+        else:
+            r = 0.0
+        per_sim_s += r * n_subs
+    kinds = {}
+    for spec in graph.nodes:
+        kinds.setdefault(spec.role, 0.0)
+        kinds[spec.role] += run.cpu_pct().get(spec.name, 0.0)
+    kinds['harness'] = run.harness_cpu_pct or 0.0
+    return {'real_time_factor': run.real_time_factor, 'wall_s': run.wall_s,
+            'completed': run.clock_status == 0,
+            'cpu_pct_by_kind': {k: round(v, 1) for k, v in kinds.items()},
+            'cpu_pct_total': round(sum(kinds.values()), 1),
+            'deliveries_per_tick': round(per_sim_s / rate, 1),
+            'deliveries_per_wall_s': round(per_sim_s * run.real_time_factor, 0),
+            'dds_participants': len(graph.nodes) + 1,
+            'discovery_wall_s': round(first_tick[0], 2) if first_tick else None}
+
+
+def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
+    """
+    Run the whole benchmark; return the result rows.
+
+    :param agents: numbers of agents.
+    :param layouts: process layouts.
+    :param duration_s: sim seconds of each flight.
+    :param out: output folder.
+    :param domain_id: ROS domain (each run uses it in turn).
+    :param relay: also fly the relay stand-ins.
+    :returns: list of dicts.
+    """
+    rows = []
+    os.makedirs(out, exist_ok=True)
+    for n in agents:
+        path = scaling_config(n, os.path.join(out, 'formation_%d.yaml' % n))
+        cfg = formation_config(path)
+        t = time.perf_counter()
+        run_formation(cfg, duration_s)
+        rows.append({'agents': n, 'kind': 'offline', 'layout': '-',
+                     'real_time_factor': duration_s / (time.perf_counter() - t)})
+        print(_line(rows[-1]), flush=True)
+        for layout in layouts:
+            for kind in (('graph', 'relay') if relay else ('graph',)):
+                run_dir = os.path.join(out, '%s-%s-%d' % (kind, layout, n))
+                graph = formation_graph(path, duration_s, 0.0,
+                                        bag_dir=os.path.join(run_dir, 'bag'), layout=layout)
+                if kind == 'relay':
+                    relay_graph(graph)
+                row = {'agents': n, 'kind': kind, 'layout': layout}
+                row.update(fly(graph, run_dir, domain_id))
+                rows.append(row)
+                print(_line(row), flush=True)
+    return rows
+
+
+HEADER = ('%-3s %-8s %-9s %6s %7s %6s %7s %5s %6s  %s'
+          % ('N', 'kind', 'layout', 'RTF', 'CPU%', 'msg/t', 'msg/s', 'DDS', 'disc', 'CPU % by kind'))
+
+
+def _line(r):
+    if r['kind'] == 'offline':
+        return '%-3d %-8s %-9s %6.2f' % (r['agents'], r['kind'], r['layout'],
+                                         r['real_time_factor'])
+    return '%-3d %-8s %-9s %6.2f %7.0f %6.0f %7.0f %5d %6s  %s' % (
+        r['agents'], r['kind'], r['layout'], r['real_time_factor'], r['cpu_pct_total'],
+        r['deliveries_per_tick'], r['deliveries_per_wall_s'], r['dds_participants'],
+        '%.1f' % r['discovery_wall_s'] if r['discovery_wall_s'] is not None else '-',
+        ' '.join('%s %.0f' % kv for kv in sorted(r['cpu_pct_by_kind'].items())))
+
+
+def plot(rows, path):
+    """
+    Write the real-time factor and deliveries per second over N.
+
+    :param rows: result rows.
+    :param path: PNG path.
+    """
+    from .plotting import plt
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    keys = sorted({(r['kind'], r['layout']) for r in rows})
+    for kind, layout in keys:
+        sel = sorted((r for r in rows if (r['kind'], r['layout']) == (kind, layout)),
+                     key=lambda r: r['agents'])
+        label = kind if kind == 'offline' else '%s, %s' % (kind, layout)
+        a1.plot([r['agents'] for r in sel], [r['real_time_factor'] for r in sel], 'o-',
+                label=label)
+        if kind != 'offline':
+            a2.plot([r['agents'] for r in sel], [r['deliveries_per_wall_s'] for r in sel],
+                    'o-', label=label)
+    a1.axhline(1.0, color='k', lw=0.8, ls=':')
+    a1.set_yscale('log')
+    a1.set_xlabel('agents')
+    a1.set_ylabel('real-time factor (lock-step, clock at full speed)')
+    a2.set_xlabel('agents')
+    a2.set_ylabel('message deliveries per wall second')
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    """Entry point of ``benchmark --scaling``."""
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    ap.add_argument('--scaling', action='store_true')
+    ap.add_argument('--agents', default=','.join(str(n) for n in DEFAULT_AGENTS),
+                    help='comma-separated numbers of agents')
+    ap.add_argument('--layouts', default=','.join(LAYOUTS))
+    ap.add_argument('--duration', type=float, default=10.0, help='sim seconds per flight')
+    ap.add_argument('--no-relay', action='store_true', help='skip the relay stand-ins')
+    ap.add_argument('--domain-id', type=int, default=77)
+    ap.add_argument('--out', default=None,
+                    help='output folder (default runs/benchmark-<time>)')
+    a = ap.parse_args(argv)
+    out = a.out or os.path.join('runs', 'benchmark-' + time.strftime('%Y%m%d-%H%M%S'))
+    agents = [int(x) for x in a.agents.split(',') if x]
+    layouts = [x for x in a.layouts.split(',') if x]
+    print('scaling benchmark: %s agents, layouts %s, %.0f s of sim time each; %s, %d cores'
+          % (agents, layouts, a.duration, time.strftime('%Y-%m-%d'), os.cpu_count()))
+    print(HEADER)
+    rows = run_scaling(agents, layouts, a.duration, out, a.domain_id, relay=not a.no_relay)
+    meta = {'date': time.strftime('%Y-%m-%d %H:%M'), 'cpus': os.cpu_count(),
+            'machine': ' '.join(os.uname()), 'duration_s': a.duration}
+    with open(os.path.join(out, 'benchmark.json'), 'w') as f:
+        json.dump({'meta': meta, 'rows': rows}, f, indent=2)
+    plot(rows, os.path.join(out, 'scaling.png'))
+    print('\n' + HEADER)
+    for r in rows:
+        print(_line(r))
+    print('written: %s, %s' % (os.path.join(out, 'benchmark.json'),
+                               os.path.join(out, 'scaling.png')))
+    return 0
