@@ -208,7 +208,8 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
 
 
 HEADER = ('%-3s %-8s %-9s %6s %7s %6s %7s %5s %6s  %s'
-          % ('N', 'kind', 'layout', 'RTF', 'CPU%', 'msg/t', 'msg/s', 'DDS', 'disc', 'CPU % by kind'))
+          % ('N', 'kind', 'layout', 'RTF', 'CPU%', 'msg/t', 'msg/s', 'DDS', 'disc',
+             'CPU % by kind'))
 
 
 def _line(r):
