@@ -157,7 +157,8 @@ class Harness:
         if domain_id is None:
             domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
         self.domain_id = domain_id
-        self.env = isolated_env(domain_id)
+        self.env = isolated_env(domain_id, participants=len(graph.nodes) + 1,
+                                profile_dir=os.path.join(run_dir, 'logs'))
         self.observer = observer or Observer()
         self.progress_enabled = progress
         self.ready_timeout_s = ready_timeout_s
@@ -202,7 +203,9 @@ class Harness:
         self.context = rclpy.context.Context()
         key = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
         before = os.environ.get(key)
-        os.environ[key] = self.env[key]     # rcl reads the discovery range at init
+        # rcl reads the range at init; the harness's own participant is created before the
+        # graph's and so gets a low participant id, which every process announces itself to
+        os.environ[key] = 'LOCALHOST'
         try:
             rclpy.init(context=self.context, domain_id=self.domain_id)
         finally:

@@ -94,17 +94,75 @@ def format_param(v):
     return str(v)
 
 
-def isolated_env(domain_id, base=None):
+#: rmw_fastrtps's ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` announces a participant to the
+#: first 32 participant ports of 127.0.0.1 only (its UDP ``maxInitialPeersRange``), so on one
+#: host two participants beyond the 32nd never discover each other. A graph with more
+#: processes than this (with room for a ``ros2`` CLI tool and its daemon) gets
+#: :data:`LOCALHOST_PROFILE` instead.
+LOCALHOST_PARTICIPANTS_MAX = 28
+
+#: a Fast DDS profile equal to rmw_fastrtps's LOCALHOST set-up (shared memory, UDP on
+#: 127.0.0.1 only, unicast discovery, no multicast) but announcing to 120 participant ports
+LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>quad_shm</transport_id>
+      <type>SHM</type>
+    </transport_descriptor>
+    <transport_descriptor>
+      <transport_id>quad_udp_localhost</transport_id>
+      <type>UDPv4</type>
+      <maxInitialPeersRange>120</maxInitialPeersRange>
+      <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="quad_localhost" is_default_profile="true">
+    <rtps>
+      <useBuiltinTransports>false</useBuiltinTransports>
+      <userTransports>
+        <transport_id>quad_shm</transport_id>
+        <transport_id>quad_udp_localhost</transport_id>
+      </userTransports>
+      <builtin>
+        <metatrafficUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+    </rtps>
+  </participant>
+</profiles>
+"""
+
+
+def isolated_env(domain_id, base=None, participants=0, profile_dir=None):
     """
     Return an environment for a graph in its own ROS domain, discovery kept to this host.
 
+    Up to :data:`LOCALHOST_PARTICIPANTS_MAX` participants: ``ROS_AUTOMATIC_DISCOVERY_RANGE=
+    LOCALHOST``. More: the same localhost-only discovery from :data:`LOCALHOST_PROFILE`,
+    written to ``profile_dir`` (``FASTRTPS_DEFAULT_PROFILES_FILE``, range ``SYSTEM_DEFAULT`` so
+    that rmw_fastrtps leaves it as it is).
+
     :param domain_id: ROS_DOMAIN_ID.
     :param base: environment to start from (default: this process's).
+    :param participants: DDS participants the graph will have (one per process).
+    :param profile_dir: folder for the profile of a large graph.
     :returns: dict.
     """
     env = dict(os.environ if base is None else base)
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    if participants > LOCALHOST_PARTICIPANTS_MAX:
+        os.makedirs(profile_dir, exist_ok=True)
+        path = os.path.join(profile_dir, 'fastdds_localhost.xml')
+        with open(path, 'w') as f:
+            f.write(LOCALHOST_PROFILE)
+        env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = os.path.abspath(path)
     env['PYTHONUNBUFFERED'] = '1'
 
     env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')

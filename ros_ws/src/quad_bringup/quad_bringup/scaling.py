@@ -24,12 +24,14 @@ import math
 import os
 import time
 
+import numpy as np
 import yaml
 
 from quad_core import names
 from quad_offline.lockstep import run_formation
 from quad_recorder.bag import bag_topics
 
+from .formation_report import read_bag
 from .graph import LAYOUTS, NodeSpec, formation_graph
 from .harness import Harness
 from .observers import FormationObserver
@@ -118,7 +120,7 @@ def relay_graph(graph):
     return graph
 
 
-def fly(graph, run_dir, domain_id, timeout_s=900.0):
+def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
     """
     Run a formation graph and measure it.
 
@@ -126,6 +128,8 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0):
     :param run_dir: run folder.
     :param domain_id: ROS domain.
     :param timeout_s: longest wall time of the flight.
+    :param offline: the offline run of the same file (:func:`run_formation`), to compare the
+        recorded positions with (None: no comparison).
     :returns: dict of figures.
     """
     cfg = graph.config['cfg']
@@ -161,7 +165,13 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0):
         kinds.setdefault(spec.role, 0.0)
         kinds[spec.role] += run.cpu_pct().get(spec.name, 0.0)
     kinds['harness'] = run.harness_cpu_pct or 0.0
-    return {'real_time_factor': run.real_time_factor, 'wall_s': run.wall_s,
+    diff = None
+    if offline is not None:
+        log = read_bag(os.path.join(run_dir, 'bag'), cfg['n'])
+        idx = np.searchsorted(offline['t'], log['t'] - 1e-9)
+        diff = float(np.abs(offline['p'][idx] - log['p']).max())
+    return {'max_graph_vs_offline_position_m': diff, 'subscriptions': subs,
+            'real_time_factor': run.real_time_factor, 'wall_s': run.wall_s,
             'completed': run.clock_status == 0,
             'cpu_pct_by_kind': {k: round(v, 1) for k, v in kinds.items()},
             'cpu_pct_total': round(sum(kinds.values()), 1),
@@ -189,7 +199,7 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
         path = scaling_config(n, os.path.join(out, 'formation_%d.yaml' % n))
         cfg = formation_config(path)
         t = time.perf_counter()
-        run_formation(cfg, duration_s)
+        offline = run_formation(cfg, duration_s)
         rows.append({'agents': n, 'kind': 'offline', 'layout': '-',
                      'real_time_factor': duration_s / (time.perf_counter() - t)})
         print(_line(rows[-1]), flush=True)
@@ -201,14 +211,15 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
                 if kind == 'relay':
                     relay_graph(graph)
                 row = {'agents': n, 'kind': kind, 'layout': layout}
-                row.update(fly(graph, run_dir, domain_id))
+                row.update(fly(graph, run_dir, domain_id,
+                               offline=offline if kind == 'graph' else None))
                 rows.append(row)
                 print(_line(row), flush=True)
     return rows
 
 
-HEADER = ('%-3s %-8s %-9s %6s %7s %6s %7s %5s %6s  %s'
-          % ('N', 'kind', 'layout', 'RTF', 'CPU%', 'msg/t', 'msg/s', 'DDS', 'disc',
+HEADER = ('%-3s %-8s %-9s %6s %7s %6s %7s %5s %6s %8s  %s'
+          % ('N', 'kind', 'layout', 'RTF', 'CPU%', 'msg/t', 'msg/s', 'DDS', 'disc', '=offl m',
              'CPU % by kind'))
 
 
@@ -216,10 +227,12 @@ def _line(r):
     if r['kind'] == 'offline':
         return '%-3d %-8s %-9s %6.2f' % (r['agents'], r['kind'], r['layout'],
                                          r['real_time_factor'])
-    return '%-3d %-8s %-9s %6.2f %7.0f %6.0f %7.0f %5d %6s  %s' % (
+    diff = r['max_graph_vs_offline_position_m']
+    return '%-3d %-8s %-9s %6.2f %7.0f %6.0f %7.0f %5d %6s %8s  %s' % (
         r['agents'], r['kind'], r['layout'], r['real_time_factor'], r['cpu_pct_total'],
         r['deliveries_per_tick'], r['deliveries_per_wall_s'], r['dds_participants'],
         '%.1f' % r['discovery_wall_s'] if r['discovery_wall_s'] is not None else '-',
+        '-' if diff is None else '%.2g' % diff,
         ' '.join('%s %.0f' % kv for kv in sorted(r['cpu_pct_by_kind'].items())))
 
 
