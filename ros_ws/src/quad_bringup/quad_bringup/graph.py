@@ -203,6 +203,7 @@ def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=()
               'lockstep': bool(lockstep), 'odom_topics': list(odom_topics),
               'wait_for_topics': list(wait),
               'ack_topics': [names.RECORDER_ACK] if record else [''],
+              'odom_acked_by': names.RECORDER_ACK if record else '',
               'lockstep_window_n': int(window_n),
               'clock_subscriptions_n': clock_subscriptions(nodes)}
     if rate_hz is not None:

@@ -246,15 +246,16 @@ def plot(rows, path):
     from .plotting import plt
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     keys = sorted({(r['kind'], r['layout']) for r in rows})
-    for kind, layout in keys:
+    for n, (kind, layout) in enumerate(keys):
+        color = 'C%d' % n       # one colour per series in both panels
         sel = sorted((r for r in rows if (r['kind'], r['layout']) == (kind, layout)),
                      key=lambda r: r['agents'])
         label = kind if kind == 'offline' else '%s, %s' % (kind, layout)
         a1.plot([r['agents'] for r in sel], [r['real_time_factor'] for r in sel], 'o-',
-                label=label)
+                color=color, label=label)
         if kind != 'offline':
             a2.plot([r['agents'] for r in sel], [r['deliveries_per_wall_s'] for r in sel],
-                    'o-', label=label)
+                    'o-', color=color, label=label)
     a1.axhline(1.0, color='k', lw=0.8, ls=':')
     a1.set_yscale('log')
     a1.set_xlabel('agents')

@@ -1,10 +1,18 @@
-"""The process layouts and the clock's start protocol, from the graph description (no ROS)."""
+"""Process layouts, the clock's start protocol, scaling configs and large-graph discovery."""
 
+import os
+from xml.etree import ElementTree
+
+import numpy as np
 import pytest
 
 from quad_bringup.graph import clock_subscriptions, formation_graph
 from quad_bringup.group import NODE_CLASSES, split_groups
+from quad_bringup.procs import LOCALHOST_PARTICIPANTS_MAX, isolated_env
+from quad_bringup.scaling import scaling_config
+from quad_bringup.scenario import formation_config
 from quad_core.config import ConfigError
+from quad_topology.graphs import depth, unreachable_agents
 
 pytestmark = pytest.mark.unit
 
@@ -54,3 +62,28 @@ def test_layout_and_group_arguments_are_checked():
     with pytest.raises(ConfigError, match='at least one'):
         split_groups([])
     assert set(NODE_CLASSES) >= {'sim_node', 'controller_node', 'estimator_node'}
+
+
+@pytest.mark.parametrize('n', [1, 2, 5, 8, 12, 16])
+def test_scaling_configs_load_and_the_leader_reaches_everyone(tmp_path, n):
+    path = scaling_config(n, str(tmp_path / 'f.yaml'))
+    cfg = formation_config(path)          # the one formation parser: every key checked
+    assert cfg['n'] == n and len(cfg['graphs']) == 2
+    for a in cfg['graphs']:
+        assert unreachable_agents(a) == []
+        assert depth(a).max() <= n.bit_length()   # trees: about log2(n) hops from the leader
+    radii = np.linalg.norm(np.asarray(cfg['offsets'])[:, :2], axis=1)
+    assert np.allclose(radii, 1.5, atol=1e-3)
+
+
+def test_large_graphs_get_the_wider_localhost_profile(tmp_path):
+    small = isolated_env(30, participants=LOCALHOST_PARTICIPANTS_MAX, profile_dir=str(tmp_path))
+    assert small['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    assert 'FASTRTPS_DEFAULT_PROFILES_FILE' not in small or \
+        small['FASTRTPS_DEFAULT_PROFILES_FILE'] == os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+    large = isolated_env(30, participants=53, profile_dir=str(tmp_path))
+    assert large['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SYSTEM_DEFAULT'
+    root = ElementTree.parse(large['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
+    text = ElementTree.tostring(root, encoding='unicode')
+    assert '<ns0:maxInitialPeersRange>120<' in text and '127.0.0.1' in text
+    assert 'multicast' not in text.lower()

@@ -23,11 +23,19 @@ cited result (Cao and Ren, IEEE TAC 2012) gives convergence in finite time witho
 constant, and the project measures it.
 """
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from quad_core.trajectories import INFORMATION, RefSample
+
+try:
+    from ._smc import step as _smc_c        # the C kernel of _step_thesis (see _smc.c)
+except ImportError:                         # not built: the Python reference
+    _smc_c = None
+if os.environ.get('QUAD_PURE_PYTHON'):
+    _smc_c = None
 
 
 def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
@@ -324,7 +332,31 @@ class LeaderEstimator:
 
     def _step_thesis(self, period, substeps, neighbours):
         """
-        Advance one period of (4.7) and (4.10) only, in plain floats.
+        Advance one period of (4.7) and (4.10) only.
+
+        By the C kernel ``quad_estimator._smc`` (built with the package: the arithmetic of
+        :meth:`_step_thesis_python` operation for operation, equal to the bit) when it is
+        present and ``QUAD_PURE_PYTHON`` is unset, else by that reference.
+        """
+        if _smc_c is None:
+            self._step_thesis_python(period, substeps, neighbours)
+            return
+        g, e = self.g, self.est
+        h = period / substeps
+        flat = []
+        for w, r in neighbours:
+            flat += (float(w), float(r.p[0]), float(r.p[1]), float(r.p[2]), float(r.v[0]),
+                     float(r.v[1]), float(r.v[2]), float(r.a[0]), float(r.a[1]),
+                     float(r.a[2]), float(r.psi), float(r.psi_d1), float(r.psi_d2))
+        out = _smc_c(flat, float(e.p[0]), float(e.p[1]), float(e.p[2]), float(e.v[0]),
+                     float(e.v[1]), float(e.v[2]), float(e.psi), float(e.psi_d1), h,
+                     int(substeps), g.alpha1, h * g.beta1, g.alpha2, h * g.beta2)
+        self.est = RefSample(np.array(out[:3]), np.array(out[3:6]), e.a, e.j, e.s, out[6],
+                             out[7], e.psi_d2)
+
+    def _step_thesis_python(self, period, substeps, neighbours):
+        """
+        Advance one period of (4.7) and (4.10) only, in plain floats (the kernel's reference).
 
         The same arithmetic as the general loop of :meth:`step` (the neighbours extrapolated
         by :func:`predict`, the disagreements summed in neighbour order, component-wise sign,

@@ -5,10 +5,13 @@ Networks of estimators on switching digraphs are tested in quad_offline, which r
 """
 
 
+import os
+
 import numpy as np
 import pytest
 
 from quad_core.trajectories import make_trajectory
+from quad_estimator import smc
 from quad_estimator.smc import EstimatorGains, LeaderEstimator
 
 LEADER = make_trajectory('formation_leader')
@@ -36,3 +39,24 @@ def test_leader_estimator_feed_forward_channels_converge():
     assert abs(got.psi - ref.psi) < 0.01
     with pytest.raises(ValueError, match='beta_snap'):
         LeaderEstimator([0, 0, 0], 0.0, EstimatorGains(beta_snap=0.0))
+
+
+def test_thesis_kernel_is_built_and_equals_the_python_reference_to_the_bit():
+    assert smc._smc_c is not None or os.environ.get('QUAD_PURE_PYTHON'), \
+        'the C kernel quad_estimator._smc was not built (colcon build of quad_estimator)'
+    rng = np.random.default_rng(3)
+    traj = make_trajectory('formation_leader')
+    for trial in range(300):
+        gains = EstimatorGains(alpha1=3.0, beta1=6.0, alpha2=2.0, beta2=0.5)
+        start = rng.normal(size=3)
+        fast = LeaderEstimator(start, 0.3, gains, information='thesis')
+        ref = LeaderEstimator(start, 0.3, gains, information='thesis')
+        for k in range(20):
+            t = 0.01 * (20 * trial + k)
+            nb = [(float(rng.integers(1, 3)), traj.sample(t + 0.01 * j))
+                  for j in range(int(rng.integers(0, 4)))]
+            fast._step_thesis(0.01, 10, nb)
+            ref._step_thesis_python(0.01, 10, nb)
+            a, b = fast.estimate(), ref.estimate()
+            assert np.array_equal(a.p, b.p) and np.array_equal(a.v, b.v)
+            assert a.psi == b.psi and a.psi_d1 == b.psi_d1

@@ -6,7 +6,10 @@ Publishes rosgraph_msgs/Clock every ``1 / rate_hz`` of simulated time, paced at
 it publishes the next tick only when every topic in ``odom_topics`` has delivered a message
 stamped at the current tick (each simulator's acknowledgement that it has reached it), or
 ``lockstep_wait_s`` of wall time has passed (counted and logged); topics in ``ack_topics``
-(rosgraph_msgs/Clock, e.g. ``/recorder/ack``) must also have reached the tick. With
+(rosgraph_msgs/Clock, e.g. ``/recorder/ack``) must also have reached the tick. A recorder
+that reads the odometry stamps anyway can acknowledge them on the clock's behalf
+(``odom_acked_by``): the clock then takes no odometry at all until that acknowledgement is gone,
+and subscribes to the odometry itself from then on. With
 ``lockstep_window_n`` = W > 1 it may run W - 1 ticks ahead of the slowest acknowledgement: every
 node still waits for its own inputs of each period (commands, references, neighbours'
 samples), so the results are the same, and the nodes of different agents overlap in time
@@ -32,7 +35,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core.msgs import header_stamp_ns, ns_to_stamp
 from quad_core import names
-from quad_core.node_utils import declare_table, make_executor, run_node
+from quad_core.node_utils import ConfigError, declare_table, make_executor, run_node
 from quad_core.qos import CLOCK_QOS, STATE_QOS
 
 from .params import CLOCK_PARAMS
@@ -60,10 +63,12 @@ class ClockNode(Node):
         self.window_ns = (p['lockstep_window_n'] - 1) * self.period_ns
         self.pub = self.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)
         self.acked = {}
-        # serialized (raw) subscriptions: only the stamp is read, nothing is deserialised
-        for topic in self.odom_topics:
-            self.acked[topic] = -1
-            self.create_subscription(Odometry, topic, self._ack_cb(topic), STATE_QOS, raw=True)
+        self.delegate = p['odom_acked_by'] or None
+        if self.delegate is not None and self.delegate not in self.ack_topics:
+            raise ConfigError('parameter odom_acked_by must be one of ack_topics (got %r)'
+                              % self.delegate)
+        if self.delegate is None:
+            self._subscribe_odom()
         for topic in self.ack_topics:
             self.acked[topic] = -1
             self.create_subscription(ClockMsg, topic, self._ack_cb(topic), STATE_QOS, raw=True)
@@ -72,6 +77,21 @@ class ClockNode(Node):
         self.gone = set()
         self.tick_ns = 0
         self.msg = ClockMsg()
+
+    def _subscribe_odom(self):
+        # serialized (raw) subscriptions: only the stamp is read, nothing is deserialised;
+        # transient local, so subscribing late still delivers the recent stamps
+        for topic in self.odom_topics:
+            self.acked[topic] = -1
+            self.create_subscription(Odometry, topic, self._ack_cb(topic), STATE_QOS, raw=True)
+
+    def _gone(self, topic):
+        self.gone.add(topic)
+        if topic == self.delegate:
+            self.delegate = None
+            self.get_logger().warn('%s no longer acknowledges the odometry: the clock reads %s '
+                                   'itself' % (topic, self.odom_topics))
+            self._subscribe_odom()
 
     def _ack_cb(self, topic):
         acked = self.acked
@@ -88,12 +108,12 @@ class ClockNode(Node):
         if check:
             self.checked_wall = now
         need = self.tick_ns - self.window_ns
-        for topic, v in self.acked.items():
+        for topic, v in list(self.acked.items()):
             if v >= need or topic in self.gone:
                 continue
             if check and self.count_publishers(topic) == 0:
                 if topic not in self.gone:
-                    self.gone.add(topic)
+                    self._gone(topic)
                     self.get_logger().warn('%s has no publisher any more: not waiting for it'
                                            % topic)
                 continue
@@ -151,7 +171,7 @@ class ClockNode(Node):
                 for topic in self.ack_topics:
                     if (self.acked[topic] < self.tick_ns - self.window_ns
                             and topic not in self.gone):
-                        self.gone.add(topic)
+                        self._gone(topic)
                         log.warn('%s missed a tick: no longer waited for' % topic)
             if end_ns is not None and self.tick_ns >= end_ns:
                 break

@@ -17,12 +17,20 @@ a given time, then +D.
 """
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
+
+try:
+    from ._rk4 import rk4 as _rk4_c          # the C kernel of rk4_step (see _rk4.c)
+except ImportError:                         # not built: the Python reference
+    _rk4_c = None
+if os.environ.get('QUAD_PURE_PYTHON'):
+    _rk4_c = None
 
 __all__ = ['GRAVITY', 'QuadState', 'QuadSimulator', 'VehicleParams', 'FailsafeParams',
            'DisturbanceParams', 'DISTURBANCE_PROFILES', 'CommandStats', 'derivative',
@@ -152,7 +160,33 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
     """
     Advance the state by one classical Runge-Kutta step, inputs held over the step.
 
-    The quaternion is renormalised after the step.
+    The quaternion is renormalised after the step. Computed by the C kernel ``quad_sim._rk4``
+    (built with the package: the same operations in the same order, equal to the bit, about
+    ten times faster) when it is present and ``QUAD_PURE_PYTHON`` is unset, else by
+    :func:`rk4_step_python`, the reference.
+
+    :param x: state 13-vector.
+    :param dt: step in s.
+    :param thrust: thrust (N).
+    :param tau: torque (N m).
+    :param mass: mass (kg).
+    :param inertia: diagonal inertia.
+    :param d1: force disturbance per unit mass.
+    :param d2: torque disturbance.
+    :returns: new state 13-vector.
+    """
+    if _rk4_c is not None:
+        j, e1, e2 = inertia, d1, d2
+        return np.array(_rk4_c(x, float(dt), float(thrust), float(tau[0]), float(tau[1]),
+                               float(tau[2]), float(mass), float(j[0]), float(j[1]),
+                               float(j[2]), float(e1[0]), float(e1[1]), float(e1[2]),
+                               float(e2[0]), float(e2[1]), float(e2[2]), GRAVITY))
+    return rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2)
+
+
+def rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2):
+    """
+    Advance the state by one RK4 step in plain Python floats (the reference of the kernel).
 
     :param x: state 13-vector.
     :param dt: step in s.

@@ -64,6 +64,9 @@ CLOCK_PARAMS = (
     Param('odom_topics', ['/quad1/odom'], 'odometry topics that acknowledge ticks'),
     Param('ack_topics', [''], 'rosgraph_msgs/Clock topics that acknowledge ticks too '
           '(e.g. a recorder in lock-step)'),
+    Param('odom_acked_by', '', 'an ack_topics entry that acknowledges odom_topics on the '
+          "clock's behalf (a recorder reading their stamps): the clock then subscribes to them "
+          'only once that topic is gone'),
     Param('wait_for_topics', [''], 'topics that need a publisher before the clock starts'),
     Param('clock_subscriptions_n', 0, '/clock subscriptions that must match before the first '
           'tick (each node with use_sim_time has one, a node stepped by /clock one more)',

@@ -1,12 +1,14 @@
 """The simulator core against closed forms and invariants."""
 
 import math
+import os
 
 import numpy as np
 import pytest
 
 from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
+from quad_sim import dynamics
 from quad_sim.dynamics import (DisturbanceParams, FailsafeParams, QuadSimulator, VehicleParams,
                                rk4_step)
 from quad_sim.params import simulator_from_params
@@ -175,3 +177,15 @@ def test_thrust_acts_along_the_tilted_body_axis():
     horiz = np.hypot(*sim.state.v[:2])
     assert horiz == pytest.approx(GRAVITY * math.tan(phi) * 0.1, rel=1e-12)
     assert np.allclose(quat_to_rot(sim.state.q), R, atol=1e-12)   # attitude held
+
+
+def test_rk4_kernel_is_built_and_equals_the_python_reference_to_the_bit():
+    assert dynamics._rk4_c is not None or os.environ.get('QUAD_PURE_PYTHON'), \
+        'the C kernel quad_sim._rk4 was not built (colcon build of quad_sim)'
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        x = rng.normal(size=13)
+        x[6:10] /= np.linalg.norm(x[6:10])
+        args = (x, 1e-3, rng.uniform(0.0, 30.0), rng.normal(size=3), rng.uniform(0.3, 3.0),
+                rng.uniform(0.01, 0.2, 3), 0.5 * rng.normal(size=3), 0.05 * rng.normal(size=3))
+        assert np.array_equal(dynamics.rk4_step(*args), dynamics.rk4_step_python(*args))
