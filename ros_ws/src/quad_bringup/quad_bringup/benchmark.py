@@ -37,24 +37,9 @@ from quad_offline.lockstep import controller_from_params, run_lockstep, simulato
 from .graph import GraphSpec, NodeSpec, single_vehicle_graph
 from .harness import Harness
 from .observers import VehicleObserver
+from .procs import cpu_seconds_by_group
 from .scenario import scenario_files, single_params
 from .single import fly_offline
-
-
-def _cpu_seconds(pgid):
-    total = 0.0
-    tick = os.sysconf('SC_CLK_TCK')
-    for pid in os.listdir('/proc'):
-        if not pid.isdigit():
-            continue
-        try:
-            with open('/proc/%s/stat' % pid) as f:
-                fields = f.read().rsplit(')', 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid:
-            total += (int(fields[11]) + int(fields[12])) / tick
-    return total
 
 
 def bench_offline(seconds=10.0):
@@ -150,11 +135,13 @@ def bench_graph(duration_s, domain_id, run_dir):
 
     def sample(h):
         if time.monotonic() - last[0] > 0.2:   # sample while every process is alive
+            by_group = cpu_seconds_by_group()
             for name, p in h.procs.items():
-                cpu[name] = max(cpu.get(name, 0.0), _cpu_seconds(p.pid))
+                cpu[name] = max(cpu.get(name, 0.0), by_group.get(p.pid, 0.0))
             last[0] = time.monotonic()
     with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
-        cpu0 = {name: _cpu_seconds(p.pid) for name, p in h.procs.items()}
+        by_group = cpu_seconds_by_group()
+        cpu0 = {name: by_group.get(p.pid, 0.0) for name, p in h.procs.items()}
         run = h.run(on_spin=sample)
     return {'graph_ms': obs.latencies_ms(), 'rtf': run.real_time_factor, 'wall_s': run.wall_s,
             'cpu_pct': {n: 100.0 * (cpu.get(n, c0) - c0) / run.wall_s

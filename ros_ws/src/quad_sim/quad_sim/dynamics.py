@@ -185,19 +185,7 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
 
 
 def rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2):
-    """
-    Advance the state by one RK4 step in plain Python floats (the reference of the kernel).
-
-    :param x: state 13-vector.
-    :param dt: step in s.
-    :param thrust: thrust (N).
-    :param tau: torque (N m).
-    :param mass: mass (kg).
-    :param inertia: diagonal inertia.
-    :param d1: force disturbance per unit mass.
-    :param d2: torque disturbance.
-    :returns: new state 13-vector.
-    """
+    """Advance by one RK4 step in plain Python floats: the kernel's reference (as rk4_step)."""
     # plain floats, the same operations in the same order as the array form
     #   k1 = f(x); k2 = f(x + dt/2 k1); k3 = f(x + dt/2 k2); k4 = f(x + dt k3)
     #   x' = x + dt/6 (k1 + 2 k2 + 2 k3 + k4), quaternion renormalised
