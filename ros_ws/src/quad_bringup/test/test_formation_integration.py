@@ -83,12 +83,23 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
     graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent')
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
-    lines = []
+    lines, nodes = [], set()
+
+    def watch(h):
+        lines.append(obs.errors())
+        if not nodes and (obs.t_ns or 0) > 1_000_000_000:
+            nodes.update(ns.rstrip('/') + '/' + name
+                         for name, ns in h.node.get_node_names_and_namespaces())
     with Harness(graph, str(tmp_path), domain_id, obs, progress=False) as h:
         assert h.ready
-        run = h.run(timeout_s=180.0, on_spin=lambda _: lines.append(obs.errors()))
+        run = h.run(timeout_s=180.0, on_spin=watch)
         assert run.clock_status == 0, h.log_text('clock')[-2000:]
         assert set(run.cpu_s) == set(graph.names)
+    # the same ROS nodes as in the per-node layout, three to a process
+    for i in range(1, cfg['n'] + 1):
+        for node in ('sim_node', 'controller_node', 'estimator_node'):
+            assert '/quad%d/%s' % (i, node) in nodes, sorted(nodes)
+    assert len(graph.nodes) == cfg['n'] + 4
     stamps = {t for t, _, _ in lines if t is not None}
     assert stamps and all(t % 1_000_000_000 == 0 for t in stamps)   # snapshots only
     assert max(stamps) >= 2_000_000_000
