@@ -30,6 +30,7 @@ started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled th
 :meth:`Harness.stop`.
 """
 
+import collections
 import os
 import signal
 import threading
@@ -48,6 +49,16 @@ from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
 
 def _interrupt(signum, _frame):
     raise KeyboardInterrupt('signal %d' % signum)
+
+
+def format_rtf(rtf):
+    """
+    Return a real-time factor for a progress line (``n/a`` when there is none yet).
+
+    :param rtf: float or None.
+    :returns: str.
+    """
+    return 'n/a' if rtf is None else '%.2f' % rtf
 
 
 class GraphError(RuntimeError):
@@ -85,10 +96,10 @@ class Observer:
         Return the progress line at sim time ``t_s``.
 
         :param t_s: sim time (s).
-        :param rtf: real-time factor so far.
+        :param rtf: real-time factor over the last few progress lines (None on the first).
         :returns: str.
         """
-        return '  sim t=%6.2f s  real-time factor %.2f' % (t_s, rtf)
+        return '  sim t=%6.2f s  real-time factor %s' % (t_s, format_rtf(rtf))
 
     def complete(self, end_ns):
         """
@@ -324,6 +335,7 @@ class Harness:
         wall0 = t0 = None
         next_print = 0.0
         next_check = next_cpu = 0.0
+        window = collections.deque(maxlen=6)     # (wall, sim ns) of the last progress lines
         proc0, proc1 = {}, {}
         while True:
             now = time.monotonic()
@@ -350,8 +362,12 @@ class Harness:
             t = t_ns * 1e-9
             if self.progress_enabled and t >= next_print:
                 next_print += obs.progress_period_s
-                el = max(time.monotonic() - wall0, 1e-9)
-                print(obs.progress(t, (t_ns - t0) * 1e-9 / el), flush=True)
+                window.append((time.monotonic(), t_ns))
+                (w_a, s_a), (w_b, s_b) = window[0], window[-1]
+                # real-time factor over the last few lines (not since the start, where the
+                # first ticks come out at once): the first line has nothing to measure yet
+                rtf = (s_b - s_a) * 1e-9 / (w_b - w_a) if w_b > w_a else None
+                print(obs.progress(t, rtf), flush=True)
         wall = time.monotonic() - wall0 if wall0 is not None else 0.0
         cpu = time.process_time() - cpu0 if wall0 is not None else 0.0
         sim = ((obs.t_ns or 0) - (t0 or 0)) * 1e-9

@@ -23,7 +23,7 @@ from quad_core.msgs import (header_stamp_ns, odometry_to_state, reference_from_m
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, LATCHED_QOS, STATE_QOS, STATUS_QOS
 from quad_core.rotations import quat_yaw
 
-from .harness import Observer
+from .harness import Observer, format_rtf
 
 
 class VehicleObserver(Observer):
@@ -69,7 +69,7 @@ class VehicleObserver(Observer):
 
     def progress(self, t_s, rtf):
         """Sim time, real-time factor and position error."""
-        line = '  sim t=%6.2f s  real-time factor %.2f' % (t_s, rtf)
+        line = '  sim t=%6.2f s  real-time factor %s' % (t_s, format_rtf(rtf))
         if self.reference is not None:
             t_ns = self.t_ns
             err = float(np.linalg.norm(self.odom[t_ns].p - self.reference.sample(t_s).p))
@@ -230,4 +230,4 @@ class FormationObserver(Observer):
         else:
             errs = ('at t=%.2f s: worst estimate error %.3f m  worst formation error %.3f m'
                     % (t * 1e-9, e_est, e_form))
-        return '  sim t=%6.2f s  rtf %.2f  %s  graph %s' % (t_s, rtf, errs, self.graph)
+        return '  sim t=%6.2f s  rtf %s  %s  graph %s' % (t_s, format_rtf(rtf), errs, self.graph)
