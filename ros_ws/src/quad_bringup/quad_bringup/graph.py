@@ -224,10 +224,12 @@ def formation_snapshot_topics(n):
     Return the topics the recorder republishes once per second for the progress monitor.
 
     :param n: number of agents.
-    :returns: list of str (the leader's state, every odometry and estimate).
+    :returns: list of str (the leader's state, every odometry, estimate and command: the
+        command of a stamp is the last message of its period, so the harness's drain waits
+        for it).
     """
     return [names.LEADER_STATE] + [names.agent_topic(i, t) for i in range(1, n + 1)
-                                   for t in (names.ODOM, names.ESTIMATE)]
+                                   for t in (names.ODOM, names.ESTIMATE, names.CMD_WRENCH)]
 
 
 def single_vehicle_topics(namespace, adaptive):

@@ -130,6 +130,7 @@ class FormationObserver(Observer):
         self.odom_raw = [{} for _ in range(n)]      # stamp -> serialized, recent only
         self.est_raw = [{} for _ in range(n)]
         self.odom_ns = [None] * n
+        self.cmd_ns = [None] * n
         self.leader_raw = {}
         self.graph = None
         self._t_ns = None
@@ -138,7 +139,11 @@ class FormationObserver(Observer):
         return names.snapshot_topic(topic) if self.snapshots else topic
 
     def attach(self, node):
-        """Subscribe to the snapshots (or topics), ``/clock`` and the current graph."""
+        """
+        Subscribe to the snapshots (or topics), ``/clock`` and the current graph.
+
+        The commands are followed only by stamp, for :meth:`complete`.
+        """
         qos = STATUS_QOS if self.snapshots else STATE_QOS
         subs = [node.create_subscription(JointTrajectory, self._topic(names.LEADER_STATE),
                                          self.on_leader, qos, raw=True)]
@@ -149,6 +154,9 @@ class FormationObserver(Observer):
             subs.append(node.create_subscription(
                 JointTrajectory, self._topic(names.agent_topic(i + 1, names.ESTIMATE)),
                 self._est(i), qos, raw=True))
+            subs.append(node.create_subscription(
+                WrenchStamped, self._topic(names.agent_topic(i + 1, names.CMD_WRENCH)),
+                self._cmd(i), qos if self.snapshots else COMMAND_QOS, raw=True))
         node.create_subscription(String, names.TOPOLOGY_CURRENT, self.on_graph, LATCHED_QOS)
         node.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS, raw=True)
         return subs
@@ -187,16 +195,23 @@ class FormationObserver(Observer):
                 self.odom_ns[i] = t
         return cb
 
+    def _cmd(self, i):
+        def cb(data):
+            t = header_stamp_ns(data)
+            if self.cmd_ns[i] is None or t > self.cmd_ns[i]:
+                self.cmd_ns[i] = t
+        return cb
+
     def _est(self, i):
         def cb(data):
             self._keep(self.est_raw[i], data)
         return cb
 
     def complete(self, end_ns):
-        """Return whether every vehicle's last snapshot at or before ``end_ns`` has arrived."""
+        """Return whether every vehicle's last state and command up to ``end_ns`` arrived."""
         period = int(round(self.progress_period_s * 1e9)) if self.snapshots else 1
         last = end_ns - end_ns % period
-        return all(t is not None and t >= last for t in self.odom_ns)
+        return all(t is not None and t >= last for t in self.odom_ns + self.cmd_ns)
 
     def errors(self):
         """

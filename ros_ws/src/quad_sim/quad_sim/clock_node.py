@@ -174,6 +174,9 @@ class ClockNode(Node):
                         self._gone(topic)
                         log.warn('%s missed a tick: no longer waited for' % topic)
             if end_ns is not None and self.tick_ns >= end_ns:
+                if self.lockstep and self.window_ns:
+                    self.window_ns = 0      # drain the window: the last tick acknowledged
+                    continue
                 break
             next_ns = self.tick_ns + self.period_ns
             if self.rtf > 0.0:
