@@ -37,7 +37,6 @@ from quad_offline.lockstep import controller_from_params, run_lockstep, simulato
 from .graph import GraphSpec, NodeSpec, single_vehicle_graph
 from .harness import Harness
 from .observers import VehicleObserver
-from .procs import cpu_seconds_by_group
 from .scenario import scenario_files, single_params
 from .single import fly_offline
 
@@ -130,22 +129,10 @@ def bench_graph(duration_s, domain_id, run_dir):
     """
     graph = single_vehicle_graph('chapter2', duration_s, 0.0)
     obs = VehicleObserver(graph.namespaces[0])
-    cpu = {}
-    last = [0.0]
-
-    def sample(h):
-        if time.monotonic() - last[0] > 0.2:   # sample while every process is alive
-            by_group = cpu_seconds_by_group()
-            for name, p in h.procs.items():
-                cpu[name] = max(cpu.get(name, 0.0), by_group.get(p.pid, 0.0))
-            last[0] = time.monotonic()
     with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
-        by_group = cpu_seconds_by_group()
-        cpu0 = {name: by_group.get(p.pid, 0.0) for name, p in h.procs.items()}
-        run = h.run(on_spin=sample)
+        run = h.run()
     return {'graph_ms': obs.latencies_ms(), 'rtf': run.real_time_factor, 'wall_s': run.wall_s,
-            'cpu_pct': {n: 100.0 * (cpu.get(n, c0) - c0) / run.wall_s
-                        for n, c0 in cpu0.items()}}
+            'cpu_pct': run.cpu_pct()}
 
 
 def relay_main(args=None):

@@ -161,9 +161,10 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
             r = 0.0
         per_sim_s += r * n_subs
     kinds = {}
+    cpu = run.cpu_pct()
     for spec in graph.nodes:
         kinds.setdefault(spec.role, 0.0)
-        kinds[spec.role] += run.cpu_pct().get(spec.name, 0.0)
+        kinds[spec.role] += cpu.get(spec.name, 0.0)
     kinds['harness'] = run.harness_cpu_pct or 0.0
     diff = None
     if offline is not None:

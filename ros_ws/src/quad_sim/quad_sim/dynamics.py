@@ -176,11 +176,11 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
     :returns: new state 13-vector.
     """
     if _rk4_c is not None:
-        j, e1, e2 = inertia, d1, d2
         return np.array(_rk4_c(x, float(dt), float(thrust), float(tau[0]), float(tau[1]),
-                               float(tau[2]), float(mass), float(j[0]), float(j[1]),
-                               float(j[2]), float(e1[0]), float(e1[1]), float(e1[2]),
-                               float(e2[0]), float(e2[1]), float(e2[2]), GRAVITY))
+                               float(tau[2]), float(mass), float(inertia[0]),
+                               float(inertia[1]), float(inertia[2]), float(d1[0]),
+                               float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]),
+                               float(d2[2]), GRAVITY))
     return rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2)
 
 
