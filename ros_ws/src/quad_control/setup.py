@@ -2,7 +2,7 @@
 
 from glob import glob
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
 
 PACKAGE = 'quad_control'
 
@@ -10,13 +10,16 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
+    # the Chapter 2 law (quad_control/_lqr.c); lqr.py falls back to Python without it
+    ext_modules=[Extension('quad_control._lqr', ['quad_control/_lqr.c'], optional=True,
+                           extra_compile_args=['-ffp-contract=off'])],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
-    zip_safe=True,
+    zip_safe=False,
     maintainer='Quadrotor tracking maintainers',
     maintainer_email='maintainers@quadrotor-tracking.org',
     description=(

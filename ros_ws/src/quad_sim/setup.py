@@ -11,7 +11,8 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test']),
     # the RK4 kernel (quad_sim/_rk4.c); dynamics.py falls back to Python without it
-    ext_modules=[Extension('quad_sim._rk4', ['quad_sim/_rk4.c'], optional=True)],
+    ext_modules=[Extension('quad_sim._rk4', ['quad_sim/_rk4.c'], optional=True,
+                           extra_compile_args=['-ffp-contract=off'])],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

@@ -25,14 +25,13 @@ not differentiable there); the names of active limits are returned with every co
 """
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
 from quad_core import jets
-from quad_core.rotations import (E3, cross3, euler_rate_matrix, quat_to_rot, rot_to_euler,
-                                 wrap_angle)
 from quad_core.state import GRAVITY
 
 from .base import ControlOutput, Controller
@@ -115,16 +114,6 @@ class LqrParams:
             raise ValueError('thrust_min_n must be below thrust_max_n')
 
 
-def _w_and_wdot(phi, theta, phi_d1, theta_d1):
-    """Return W(Theta) and its time derivative, via jets."""
-    f, t = jets.Jet(phi, phi_d1), jets.Jet(theta, theta_d1)
-    sf, cf, tt, ct = jets.sin(f), jets.cos(f), jets.tan(t), jets.cos(t)
-    entries = [[1.0, sf * tt, cf * tt], [0.0, cf, -sf], [0.0, sf / ct, cf / ct]]
-    W = np.array([[jets.Jet.lift(e).v for e in row] for row in entries])
-    Wd = np.array([[jets.Jet.lift(e).d1 for e in row] for row in entries])
-    return W, Wd
-
-
 class LqrTrackingController(Controller):
     """
     Thesis Theorem 2.1 controller.
@@ -146,24 +135,12 @@ class LqrTrackingController(Controller):
         self.mass = float(p.mass_kg)
         self.J = np.asarray(p.inertia_kgm2, dtype=float)
         self.tan_tilt = math.tan(p.max_tilt_rad)
-
-    def _limit_alpha(self, alpha):
-        p = self.params
-        limits = []
-        a = alpha.copy()
-        if a[2] < p.thrust_min_n:
-            a[2] = p.thrust_min_n
-            limits.append('thrust_min')
-        h = math.hypot(a[0], a[1])
-        hmax = a[2] * self.tan_tilt
-        if h > hmax:
-            a[:2] *= hmax / h
-            limits.append('tilt')
-        n = float(np.linalg.norm(a))
-        if n > p.thrust_max_n:
-            a *= p.thrust_max_n / n
-            limits.append('thrust_max')
-        return a, tuple(limits)
+        # the law's constants as one tuple of floats (the layout of lqr_law_python's k)
+        self.k = tuple(float(c) for c in self.K1.ravel()) + tuple(
+            float(c) for c in self.K2.ravel()) + (
+            self.mass, float(self.J[0]), float(self.J[1]), float(self.J[2]), GRAVITY,
+            float(p.max_virtual_accel_mps2), float(p.thrust_min_n), self.tan_tilt,
+            float(p.thrust_max_n))
 
     def desired_attitude(self, alpha, alpha_d1, alpha_d2, ref):
         """
@@ -175,61 +152,168 @@ class LqrTrackingController(Controller):
         :param ref: RefSample (yaw and its derivatives).
         :returns: three 3-vectors (Theta_d, Theta_d', Theta_d'').
         """
-        a1, a2, a3 = (jets.Jet(alpha[i], alpha_d1[i], alpha_d2[i]) for i in range(3))
-        psi = jets.Jet(ref.psi, ref.psi_d1, ref.psi_d2)
-        cp, sp = jets.cos(psi), jets.sin(psi)
-        theta = jets.atan2(a1 * cp + a2 * sp, a3)
-        phi = jets.asin((a1 * sp - a2 * cp) / jets.sqrt(a1 * a1 + a2 * a2 + a3 * a3))
-        out = (phi, theta, psi)
+        out = _desired_attitude_jets(
+            *(jets.Jet(alpha[i], alpha_d1[i], alpha_d2[i]) for i in range(3)),
+            jets.Jet(ref.psi, ref.psi_d1, ref.psi_d2))
         return (np.array([j.v for j in out]), np.array([j.d1 for j in out]),
                 np.array([j.d2 for j in out]))
 
     def compute(self, t, state, ref):
         """
-        Return the Chapter 2 command; see the module docstring.
+        Return the Chapter 2 command; see the module docstring and :func:`lqr_law_python`.
 
         :param t: time in s (unused: the law is static).
         :param state: QuadState.
         :param ref: RefSample.
-        :returns: ControlOutput with ``info`` holding ``e_p``, ``theta_err`` and ``theta_d``.
+        :returns: ControlOutput with ``info`` holding ``e_p``, ``theta_err``, ``theta_d``,
+            ``alpha``, ``alpha_d1`` and ``alpha_d2``.
         """
-        m, J = self.mass, self.J
-        R = quat_to_rot(state.q)
-        w = state.w
-        e_p = state.p - ref.p
-        e_v = state.v - ref.v
-        K1p, K1v = self.K1[:, :3], self.K1[:, 3:]
-        nu = -K1p @ e_p - K1v @ e_v
-        nu_max = self.params.max_virtual_accel_mps2
-        nu_norm = float(np.linalg.norm(nu))
-        saturated = nu_max > 0.0 and nu_norm > nu_max
-        if saturated:
-            nu = nu * (nu_max / nu_norm)
-        alpha_raw = m * (nu + GRAVITY * E3 + ref.a)
-        alpha, limits = self._limit_alpha(alpha_raw)
-        if saturated:
-            limits = ('virtual_input',) + limits
-        f = float(np.linalg.norm(alpha))
-        b3 = R[:, 2]
-        if limits:
-            alpha_d1 = np.zeros(3)
-            alpha_d2 = np.zeros(3)
-        else:
-            e_v_d1 = (f / m) * b3 - GRAVITY * E3 - ref.a
-            alpha_d1 = m * (-K1p @ e_v - K1v @ e_v_d1 + ref.j)
-            f_d1 = float(alpha @ alpha_d1) / f
-            jerk = (f_d1 * b3 + f * (R @ cross3(w, E3))) / m
-            e_v_d2 = jerk - ref.j
-            alpha_d2 = m * (-K1p @ e_v_d1 - K1v @ e_v_d2 + ref.s)
-        th_d, th_d1, th_d2 = self.desired_attitude(alpha, alpha_d1, alpha_d2, ref)
-        theta = rot_to_euler(R)
-        theta_dot = euler_rate_matrix(theta[0], theta[1]) @ w
-        W, Wd = _w_and_wdot(theta[0], theta[1], theta_dot[0], theta_dot[1])
-        err = theta - th_d
-        err[2] = float(wrap_angle(err[2]))
-        err_d1 = theta_dot - th_d1
-        u = -self.K2[:, :3] @ err - self.K2[:, 3:] @ err_d1
-        tau = J * np.linalg.solve(W, u - Wd @ w + th_d2) + cross3(w, J * w)
-        return ControlOutput(f, tau, limits, {'e_p': e_p, 'theta_err': err, 'theta_d': th_d,
-                                              'alpha': alpha, 'alpha_d1': alpha_d1,
-                                              'alpha_d2': alpha_d2})
+        s = (state.p.tolist() + state.v.tolist() + state.q.tolist() + state.w.tolist())
+        r = (ref.p.tolist() + ref.v.tolist() + ref.a.tolist() + ref.j.tolist()
+             + ref.s.tolist() + [float(ref.psi), float(ref.psi_d1), float(ref.psi_d2)])
+        o = _law(s, r, self.k)
+        flags = int(o[4])
+        limits = tuple(name for bit, name in _LIMIT_BITS if flags & bit)
+        a = np.array(o[5:])
+        return ControlOutput(o[0], np.array(o[1:4]), limits, {
+            'e_p': a[0:3], 'theta_err': a[3:6], 'theta_d': a[6:9], 'alpha': a[9:12],
+            'alpha_d1': a[12:15], 'alpha_d2': a[15:18]})
+
+
+#: the bits of the ``flags`` output of the law and the names of the limits, in report order
+_LIMIT_BITS = ((1, 'virtual_input'), (2, 'thrust_min'), (4, 'tilt'), (8, 'thrust_max'))
+
+
+def _desired_attitude_jets(a1, a2, a3, psi):
+    """Return the jets (phi_d, theta_d, psi_d) of (2.19)-(2.20), correction 6."""
+    cp, sp = jets.cos(psi), jets.sin(psi)
+    theta = jets.atan2(a1 * cp + a2 * sp, a3)
+    phi = jets.asin((a1 * sp - a2 * cp) / jets.sqrt(a1 * a1 + a2 * a2 + a3 * a3))
+    return phi, theta, psi
+
+
+def _gain(K, o, a0, a1, a2, b0, b1, b2):
+    """Return ``-K[:, :3] a - K[:, 3:] b`` for the 3x6 gain stored row-major at ``K[o:]``."""
+    return tuple(-(K[i] * a0 + K[i + 1] * a1 + K[i + 2] * a2)
+                 - (K[i + 3] * b0 + K[i + 4] * b1 + K[i + 5] * b2)
+                 for i in (o, o + 6, o + 12))
+
+
+def _norm3(x0, x1, x2):
+    return math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+
+
+def _wrap(a):
+    """Python's float ``%`` (as :func:`quad_core.rotations.wrap_angle`) on one angle."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def lqr_law_python(s, r, k):
+    """
+    Return the Chapter 2 command of one state and reference, in plain floats.
+
+    The reference of the C kernel ``quad_control._lqr`` (the same operations in the same
+    order; ``test_lqr.py`` requires equality to the bit). ``W^-1`` in closed form:
+    ``[[1, 0, -s_theta], [0, c_phi, s_phi c_theta], [0, -s_phi, c_phi c_theta]]``.
+
+    :param s: state, 13 floats: p, v, q (w, x, y, z), body rates.
+    :param r: reference, 18 floats: p, v, a, j, s, psi, psi', psi''.
+    :param k: constants, 45 floats: K1 (3x6 row-major), K2 (3x6), mass, inertia (3), g,
+        max |nu| (0: none), thrust min, tan(max tilt), thrust max.
+    :returns: 23 numbers: f, tau (3), limit flags (bits of ``_LIMIT_BITS``), e_p (3),
+        Theta error (3), Theta_d (3), alpha (3), alpha' (3), alpha'' (3).
+    """
+    px, py, pz, vx, vy, vz, qw, qx, qy, qz, w0, w1, w2 = s
+    m, j0, j1, j2, g, nu_max, f_min, tan_tilt, f_max = k[36:45]
+    # rotation matrix (quad_core.rotations.quat_to_rot)
+    r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+    r01 = 2.0 * (qx * qy - qw * qz)
+    r02 = 2.0 * (qx * qz + qw * qy)
+    r10 = 2.0 * (qx * qy + qw * qz)
+    r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+    r12 = 2.0 * (qy * qz - qw * qx)
+    r20 = 2.0 * (qx * qz - qw * qy)
+    r21 = 2.0 * (qy * qz + qw * qx)
+    r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    # position loop (2.9)-(2.15)
+    ep0, ep1, ep2 = px - r[0], py - r[1], pz - r[2]
+    ev0, ev1, ev2 = vx - r[3], vy - r[4], vz - r[5]
+    n0, n1, n2 = _gain(k, 0, ep0, ep1, ep2, ev0, ev1, ev2)
+    flags = 0
+    nn = _norm3(n0, n1, n2)
+    if nu_max > 0.0 and nn > nu_max:
+        c = nu_max / nn
+        n0, n1, n2 = n0 * c, n1 * c, n2 * c
+        flags |= 1
+    ax, ay, az = m * (n0 + r[6]), m * (n1 + r[7]), m * (n2 + g + r[8])
+    if az < f_min:
+        az = f_min
+        flags |= 2
+    h = math.sqrt(ax * ax + ay * ay)
+    hmax = az * tan_tilt
+    if h > hmax:
+        c = hmax / h
+        ax, ay = ax * c, ay * c
+        flags |= 4
+    nn = _norm3(ax, ay, az)
+    if nn > f_max:
+        c = f_max / nn
+        ax, ay, az = ax * c, ay * c, az * c
+        flags |= 8
+    f = _norm3(ax, ay, az)
+    if flags:
+        d10 = d11 = d12 = d20 = d21 = d22 = 0.0
+    else:
+        fm = f / m
+        e10, e11, e12 = fm * r02 - r[6], fm * r12 - r[7], fm * r22 - g - r[8]
+        d10, d11, d12 = _gain(k, 0, ev0, ev1, ev2, e10, e11, e12)
+        d10, d11, d12 = m * (d10 + r[9]), m * (d11 + r[10]), m * (d12 + r[11])
+        f1 = (ax * d10 + ay * d11 + az * d12) / f
+        # jerk = (f' b3 + f R (w x e3)) / m, w x e3 = (w1, -w0, 0)
+        e20 = (f1 * r02 + f * (r00 * w1 - r01 * w0)) / m - r[9]
+        e21 = (f1 * r12 + f * (r10 * w1 - r11 * w0)) / m - r[10]
+        e22 = (f1 * r22 + f * (r20 * w1 - r21 * w0)) / m - r[11]
+        d20, d21, d22 = _gain(k, 0, e10, e11, e12, e20, e21, e22)
+        d20, d21, d22 = m * (d20 + r[12]), m * (d21 + r[13]), m * (d22 + r[14])
+    # desired attitude (2.19)-(2.20) with its derivatives
+    dphi, dtheta, dpsi = _desired_attitude_jets(
+        jets.Jet(ax, d10, d20), jets.Jet(ay, d11, d21), jets.Jet(az, d12, d22),
+        jets.Jet(r[15], r[16], r[17]))
+    # measured attitude (quad_core.rotations.rot_to_euler) and Euler rates W(Theta) w
+    theta = -math.asin(max(-1.0, min(1.0, r20)))
+    phi = math.atan2(r21, r22)
+    psi = math.atan2(r10, r00)
+    sf, cf, st, ct, tt = (math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta),
+                          math.tan(theta))
+    phi1 = w0 + (sf * tt) * w1 + (cf * tt) * w2
+    theta1 = cf * w1 - sf * w2
+    psi1 = (sf / ct) * w1 + (cf / ct) * w2
+    # W' (its first column is zero)
+    jf, jt = jets.Jet(phi, phi1), jets.Jet(theta, theta1)
+    jsf, jcf, jtt, jct = jets.sin(jf), jets.cos(jf), jets.tan(jt), jets.cos(jt)
+    wd01, wd02 = (jsf * jtt).d1, (jcf * jtt).d1
+    wd11, wd12 = jcf.d1, -jsf.d1
+    wd21, wd22 = (jsf / jct).d1, (jcf / jct).d1
+    # attitude loop (2.21)-(2.26), correction 5
+    t0, t1, t2 = phi - dphi.v, theta - dtheta.v, _wrap(psi - dpsi.v)
+    u0, u1, u2 = _gain(k, 18, t0, t1, t2, phi1 - dphi.d1, theta1 - dtheta.d1,
+                       psi1 - dpsi.d1)
+    y0 = (u0 - (wd01 * w1 + wd02 * w2)) + dphi.d2
+    y1 = (u1 - (wd11 * w1 + wd12 * w2)) + dtheta.d2
+    y2 = (u2 - (wd21 * w1 + wd22 * w2)) + dpsi.d2
+    x0 = y0 - st * y2
+    x1 = cf * y1 + (sf * ct) * y2
+    x2 = (cf * ct) * y2 - sf * y1
+    h0, h1, h2 = j0 * w0, j1 * w1, j2 * w2
+    return (f, j0 * x0 + (w1 * h2 - w2 * h1), j1 * x1 + (w2 * h0 - w0 * h2),
+            j2 * x2 + (w0 * h1 - w1 * h0), flags, ep0, ep1, ep2, t0, t1, t2,
+            dphi.v, dtheta.v, dpsi.v, ax, ay, az, d10, d11, d12, d20, d21, d22)
+
+
+try:
+    from ._lqr import law as _law_c          # the C kernel of lqr_law_python (see _lqr.c)
+except ImportError:                          # pragma: no cover - built without a C compiler
+    _law_c = None
+if os.environ.get('QUAD_PURE_PYTHON'):
+    _law_c = None
+_law = _law_c or lqr_law_python

@@ -5,12 +5,14 @@ Closed loops with the simulator are tested in quad_offline.
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
 
+from quad_control import lqr
 from quad_control.lqr import LqrParams, LqrTrackingController, double_integrator, lqr_gain
-from quad_core.rotations import euler_to_rot
+from quad_core.rotations import euler_rate_matrix, euler_to_rot
 from quad_core.trajectories import make_trajectory
 
 
@@ -65,3 +67,36 @@ def test_bad_params_are_named():
         LqrTrackingController(LqrParams(max_tilt_rad=2.0))
     with pytest.raises(ValueError, match='mass_kg'):
         LqrTrackingController(LqrParams(mass_kg=0.0))
+
+
+def test_law_kernel_is_built_and_equals_the_python_reference_to_the_bit():
+    assert lqr._law_c is not None or os.environ.get('QUAD_PURE_PYTHON'), \
+        'the C kernel quad_control._lqr was not built (colcon build of quad_control)'
+    if lqr._law_c is None:
+        return
+    rng = np.random.default_rng(11)
+    limited = set()
+    for params in (LqrParams(), LqrParams(q_pos=100.0, q_att=1e4, max_virtual_accel_mps2=6.0,
+                                          thrust_min_n=20.0, thrust_max_n=45.0)):
+        k = LqrTrackingController(params).k
+        for _ in range(3000):
+            q = rng.normal(size=4)
+            q = 0.3 * q / np.linalg.norm(q) + np.array([1.0, 0.0, 0.0, 0.0])
+            s = np.concatenate([rng.normal(size=6), q / np.linalg.norm(q),
+                                rng.normal(size=3)]).tolist()
+            r = (rng.normal(size=15) * 3.0).tolist() + [rng.uniform(-7.0, 7.0),
+                                                        rng.normal(), rng.normal()]
+            ref, ker = lqr.lqr_law_python(s, r, k), lqr._law_c(s, r, k)
+            assert ref == ker
+            limited.add(ref[4])
+    # no limit, and each limit: every branch of the kernel is exercised
+    assert 0 in limited
+    for bit in (1, 2, 4, 8):
+        assert any(f & bit for f in limited), bit
+
+
+def test_closed_form_inverse_of_w():
+    for phi, theta in ((0.3, -0.4), (-1.0, 1.2), (2.0, 0.1)):
+        sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+        inv = np.array([[1.0, 0.0, -st], [0.0, cf, sf * ct], [0.0, -sf, cf * ct]])
+        assert np.allclose(inv @ euler_rate_matrix(phi, theta), np.eye(3), atol=1e-12)

@@ -1,7 +1,7 @@
 /*
  * One exchange period of the thesis's estimators (4.7) and (4.10) in C: the arithmetic of
  * quad_estimator.smc.LeaderEstimator._step_thesis_python, operation for operation, in IEEE
- * double precision (no fused multiply-add: built without -mfma/-march=native). The Python
+ * double precision (built with -ffp-contract=off: no fused multiply-add). The Python
  * method stays the reference; test_smc.py requires this module to give the same estimate to
  * the bit. Built by colcon with the package (setup.py); when it is missing, smc.py uses the
  * Python version.

@@ -1,7 +1,7 @@
 /*
  * One RK4 step of the quadrotor model in C: the arithmetic of quad_sim.dynamics.rk4_step and
- * _derivative_floats, operation for operation, in IEEE double precision (no fused
- * multiply-add: built without -mfma/-march=native, so every product and sum is rounded as
+ * _derivative_floats, operation for operation, in IEEE double precision (built with
+ * -ffp-contract=off, no fused multiply-add, so every product and sum is rounded as
  * Python rounds it). The Python functions stay the reference; test_dynamics.py requires this
  * module to give the same state to the bit. Built by colcon with the package (setup.py); when
  * it is missing, dynamics.py uses the Python version.
