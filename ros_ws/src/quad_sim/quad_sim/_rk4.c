@@ -35,32 +35,11 @@ static void derivative(const double *x, double f, double t0, double t1, double t
   out[12] = (t2 + e[5] - (w1 * h2 - w2 * h1)) / j[2];
 }
 
-/* rk4(x: 13 floats, dt, thrust, t0, t1, t2, mass, j0, j1, j2, e0..e5, gravity) -> list */
-static PyObject *rk4(PyObject *self, PyObject *args)
+/* One RK4 step in place (quad_sim.dynamics.rk4_step_python) */
+static void step(double *x, double dt, double f, double t0, double t1, double t2, double m,
+                 const double *j, const double *e, double g)
 {
-  PyObject *seq;
-  double dt, f, t0, t1, t2, m, j[3], e[6], g;
-  if (!PyArg_ParseTuple(args, "Odddddddddddddddd", &seq, &dt, &f, &t0, &t1, &t2, &m, &j[0],
-                        &j[1], &j[2], &e[0], &e[1], &e[2], &e[3], &e[4], &e[5], &g)) {
-    return NULL;
-  }
-  PyObject *fast = PySequence_Fast(seq, "x must be a sequence of 13 floats");
-  if (fast == NULL) {
-    return NULL;
-  }
-  if (PySequence_Fast_GET_SIZE(fast) != 13) {
-    Py_DECREF(fast);
-    PyErr_SetString(PyExc_ValueError, "x must have 13 elements");
-    return NULL;
-  }
-  double x[13], y[13], k1[13], k2[13], k3[13], k4[13];
-  for (int i = 0; i < 13; ++i) {
-    x[i] = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(fast, i));
-  }
-  Py_DECREF(fast);
-  if (PyErr_Occurred()) {
-    return NULL;
-  }
+  double y[13], k1[13], k2[13], k3[13], k4[13];
   double h = 0.5 * dt;
   derivative(x, f, t0, t1, t2, m, j, e, g, k1);
   for (int i = 0; i < 13; ++i) y[i] = x[i] + h * k1[i];
@@ -76,12 +55,46 @@ static PyObject *rk4(PyObject *self, PyObject *args)
   /* Python: xn[6] ** 2 + ...: a float power of 2 is the product, correctly rounded */
   double n = sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9]);
   for (int i = 6; i < 10; ++i) y[i] /= n;
+  for (int i = 0; i < 13; ++i) x[i] = y[i];
+}
+
+/* rk4(x: 13 floats, dt, thrust, t0, t1, t2, mass, j0, j1, j2, e0..e5, gravity[, steps=1])
+ * -> list: ``steps`` RK4 steps with the inputs held */
+static PyObject *rk4(PyObject *self, PyObject *args)
+{
+  PyObject *seq;
+  double dt, f, t0, t1, t2, m, j[3], e[6], g;
+  int steps = 1;
+  if (!PyArg_ParseTuple(args, "Odddddddddddddddd|i", &seq, &dt, &f, &t0, &t1, &t2, &m, &j[0],
+                        &j[1], &j[2], &e[0], &e[1], &e[2], &e[3], &e[4], &e[5], &g, &steps)) {
+    return NULL;
+  }
+  PyObject *fast = PySequence_Fast(seq, "x must be a sequence of 13 floats");
+  if (fast == NULL) {
+    return NULL;
+  }
+  if (PySequence_Fast_GET_SIZE(fast) != 13) {
+    Py_DECREF(fast);
+    PyErr_SetString(PyExc_ValueError, "x must have 13 elements");
+    return NULL;
+  }
+  double x[13];
+  for (int i = 0; i < 13; ++i) {
+    x[i] = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(fast, i));
+  }
+  Py_DECREF(fast);
+  if (PyErr_Occurred()) {
+    return NULL;
+  }
+  for (int s = 0; s < steps; ++s) {
+    step(x, dt, f, t0, t1, t2, m, j, e, g);
+  }
   PyObject *out = PyList_New(13);
   if (out == NULL) {
     return NULL;
   }
   for (int i = 0; i < 13; ++i) {
-    PyList_SET_ITEM(out, i, PyFloat_FromDouble(y[i]));
+    PyList_SET_ITEM(out, i, PyFloat_FromDouble(x[i]));
   }
   return out;
 }

@@ -156,9 +156,9 @@ def derivative(x, thrust, tau, mass, inertia, d1, d2):
         (float(d1[0]), float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]), float(d2[2]))))
 
 
-def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
+def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2, steps=1):
     """
-    Advance the state by one classical Runge-Kutta step, inputs held over the step.
+    Advance the state by one classical Runge-Kutta step (or ``steps``), inputs held.
 
     The quaternion is renormalised after the step. Computed by the C kernel ``quad_sim._rk4``
     (built with the package: the same operations in the same order, equal to the bit, about
@@ -173,6 +173,7 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
     :param inertia: diagonal inertia.
     :param d1: force disturbance per unit mass.
     :param d2: torque disturbance.
+    :param steps: number of steps (the same as calling it ``steps`` times).
     :returns: new state 13-vector.
     """
     if _rk4_c is not None:
@@ -180,8 +181,10 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2):
                                float(tau[2]), float(mass), float(inertia[0]),
                                float(inertia[1]), float(inertia[2]), float(d1[0]),
                                float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]),
-                               float(d2[2]), GRAVITY))
-    return rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2)
+                               float(d2[2]), GRAVITY, int(steps)))
+    for _ in range(steps):
+        x = rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2)
+    return x
 
 
 def rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2):
@@ -367,10 +370,21 @@ class QuadSimulator:
         :param t_ns: target time in ns.
         :returns: number of steps taken.
         """
-        n = 0
-        while self.t_ns + self.dt_ns <= t_ns:
+        n = max(0, (int(t_ns) - self.t_ns) // self.dt_ns)
+        last_age_ns = None if self.cmd_t_ns is None else (
+            self.t_ns + (n - 1) * self.dt_ns - self.cmd_t_ns)
+        if (n > 1 and last_age_ns is not None and self.d1_bound <= 0.0
+                and self.d2_bound <= 0.0
+                and last_age_ns * 1e-9 <= self.failsafe.command_timeout_s):
+            # the held command applies at every step (its age only grows) and nothing
+            # varies: the n steps in one call, as step() would take them
+            self.mode = 'command'
+            self.x = rk4_step(self.x, self.dt, self.cmd_thrust, self.cmd_tau, self.mass,
+                              self.inertia, self.last_d1, self.last_d2, n)
+            self.t_ns += n * self.dt_ns
+            return n
+        for _ in range(n):
             self.step()
-            n += 1
         return n
 
     def rotation(self):

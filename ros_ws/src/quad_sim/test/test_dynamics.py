@@ -189,3 +189,22 @@ def test_rk4_kernel_is_built_and_equals_the_python_reference_to_the_bit():
         args = (x, 1e-3, rng.uniform(0.0, 30.0), rng.normal(size=3), rng.uniform(0.3, 3.0),
                 rng.uniform(0.01, 0.2, 3), 0.5 * rng.normal(size=3), 0.05 * rng.normal(size=3))
         assert np.array_equal(dynamics.rk4_step(*args), dynamics.rk4_step_python(*args))
+
+
+@pytest.mark.parametrize('t_cmd_ns,targets', [
+    (0, [10_000_000, 20_000_000, 505_000_000, 530_000_000]),      # across the timeout
+    (3_000_000, [13_000_000, 13_500_000, 3_513_000_000])])         # partial step, cut-off
+def test_advance_to_in_one_call_equals_step_by_step(t_cmd_ns, targets):
+    fast, slow = _sim(), _sim()
+    w = np.array([0.2, -0.1, 0.05])
+    for sim in (fast, slow):
+        sim.x[10:13] = w
+        sim.set_command(3.5 * GRAVITY + 1.0, np.array([0.01, -0.02, 0.003]), t_cmd_ns)
+    for t_ns in targets:
+        n = fast.advance_to(t_ns)
+        k = 0
+        while slow.t_ns + slow.dt_ns <= t_ns:
+            slow.step()
+            k += 1
+        assert n == k and fast.t_ns == slow.t_ns and fast.mode == slow.mode
+        assert np.array_equal(fast.x, slow.x)
