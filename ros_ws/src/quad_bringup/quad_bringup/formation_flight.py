@@ -40,10 +40,15 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param domain_id: ROS_DOMAIN_ID (default: the environment's, or 0).
     :param progress: print progress lines.
     :param layout: process layout (:data:`quad_bringup.graph.LAYOUTS`).
-    :returns: (metrics dict, passed bool).
-    :raises ConfigError: for a malformed formation file (before anything starts).
+    :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
+        fault policy recorded (:class:`quad_bringup.harness.RunResult`).
+    :raises ConfigError: for a malformed formation file or a run folder that already holds a
+        bag (before anything starts).
     """
     run_dir = run_dir or os.path.join('runs', 'formation-' + time.strftime('%Y%m%d-%H%M%S'))
+    if os.path.exists(os.path.join(run_dir, 'bag')):
+        raise ConfigError('run folder %s already holds a bag: choose another --run-dir (nothing '
+                          'was started)' % run_dir)
     graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
                             layout=layout)
     cfg = graph.config['cfg']
@@ -54,12 +59,13 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     with Harness(graph, run_dir, domain_id, FormationObserver(cfg['n'], cfg['offsets']),
                  progress) as h:
         run = h.run()
-    metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg)
+    metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg, partial=bool(run.faults))
     metrics['graph']['real_time_factor'] = run.real_time_factor
     metrics['graph']['layout'] = layout
     metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
     metrics['graph']['cpu_pct_of_a_core_by_node'] = {
         n: round(c, 1) for n, c in run.cpu_pct().items()}
+    metrics['faults'] = run.faults
     passed = formation_floors_pass(metrics)
     metrics['passed'] = passed
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
@@ -92,7 +98,24 @@ def main(argv=None):
         return 2
     print(format_metrics(metrics))
     print('floors %s: %s' % (json.dumps(FORMATION_FLOORS), 'PASS' if passed else 'FAIL'))
+    for f in metrics['faults']:
+        print('fault: t=%s s %s %s' % (f['t_s'], f['node'], f['what']))
     print('run folder: %s' % metrics['run_dir'])
+    return exit_status(passed, metrics['faults'])
+
+
+def exit_status(passed, faults):
+    """
+    Return a flight's exit status: 0 completed and floors met, 1 floors not met, 3 faults.
+
+    (2 is a bad configuration or input, returned before anything flies.)
+
+    :param passed: floors met.
+    :param faults: the run's faults.
+    :returns: int.
+    """
+    if faults:
+        return 3
     return 0 if passed else 1
 
 

@@ -23,19 +23,22 @@ from quad_offline.lockstep import run_formation
 from quad_recorder.bag import read_messages
 
 from .graph import formation_topics
-from .metrics import format_value, formation_metrics
+from .metrics import format_value, formation_metrics, nanmax
 from .plotting import plt
 from .scenario import default_formation_file, formation_config
 
 
-def read_bag(bag_dir, n):
+def read_bag(bag_dir, n, partial=False):
     """
     Read a formation bag into arrays at the stamps every agent has.
 
     :param bag_dir: bag directory.
     :param n: number of agents.
+    :param partial: a run with faults: every stamp at which some agent has its odometry,
+        NaN where an agent has no odometry, estimate or command or the leader no sample;
+        ``flown`` (stamps x agents, bool) says which agents have odometry.
     :returns: dict of arrays like :func:`quad_offline.lockstep.run_formation`.
-    :raises ValueError: when no instant has every agent's samples.
+    :raises ValueError: when no instant has every agent's samples (any agent's, partial).
     """
     odom = [dict() for _ in range(n)]
     est = [dict() for _ in range(n)]
@@ -70,13 +73,22 @@ def read_bag(bag_dir, n):
         elif kind == names.ATTITUDE_ERROR:
             att[i][stamp_to_ns(m.header.stamp)] = np.array([m.vector.x, m.vector.y,
                                                             m.vector.z])
-    stamps = set(leader)
-    for i in range(n):
-        stamps &= set(odom[i]) & set(est[i]) & set(cmd[i])
-    stamps = sorted(stamps)
+    flown = [set(o) for o in odom]
+    if partial:
+        stamps = sorted(set().union(*flown))
+        nan3 = np.full(3, np.nan)
+        for d, blank in [(d, (nan3, np.nan)) for d in odom + est + [leader]] + [
+                (d, np.nan) for d in cmd]:
+            for s in stamps:
+                d.setdefault(s, blank)
+    else:
+        stamps = set(leader)
+        for i in range(n):
+            stamps &= set(odom[i]) & set(est[i]) & set(cmd[i])
+        stamps = sorted(stamps)
     if not stamps:
         raise ValueError('%s: no instant with leader, odometry, estimate and command of '
-                         'every agent' % bag_dir)
+                         '%s agent' % (bag_dir, 'any' if partial else 'every'))
     switches.sort()
 
     def graph_at(t):
@@ -97,6 +109,7 @@ def read_bag(bag_dir, n):
         'psi0': np.array([leader[s][1] for s in stamps]),
         'graph': np.array([graph_at(s * 1e-9) for s in stamps]),
         'att_err': np.array([[att[i].get(s, zero3) for i in range(n)] for s in stamps]),
+        'flown': np.array([[s in flown[i] for i in range(n)] for s in stamps]),
     }
 
 
@@ -192,7 +205,7 @@ def plot_report(graph, offline, offsets, out_dir):
     return out
 
 
-def make_report(bag_dir, out_dir, cfg, offline=True):
+def make_report(bag_dir, out_dir, cfg, offline=True, partial=False):
     """
     Read a bag, compute the metrics of it and of the offline run, draw the figures.
 
@@ -200,19 +213,21 @@ def make_report(bag_dir, out_dir, cfg, offline=True):
     :param out_dir: folder for the figures.
     :param cfg: formation config (from :func:`quad_bringup.scenario.formation_config`).
     :param offline: also run and draw the offline reference.
+    :param partial: a run with faults (:func:`read_bag`): agents' metrics over the samples
+        each has.
     :returns: dict with ``graph`` and ``offline`` metrics, ``figures``, ``run_dir``.
     """
-    g = read_bag(bag_dir, cfg['n'])
+    g = read_bag(bag_dir, cfg['n'], partial)
     off = run_formation(cfg, float(g['t'][-1])) if offline else None
     res = {'run_dir': out_dir, 'graph': formation_metrics(g, cfg['offsets']),
            'samples': int(len(g['t'])),
            'offline': formation_metrics(off, cfg['offsets']) if off else None}
     if off:
         idx = np.clip(np.searchsorted(off['t'], g['t'] - 1e-9), 0, len(off['t']) - 1)
-        res['max_graph_vs_offline_position_m'] = float(
-            np.linalg.norm(g['p'] - off['p'][idx], axis=2).max())
-        res['max_graph_vs_offline_estimate_m'] = float(
-            np.linalg.norm(g['est_p'] - off['est_p'][idx], axis=2).max())
+        res['max_graph_vs_offline_position_m'] = nanmax(
+            np.linalg.norm(g['p'] - off['p'][idx], axis=2))
+        res['max_graph_vs_offline_estimate_m'] = nanmax(
+            np.linalg.norm(g['est_p'] - off['est_p'][idx], axis=2))
     res['figures'] = plot_report(g, off, cfg['offsets'], out_dir)
     return res
 

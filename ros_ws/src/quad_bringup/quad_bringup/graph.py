@@ -47,6 +47,8 @@ LOCKSTEP_WINDOW_N = 10
 
 #: executables that subscribe to /clock themselves (they step on its ticks)
 CLOCK_STEPPED = ('sim_node', 'estimator_node', 'leader_node')
+#: node names that differ from their executable's name
+NODE_NAMES = {'bench_agent_relay': 'relay_node'}
 
 
 @dataclass
@@ -108,6 +110,17 @@ class NodeSpec:
                 args += ['--node', m.executable, '--ros-args'] + m.ros_args()
             return node_command(self.package, self.executable, use_ros2=use_ros2) + args
         return node_command(self.package, self.executable, self.ros_args(), use_ros2=use_ros2)
+
+    def ros_names(self):
+        """
+        Return the full ROS names of the nodes this process hosts (``/quad1/sim_node``).
+
+        :returns: list of str.
+        """
+        if self.members:
+            return [n for m in self.members for n in m.ros_names()]
+        name = NODE_NAMES.get(self.executable, self.executable)
+        return [self.namespace.rstrip('/') + '/' + name]
 
     def command_line(self):
         """

@@ -18,13 +18,23 @@ What it does, in this order:
 4. readiness: once the observer's subscriptions have matched their publishers it publishes
    :data:`quad_core.names.HARNESS_READY` (latched), which the clock waits for, so no sample
    is lost to slow discovery;
-5. :meth:`Harness.run` spins until the clock exits (its duration reached), checks every
-   spin that no other process has died (:class:`GraphError` names it, with its log's end),
-   prints the observer's progress line, then drains the last samples;
+5. :meth:`Harness.run` spins until the clock exits (its duration reached), watches every
+   process at 20 Hz (the fault policy below), prints the observer's progress line, then
+   drains the last samples;
 6. ordered stop (:data:`quad_bringup.graph.STOP_ORDER`: clock first, recorder last; SIGINT,
    then SIGTERM, then SIGKILL), observer node destroyed, context shut down.
 
-This is the place where a fault policy, a host plan or a live viewer plugs in: processes are
+Fault policy: a node process that exits before the end (crash, SIGKILL) does not end the run.
+The harness records a fault (:attr:`Harness.faults`: sim time, process, what happened), and
+announces the full names of its nodes on :data:`quad_core.names.GRAPH_GONE` (latched), so
+every lock-step wait for them ends at once (:mod:`quad_core.liveness`); the rest flies on to
+the duration. A process found stopped (SIGSTOP) and continued again is recorded too (its
+peers treat it as silent after one ``lockstep_wait_s``). The clock is the exception: without
+it nothing can go on, so its death (a signal, an error status, or an exit before the
+duration) is recorded and the run ends, every process is stopped and the report made of what
+was flown. ``strict=True`` raises :class:`GraphError` instead, for tools that must not go on.
+
+This is the place where a host plan or a live viewer plugs in: processes are
 started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled through
 :meth:`Harness.signal` (which records the signal as intended) and stopped in
 :meth:`Harness.stop`.
@@ -38,9 +48,10 @@ import time
 from dataclasses import dataclass
 
 import rclpy
-from std_msgs.msg import Empty
+from std_msgs.msg import Empty, String
 
 from quad_core import names
+from quad_core.liveness import encode_gone
 from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS
 
@@ -62,7 +73,22 @@ def format_rtf(rtf):
 
 
 class GraphError(RuntimeError):
-    """A process of the graph died while the run went on."""
+    """A process of the graph died while the run went on (``strict`` harness)."""
+
+
+def describe_exit(status):
+    """
+    Return how a process ended, in words.
+
+    :param status: exit status (negative: the signal that ended it).
+    :returns: str.
+    """
+    if status < 0:
+        try:
+            return 'killed by %s' % signal.Signals(-status).name
+        except ValueError:
+            return 'killed by signal %d' % -status
+    return 'exited with status %d' % status
 
 
 class Observer:
@@ -123,6 +149,9 @@ class RunResult:
         over that time.
     :param cpu_s: CPU seconds of each node process over that time (sampled at 2 Hz while it
         runs, so a process that exits early counts up to its last sample).
+    :param faults: what the fault policy recorded, in order: dicts ``t_s`` (sim time when
+        seen, None before the first tick), ``wall_s`` (since the run started), ``node``
+        (process name), ``nodes`` (its ROS nodes) and ``what``.
     """
 
     wall_s: float
@@ -130,6 +159,7 @@ class RunResult:
     clock_status: int
     harness_cpu_s: float = 0.0
     cpu_s: dict = None
+    faults: list = None
 
     def cpu_pct(self):
         """Return name -> CPU in percent of one core over the run."""
@@ -158,10 +188,12 @@ class Harness:
     :param observer: an :class:`Observer`, or None for a bare one.
     :param progress: print progress lines.
     :param ready_timeout_s: longest wait for the observer's subscriptions to match.
+    :param strict: raise :class:`GraphError` when a process other than the clock exits
+        unasked, instead of the fault policy.
     """
 
     def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
-                 ready_timeout_s=60.0):
+                 ready_timeout_s=60.0, strict=False):
         self.graph = graph
         self.run_dir = run_dir
         self.log_dir = os.path.join(run_dir, 'logs')
@@ -175,6 +207,13 @@ class Harness:
         self.ready_timeout_s = ready_timeout_s
         self.procs = {}
         self.signalled = {}
+        self.strict = strict
+        self.faults = []
+        self.gone = set()
+        self.stopped = set()
+        self._seen_exit = set()
+        self._gone_pub = None
+        self._run_start = None
         self.context = None
         self.node = None
         self.executor = None
@@ -237,6 +276,7 @@ class Harness:
         self.executor = make_executor(context=self.context)
         self.executor.add_node(self.node)
         subs = self.observer.attach(self.node)
+        self._gone_pub = self.node.create_publisher(String, names.GRAPH_GONE, LATCHED_QOS)
         for spec in self.graph.nodes:
             self.procs[spec.name] = Process(spec.argv(), self.env,
                                             os.path.join(self.log_dir, spec.name + '.log'))
@@ -303,18 +343,68 @@ class Harness:
         self.signalled[name] = sig
         self.procs[name].signal(sig)
 
+    def fault(self, name, what):
+        """
+        Record and print a fault.
+
+        :param name: process name.
+        :param what: what happened.
+        """
+        t_ns = self.observer.t_ns
+        spec = {s.name: s for s in self.graph.nodes}.get(name)
+        f = {'t_s': None if t_ns is None else round(t_ns * 1e-9, 3),
+             'wall_s': (None if self._run_start is None
+                        else round(time.monotonic() - self._run_start, 3)),
+             'node': name, 'nodes': spec.ros_names() if spec else [], 'what': what}
+        self.faults.append(f)
+        print('FAULT at t=%s s: %s %s' % ('-' if f['t_s'] is None else '%.2f' % f['t_s'],
+                                          name, what), flush=True)
+
     def check(self, tail_chars=3000):
         """
-        Raise if a process other than the clock has exited without being signalled.
+        Apply the fault policy to processes that exited (the clock's exit is the run's end).
 
-        :param tail_chars: how much of the dead process's log to include.
-        :raises GraphError: naming the dead processes, with the end of the first one's log.
+        Each such process is recorded once as a fault and its nodes are announced on
+        ``/graph/gone``.
+
+        :param tail_chars: how much of the dead process's log a strict harness includes.
+        :raises GraphError: (``strict`` only) naming an unasked dead process, with its log's
+            end.
         """
         dead = [n for n, p in self.procs.items()
-                if p.poll() is not None and n != 'clock' and n not in self.signalled]
-        if dead:
+                if p.poll() is not None and n != 'clock' and n not in self._seen_exit]
+        if not dead:
+            return
+        unasked = [n for n in dead if n not in self.signalled]
+        if self.strict and unasked:
             raise GraphError('process %s exited early:\n%s'
-                             % (dead, self.procs[dead[0]].log_text()[-tail_chars:]))
+                             % (unasked, self.procs[unasked[0]].log_text()[-tail_chars:]))
+        spec = {s.name: s for s in self.graph.nodes}
+        for n in dead:
+            self._seen_exit.add(n)
+            self.fault(n, describe_exit(self.procs[n].poll()))
+            self.gone.update(spec[n].ros_names())
+        if self._gone_pub is not None:
+            self._gone_pub.publish(String(data=encode_gone(self.gone)))
+
+    def _check_stopped(self, stopped_groups):
+        for name, p in self.procs.items():
+            if p.poll() is not None:
+                continue
+            stopped = p.pid in stopped_groups
+            if stopped and name not in self.stopped:
+                self.stopped.add(name)
+                self.fault(name, 'stopped (SIGSTOP): hung')
+            elif not stopped and name in self.stopped:
+                self.stopped.discard(name)
+                self.fault(name, 'continued (SIGCONT)')
+
+    def _check_clock(self, sim_end_ns):
+        status = self.procs['clock'].poll()
+        t_ns = self.observer.t_ns
+        if status != 0 or t_ns is None or t_ns < sim_end_ns:
+            self.fault('clock', describe_exit(status) + (
+                '' if status != 0 else ' before the end of the run') + ': the run ends')
 
     def clock_running(self):
         """Return whether the clock process is still running."""
@@ -331,7 +421,8 @@ class Harness:
         :returns: :class:`RunResult`.
         """
         obs = self.observer
-        start = time.monotonic()
+        start = self._run_start = time.monotonic()
+        end_ns = int(round(self.graph.duration_s * 1e9))
         wall0 = t0 = None
         next_print = 0.0
         next_check = next_cpu = 0.0
@@ -346,7 +437,7 @@ class Harness:
                 self.check()
             if wall0 is not None and now >= next_cpu:
                 next_cpu = now + 0.5
-                self._sample_cpu(proc1)
+                self._check_stopped(self._sample_cpu(proc1))
                 proc0 = proc0 or dict(proc1)
             if timeout_s is not None and now - start > timeout_s:
                 break
@@ -371,17 +462,22 @@ class Harness:
         wall = time.monotonic() - wall0 if wall0 is not None else 0.0
         cpu = time.process_time() - cpu0 if wall0 is not None else 0.0
         sim = ((obs.t_ns or 0) - (t0 or 0)) * 1e-9
-        end_ns = int(round(self.graph.duration_s * 1e9))
         self.spin_until(lambda: obs.complete(end_ns), drain_s)
+        if not self.clock_running():
+            self.check()
+            self._check_clock(end_ns - 100_000_000)     # its last tick may be 0.1 s unseen
         status = self.procs['clock'].poll()
         return RunResult(wall, sim, status, cpu,
-                         {n: proc1[n] - proc0.get(n, proc1[n]) for n in proc1})
+                         {n: proc1[n] - proc0.get(n, proc1[n]) for n in proc1},
+                         list(self.faults))
 
     def _sample_cpu(self, latest):
-        by_group = cpu_seconds_by_group()
+        stopped = set()
+        by_group = cpu_seconds_by_group(stopped)
         for name, p in self.procs.items():
             if p.pid in by_group:
                 latest[name] = by_group[p.pid]
+        return stopped
 
     def log_text(self, name):
         """

@@ -86,6 +86,19 @@ def format_summary(title, summary, width=28):
     return '\n'.join(lines)
 
 
+def nanmax(a, sign=1.0):
+    """
+    Return ``sign`` times the largest non-NaN element, or None when there is none.
+
+    :param a: array.
+    :param sign: factor of the result (-1 with ``-a`` gives the smallest).
+    :returns: float or None.
+    """
+    a = np.asarray(a, dtype=float)
+    a = a[~np.isnan(a)]
+    return sign * float(a.max()) if a.size else None
+
+
 def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
     """
     Return the Chapter 4 figures of a run (offline or node graph).
@@ -102,23 +115,33 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
     form_err = np.linalg.norm(log['p'] - log['p0'][:, None, :] - offsets[None], axis=2)
     after = t >= est_deadline_s - 1e-9
     w = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    # a run with faults has NaN where an agent (or the leader) has no sample: each agent's
+    # figures are over the samples it has, None when it has none
+    ok = ~np.isnan(est_err)
+    fok = ~np.isnan(form_err)
+
+    def settle(i):
+        ti, ei = t[ok[:, i]], est_err[ok[:, i], i]
+        above = np.nonzero(ei > 0.05)[0]
+        if not above.size:
+            return 0.0 if ti.size else None
+        return float(ti[above[-1] + 1]) if above[-1] + 1 < len(ti) else None
+
+    def rms(i):
+        e = form_err[w & fok[:, i], i]
+        return float(np.sqrt(np.mean(e ** 2))) if e.size else None
     out = {
         't_end_s': float(t[-1]),
         'max_estimate_error_after_%gs_m' % est_deadline_s:
-            float(est_err[after].max()) if after.any() else None,
-        'estimate_settle_time_5cm_s': [
-            float(t[np.nonzero(est_err[:, i] > 0.05)[0][-1] + 1])
-            if (est_err[:, i] > 0.05).any() and np.nonzero(est_err[:, i] > 0.05)[0][-1] + 1
-            < len(t) else (0.0 if not (est_err[:, i] > 0.05).any() else None)
-            for i in range(est_err.shape[1])],
+            nanmax(est_err[after]) if after.any() else None,
+        'estimate_settle_time_5cm_s': [settle(i) for i in range(est_err.shape[1])],
         'max_yaw_estimate_error_after_%gs_rad' % est_deadline_s:
-            float(np.abs(log['est_psi'] - log['psi0'][:, None])[after].max())
+            nanmax(np.abs(log['est_psi'] - log['psi0'][:, None])[after])
             if after.any() else None,
         'formation_error_rms_%g_%gs_m' % window:
-            [float(np.sqrt(np.mean(form_err[w, i] ** 2))) for i in range(form_err.shape[1])]
-            if w.any() else None,
-        'thrust_min_n': float(np.min(log['thrust'])),
-        'thrust_max_n': float(np.max(log['thrust'])),
+            [rms(i) for i in range(form_err.shape[1])] if w.any() else None,
+        'thrust_min_n': nanmax(-log['thrust'], sign=-1.0),
+        'thrust_max_n': nanmax(log['thrust']),
         'graph_switches': int(np.count_nonzero(np.diff(log['graph']))),
     }
     if 'limit_active_s' in log:
@@ -147,5 +170,5 @@ def formation_floors_pass(metrics):
         e = m.get('max_estimate_error_after_3s_m')
         rms = m.get('formation_error_rms_10_20s_m')
         ok = ok and e is not None and e < FORMATION_FLOORS['estimate_within_5cm_by_3s']
-        ok = ok and rms is not None and max(rms) <= rms_floor
+        ok = ok and rms is not None and all(r is not None and r <= rms_floor for r in rms)
     return ok

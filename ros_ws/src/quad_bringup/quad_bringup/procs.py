@@ -169,13 +169,15 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None):
     return env
 
 
-def cpu_seconds_by_group():
+def cpu_seconds_by_group(stopped=None):
     """
     Return CPU seconds (user + system) per process group, over all live processes.
 
     One pass over ``/proc``, so a node started through ``ros2 run`` (its own group, with the
     ``ros2`` wrapper) counts as one.
 
+    :param stopped: optional set, filled with the groups that have a stopped process (state
+        ``T``: SIGSTOP).
     :returns: dict pgid -> seconds.
     """
     tick = os.sysconf('SC_CLK_TCK')
@@ -190,6 +192,8 @@ def cpu_seconds_by_group():
             continue
         g = int(fields[2])
         out[g] = out.get(g, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+        if stopped is not None and fields[0] == 'T':
+            stopped.add(g)
     return out
 
 

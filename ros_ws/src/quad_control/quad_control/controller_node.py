@@ -33,6 +33,7 @@ from trajectory_msgs.msg import JointTrajectory
 import numpy as np
 
 from quad_core import names
+from quad_core.liveness import Liveness
 from quad_core.msgs import fill_labelled, fill_wrench, odometry_to_state, reference_from_msg
 from quad_core.node_utils import ConfigError, declare_param, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
@@ -99,6 +100,7 @@ class ControllerNode(Node):
         else:
             raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
                               '(got %r)' % (self.source,))
+        self.live = Liveness(self, on_change=self._gone_changed)
         self.refs = {}
         self.ref_ns = None
         self.hold = None
@@ -141,6 +143,10 @@ class ControllerNode(Node):
         if self.pending is not None and self.pending[0] in self.refs:
             self._command(*self.pending)
 
+    def _gone_changed(self):
+        if self.pending is not None:
+            self._command(*self.pending)
+
     def reference(self, t_ns):
         """
         Return the reference for ``t_ns``, or None to wait for it.
@@ -152,9 +158,12 @@ class ControllerNode(Node):
             return self.trajectory.sample(t_ns * 1e-9)
         if t_ns in self.refs:
             return self.refs[t_ns]
-        if self.ref_ns is not None and (t_ns - self.ref_ns) * 1e-9 > self.ref_timeout_s:
+        if self.ref_ns is not None and ((t_ns - self.ref_ns) * 1e-9 > self.ref_timeout_s
+                                        or self.live.dead(names.REFERENCE)):
             if self.hold is None:
-                self.get_logger().warn('reference stale: holding at its last position')
+                self.get_logger().warn('reference %s at t=%.3f s: holding at its last '
+                                       'position' % ('gone' if self.live.dead(names.REFERENCE)
+                                                     else 'stale', t_ns * 1e-9))
                 z = np.zeros(3)
                 r = self.refs[self.ref_ns]
                 self.hold = RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0)

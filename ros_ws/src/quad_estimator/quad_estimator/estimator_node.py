@@ -27,6 +27,7 @@ from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 
 from quad_core import names
+from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
@@ -78,6 +79,8 @@ class EstimatorNode(Node):
         self.rejected = 0
         self.left_out = {}
         self.late = 0
+        self.silent = set()
+        self.live = Liveness(self, on_change=self.advance)
         self.graph = None
         self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
@@ -134,6 +137,10 @@ class EstimatorNode(Node):
                 return
             if j in self.samples:
                 self.samples[j][parsed[0]] = parsed[1]
+                if j in self.silent:
+                    self.silent.discard(j)
+                    self.get_logger().info('neighbour %d delivers again (t=%.3f s)'
+                                           % (j, parsed[0] * 1e-9))
                 self.advance()
         return cb
 
@@ -166,7 +173,10 @@ class EstimatorNode(Node):
                 self.get_logger().info('t=%.3f s: graph %d, in-neighbours %s'
                                        % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
                 self.graph = g
-            missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]]
+            # wait for the neighbours that are neither silent (they missed one wait) nor
+            # gone (no publisher left, :mod:`quad_core.liveness`)
+            missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]
+                       and j not in self.silent and not self.live.dead(self._topic(j))]
             if missing and self.lockstep:
                 now = time.monotonic()
                 if self.wait_started is None:
@@ -175,6 +185,11 @@ class EstimatorNode(Node):
                 if now - self.wait_started < limit:
                     return
                 self.late += 1
+                self.silent.update(missing)
+                self.get_logger().warn('t=%.3f s: neighbour(s) %s silent after %.1f s wall: '
+                                       'not waited for until they deliver again (%d late '
+                                       'periods so far)' % (self.t_ns * 1e-9, missing, limit,
+                                                            self.late))
             self.wait_started = None
             used, ids = [], []
             for j, w in nbrs:

@@ -39,6 +39,7 @@ from std_msgs.msg import Empty
 
 from quad_core import names
 from quad_core.config import ConfigError, Param
+from quad_core.liveness import Liveness
 from quad_core.msgs import header_stamp_ns
 from quad_core.node_utils import declare_table, run_node
 from quad_core.qos import LATCHED_QOS, STATE_QOS, STATUS_QOS
@@ -79,6 +80,7 @@ class RecorderNode(Node):
         self.latest = {t: -1 for t in self.ack_topics}
         self.acked = -1
         self.ack_pub = self.create_publisher(ClockMsg, names.RECORDER_ACK, STATE_QOS)
+        self.live = Liveness(self, on_change=self.discover)
         self.ack_msg = ClockMsg()
         if not self.wanted:
             raise ConfigError('parameter topics must list at least one topic')
@@ -118,7 +120,7 @@ class RecorderNode(Node):
             self.ready.publish(Empty())
         for topic in self.ack_topics:
             sub = self.subs.get(topic)
-            if sub is not None and topic in self.latest and sub.get_publisher_count() == 0 \
+            if sub is not None and topic in self.latest and self.live.publishers(topic) == 0 \
                     and self.latest[topic] >= 0:
                 del self.latest[topic]      # its publisher is gone: the ack no longer waits
                 self.get_logger().warn('%s has no publisher any more: not acknowledged' % topic)

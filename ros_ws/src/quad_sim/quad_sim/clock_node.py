@@ -14,8 +14,10 @@ and subscribes to the odometry itself from then on. With
 node still waits for its own inputs of each period (commands, references, neighbours'
 samples), so the results are the same, and the nodes of different agents overlap in time
 instead of taking turns. A topic that
-loses its last publisher (its node died), or an ``ack_topics`` entry that misses one wait, is
-no longer waited for, with a warning. So simulated
+loses its last publisher (its node died: the supervisor's /graph/gone list,
+:mod:`quad_core.liveness`, says so at once), or an ``ack_topics`` entry that misses one wait, is
+no longer waited for, with a warning; an odometry topic that misses one wait (a hung
+simulator) is silent, not waited for, until it delivers again (counted). So simulated
 results do not depend on machine load: a slow node slows the clock instead of missing control
 periods.
 
@@ -35,6 +37,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core.msgs import header_stamp_ns, ns_to_stamp
 from quad_core import names
+from quad_core.liveness import Liveness
 from quad_core.node_utils import ConfigError, declare_table, make_executor, run_node
 from quad_core.qos import CLOCK_QOS, STATE_QOS
 
@@ -63,6 +66,9 @@ class ClockNode(Node):
         self.window_ns = (p['lockstep_window_n'] - 1) * self.period_ns
         self.pub = self.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)
         self.acked = {}
+        self.silent = set()
+        self.silent_n = 0
+        self.live = Liveness(self, on_change=self._gone_changed)
         self.delegate = p['odom_acked_by'] or None
         if self.delegate is not None and self.delegate not in self.ack_topics:
             raise ConfigError('parameter odom_acked_by must be one of ack_topics (got %r)'
@@ -93,13 +99,19 @@ class ClockNode(Node):
                                    'itself' % (topic, self.odom_topics))
             self._subscribe_odom()
 
+    def _gone_changed(self):
+        self.checked_wall = 0.0         # check the waits at once
+
     def _ack_cb(self, topic):
-        acked = self.acked
+        acked, silent = self.acked, self.silent
 
         def cb(data):
             t = header_stamp_ns(data)   # Odometry's header stamp, or Clock's clock: both open
             if t > acked[topic]:        # the serialized message
                 acked[topic] = t
+                if topic in silent:
+                    silent.discard(topic)
+                    self.get_logger().info('%s delivers again (t=%.3f s)' % (topic, t * 1e-9))
         return cb
 
     def _all_acked(self):
@@ -109,9 +121,9 @@ class ClockNode(Node):
             self.checked_wall = now
         need = self.tick_ns - self.window_ns
         for topic, v in list(self.acked.items()):
-            if v >= need or topic in self.gone:
+            if v >= need or topic in self.gone or topic in self.silent:
                 continue
-            if check and self.count_publishers(topic) == 0:
+            if check and self.live.publishers(topic) == 0:
                 if topic not in self.gone:
                     self._gone(topic)
                     self.get_logger().warn('%s has no publisher any more: not waiting for it'
@@ -168,11 +180,18 @@ class ClockNode(Node):
                             [k for k, v in self.acked.items()
                              if v < self.tick_ns - self.window_ns],
                             self.lockstep_wait_s, self.late_ticks))
-                for topic in self.ack_topics:
-                    if (self.acked[topic] < self.tick_ns - self.window_ns
-                            and topic not in self.gone):
+                for topic in list(self.acked):
+                    if (self.acked[topic] >= self.tick_ns - self.window_ns
+                            or topic in self.gone or topic in self.silent):
+                        continue
+                    if topic in self.ack_topics:
                         self._gone(topic)
                         log.warn('%s missed a tick: no longer waited for' % topic)
+                    else:
+                        self.silent.add(topic)
+                        self.silent_n += 1
+                        log.warn('%s is silent: not waited for until it delivers again '
+                                 '(%d silences so far)' % (topic, self.silent_n))
             if end_ns is not None and self.tick_ns >= end_ns:
                 if self.lockstep and self.window_ns:
                     self.window_ns = 0      # drain the window: the last tick acknowledged

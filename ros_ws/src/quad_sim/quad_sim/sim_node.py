@@ -25,6 +25,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core import names
+from quad_core.liveness import Liveness
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
 from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS
@@ -58,6 +59,8 @@ class SimNode(Node):
         self.last_pub_ns = None
         self.wait_started = None
         self.late_commands = 0
+        self.cmd_silent = False
+        self.live = Liveness(self, on_change=self.advance)
         self.last_mode = None
         self.get_logger().info(
             'quad%d: m=%.3f kg, J=%s, physics %.0f Hz, odom %.1f Hz, lockstep=%s'
@@ -66,6 +69,9 @@ class SimNode(Node):
 
     def on_command(self, msg):
         """Validate and hold a command."""
+        if self.cmd_silent:
+            self.cmd_silent = False
+            self.get_logger().info('commands again after a silence')
         t_ns, thrust, torque = wrench_to_command(msg)
         before = self.sim.stats.rejected_nonfinite, self.sim.stats.clamped_negative_thrust
         old = self.sim.stats.ignored_old
@@ -93,7 +99,11 @@ class SimNode(Node):
             return True
         if self.sim.cmd_t_ns is not None and self.sim.cmd_t_ns >= self.last_pub_ns:
             return True
-        if self.cmd_sub.get_publisher_count() == 0 and self.sim.cmd_t_ns is not None:
+        if self.cmd_silent:
+            return True     # a controller that missed one wait is not waited for again
+            #                 until it commands again
+        if (self.sim.cmd_t_ns is not None
+                and self.live.publishers(names.CMD_WRENCH, self.cmd_sub) == 0):
             return True     # the controller is gone: the failsafe flies (before the first
             #                 command a controller may just not be discovered yet: wait)
         now = time.monotonic()
@@ -102,6 +112,7 @@ class SimNode(Node):
         limit = self.lockstep_wait_s if self.sim.cmd_t_ns is not None else self.start_wait_s
         if now - self.wait_started >= limit:
             self.late_commands += 1
+            self.cmd_silent = self.sim.cmd_t_ns is not None
             self.get_logger().warn('no command for t=%.3f s after %.1f s wall; stepping on '
                                    '(%d late so far)' % (self.last_pub_ns * 1e-9, limit,
                                                          self.late_commands))

@@ -1,0 +1,189 @@
+"""
+Integration: the fault policy, with real processes killed and stopped mid-flight.
+
+Each test flies the default formation (lock-step, clock at full speed) in its own ROS domain,
+kills or stops one node process at 2 s of sim time and checks that the harness records the
+fault within 0.5 s of wall time, that nobody waits for the dead node from then on (the clock
+logs no late tick, no simulator waits for a command), that the survivors fly on to the end,
+and what each death means for its agent (README, "Failure behaviour").
+"""
+
+import json
+import os
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from quad_bringup.formation_report import read_bag
+from quad_bringup.graph import formation_graph
+from quad_bringup.harness import Harness
+from quad_bringup.observers import FormationObserver
+from quad_bringup.procs import executable_path, isolated_env
+
+pytestmark = pytest.mark.integration
+
+DURATION_S = 6.0
+FAULT_AT_NS = 2_000_000_000
+
+
+def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None):
+    """Fly with ``victim`` signalled at 2 s; return (harness, run, wall time of the signal)."""
+    graph = formation_graph(None, DURATION_S, 0.0, bag_dir=str(tmp_path / 'bag'))
+    cfg = graph.config['cfg']
+    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    sent = []
+
+    def inject(h):
+        now = time.monotonic()
+        if not sent and (obs.t_ns or 0) >= FAULT_AT_NS:
+            h.signal(victim, sig)
+            sent.append(now - h._run_start)
+        elif resume_after_s and len(sent) == 1 and now - h._run_start > sent[0] + resume_after_s:
+            h.signal(victim, signal.SIGCONT)
+            sent.append(now - h._run_start)
+    with Harness(graph, str(tmp_path), domain_id, obs, progress=False) as h:
+        assert h.ready
+        run = h.run(timeout_s=120.0, on_spin=inject)
+    assert sent, 'the fault was never injected'
+    return h, run, sent, cfg
+
+
+def _late_ticks(h):
+    return int(h.log_text('clock').rsplit('late ticks', 1)[1].split()[0])
+
+
+def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
+    h, run, sent, cfg = _fly(tmp_path, domain_id, 'estimator3')
+    assert run.clock_status == 0
+    (f,) = run.faults
+    assert f['node'] == 'estimator3' and f['what'] == 'killed by SIGKILL'
+    assert f['nodes'] == ['/quad3/estimator_node']
+    assert 0.0 <= f['wall_s'] - sent[0] <= 0.5
+    # nobody waited for it: no late tick, no simulator without its command
+    assert _late_ticks(h) == 0, h.log_text('clock')[-3000:]
+    for i in range(1, 6):
+        assert 'no command for' not in h.log_text('sim%d' % i)
+    # controller 3 holds its last reference and hovers there
+    assert 'reference gone' in h.log_text('controller3')
+    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    assert log['t'][-1] == pytest.approx(DURATION_S)
+    t = log['t']
+    assert np.isnan(log['est_p'][t > 2.5, 2]).all() and log['flown'].all()
+    late = t >= 4.0
+    p3 = log['p'][t >= 5.0, 2]      # it stops where its last reference was, then hovers
+    assert np.ptp(p3, axis=0).max() < 0.05, 'agent 3 should hover in place'
+    # the others still track: their estimates stay on the leader
+    est_err = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
+    others = [0, 1, 3, 4]
+    assert est_err[late][:, others].max() < 0.1
+
+
+def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path):
+    h, run, sent, cfg = _fly(tmp_path, domain_id, 'controller2')
+    (f,) = run.faults
+    assert f['node'] == 'controller2' and 0.0 <= f['wall_s'] - sent[0] <= 0.5
+    assert _late_ticks(h) == 0, h.log_text('clock')[-3000:]
+    text = h.log_text('sim2')
+    assert 'input mode: failsafe_hold' in text and 'no command for' not in text
+    assert 'final t=%.3f s' % DURATION_S in text       # vehicle 2 flew on to the end
+    assert 'clock done: sim %.3f s' % DURATION_S in h.log_text('clock')
+
+
+def test_clock_death_ends_the_run_and_stops_everything(domain_id, tmp_path):
+    t0 = time.monotonic()
+    h, run, sent, cfg = _fly(tmp_path, domain_id, 'clock')
+    assert run.clock_status == -signal.SIGKILL
+    assert [f['node'] for f in run.faults] == ['clock']
+    assert 'the run ends' in run.faults[0]['what']
+    # the run ended at once, and the harness stopped every other process
+    assert run.wall_s < sent[0] + 2.0
+    assert all(p.poll() is not None for p in h.procs.values())
+    assert time.monotonic() - t0 < 60.0
+    log = read_bag(str(tmp_path / 'bag'), cfg['n'])
+    assert 1.5 < log['t'][-1] < DURATION_S
+
+
+def test_hung_estimator_is_waited_for_once_then_silent_until_it_continues(domain_id, tmp_path):
+    h, run, sent, cfg = _fly(tmp_path, domain_id, 'estimator4', signal.SIGSTOP,
+                             resume_after_s=4.0)
+    assert len(sent) == 2
+    whats = [(f['node'], f['what']) for f in run.faults]
+    assert whats == [('estimator4', 'stopped (SIGSTOP): hung'),
+                     ('estimator4', 'continued (SIGCONT)')], whats
+    assert run.clock_status == 0
+    logs = ''.join(h.log_text('estimator%d' % i) for i in range(1, 6) if i != 4)
+    assert 'silent after' in logs and 'delivers again' in logs
+    # waited for at most lockstep_wait_s once per waiting node, not once per period
+    assert _late_ticks(h) <= 3, h.log_text('clock')[-3000:]
+    log = read_bag(str(tmp_path / 'bag'), cfg['n'])
+    assert log['t'][-1] == pytest.approx(DURATION_S)
+
+
+def _pids_of(domain_id, *words):
+    """Return the pids whose command line has every word and whose ROS domain is ours."""
+    out = []
+    for pid in os.listdir('/proc'):
+        if not pid.isdigit():
+            continue
+        try:
+            with open('/proc/%s/cmdline' % pid, 'rb') as f:
+                cmd = f.read().decode(errors='replace')
+            with open('/proc/%s/environ' % pid, 'rb') as f:
+                env = f.read().decode(errors='replace').split('\0')
+        except OSError:
+            continue
+        if 'ROS_DOMAIN_ID=%d' % domain_id in env and all(w in cmd for w in words) \
+                and 'python' in cmd:
+            out.append(int(pid))
+    return out
+
+
+def test_flight_with_a_dead_simulator_reports_it_and_exits_3(domain_id, tmp_path):
+    run_dir = tmp_path / 'run'
+    env = isolated_env(domain_id)
+    proc = subprocess.Popen([executable_path('quad_bringup', 'formation_flight'),
+                             '--duration', str(DURATION_S), '--rtf', '0', '--run-dir',
+                             str(run_dir), '--domain-id', str(domain_id)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    watchdog = threading.Timer(150.0, proc.kill)
+    watchdog.start()
+    lines, killed = [], False
+    try:
+        for line in proc.stdout:       # the progress lines: '  sim t=  2.00 s ...'
+            lines.append(line)
+            if not killed and 'sim t=' in line and float(
+                    line.split('sim t=')[1].split()[0]) >= 2.0:
+                for pid in _pids_of(domain_id, 'sim_node', '/quad5'):
+                    os.kill(pid, signal.SIGKILL)
+                    killed = True
+        proc.wait(timeout=30.0)
+    finally:
+        watchdog.cancel()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    out = ''.join(lines)
+    assert killed
+    assert proc.returncode == 3, out[-3000:]
+    assert 'fault: t=' in out and 'sim5' in out
+    metrics = json.loads((run_dir / 'metrics.json').read_text())
+    (f,) = metrics['faults']
+    assert f['node'] == 'sim5' and f['what'] == 'killed by SIGKILL'
+    for fig in ('fig4_3_position_estimates.png', 'fig4_5_position_tracking_errors.png'):
+        assert (run_dir / fig).stat().st_size > 10000
+
+
+def test_existing_run_folder_is_refused_before_anything_starts(domain_id, tmp_path):
+    (tmp_path / 'bag').mkdir()
+    r = subprocess.run([executable_path('quad_bringup', 'formation_flight'), '--duration', '1',
+                        '--run-dir', str(tmp_path), '--domain-id', str(domain_id)],
+                       env=isolated_env(domain_id), capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 2
+    assert 'already holds a bag' in r.stderr
+    assert not (tmp_path / 'logs').exists()
