@@ -20,6 +20,7 @@ import time
 
 from quad_core.config import ConfigError
 from quad_topology.formation_config import gain_warnings
+from quad_topology.graphs import cut_off_intervals
 
 from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
@@ -66,6 +67,9 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     metrics['graph']['cpu_pct_of_a_core_by_node'] = {
         n: round(c, 1) for n, c in run.cpu_pct().items()}
     metrics['faults'] = run.faults
+    if run.faults:
+        metrics['fault_effects'] = fault_effects(run.faults, graph, cfg,
+                                                 metrics['graph']['t_end_s'])
     passed = formation_floors_pass(metrics)
     metrics['passed'] = passed
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
@@ -100,8 +104,44 @@ def main(argv=None):
     print('floors %s: %s' % (json.dumps(FORMATION_FLOORS), 'PASS' if passed else 'FAIL'))
     for f in metrics['faults']:
         print('fault: t=%s s %s %s' % (f['t_s'], f['node'], f['what']))
+    for agent, spans in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}).items():
+        print('agent %s had no path from the leader over %s s' % (agent, spans))
+    if metrics.get('fault_effects', {}).get('unanchored_from_s') is not None:
+        print('estimates unanchored (leader gone) from t=%s s'
+              % metrics['fault_effects']['unanchored_from_s'])
     print('run folder: %s' % metrics['run_dir'])
     return exit_status(passed, metrics['faults'])
+
+
+def fault_effects(faults, graph, cfg, t_end_s):
+    """
+    Return what the deaths meant for the formation.
+
+    ``lost_leader_path_s``: agent -> intervals [t0, t1] (s) in which it had no directed path
+    from the leader, once dead estimators and a dead leader stop relaying
+    (:func:`quad_topology.graphs.cut_off_intervals`); ``unanchored_from_s``: when the leader
+    died (the estimates follow their neighbours only from then on), or None.
+
+    :param faults: the run's faults (:class:`quad_bringup.harness.RunResult`).
+    :param graph: the graph description.
+    :param cfg: formation config.
+    :param t_end_s: end of the report (s).
+    :returns: dict.
+    """
+    spec = {s.name: s for s in graph.nodes}
+    gone = {}
+    for f in faults:
+        s = spec.get(f['node'])
+        if s is None or not f['what'].startswith(('killed', 'exited')):
+            continue
+        t = f['t_s'] if f['t_s'] is not None else 0.0
+        if s.role == 'leader':
+            gone.setdefault(0, t)
+        elif s.role in ('estimator', 'agent') and s.agent:
+            gone.setdefault(s.agent, t)
+    lost = cut_off_intervals(cfg['graphs'], cfg['period_s'], gone, t_end_s)
+    return {'lost_leader_path_s': {str(i): v for i, v in sorted(lost.items())},
+            'unanchored_from_s': gone.get(0)}
 
 
 def exit_status(passed, faults):

@@ -23,6 +23,7 @@ from quad_bringup.graph import formation_graph
 from quad_bringup.harness import Harness
 from quad_bringup.observers import FormationObserver
 from quad_bringup.procs import executable_path, isolated_env
+from quad_topology.graphs import cut_off_intervals
 
 pytestmark = pytest.mark.integration
 
@@ -76,10 +77,12 @@ def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
     late = t >= 4.0
     p3 = log['p'][t >= 5.0, 2]      # it stops where its last reference was, then hovers
     assert np.ptp(p3, axis=0).max() < 0.05, 'agent 3 should hover in place'
-    # the others still track: their estimates stay on the leader
+    # the agents that keep a path from the leader still estimate it; those cut off (their
+    # only in-neighbour was 3 in some graph) are the ones the report lists
+    lost = cut_off_intervals(cfg['graphs'], cfg['period_s'], {3: f['t_s']}, DURATION_S)
     est_err = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
-    others = [0, 1, 3, 4]
-    assert est_err[late][:, others].max() < 0.1
+    kept = [i - 1 for i in (1, 2, 4, 5) if i not in lost]
+    assert kept and est_err[late][:, kept].max() < 0.1, lost
 
 
 def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path):
@@ -119,8 +122,10 @@ def test_hung_estimator_is_waited_for_once_then_silent_until_it_continues(domain
     assert 'silent after' in logs and 'delivers again' in logs
     # waited for at most lockstep_wait_s once per waiting node, not once per period
     assert _late_ticks(h) <= 3, h.log_text('clock')[-3000:]
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'])
-    assert log['t'][-1] == pytest.approx(DURATION_S)
+    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    assert log['t'][-1] == pytest.approx(DURATION_S) and log['flown'].all()
+    # estimator 4 came back and published again up to the end
+    assert not np.isnan(log['est_p'][-1, 3]).any()
 
 
 def _pids_of(domain_id, *words):

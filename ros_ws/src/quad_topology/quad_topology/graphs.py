@@ -150,3 +150,37 @@ def depth(a):
             for j in np.nonzero(a[i - 1] > 0)[0]:
                 d[i] = min(d[i], d[j] + 1.0)
     return d[1:]
+
+
+def cut_off_intervals(graphs, period_s, gone_since, t_end_s):
+    """
+    Return the intervals in which agents have no directed path from the leader.
+
+    Nodes that stop relaying (a dead estimator, a dead leader) are taken out of the switching
+    schedule from the moment they stop: nobody hears them any more.
+
+    :param graphs: the schedule's adjacencies (n, n + 1), switched every ``period_s``.
+    :param period_s: switching period (s).
+    :param gone_since: dict node -> sim time (s) it stopped: 0 the leader, i agent i.
+    :param t_end_s: end of the run (s).
+    :returns: dict agent (1-based, not gone) -> list of [t0, t1] in s (agents that never lost
+        their path are absent).
+    """
+    cuts = {round(k * period_s, 9) for k in range(int(t_end_s / period_s) + 1)}
+    cuts |= {float(t) for t in gone_since.values() if t < t_end_s}
+    cuts = sorted(c for c in cuts if c < t_end_s) + [float(t_end_s)]
+    out = {}
+    for t0, t1 in zip(cuts[:-1], cuts[1:]):
+        a = np.array(graphs[graph_index(t0, period_s, len(graphs))], dtype=float)
+        gone = [j for j, t in gone_since.items() if t <= t0]
+        for j in gone:
+            a[:, j] = 0.0
+        for i in unreachable_agents(a):
+            if i in gone:
+                continue
+            spans = out.setdefault(i, [])
+            if spans and abs(spans[-1][1] - t0) < 1e-9:
+                spans[-1][1] = t1
+            else:
+                spans.append([t0, t1])
+    return out

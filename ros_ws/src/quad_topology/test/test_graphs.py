@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from quad_topology.graphs import (GraphError, check_graphs, depth, graph_index,
-                                  random_reaching_graph, unreachable_agents)
+from quad_topology.graphs import (GraphError, check_graphs, cut_off_intervals, depth,
+                                  graph_index, random_reaching_graph, unreachable_agents)
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config', 'formation.yaml')
 
@@ -65,3 +65,14 @@ def test_random_graphs_reach_every_agent_and_are_seeded():
     chain = np.zeros((3, 4))
     chain[0, 0] = chain[1, 1] = chain[2, 2] = 1
     assert list(depth(chain)) == [1, 2, 3]
+
+
+def test_cut_off_intervals_take_gone_relays_out_of_the_schedule():
+    chain = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])      # leader -> 1 -> 2
+    star = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])       # leader -> 1, leader -> 2
+    assert cut_off_intervals([chain], 1.0, {}, 5.0) == {}
+    assert cut_off_intervals([chain], 1.0, {1: 2.5}, 5.0) == {2: [[2.5, 5.0]]}
+    assert cut_off_intervals([chain, star], 1.0, {1: 2.5}, 5.0) == {2: [[2.5, 3.0],
+                                                                        [4.0, 5.0]]}
+    assert cut_off_intervals([star], 1.0, {0: 1.0}, 3.0) == {1: [[1.0, 3.0]],
+                                                             2: [[1.0, 3.0]]}
