@@ -13,13 +13,12 @@ and subscribes to the odometry itself from then on. With
 ``lockstep_window_n`` = W > 1 it may run W - 1 ticks ahead of the slowest acknowledgement: every
 node still waits for its own inputs of each period (commands, references, neighbours'
 samples), so the results are the same, and the nodes of different agents overlap in time
-instead of taking turns. A topic that
-loses its last publisher (its node died: the supervisor's /graph/gone list,
-:mod:`quad_core.liveness`, says so at once), or an ``ack_topics`` entry that misses one wait, is
-no longer waited for, with a warning; an odometry topic that misses one wait (a hung
-simulator) is silent, not waited for, until it delivers again (counted). So simulated
-results do not depend on machine load: a slow node slows the clock instead of missing control
-periods.
+instead of taking turns. A topic that loses its last publisher (its node died: the
+supervisor's /graph/gone list, :mod:`quad_core.liveness`, says so at once), or an
+``ack_topics`` entry that misses one wait, is no longer waited for, with a warning; an
+odometry topic that misses one wait after it has stepped (a hung simulator) is silent, not
+waited for, until it delivers again (counted). So simulated results do not depend on machine
+load: a slow node slows the clock instead of missing control periods.
 
 It starts once every topic in ``wait_for_topics`` has a publisher and its /clock publisher has
 matched ``clock_subscriptions_n`` subscriptions (so no node misses the first ticks, which
@@ -166,6 +165,7 @@ class ClockNode(Node):
         wall0 = time.monotonic()
         last_report = (wall0, 0)
         end_ns = int(round(self.duration_s * 1e9)) if self.duration_s > 0 else None
+        self.first_ns = self.tick_ns
         self._publish()
         tick_wall = time.monotonic()
         while not stopped():
@@ -187,7 +187,9 @@ class ClockNode(Node):
                     if topic in self.ack_topics:
                         self._gone(topic)
                         log.warn('%s missed a tick: no longer waited for' % topic)
-                    else:
+                    elif self.acked[topic] > self.first_ns:
+                        # (a simulator that has not stepped yet waits for its first command,
+                        # up to its start_wait_s: it is not silent)
                         self.silent.add(topic)
                         self.silent_n += 1
                         log.warn('%s is silent: not waited for until it delivers again '
