@@ -60,7 +60,12 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     with Harness(graph, run_dir, domain_id, FormationObserver(cfg['n'], cfg['offsets']),
                  progress) as h:
         run = h.run()
-    metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg, partial=bool(run.faults))
+    if run.interrupted:
+        print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
+              % run.sim_s, flush=True)
+    metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg,
+                          partial=bool(run.faults) or run.interrupted)
+    metrics['interrupted'] = run.interrupted
     metrics['graph']['real_time_factor'] = run.real_time_factor
     metrics['graph']['layout'] = layout
     metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
@@ -100,6 +105,9 @@ def main(argv=None):
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print('interrupted: every node stopped, no report', file=sys.stderr)
+        return 130
     print(format_metrics(metrics))
     print('floors %s: %s' % (json.dumps(FORMATION_FLOORS), 'PASS' if passed else 'FAIL'))
     for f in metrics['faults']:
@@ -110,7 +118,7 @@ def main(argv=None):
         print('estimates unanchored (leader gone) from t=%s s'
               % metrics['fault_effects']['unanchored_from_s'])
     print('run folder: %s' % metrics['run_dir'])
-    return exit_status(passed, metrics['faults'])
+    return 130 if metrics['interrupted'] else exit_status(passed, metrics['faults'])
 
 
 def fault_effects(faults, graph, cfg, t_end_s):

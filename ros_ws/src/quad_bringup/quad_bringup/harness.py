@@ -152,6 +152,7 @@ class RunResult:
     :param faults: what the fault policy recorded, in order: dicts ``t_s`` (sim time when
         seen, None before the first tick), ``wall_s`` (since the run started), ``node``
         (process name), ``nodes`` (its ROS nodes) and ``what``.
+    :param interrupted: the run was ended early by Ctrl-C or SIGTERM.
     """
 
     wall_s: float
@@ -160,6 +161,7 @@ class RunResult:
     harness_cpu_s: float = 0.0
     cpu_s: dict = None
     faults: list = None
+    interrupted: bool = False
 
     def cpu_pct(self):
         """Return name -> CPU in percent of one core over the run."""
@@ -214,6 +216,7 @@ class Harness:
         self._seen_exit = set()
         self._gone_pub = None
         self._run_start = None
+        self.interrupted = False
         self.context = None
         self.node = None
         self.executor = None
@@ -238,16 +241,28 @@ class Harness:
         return self
 
     def __exit__(self, *exc):
-        """Stop the graph, also on an exception (a further SIGTERM does not cut that short)."""
+        """
+        Stop the graph, also on an exception.
+
+        A further SIGTERM does not cut that short; a further Ctrl-C kills what is left at once.
+        """
+        old_int = None
         if self._old_term is not None:
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
+            old_int = signal.signal(signal.SIGINT, self._kill_all)
         try:
             self.stop()
         finally:
             if self._old_term is not None:
                 signal.signal(signal.SIGTERM, self._old_term)
+                signal.signal(signal.SIGINT, old_int)
                 self._old_term = None
         return False
+
+    def _kill_all(self, *_):
+        for p in self.procs.values():
+            if p.poll() is None:
+                p.signal(signal.SIGKILL)
 
     def _init_context(self):
         self.context = rclpy.context.Context()
@@ -292,14 +307,21 @@ class Harness:
         """
         Stop every process, role by role in :data:`quad_bringup.graph.STOP_ORDER`.
 
-        The processes of one role are signalled together; then the observer node is destroyed
-        and the context shut down.
+        The processes of one role are signalled together (after a Ctrl-C: the clock, then
+        every node at once, then the recorder, so that all are stopped within 2 s); then the
+        observer node is destroyed and the context shut down.
 
         :param timeout_s: wait per signal stage.
         :returns: dict name -> exit status.
         """
         status = {}
-        for group in self.graph.stop_groups():
+        groups = self.graph.stop_groups()
+        if self.interrupted:    # the user is waiting: clock, then every node at once, recorder
+            flat = [n for g in groups for n in g]
+            groups = [[n for n in flat if n == 'clock'],
+                      [n for n in flat if n not in ('clock', 'recorder')],
+                      [n for n in flat if n == 'recorder']]
+        for group in groups:
             procs = {n: self.procs[n] for n in group if n in self.procs}
             by_pid = stop_all(procs.values(), timeout_s)
             status.update({n: by_pid[p.pid] for n, p in procs.items()})
@@ -423,11 +445,32 @@ class Harness:
         obs = self.observer
         start = self._run_start = time.monotonic()
         end_ns = int(round(self.graph.duration_s * 1e9))
-        wall0 = t0 = None
-        next_print = 0.0
-        next_check = next_cpu = 0.0
+        st = {'wall0': None, 't0': None, 'cpu0': 0.0, 'proc0': {}, 'proc1': {}}
+        interrupted = False
+        try:
+            self._run_loop(st, start, timeout_s, on_spin)
+        except KeyboardInterrupt:       # Ctrl-C, or SIGTERM (see __enter__): report what flew
+            interrupted = self.interrupted = True
+            print('interrupted at t=%s s: stopping every node'
+                  % ('-' if obs.t_ns is None else '%.2f' % (obs.t_ns * 1e-9)), flush=True)
+        wall0 = st['wall0']
+        wall = time.monotonic() - wall0 if wall0 is not None else 0.0
+        cpu = time.process_time() - st['cpu0'] if wall0 is not None else 0.0
+        sim = ((obs.t_ns or 0) - (st['t0'] or 0)) * 1e-9
+        if not interrupted:
+            self.spin_until(lambda: obs.complete(end_ns), drain_s)
+            if not self.clock_running():
+                self.check()
+                self._check_clock(end_ns - 100_000_000)  # its last tick may be 0.1 s unseen
+        proc0, proc1 = st['proc0'], st['proc1']
+        return RunResult(wall, sim, self.procs['clock'].poll(), cpu,
+                         {n: proc1[n] - proc0.get(n, proc1[n]) for n in proc1},
+                         list(self.faults), interrupted)
+
+    def _run_loop(self, st, start, timeout_s, on_spin):
+        obs = self.observer
+        next_print = next_check = next_cpu = 0.0
         window = collections.deque(maxlen=6)     # (wall, sim ns) of the last progress lines
-        proc0, proc1 = {}, {}
         while True:
             now = time.monotonic()
             if now >= next_check:       # process liveness at 20 Hz of wall time, not per spin
@@ -435,10 +478,10 @@ class Harness:
                 if not self.clock_running():
                     break
                 self.check()
-            if wall0 is not None and now >= next_cpu:
+            if st['wall0'] is not None and now >= next_cpu:
                 next_cpu = now + 0.5
-                self._check_stopped(self._sample_cpu(proc1))
-                proc0 = proc0 or dict(proc1)
+                self._check_stopped(self._sample_cpu(st['proc1']))
+                st['proc0'] = st['proc0'] or dict(st['proc1'])
             if timeout_s is not None and now - start > timeout_s:
                 break
             self.spin_once(0.05)
@@ -447,9 +490,9 @@ class Harness:
             t_ns = obs.t_ns
             if t_ns is None:
                 continue
-            if wall0 is None:
-                wall0, t0 = time.monotonic(), t_ns
-                cpu0 = time.process_time()
+            if st['wall0'] is None:
+                st['wall0'], st['t0'] = time.monotonic(), t_ns
+                st['cpu0'] = time.process_time()
             t = t_ns * 1e-9
             if self.progress_enabled and t >= next_print:
                 next_print += obs.progress_period_s
@@ -459,17 +502,6 @@ class Harness:
                 # first ticks come out at once): the first line has nothing to measure yet
                 rtf = (s_b - s_a) * 1e-9 / (w_b - w_a) if w_b > w_a else None
                 print(obs.progress(t, rtf), flush=True)
-        wall = time.monotonic() - wall0 if wall0 is not None else 0.0
-        cpu = time.process_time() - cpu0 if wall0 is not None else 0.0
-        sim = ((obs.t_ns or 0) - (t0 or 0)) * 1e-9
-        self.spin_until(lambda: obs.complete(end_ns), drain_s)
-        if not self.clock_running():
-            self.check()
-            self._check_clock(end_ns - 100_000_000)     # its last tick may be 0.1 s unseen
-        status = self.procs['clock'].poll()
-        return RunResult(wall, sim, status, cpu,
-                         {n: proc1[n] - proc0.get(n, proc1[n]) for n in proc1},
-                         list(self.faults))
 
     def _sample_cpu(self, latest):
         stopped = set()

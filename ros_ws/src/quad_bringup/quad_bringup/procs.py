@@ -257,6 +257,7 @@ def stop_all(procs, timeout_s=5.0):
             break
         for p in alive:
             p.signal(sig)
+            p.signal(signal.SIGCONT)    # a stopped (SIGSTOP) process takes its signal now
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline and any(p.poll() is None for p in alive):
             time.sleep(0.05)

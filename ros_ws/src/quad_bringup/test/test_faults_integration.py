@@ -192,3 +192,39 @@ def test_existing_run_folder_is_refused_before_anything_starts(domain_id, tmp_pa
     assert r.returncode == 2
     assert 'already holds a bag' in r.stderr
     assert not (tmp_path / 'logs').exists()
+
+
+def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_path):
+    run_dir = tmp_path / 'run'
+    proc = subprocess.Popen([executable_path('quad_bringup', 'formation_flight'),
+                             '--duration', '20', '--rtf', '0', '--run-dir', str(run_dir),
+                             '--domain-id', str(domain_id)],
+                            env=isolated_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    watchdog = threading.Timer(150.0, proc.kill)
+    watchdog.start()
+    lines, sent = [], None
+    try:
+        for line in proc.stdout:
+            lines.append(line)
+            if sent is None and 'sim t=' in line and float(
+                    line.split('sim t=')[1].split()[0]) >= 2.0:
+                proc.send_signal(signal.SIGINT)          # what Ctrl-C sends it
+                sent = time.monotonic()
+            if sent is not None and 'making the report' in line:   # after every stop
+                stopped_in = time.monotonic() - sent
+        proc.wait(timeout=30.0)
+    finally:
+        watchdog.cancel()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    out = ''.join(lines)
+    assert sent is not None, out[-2000:]
+    assert proc.returncode == 130, out[-3000:]
+    assert stopped_in < 2.0
+    assert not _pids_of(domain_id, 'quad_'), 'node processes left running'
+    metrics = json.loads((run_dir / 'metrics.json').read_text())
+    assert metrics['interrupted'] is True
+    assert 2.0 <= metrics['graph']['t_end_s'] < 20.0
+    assert (run_dir / 'fig4_3_position_estimates.png').stat().st_size > 10000
