@@ -147,34 +147,50 @@ def _pids_of(domain_id, *words):
     return out
 
 
-def test_flight_with_a_dead_simulator_reports_it_and_exits_3(domain_id, tmp_path):
-    run_dir = tmp_path / 'run'
-    env = isolated_env(domain_id)
+def _fly_cli(domain_id, run_dir, duration_s, at_2s, on_line=None):
+    """
+    Run ``formation_flight`` as a user would; call ``at_2s(proc)`` once at 2 s of sim time.
+
+    :returns: (exit status, output).
+    """
     proc = subprocess.Popen([executable_path('quad_bringup', 'formation_flight'),
-                             '--duration', str(DURATION_S), '--rtf', '0', '--run-dir',
+                             '--duration', str(duration_s), '--rtf', '0', '--run-dir',
                              str(run_dir), '--domain-id', str(domain_id)],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+                            env=isolated_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
     watchdog = threading.Timer(150.0, proc.kill)
     watchdog.start()
-    lines, killed = [], False
+    lines, done = [], False
     try:
         for line in proc.stdout:       # the progress lines: '  sim t=  2.00 s ...'
             lines.append(line)
-            if not killed and 'sim t=' in line and float(
+            if not done and 'sim t=' in line and float(
                     line.split('sim t=')[1].split()[0]) >= 2.0:
-                for pid in _pids_of(domain_id, 'sim_node', '/quad5'):
-                    os.kill(pid, signal.SIGKILL)
-                    killed = True
+                at_2s(proc)
+                done = True
+            if on_line is not None:
+                on_line(line)
         proc.wait(timeout=30.0)
     finally:
         watchdog.cancel()
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    out = ''.join(lines)
+    assert done, ''.join(lines)[-2000:]
+    return proc.returncode, ''.join(lines)
+
+
+def test_flight_with_a_dead_simulator_reports_it_and_exits_3(domain_id, tmp_path):
+    run_dir = tmp_path / 'run'
+    killed = []
+
+    def kill_sim5(proc):
+        for pid in _pids_of(domain_id, 'sim_node', '/quad5'):
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+    status, out = _fly_cli(domain_id, run_dir, DURATION_S, kill_sim5)
     assert killed
-    assert proc.returncode == 3, out[-3000:]
+    assert status == 3, out[-3000:]
     assert 'fault: t=' in out and 'sim5' in out
     metrics = json.loads((run_dir / 'metrics.json').read_text())
     (f,) = metrics['faults']
@@ -196,33 +212,18 @@ def test_existing_run_folder_is_refused_before_anything_starts(domain_id, tmp_pa
 
 def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_path):
     run_dir = tmp_path / 'run'
-    proc = subprocess.Popen([executable_path('quad_bringup', 'formation_flight'),
-                             '--duration', '20', '--rtf', '0', '--run-dir', str(run_dir),
-                             '--domain-id', str(domain_id)],
-                            env=isolated_env(domain_id), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
-    watchdog = threading.Timer(150.0, proc.kill)
-    watchdog.start()
-    lines, sent = [], None
-    try:
-        for line in proc.stdout:
-            lines.append(line)
-            if sent is None and 'sim t=' in line and float(
-                    line.split('sim t=')[1].split()[0]) >= 2.0:
-                proc.send_signal(signal.SIGINT)          # what Ctrl-C sends it
-                sent = time.monotonic()
-            if sent is not None and 'making the report' in line:   # after every stop
-                stopped_in = time.monotonic() - sent
-        proc.wait(timeout=30.0)
-    finally:
-        watchdog.cancel()
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    out = ''.join(lines)
-    assert sent is not None, out[-2000:]
-    assert proc.returncode == 130, out[-3000:]
-    assert stopped_in < 2.0
+    sent, stopped = [], []
+
+    def ctrl_c(proc):
+        proc.send_signal(signal.SIGINT)          # what Ctrl-C sends it
+        sent.append(time.monotonic())
+
+    def watch(line):
+        if sent and 'making the report' in line:       # printed after every node stopped
+            stopped.append(time.monotonic() - sent[0])
+    status, out = _fly_cli(domain_id, run_dir, 20.0, ctrl_c, watch)
+    assert status == 130, out[-3000:]
+    assert stopped and stopped[0] < 2.0
     assert not _pids_of(domain_id, 'quad_'), 'node processes left running'
     metrics = json.loads((run_dir / 'metrics.json').read_text())
     assert metrics['interrupted'] is True
