@@ -136,12 +136,11 @@ def fault_effects(faults, graph, cfg, t_end_s):
     :param t_end_s: end of the report (s).
     :returns: dict.
     """
-    spec = {s.name: s for s in graph.nodes}
     gone = {}
     for f in faults:
-        s = spec.get(f['node'])
-        if s is None or not f['what'].startswith(('killed', 'exited')):
+        if not f['what'].startswith(('killed', 'exited')):
             continue
+        s = graph.node(f['node'])
         t = f['t_s'] if f['t_s'] is not None else 0.0
         if s.role == 'leader':
             gone.setdefault(0, t)

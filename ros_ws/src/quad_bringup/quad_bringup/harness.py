@@ -373,11 +373,10 @@ class Harness:
         :param what: what happened.
         """
         t_ns = self.observer.t_ns
-        spec = {s.name: s for s in self.graph.nodes}.get(name)
         f = {'t_s': None if t_ns is None else round(t_ns * 1e-9, 3),
              'wall_s': (None if self._run_start is None
                         else round(time.monotonic() - self._run_start, 3)),
-             'node': name, 'nodes': spec.ros_names() if spec else [], 'what': what}
+             'node': name, 'nodes': self.graph.node(name).ros_names(), 'what': what}
         self.faults.append(f)
         print('FAULT at t=%s s: %s %s' % ('-' if f['t_s'] is None else '%.2f' % f['t_s'],
                                           name, what), flush=True)
@@ -401,11 +400,10 @@ class Harness:
         if self.strict and unasked:
             raise GraphError('process %s exited early:\n%s'
                              % (unasked, self.procs[unasked[0]].log_text()[-tail_chars:]))
-        spec = {s.name: s for s in self.graph.nodes}
         for n in dead:
             self._seen_exit.add(n)
             self.fault(n, describe_exit(self.procs[n].poll()))
-            self.gone.update(spec[n].ros_names())
+            self.gone.update(self.graph.node(n).ros_names())
         if self._gone_pub is not None:
             self._gone_pub.publish(String(data=encode_gone(self.gone)))
 

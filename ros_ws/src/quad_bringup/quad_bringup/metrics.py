@@ -86,17 +86,27 @@ def format_summary(title, summary, width=28):
     return '\n'.join(lines)
 
 
-def nanmax(a, sign=1.0):
+def nanmax(a):
     """
-    Return ``sign`` times the largest non-NaN element, or None when there is none.
+    Return the largest non-NaN element, or None when there is none.
 
     :param a: array.
-    :param sign: factor of the result (-1 with ``-a`` gives the smallest).
     :returns: float or None.
     """
     a = np.asarray(a, dtype=float)
     a = a[~np.isnan(a)]
-    return sign * float(a.max()) if a.size else None
+    return float(a.max()) if a.size else None
+
+
+def nanmin(a):
+    """
+    Return the smallest non-NaN element, or None when there is none.
+
+    :param a: array.
+    :returns: float or None.
+    """
+    m = nanmax(-np.asarray(a, dtype=float))
+    return None if m is None else -m
 
 
 def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
@@ -140,7 +150,7 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
             if after.any() else None,
         'formation_error_rms_%g_%gs_m' % window:
             [rms(i) for i in range(form_err.shape[1])] if w.any() else None,
-        'thrust_min_n': nanmax(-log['thrust'], sign=-1.0),
+        'thrust_min_n': nanmin(log['thrust']),
         'thrust_max_n': nanmax(log['thrust']),
         'graph_switches': int(np.count_nonzero(np.diff(log['graph']))),
     }

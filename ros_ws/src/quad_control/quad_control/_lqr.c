@@ -106,7 +106,7 @@ static jet jet_atan2(jet y, jet x)
   return jet_make(atan2(y.v, x.v), num / den, (dnum * den - num * dden) / (den * den));
 }
 
-/* Python's float % (floatobject.c float_rem) */
+/* float %, as Python's float_rem and numpy's remainder (quad_core.rotations.wrap_angle) */
 static double py_mod(double vx, double wx)
 {
   double mod = fmod(vx, wx);

@@ -158,12 +158,12 @@ class ControllerNode(Node):
             return self.trajectory.sample(t_ns * 1e-9)
         if t_ns in self.refs:
             return self.refs[t_ns]
-        if self.ref_ns is not None and ((t_ns - self.ref_ns) * 1e-9 > self.ref_timeout_s
-                                        or self.live.dead(names.REFERENCE)):
+        gone = self.ref_ns is not None and self.live.dead(names.REFERENCE)
+        if gone or (self.ref_ns is not None
+                    and (t_ns - self.ref_ns) * 1e-9 > self.ref_timeout_s):
             if self.hold is None:
                 self.get_logger().warn('reference %s at t=%.3f s: holding at its last '
-                                       'position' % ('gone' if self.live.dead(names.REFERENCE)
-                                                     else 'stale', t_ns * 1e-9))
+                                       'position' % ('gone' if gone else 'stale', t_ns * 1e-9))
                 z = np.zeros(3)
                 r = self.refs[self.ref_ns]
                 self.hold = RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0)

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_are
 
 from quad_core import jets
+from quad_core.rotations import wrap_angle
 from quad_core.state import GRAVITY
 
 from .base import ControlOutput, Controller
@@ -203,11 +204,6 @@ def _norm3(x0, x1, x2):
     return math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
 
 
-def _wrap(a):
-    """Python's float ``%`` (as :func:`quad_core.rotations.wrap_angle`) on one angle."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def lqr_law_python(s, r, k):
     """
     Return the Chapter 2 command of one state and reference, in plain floats.
@@ -295,7 +291,7 @@ def lqr_law_python(s, r, k):
     wd11, wd12 = jcf.d1, -jsf.d1
     wd21, wd22 = (jsf / jct).d1, (jcf / jct).d1
     # attitude loop (2.21)-(2.26), correction 5
-    t0, t1, t2 = phi - dphi.v, theta - dtheta.v, _wrap(psi - dpsi.v)
+    t0, t1, t2 = phi - dphi.v, theta - dtheta.v, float(wrap_angle(psi - dpsi.v))
     u0, u1, u2 = _gain(k, 18, t0, t1, t2, phi1 - dphi.d1, theta1 - dtheta.d1,
                        psi1 - dpsi.d1)
     y0 = (u0 - (wd01 * w1 + wd02 * w2)) + dphi.d2

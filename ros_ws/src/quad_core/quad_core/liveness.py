@@ -87,17 +87,9 @@ class Liveness:
         """
         if sub is not None and not self.gone:
             return sub.get_publisher_count()
-        now = time.monotonic()
-        hit = self._counts.get(topic)
-        if hit is not None and now - hit[0] < self.max_age_s:
-            return hit[1]
         if not self.gone:
-            n = self.node.count_publishers(topic)
-        else:
-            n = sum(1 for i in self.node.get_publishers_info_by_topic(topic)
-                    if full_name(i.node_namespace, i.node_name) not in self.gone)
-        self._counts[topic] = (now, n)
-        return n
+            return self._cached(topic, self.node.count_publishers)
+        return self._cached(topic, lambda t: sum(1 for i in self._infos(t) if not i[1]))
 
     def dead(self, topic):
         """
@@ -112,13 +104,23 @@ class Liveness:
         """
         if not self.gone:
             return False
+        return self._cached(('dead', topic), lambda _: self._all_gone(topic))
+
+    def _all_gone(self, topic):
+        infos = self._infos(topic)
+        return bool(infos) and all(gone for _, gone in infos)
+
+    def _infos(self, topic):
+        """Return (full node name, gone) of each publisher the graph lists on ``topic``."""
+        out = []
+        for i in self.node.get_publishers_info_by_topic(topic):
+            name = full_name(i.node_namespace, i.node_name)
+            out.append((name, name in self.gone))
+        return out
+
+    def _cached(self, key, compute):
         now = time.monotonic()
-        key = ('dead', topic)
         hit = self._counts.get(key)
-        if hit is not None and now - hit[0] < self.max_age_s:
-            return hit[1]
-        infos = self.node.get_publishers_info_by_topic(topic)
-        d = bool(infos) and all(full_name(i.node_namespace, i.node_name) in self.gone
-                                for i in infos)
-        self._counts[key] = (now, d)
-        return d
+        if hit is None or now - hit[0] >= self.max_age_s:
+            hit = self._counts[key] = (now, compute(key))
+        return hit[1]

@@ -165,7 +165,6 @@ class ClockNode(Node):
         wall0 = time.monotonic()
         last_report = (wall0, 0)
         end_ns = int(round(self.duration_s * 1e9)) if self.duration_s > 0 else None
-        self.first_ns = self.tick_ns
         self._publish()
         tick_wall = time.monotonic()
         while not stopped():
@@ -187,9 +186,9 @@ class ClockNode(Node):
                     if topic in self.ack_topics:
                         self._gone(topic)
                         log.warn('%s missed a tick: no longer waited for' % topic)
-                    elif self.acked[topic] > self.first_ns:
-                        # (a simulator that has not stepped yet waits for its first command,
-                        # up to its start_wait_s: it is not silent)
+                    elif self.acked[topic] > 0:
+                        # (the run starts at tick 0; a simulator that has not stepped past it
+                        # waits for its first command, up to its start_wait_s: not silent)
                         self.silent.add(topic)
                         self.silent_n += 1
                         log.warn('%s is silent: not waited for until it delivers again '
