@@ -19,7 +19,7 @@ import numpy as np
 
 from . import chapter2_report as ch2
 from .graph import single_vehicle_graph
-from .harness import add_run_arguments
+from .harness import DomainInUse, add_run_arguments
 from .metrics import flight_summary, format_summary, sample_at
 from .single import fly_graph, fly_offline
 
@@ -89,7 +89,11 @@ def main(argv=None):
         return 0
     print('flight %s: %.0f s of sim time, real-time factor target %s'
           % (a.scenario, a.duration, a.rtf or 'max'), flush=True)
-    result, passed = run_flight(a.scenario, a.duration, a.rtf, a.run_dir, a.domain_id)
+    try:
+        result, passed = run_flight(a.scenario, a.duration, a.rtf, a.run_dir, a.domain_id)
+    except DomainInUse as exc:
+        print('error: %s' % exc, file=sys.stderr)
+        return 2
     print(format_summary('node graph', result['graph']))
     print(format_summary('offline lock-step', result['offline']))
     print(format_summary('graph vs offline (same sim times)', result['compare']))

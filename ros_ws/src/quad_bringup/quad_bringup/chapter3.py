@@ -35,7 +35,7 @@ from .chapter3_report import (ADAPTIVE, SCENARIO, STARTS, arrays_from_offline, f
                               plot_lyapunov, plot_quaternion_errors, read_bag, summary, truth)
 from . import maps
 from .graph import single_vehicle_graph
-from .harness import add_run_arguments
+from .harness import DomainInUse, add_run_arguments
 from .metrics import sample_at
 from .single import fly_graph, fly_offline
 
@@ -246,8 +246,12 @@ def main(argv=None):
     if not a.offline_only:
         print('chapter3 %s: node graph, %.0f s of sim time, real-time factor target %s'
               % (a.controller, a.duration, a.rtf or 'max'), flush=True)
-        graph, rtf = run_graph(a.controller, a.duration, a.rtf, run_dir, a.domain_id,
-                               start=a.start)
+        try:
+            graph, rtf = run_graph(a.controller, a.duration, a.rtf, run_dir, a.domain_id,
+                                   start=a.start)
+        except DomainInUse as exc:
+            print('error: %s' % exc, file=sys.stderr)
+            return 2
         result['graph'] = dict(summary(graph, m, J), real_time_factor=rtf)
         print(format_summary('node graph', result['graph']))
     offline, _, wall = run_offline(a.controller, a.duration, start=a.start)

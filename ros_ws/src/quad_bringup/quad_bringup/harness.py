@@ -10,10 +10,12 @@ Every flight, the benchmark and every integration test run their graph through
 
 What it does, in this order:
 
-1. run folder and ``logs/`` (one log per process, ``<name>.log``);
-2. its own rclpy context in the graph's ROS domain, discovery kept to the machine
+1. its own rclpy context in the graph's ROS domain, discovery kept to the machine
    (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the caller's environment says
-   otherwise), and an observer node (:class:`Observer`) in it;
+   otherwise); a domain in which a graph already runs is refused (:class:`DomainInUse`,
+   ``domain_id='auto'`` picks a free one);
+2. run folder and ``logs/`` (one log per process, ``<name>.log``), and an observer node
+   (:class:`Observer`);
 3. start order: the description's (the clock last);
 4. readiness: once the observer's subscriptions have matched their publishers it publishes
    :data:`quad_core.names.HARNESS_READY` (latched), which the clock waits for, so no sample
@@ -40,6 +42,7 @@ started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled th
 :meth:`Harness.stop`.
 """
 
+import argparse
 import collections
 import os
 import signal
@@ -51,7 +54,8 @@ import rclpy
 from std_msgs.msg import Empty, String
 
 from quad_core import names
-from quad_core.liveness import encode_gone
+from quad_core.config import ConfigError
+from quad_core.liveness import encode_gone, full_name
 from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS
 
@@ -70,6 +74,85 @@ def format_rtf(rtf):
     :returns: str.
     """
     return 'n/a' if rtf is None else '%.2f' % rtf
+
+
+#: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
+#: a graph runs there
+GRAPH_NODE_NAMES = ('sim_clock', 'recorder', 'sim_node', 'controller_node', 'estimator_node',
+                    'leader_node', 'topology_node', 'harness')
+
+
+class DomainInUse(ConfigError):
+    """The ROS domain already has a graph running (a bad input: nothing was started)."""
+
+
+def domain_context(domain_id):
+    """Return an initialised rclpy context in ``domain_id``, discovery on this host."""
+    context = rclpy.context.Context()
+    key = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
+    before = os.environ.get(key)
+    # rcl reads the range at init; the harness's own participant is created before the
+    # graph's and so gets a low participant id, which every process announces itself to
+    os.environ[key] = 'LOCALHOST'
+    try:
+        rclpy.init(context=context, domain_id=domain_id)
+    finally:
+        if before is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = before
+    return context
+
+
+def graph_users(node, wait_s=0.5):
+    """
+    Return the signs that a graph already runs in ``node``'s domain.
+
+    Nodes of this workspace's graphs and /clock publishers, as full names; DDS discovery
+    fills the graph in the background, and on one host it answers within milliseconds.
+
+    :param node: an rclpy node in the domain (itself not counted).
+    :param wait_s: how long to listen.
+    :returns: sorted list of str.
+    """
+    own = full_name(node.get_namespace(), node.get_name())
+    end = time.monotonic() + wait_s
+    while True:
+        found = [full_name(ns, n) for n, ns in node.get_node_names_and_namespaces()
+                 if n in GRAPH_NODE_NAMES]
+        if own in found:
+            found.remove(own)           # once: another harness has the same name
+        found += ['/clock publisher ' + full_name(i.node_namespace, i.node_name)
+                  for i in node.get_publishers_info_by_topic(names.CLOCK)]
+        if found or time.monotonic() >= end:
+            return sorted(set(found))
+        time.sleep(0.05)
+
+
+def free_domain(exclude=(), wait_s=0.5):
+    """
+    Return a ROS domain id (1-101) in which no graph runs, probing them in turn.
+
+    :param exclude: ids not to take.
+    :param wait_s: listening time per probe.
+    :returns: int.
+    :raises DomainInUse: when every domain is taken.
+    """
+    start = os.getpid() % 101
+    for k in range(101):
+        d = (start + k) % 101 + 1
+        if d in exclude:
+            continue
+        context = domain_context(d)
+        try:
+            node = rclpy.create_node('harness_probe', context=context)
+            busy = graph_users(node, wait_s)
+            node.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=context)
+        if not busy:
+            return d
+    raise DomainInUse('no free ROS domain in 1-101')
 
 
 class GraphError(RuntimeError):
@@ -126,6 +209,13 @@ class Observer:
         :returns: str.
         """
         return '  sim t=%6.2f s  real-time factor %s' % (t_s, format_rtf(rtf))
+
+    def node_gone(self, spec):
+        """
+        Take note that a node process died (the fault policy calls it once per death).
+
+        :param spec: its NodeSpec.
+        """
 
     def complete(self, end_ns):
         """
@@ -192,16 +282,22 @@ class Harness:
     :param ready_timeout_s: longest wait for the observer's subscriptions to match.
     :param strict: raise :class:`GraphError` when a process other than the clock exits
         unasked, instead of the fault policy.
+    :param check_domain: before starting anything, refuse (:class:`DomainInUse`) a domain in
+        which a graph already runs; ``domain_id='auto'`` picks a free one.
     """
 
     def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
-                 ready_timeout_s=60.0, strict=False):
+                 ready_timeout_s=60.0, strict=False, check_domain=True):
         self.graph = graph
         self.run_dir = run_dir
         self.log_dir = os.path.join(run_dir, 'logs')
         if domain_id is None:
             domain_id = int(os.environ.get('ROS_DOMAIN_ID', '0'))
+        if domain_id == 'auto':
+            domain_id = free_domain()
+            print('ROS domain %d (free)' % domain_id, flush=True)
         self.domain_id = domain_id
+        self.check_domain = check_domain
         self.env = isolated_env(domain_id, participants=len(graph.nodes) + 1,
                                 profile_dir=os.path.join(run_dir, 'logs'))
         self.observer = observer or Observer()
@@ -264,30 +360,23 @@ class Harness:
             if p.poll() is None:
                 p.signal(signal.SIGKILL)
 
-    def _init_context(self):
-        self.context = rclpy.context.Context()
-        key = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
-        before = os.environ.get(key)
-        # rcl reads the range at init; the harness's own participant is created before the
-        # graph's and so gets a low participant id, which every process announces itself to
-        os.environ[key] = 'LOCALHOST'
-        try:
-            rclpy.init(context=self.context, domain_id=self.domain_id)
-        finally:
-            if before is None:
-                os.environ.pop(key, None)
-            else:
-                os.environ[key] = before
-
     def start(self):
         """
         Create the run folder, the context and observer, start every process, announce.
 
         :returns: True when the observer's subscriptions matched in time.
         """
-        os.makedirs(self.log_dir, exist_ok=True)
-        self._init_context()
+        self.context = domain_context(self.domain_id)
         self.node = rclpy.create_node('harness', context=self.context)
+        if self.check_domain:
+            busy = graph_users(self.node)
+            if busy:
+                raise DomainInUse(
+                    'ROS domain %d already has a graph running (%s): nothing was started; '
+                    'use --domain-id %d (free now) or --domain-id auto'
+                    % (self.domain_id, ', '.join(busy[:6]) + (' ...' if len(busy) > 6 else ''),
+                       free_domain(exclude=(self.domain_id,))))
+        os.makedirs(self.log_dir, exist_ok=True)
         self.executor = make_executor(context=self.context)
         self.executor.add_node(self.node)
         subs = self.observer.attach(self.node)
@@ -404,6 +493,7 @@ class Harness:
             self._seen_exit.add(n)
             self.fault(n, describe_exit(self.procs[n].poll()))
             self.gone.update(self.graph.node(n).ros_names())
+            self.observer.node_gone(self.graph.node(n))
         if self._gone_pub is not None:
             self._gone_pub.publish(String(data=encode_gone(self.gone)))
 
@@ -519,6 +609,15 @@ class Harness:
         return self.procs[name].log_text()
 
 
+def _domain_arg(text):
+    if text == 'auto':
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError('a ROS domain id or auto (got %r)' % text)
+
+
 def add_run_arguments(parser, duration_s, rtf):
     """
     Add the options every flight tool shares to an argparse parser.
@@ -534,8 +633,9 @@ def add_run_arguments(parser, duration_s, rtf):
     parser.add_argument('--rtf', type=float, default=rtf,
                         help='real-time factor of the clock (0: as fast as possible)')
     parser.add_argument('--run-dir', default=None, help='run folder (default runs/<name>)')
-    parser.add_argument('--domain-id', type=int, default=None,
-                        help='ROS_DOMAIN_ID of the graph (default: the environment\'s, or 0)')
+    parser.add_argument('--domain-id', type=_domain_arg, default=None,
+                        help='ROS_DOMAIN_ID of the graph, or auto (a free one; default: the '
+                        'environment\'s, or 0); a domain with a graph running is refused')
     parser.add_argument('--print-graph', action='store_true',
                         help='print the ros2 run command line of every node and exit')
     return parser

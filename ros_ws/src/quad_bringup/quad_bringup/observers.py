@@ -134,6 +134,9 @@ class FormationObserver(Observer):
         self.leader_raw = {}
         self.graph = None
         self._t_ns = None
+        self.no_odom = set()        # agents (0-based) whose odometry stopped (a node died)
+        self.no_est = set()         # ... whose estimate stopped
+        self.no_cmd = set()         # ... whose commands stopped
 
     def _topic(self, topic):
         return names.snapshot_topic(topic) if self.snapshots else topic
@@ -207,28 +210,49 @@ class FormationObserver(Observer):
             self._keep(self.est_raw[i], data)
         return cb
 
+    def node_gone(self, spec):
+        """
+        Leave an agent whose node died out of the progress line and of :meth:`complete`.
+
+        :param spec: the dead process's NodeSpec.
+        """
+        if not spec.agent:
+            return
+        i = spec.agent - 1
+        if spec.role in ('sim', 'agent'):
+            self.no_odom.add(i)
+        if spec.role in ('estimator', 'agent'):
+            self.no_est.add(i)
+        if spec.role in ('sim', 'controller', 'agent'):
+            self.no_cmd.add(i)
+
     def complete(self, end_ns):
         """Return whether every vehicle's last state and command up to ``end_ns`` arrived."""
         period = int(round(self.progress_period_s * 1e9)) if self.snapshots else 1
         last = end_ns - end_ns % period
-        return all(t is not None and t >= last for t in self.odom_ns + self.cmd_ns)
+        return all(t is not None and t >= last for i, t in enumerate(self.odom_ns)
+                   if i not in self.no_odom) and all(
+            t is not None and t >= last for i, t in enumerate(self.cmd_ns)
+            if i not in self.no_cmd)
 
     def errors(self):
         """
         Return (stamp ns, worst estimation error, worst formation error).
 
         At the newest stamp for which the leader's sample and every agent's odometry and
-        estimate are all at hand; (None, None, None) while there is none.
+        estimate are all at hand (agents whose node died left out, :meth:`node_gone`);
+        (None, None, None) while there is none.
         """
+        agents = [i for i in range(self.n) if i not in self.no_odom | self.no_est]
         common = set(self.leader_raw)
-        for i in range(self.n):
+        for i in agents:
             common &= set(self.odom_raw[i]) & set(self.est_raw[i])
-        if not common:
+        if not common or not agents:
             return None, None, None
         t = max(common)
         p0 = reference_from_msg(deserialize_message(self.leader_raw[t], JointTrajectory))[1].p
         est_err = form_err = 0.0
-        for i in range(self.n):
+        for i in agents:
             est = reference_from_msg(deserialize_message(self.est_raw[i][t], JointTrajectory))
             odom = odometry_to_state(deserialize_message(self.odom_raw[i][t], Odometry))
             if est is None or odom is None:
@@ -245,4 +269,7 @@ class FormationObserver(Observer):
         else:
             errs = ('at t=%.2f s: worst estimate error %.3f m  worst formation error %.3f m'
                     % (t * 1e-9, e_est, e_form))
+        out = self.no_odom | self.no_est
+        if out:
+            errs += '  (agent %s left out)' % ', '.join(str(i + 1) for i in sorted(out))
         return '  sim t=%6.2f s  rtf %s  %s  graph %s' % (t_s, format_rtf(rtf), errs, self.graph)

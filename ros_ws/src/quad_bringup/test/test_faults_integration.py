@@ -17,12 +17,16 @@ import time
 
 import numpy as np
 import pytest
+import rclpy
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_bringup.formation_report import read_bag
 from quad_bringup.graph import formation_graph
-from quad_bringup.harness import Harness
+from quad_bringup.harness import Harness, domain_context, free_domain, graph_users
 from quad_bringup.observers import FormationObserver
 from quad_bringup.procs import executable_path, isolated_env
+from quad_core import names
+from quad_core.qos import CLOCK_QOS
 from quad_topology.graphs import cut_off_intervals
 
 pytestmark = pytest.mark.integration
@@ -70,6 +74,10 @@ def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
         assert 'no command for' not in h.log_text('sim%d' % i)
     # controller 3 holds its last reference and hovers there
     assert 'reference gone' in h.log_text('controller3')
+    # the progress line compares the survivors up to the end, agent 3 left out
+    t_last, e_est, _ = h.observer.errors()
+    assert t_last >= 5_000_000_000 and e_est is not None
+    assert '(agent 3 left out)' in h.observer.progress(6.0, None)
     log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
     assert log['t'][-1] == pytest.approx(DURATION_S)
     t = log['t']
@@ -229,3 +237,24 @@ def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_
     assert metrics['interrupted'] is True
     assert 2.0 <= metrics['graph']['t_end_s'] < 20.0
     assert (run_dir / 'fig4_3_position_estimates.png').stat().st_size > 10000
+
+
+def test_a_second_graph_in_a_live_domain_is_refused(domain_id, tmp_path):
+    context = domain_context(domain_id)         # a graph's clock, as another run would have it
+    try:
+        node = rclpy.create_node('sim_clock', context=context)
+        node.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)
+        r = subprocess.run([executable_path('quad_bringup', 'formation_flight'),
+                            '--duration', '1', '--run-dir', str(tmp_path / 'run'),
+                            '--domain-id', str(domain_id)],
+                           env=isolated_env(domain_id), capture_output=True, text=True,
+                           timeout=60)
+        probe = rclpy.create_node('probe', context=context)
+        assert graph_users(probe) == ['/clock publisher /sim_clock', '/sim_clock']
+        assert free_domain(exclude=(domain_id,)) != domain_id
+    finally:
+        rclpy.try_shutdown(context=context)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert 'ROS domain %d already has a graph running' % domain_id in r.stderr
+    assert '--domain-id auto' in r.stderr and 'Traceback' not in r.stderr
+    assert not (tmp_path / 'run' / 'logs').exists()

@@ -6,7 +6,8 @@ Integration: the formation graph as real processes, in its own ROS domain.
   report tool turns it into figures;
 * the per-agent layout (an agent's three nodes in one process) flies the same numbers, and its
   progress monitor reads the recorder's snapshots (one per second, every agent at one stamp);
-* a non-neighbour publishing garbage on its estimate topic changes nothing;
+* a non-neighbour publishing garbage on its estimate topic, and a second topology manager
+  publishing another run's schedule, change nothing (the schedule is rejected and counted);
 * a bad formation file stops the topology manager with a message naming the problem.
 """
 
@@ -18,6 +19,7 @@ import time
 import numpy as np
 import pytest
 import yaml
+from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from quad_bringup.formation_report import read_bag
@@ -28,7 +30,7 @@ from quad_bringup.procs import executable_path, isolated_env
 from quad_bringup.scenario import default_formation_file, formation_config
 from quad_core import names
 from quad_core.msgs import reference_from_msg
-from quad_core.qos import ESTIMATE_QOS
+from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
 from quad_offline.lockstep import run_estimators, run_formation
 
 pytestmark = pytest.mark.integration
@@ -179,6 +181,10 @@ def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
         msg.points = [pt]
         obs.bad.publish(msg)
         sent[0] += 1
+        if k == 100:        # another run's topology manager: 5 agents, another schedule
+            other = formation_config(None)
+            pub = h.node.create_publisher(String, names.TOPOLOGY_GRAPHS, LATCHED_QOS)
+            pub.publish(String(data=names.encode_schedule(5, 0.5, other['graphs'])))
     with Harness(graph, str(tmp_path), domain_id, obs, progress=False) as h:
         run = h.run(timeout_s=120.0, on_spin=garbage)
         h.spin_until(lambda: all(3_000_000_000 in obs.got[i] for i in (1, 2)), 5.0)
@@ -191,6 +197,8 @@ def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
         p = np.array([obs.got[i][s] for s in stamps])
         assert np.abs(ref['est_p'][idx, i - 1] - p).max() < 1e-9
         assert 'in-neighbours [3]' not in h.log_text('estimator%d' % i)
+        assert 'rejected a schedule that replaces the one in force (1 so far)' in \
+            h.log_text('estimator%d' % i)
     assert sent[0] > 100
 
 
