@@ -11,6 +11,7 @@ import os
 import shutil
 import signal
 import subprocess
+import tempfile
 import time
 
 from ament_index_python.packages import get_package_prefix
@@ -101,11 +102,26 @@ def format_param(v):
 #: :data:`LOCALHOST_PROFILE` instead.
 LOCALHOST_PARTICIPANTS_MAX = 28
 
+#: every graph's data writers: a reliable writer repairs a sample a reader missed at its next
+#: heartbeat, 3 s apart by default, far beyond ``lockstep_wait_s``; 50 ms here
+WRITER_PROFILE = """  <data_writer profile_name="quad_writers" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
+"""
+
+#: the profile of a graph of up to :data:`LOCALHOST_PARTICIPANTS_MAX` processes
+GRAPH_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+""" + WRITER_PROFILE + """</profiles>
+"""
+
 #: a Fast DDS profile equal to rmw_fastrtps's LOCALHOST set-up (shared memory, UDP on
 #: 127.0.0.1 only, unicast discovery, no multicast) but announcing to 120 participant ports
 LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <transport_descriptors>
+""" + WRITER_PROFILE + """  <transport_descriptors>
     <transport_descriptor>
       <transport_id>quad_shm</transport_id>
       <type>SHM</type>
@@ -143,26 +159,32 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None):
     Return an environment for a graph in its own ROS domain, discovery kept to this host.
 
     Up to :data:`LOCALHOST_PARTICIPANTS_MAX` participants: ``ROS_AUTOMATIC_DISCOVERY_RANGE=
-    LOCALHOST``. More: the same localhost-only discovery from :data:`LOCALHOST_PROFILE`,
-    written to ``profile_dir`` (``FASTRTPS_DEFAULT_PROFILES_FILE``, range ``SYSTEM_DEFAULT`` so
-    that rmw_fastrtps leaves it as it is).
+    LOCALHOST`` and :data:`GRAPH_PROFILE` (the writers' heartbeat). More: the same
+    localhost-only discovery from :data:`LOCALHOST_PROFILE` (range ``SYSTEM_DEFAULT`` so that
+    rmw_fastrtps leaves it as it is). The profile is written to ``profile_dir`` (default: the
+    temporary folder) and named by ``FASTRTPS_DEFAULT_PROFILES_FILE``.
 
     :param domain_id: ROS_DOMAIN_ID.
     :param base: environment to start from (default: this process's).
     :param participants: DDS participants the graph will have (one per process).
-    :param profile_dir: folder for the profile of a large graph.
+    :param profile_dir: folder for the Fast DDS profile.
     :returns: dict.
     """
     env = dict(os.environ if base is None else base)
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    if participants > LOCALHOST_PARTICIPANTS_MAX:
-        os.makedirs(profile_dir, exist_ok=True)
-        path = os.path.join(profile_dir, 'fastdds_localhost.xml')
-        with open(path, 'w') as f:
-            f.write(LOCALHOST_PROFILE)
+    large = participants > LOCALHOST_PARTICIPANTS_MAX
+    if large:
         env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'
-        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = os.path.abspath(path)
+    profile_dir = profile_dir or tempfile.gettempdir()
+    os.makedirs(profile_dir, exist_ok=True)
+    name = 'fastdds_localhost.xml' if large else 'fastdds_graph.xml'
+    path = os.path.join(profile_dir, name)
+    tmp = '%s.%d' % (path, os.getpid())
+    with open(tmp, 'w') as f:
+        f.write(LOCALHOST_PROFILE if large else GRAPH_PROFILE)
+    os.replace(tmp, path)           # whole, also while another run reads it
+    env['FASTRTPS_DEFAULT_PROFILES_FILE'] = os.path.abspath(path)
     env['PYTHONUNBUFFERED'] = '1'
 
     env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')

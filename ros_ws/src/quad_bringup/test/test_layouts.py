@@ -1,6 +1,5 @@
 """Process layouts, the clock's start protocol, scaling configs and large-graph discovery."""
 
-import os
 from xml.etree import ElementTree
 
 import numpy as np
@@ -79,11 +78,12 @@ def test_scaling_configs_load_and_the_leader_reaches_everyone(tmp_path, n):
 def test_large_graphs_get_the_wider_localhost_profile(tmp_path):
     small = isolated_env(30, participants=LOCALHOST_PARTICIPANTS_MAX, profile_dir=str(tmp_path))
     assert small['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
-    assert 'FASTRTPS_DEFAULT_PROFILES_FILE' not in small or \
-        small['FASTRTPS_DEFAULT_PROFILES_FILE'] == os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+    text = open(small['FASTRTPS_DEFAULT_PROFILES_FILE']).read()
+    assert 'heartbeatPeriod' in text and 'transport' not in text   # rmw's own LOCALHOST set-up
+    ElementTree.fromstring(text)
     large = isolated_env(30, participants=53, profile_dir=str(tmp_path))
     assert large['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SYSTEM_DEFAULT'
     root = ElementTree.parse(large['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
     text = ElementTree.tostring(root, encoding='unicode')
     assert '<ns0:maxInitialPeersRange>120<' in text and '127.0.0.1' in text
-    assert 'multicast' not in text.lower()
+    assert 'multicast' not in text.lower() and 'heartbeatPeriod' in text

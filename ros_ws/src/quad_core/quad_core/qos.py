@@ -16,9 +16,9 @@ QoS profiles of every topic in the workspace, defined once.
 * Latched configuration (graph schedule, current graph, leader bounds): reliable, transient
   local, keep last 1.
 * Leader state and estimates (JointTrajectory): reliable, transient local, keep last 100. An
-  estimator subscribes to a new in-neighbour ``subscribe_ahead_s`` before the graph switches;
-  transient local hands it the samples that neighbour published before the subscription
-  matched, so the lock-step exchange loses nothing at a switch.
+  estimator subscribes to a new in-neighbour at the moment the graph switches; transient local
+  hands it the samples that neighbour published just before the subscription matched, so the
+  lock-step exchange loses nothing at a switch.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy

@@ -2,15 +2,11 @@
 Estimator node: one agent's distributed sliding-mode estimate of the virtual leader.
 
 Subscribes ``/clock``, ``/topology/graphs`` (the switching schedule, latched) and
-``/leader/bounds`` (latched; warns at start if a gain does not exceed its bound), and the
-in-neighbours' topics: ``/leader/state`` when a_i0 > 0 and ``/quad<j>/estimate`` for each agent
-j with a_ij > 0. Those subscriptions switch with the schedule (sim time): those of the next
-graph are made ``subscribe_ahead_s`` before its switching instant, and those that the new
-graph no longer has are destroyed at the instant. (A reliable reader created while its writer
-is publishing can get the samples of the first milliseconds only at the writer's next
-heartbeat, up to a second later; subscribing ahead keeps that race away from the samples the
-new graph needs.) Data from a non-neighbour never enters the update, and the samples of a
-neighbour are dropped when it stops being one.
+``/leader/bounds`` (latched; warns at start if a gain does not exceed its bound), and, at every
+moment, exactly the current in-neighbours' topics: ``/leader/state`` when a_i0 > 0 and
+``/quad<j>/estimate`` for each agent j with a_ij > 0. Those subscriptions are created and
+destroyed at the scheduled switching instants (sim time); data from a non-neighbour never
+enters the update, and the samples of a neighbour are dropped when it stops being one.
 Publishes its own ``estimate`` (trajectory_msgs/JointTrajectory, :func:`quad_core.msgs.
 fill_reference`; the yaw is an unwrapped float).
 
@@ -58,8 +54,6 @@ class EstimatorNode(Node):
         self.start_wait_s = p['start_wait_s']
         self.first_ns = None
         self.timeout_s = p['neighbour_timeout_s']
-        self.ahead_s = p['subscribe_ahead_s']
-        self.subscribed_for = None
         self.topic_fmt = p['estimate_topic_format']
         self.frame = p['world_frame_id']
         try:
@@ -189,12 +183,8 @@ class EstimatorNode(Node):
         while self.t_ns <= self.target_ns:
             g = graph_index(self.t_ns * 1e-9, period, len(graphs))
             nbrs = in_neighbours(graphs[g], self.agent)
-            g_next = graph_index(self.t_ns * 1e-9 + self.ahead_s, period, len(graphs))
-            if (g, g_next) != self.subscribed_for:
-                self.subscribed_for = (g, g_next)
-                self._set_neighbours(sorted({j for j, _ in nbrs} | {
-                    j for j, _ in in_neighbours(graphs[g_next], self.agent)}))
             if g != self.graph:
+                self._set_neighbours([j for j, _ in nbrs])
                 self.get_logger().info('t=%.3f s: graph %d, in-neighbours %s'
                                        % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
                 self.graph = g
