@@ -298,8 +298,7 @@ class Harness:
             print('ROS domain %d (free)' % domain_id, flush=True)
         self.domain_id = domain_id
         self.check_domain = check_domain
-        self.env = isolated_env(domain_id, participants=len(graph.nodes) + 1,
-                                profile_dir=os.path.join(run_dir, 'logs'))
+        self.env = None
         self.observer = observer or Observer()
         self.progress_enabled = progress
         self.ready_timeout_s = ready_timeout_s
@@ -377,6 +376,8 @@ class Harness:
                     % (self.domain_id, ', '.join(busy[:6]) + (' ...' if len(busy) > 6 else ''),
                        free_domain(exclude=(self.domain_id,))))
         os.makedirs(self.log_dir, exist_ok=True)
+        self.env = isolated_env(self.domain_id, participants=len(self.graph.nodes) + 1,
+                                profile_dir=self.log_dir)
         self.executor = make_executor(context=self.context)
         self.executor.add_node(self.node)
         subs = self.observer.attach(self.node)
