@@ -25,12 +25,12 @@ from quad_topology.graphs import cut_off_intervals
 from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
-from .metrics import FORMATION_FLOORS, formation_floors_pass
+from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
 
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
-                         domain_id=None, progress=True, layout='per-node'):
+                         domain_id=None, progress=True, layout='per-node', lockstep=True):
     """
     Fly the formation as a node graph, then report.
 
@@ -41,6 +41,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param domain_id: ROS_DOMAIN_ID (default: the environment's, or 0).
     :param progress: print progress lines.
     :param layout: process layout (:data:`quad_bringup.graph.LAYOUTS`).
+    :param lockstep: lock-step stepping (False: free-running, the clock paced by wall time,
+        nobody waits, every node acts on the newest data it holds).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
         fault policy recorded (:class:`quad_bringup.harness.RunResult`).
     :raises ConfigError: for a malformed formation file or a run folder that already holds a
@@ -50,8 +52,10 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     if os.path.exists(os.path.join(run_dir, 'bag')):
         raise ConfigError('run folder %s already holds a bag: choose another --run-dir (nothing '
                           'was started)' % run_dir)
+    if not lockstep and not rtf > 0.0:
+        raise ConfigError('--no-lockstep needs a wall-time pace: --rtf > 0 (got %r)' % rtf)
     graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
-                            layout=layout)
+                            layout=layout, lockstep=lockstep)
     cfg = graph.config['cfg']
     for w in gain_warnings(cfg):
         print('WARNING: ' + w, flush=True)
@@ -75,7 +79,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     if run.faults:
         metrics['fault_effects'] = fault_effects(run.faults, graph, cfg,
                                                  metrics['graph']['t_end_s'])
-    passed = formation_floors_pass(metrics)
+    metrics['graph']['lockstep'] = lockstep
+    passed = formation_floors_pass(metrics, lockstep)
     metrics['passed'] = passed
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
         json.dump(metrics, f, indent=2)
@@ -86,6 +91,9 @@ def main(argv=None):
     """Entry point of ``formation_flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 4 formation as a node graph.')
     ap.add_argument('--config', default=None, help='formation YAML')
+    ap.add_argument('--no-lockstep', action='store_true',
+                    help='free-running: the clock paces by wall time (--rtf), nobody waits, '
+                    'every node acts on the newest data it has, as on real vehicles')
     ap.add_argument('--layout', default='per-node', choices=LAYOUTS,
                     help='one process per node (default) or per agent (simulator, controller '
                     'and estimator in one process)')
@@ -95,13 +103,14 @@ def main(argv=None):
         if a.print_graph:
             g = formation_graph(a.config, a.duration, a.rtf,
                                 bag_dir=os.path.join(a.run_dir or 'runs/formation', 'bag'),
-                                layout=a.layout)
+                                layout=a.layout, lockstep=not a.no_lockstep)
             print('\n'.join(g.command_lines()))
             return 0
         print('formation flight: %.0f s of sim time, real-time factor target %s'
               % (a.duration, a.rtf or 'max'), flush=True)
         metrics, passed = run_formation_flight(a.config, a.duration, a.rtf, a.run_dir,
-                                               a.domain_id, layout=a.layout)
+                                               a.domain_id, layout=a.layout,
+                                               lockstep=not a.no_lockstep)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
@@ -109,7 +118,8 @@ def main(argv=None):
         print('interrupted: every node stopped, no report', file=sys.stderr)
         return 130
     print(format_metrics(metrics))
-    print('floors %s: %s' % (json.dumps(FORMATION_FLOORS), 'PASS' if passed else 'FAIL'))
+    print('floors %s: %s' % (json.dumps(formation_floors(metrics['graph']['lockstep'])),
+                             'PASS' if passed else 'FAIL'))
     for f in metrics['faults']:
         print('fault: t=%s s %s %s' % (f['t_s'], f['node'], f['what']))
     for agent, spans in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}).items():

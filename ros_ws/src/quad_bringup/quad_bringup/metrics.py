@@ -161,15 +161,33 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
 
 FORMATION_FLOORS = {'estimate_within_5cm_by_3s': 0.05, 'offline_formation_rms_m': 0.02,
                     'graph_formation_rms_m': 0.03}
+#: free-running (``--no-lockstep``): the graph's formation RMS over [10, 20] s per agent
+FREE_RUNNING_FLOORS = {'graph_formation_rms_m': 0.05}
 
 
-def formation_floors_pass(metrics):
+def formation_floors(lockstep=True):
+    """
+    Return the floors of a formation flight.
+
+    :param lockstep: lock-step (:data:`FORMATION_FLOORS`) or free-running
+        (:data:`FREE_RUNNING_FLOORS`).
+    :returns: dict.
+    """
+    return FORMATION_FLOORS if lockstep else FREE_RUNNING_FLOORS
+
+
+def formation_floors_pass(metrics, lockstep=True):
     """
     Return whether the Chapter 4 floors hold in a report's metrics.
 
     :param metrics: from :func:`quad_bringup.formation_report.make_report`.
+    :param lockstep: the flight was lock-step (else only :data:`FREE_RUNNING_FLOORS`).
     :returns: bool.
     """
+    if not lockstep:
+        rms = (metrics.get('graph') or {}).get('formation_error_rms_10_20s_m')
+        return bool(rms) and all(r is not None and r <= FREE_RUNNING_FLOORS[
+            'graph_formation_rms_m'] for r in rms)
     ok = True
     for run, rms_floor in (('graph', FORMATION_FLOORS['graph_formation_rms_m']),
                            ('offline', FORMATION_FLOORS['offline_formation_rms_m'])):

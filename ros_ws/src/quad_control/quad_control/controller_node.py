@@ -12,7 +12,9 @@ desired values, rad). The adaptive cores (``controller: robust_adaptive`` or
 one labelled dimension per entry: ``t_s``, the estimates of 1/m, J or 1/J and Pi, the tracking
 error quaternion ``q_err_w..z``, the auxiliary quaternion, ``tau_d`` and one 0/1 flag per
 limit). With ``wait_for_reference: true`` (lock-step) the command for the state at t waits for
-the reference stamped t.
+the reference stamped t; with ``false`` (free-running) it uses the newest reference stamped
+no later than t, its position and yaw brought to t by its velocity and yaw rate (counted), the
+fitted feed-forward then derived along the reference's own stream.
 
 Scheduling: the command is computed when an odometry message reaches the next control instant
 (multiples of ``1 / control_rate_hz`` in the message's sim time), so the control rate is exact
@@ -102,6 +104,8 @@ class ControllerNode(Node):
                               '(got %r)' % (self.source,))
         self.live = Liveness(self, on_change=self._gone_changed)
         self.refs = {}
+        self.extrapolated = 0       # free-running: references brought to the state's time
+        self.max_lag_ns = 0
         self.ref_ns = None
         self.hold = None
         self.pending = None
@@ -135,6 +139,12 @@ class ControllerNode(Node):
             return
         t_ns, ref = parsed
         ref.p = ref.p + self.offset
+        if not self.wait_ref and self.derive is not None:
+            # free-running: derive along the reference's own stream (consecutive stamps),
+            # not at the state's instants, which need not meet the reference's
+            if self.ref_ns is not None and t_ns <= self.ref_ns:
+                return              # older than what is held
+            ref = self.derive.update(t_ns * 1e-9, ref)
         self.refs[t_ns] = ref
         if len(self.refs) > 200:
             del self.refs[min(self.refs)]
@@ -169,7 +179,17 @@ class ControllerNode(Node):
                 self.hold = RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0)
             return self.hold
         if not self.wait_ref and self.ref_ns is not None:
-            return self.refs[self.ref_ns]
+            # free-running: the newest reference taken no later than the state (else the
+            # newest), brought to the state's time by its own derivatives
+            older = [s for s in self.refs if s <= t_ns]
+            s = max(older) if older else self.ref_ns
+            if s != t_ns:
+                self.extrapolated += 1
+                self.max_lag_ns = max(self.max_lag_ns, t_ns - s)
+            r = self.refs[s]
+            tau = (t_ns - s) * 1e-9
+            return RefSample(r.p + tau * r.v, r.v, r.a, r.j, r.s, r.psi + tau * r.psi_d1,
+                             r.psi_d1, r.psi_d2)
         return None
 
     def on_odom(self, msg):
@@ -195,7 +215,7 @@ class ControllerNode(Node):
             self.pending = (t_ns, state)
             return
         self.pending = None
-        if self.derive is not None and self.trajectory is None:
+        if self.derive is not None and self.trajectory is None and self.wait_ref:
             ref = self.derive.update(t_ns * 1e-9, ref)
         try:
             out = self.controller.compute(t_ns * 1e-9, state, ref)
@@ -249,6 +269,10 @@ class ControllerNode(Node):
         """Log counters, then destroy."""
         self.get_logger().info('limited steps %d, rejected inputs %d'
                                % (self.limit_steps, self.rejected))
+        if self.extrapolated:
+            self.get_logger().info('free-running: %d references extrapolated to their state, '
+                                   'by up to %.3f s' % (self.extrapolated,
+                                                        self.max_lag_ns * 1e-9))
         return super().destroy_node()
 
 

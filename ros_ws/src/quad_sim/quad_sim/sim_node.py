@@ -59,6 +59,7 @@ class SimNode(Node):
         self.last_pub_ns = None
         self.wait_started = None
         self.late_commands = 0
+        self.stepped_on_older = 0
         self.cmd_silent = False
         self.live = Liveness(self, on_change=self.advance)
         self.last_mode = None
@@ -125,6 +126,9 @@ class SimNode(Node):
             if not self._command_ready():
                 return
             self.wait_started = None
+            if (self.last_pub_ns is not None and self.sim.t_ns == self.last_pub_ns
+                    and (self.sim.cmd_t_ns is None or self.sim.cmd_t_ns < self.last_pub_ns)):
+                self.stepped_on_older += 1
             next_pub = (self.sim.t_ns // self.pub_period_ns + 1) * self.pub_period_ns
             self.sim.advance_to(min(next_pub, self.target_ns))
             if self.sim.t_ns % self.pub_period_ns == 0 and self.sim.t_ns != self.last_pub_ns:
@@ -145,9 +149,10 @@ class SimNode(Node):
         s = self.sim.stats
         self.get_logger().info(
             'final t=%.3f s; commands accepted %d, rejected non-finite %d, negative thrust '
-            'clamped %d, limit clamped %d, older than held %d, late %d'
+            'clamped %d, limit clamped %d, older than held %d, late %d, periods stepped on an '
+            'older command %d'
             % (self.sim.t, s.accepted, s.rejected_nonfinite, s.clamped_negative_thrust,
-               s.clamped_limit, s.ignored_old, self.late_commands))
+               s.clamped_limit, s.ignored_old, self.late_commands, self.stepped_on_older))
         return super().destroy_node()
 
 
