@@ -15,7 +15,7 @@ import pytest
 
 SRC = pathlib.Path(__file__).resolve().parent
 PACKAGES = sorted(p.parent.name for p in SRC.glob('*/package.xml'))
-ROS_GLUE = ('*_node.py', 'node_utils.py', 'qos.py')
+ROS_GLUE = ('*_node.py', 'node_utils.py', 'qos.py', 'diagnostics.py')
 BRINGUP_PURE = ('graph.py', 'scenario.py', 'metrics.py', 'procs.py', '*_report.py', 'sweep.py',
                 'plotting.py',
                 'maps.py',

@@ -68,14 +68,22 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
               % run.sim_s, flush=True)
     metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg,
-                          partial=bool(run.faults) or run.interrupted)
+                          partial=bool(run.faults) or run.interrupted, faults=run.faults,
+                          fell=vehicles_left(run.faults, graph))
+    by_ros = {r: s.name for s in graph.nodes for r in s.ros_names()}
+    for d in metrics['diagnostics']:
+        d['ros_node'], d['node'] = d['node'], by_ros.get(d['node'], d['node'])
     metrics['interrupted'] = run.interrupted
     metrics['graph']['real_time_factor'] = run.real_time_factor
     metrics['graph']['layout'] = layout
     metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
     metrics['graph']['cpu_pct_of_a_core_by_node'] = {
         n: round(c, 1) for n, c in run.cpu_pct().items()}
-    metrics['faults'] = run.faults
+    # the harness's own observations, and every node's own ERROR reports on /diagnostics
+    metrics['faults'] = sorted(run.faults + [
+        {'t_s': d['t_s'], 'node': d['node'], 'what': 'diagnostics ERROR: ' + d['what'],
+         'source': 'diagnostics'} for d in metrics['diagnostics'] if d['level'] == 'ERROR'],
+        key=lambda f: f['t_s'] if f['t_s'] is not None else -1.0)
     if run.faults:
         metrics['fault_effects'] = fault_effects(run.faults, graph, cfg,
                                                  metrics['graph']['t_end_s'])
@@ -122,6 +130,14 @@ def main(argv=None):
                              'PASS' if passed else 'FAIL'))
     for f in metrics['faults']:
         print('fault: t=%s s %s %s' % (f['t_s'], f['node'], f['what']))
+    for agent, g in metrics.get('ground_hit', {}).items():
+        hit = ('reached the ground (z <= %s m) at t=%s s'
+               % (metrics['ground_z_m'], g['ground_hit_s'])
+               if g['ground_hit_s'] is not None else 'did not reach the ground')
+        print('agent %s lost its controller or simulator at t=%s s (z %s m): %s'
+              % (agent, g['fault_s'], g['z_at_fault_m'], hit))
+    for d in metrics['diagnostics']:
+        print('diagnostics: t=%s s %s %s: %s' % (d['t_s'], d['node'], d['level'], d['what']))
     for agent, spans in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}).items():
         print('agent %s had no path from the leader over %s s' % (agent, spans))
     if metrics.get('fault_effects', {}).get('unanchored_from_s') is not None:
@@ -159,6 +175,24 @@ def fault_effects(faults, graph, cfg, t_end_s):
     lost = cut_off_intervals(cfg['graphs'], cfg['period_s'], gone, t_end_s)
     return {'lost_leader_path_s': {str(i): v for i, v in sorted(lost.items())},
             'unanchored_from_s': gone.get(0)}
+
+
+def vehicles_left(faults, graph):
+    """
+    Return the agents whose controller or simulator died, with when (sim s).
+
+    :param faults: the run's faults.
+    :param graph: the graph description.
+    :returns: dict agent -> t (s).
+    """
+    out = {}
+    for f in faults:
+        if not f['what'].startswith(('killed', 'exited')):
+            continue
+        s = graph.node(f['node'])
+        if s.agent and s.role in ('controller', 'sim', 'agent'):
+            out.setdefault(s.agent, f['t_s'] if f['t_s'] is not None else 0.0)
+    return out
 
 
 def exit_status(passed, faults):

@@ -17,6 +17,7 @@ import numpy as np
 
 from quad_core import names
 from quad_core.config import ConfigError
+from quad_core.health import transitions
 from quad_core.msgs import odometry_to_state, reference_from_msg, stamp_to_ns, wrench_to_command
 from quad_core.rotations import quat_yaw
 from quad_offline.lockstep import run_formation
@@ -44,8 +45,11 @@ def read_bag(bag_dir, n, partial=False):
     est = [dict() for _ in range(n)]
     cmd = [dict() for _ in range(n)]
     att = [dict() for _ in range(n)]
-    leader, switches = {}, []
+    leader, switches, diagnostics = {}, [], []
     for topic, _, m in read_messages(bag_dir, formation_topics(n)):
+        if topic == names.DIAGNOSTICS:
+            diagnostics += diagnostic_reports(m)
+            continue
         if topic == names.TOPOLOGY_CURRENT:
             index, since = names.decode_current(m.data)
             switches.append((since, index - 1))
@@ -110,7 +114,105 @@ def read_bag(bag_dir, n, partial=False):
         'graph': np.array([graph_at(s * 1e-9) for s in stamps]),
         'att_err': np.array([[att[i].get(s, zero3) for i in range(n)] for s in stamps]),
         'flown': np.array([[s in flown[i] for i in range(n)] for s in stamps]),
+        'diagnostics': sorted(diagnostics, key=lambda r: r[0]),
     }
+
+
+def diagnostic_reports(msg):
+    """
+    Return the statuses of a ``diagnostic_msgs/DiagnosticArray`` as report tuples.
+
+    :param msg: deserialised message (rosbags or rclpy; the level is a byte or an int).
+    :returns: list of (t_ns, name, level, message).
+    """
+    t_ns = stamp_to_ns(msg.header.stamp)
+    out = []
+    for st in msg.status:
+        level = st.level
+        level = level[0] if isinstance(level, (bytes, bytearray)) else int(level)
+        out.append((t_ns, st.name, level, st.message))
+    return out
+
+
+#: the floor below the formation's path: the thesis's scenario flies down to z = -1 m, so
+#: z = 0 is no floor there; a vehicle has hit the ground once it is this far below the lowest
+#: point of the path the formation is asked to fly (the leader's plus the offsets)
+GROUND_BELOW_PATH_M = 1.0
+
+
+def ground_level(g, offsets):
+    """
+    Return the ground's z: :data:`GROUND_BELOW_PATH_M` below the lowest desired position.
+
+    :param g: arrays of :func:`read_bag`.
+    :param offsets: d_i0.
+    :returns: float (m).
+    """
+    z = g['p0'][:, 2][:, None] + np.asarray(offsets)[None, :, 2]
+    return float(np.nanmin(z)) - GROUND_BELOW_PATH_M
+
+
+def ground_hits(g, agents, ground_z_m):
+    """
+    Return when each of ``agents`` first reached the ground after its fault.
+
+    :param g: arrays of :func:`read_bag`.
+    :param agents: agent number (1-based) -> fault time (s).
+    :param ground_z_m: the ground's z (:func:`ground_level`).
+    :returns: dict agent (str) -> {fault_s, z_at_fault_m, ground_hit_s (or None), z_min_m}.
+    """
+    out = {}
+    for i, t_f in sorted(agents.items()):
+        k = g['t'] >= t_f - 1e-9
+        z = g['p'][k, i - 1, 2]
+        ok = np.isfinite(z)
+        if not ok.any():
+            continue
+        t, z = g['t'][k][ok], z[ok]
+        hit = np.nonzero(z <= ground_z_m)[0]
+        out[str(i)] = {'fault_s': round(float(t_f), 3), 'z_at_fault_m': round(float(z[0]), 3),
+                       'ground_hit_s': round(float(t[hit[0]]), 3) if len(hit) else None,
+                       'z_min_m': round(float(z.min()), 3)}
+    return out
+
+
+def plot_timeline(g, offsets, events, path):
+    """
+    Draw the formation error of every agent over time with the run's faults and diagnostics.
+
+    :param g: arrays of :func:`read_bag`.
+    :param offsets: d_i0.
+    :param events: dicts ``{t_s, node, what}`` (``level`` for diagnostics; none for the
+        harness's own faults).
+    :param path: PNG to write.
+    """
+    colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    err = np.linalg.norm(g['p'] - g['p0'][:, None, :] - np.asarray(offsets)[None], axis=2)
+    fig, ax = plt.subplots(figsize=(10, 5))
+    for i in range(err.shape[1]):
+        ax.semilogy(g['t'], np.maximum(err[:, i], 1e-4), color=colors[i % len(colors)], lw=1,
+                    label='agent %d' % (i + 1))
+    style = {None: ('r', '-'), 'ERROR': ('tab:orange', '-'), 'WARN': ('goldenrod', ':'),
+             'OK': ('tab:green', ':'), 'STALE': ('0.5', ':')}
+    shown = set()
+    for e in events:
+        if e.get('t_s') is None:
+            continue
+        c, ls = style.get(e.get('level'), ('0.5', ':'))
+        key = e.get('level') or 'fault'
+        ax.axvline(e['t_s'], color=c, ls=ls, lw=1.2,
+                   label=None if key in shown else key.lower())
+        shown.add(key)
+        ax.text(e['t_s'], 1.0, ' %s: %s' % (e['node'], e['what'])[:60], rotation=90,
+                va='top', fontsize=6, color=c, transform=ax.get_xaxis_transform())
+    ax.set_xlabel('t (s)')
+    ax.set_ylabel('|p_i - p_0 - d_i0| (m)')
+    ax.set_title('Formation error with faults (red) and diagnostics (ERROR orange, WARN '
+                 'dotted)')
+    ax.legend(fontsize=7, ncol=4, loc='lower right')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def plot_report(graph, offline, offsets, out_dir):
@@ -205,7 +307,7 @@ def plot_report(graph, offline, offsets, out_dir):
     return out
 
 
-def make_report(bag_dir, out_dir, cfg, offline=True, partial=False):
+def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), fell=None):
     """
     Read a bag, compute the metrics of it and of the offline run, draw the figures.
 
@@ -215,7 +317,11 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False):
     :param offline: also run and draw the offline reference.
     :param partial: a run with faults (:func:`read_bag`): agents' metrics over the samples
         each has.
-    :returns: dict with ``graph`` and ``offline`` metrics, ``figures``, ``run_dir``.
+    :param faults: the harness's faults (drawn on the timeline).
+    :param fell: agent -> time (s) its controller or simulator died: ``ground_hit`` says
+        when it reached the ground (``ground_z_m``, :func:`ground_level`).
+    :returns: dict with ``graph`` and ``offline`` metrics, ``diagnostics`` (the moments a
+        node's ``/diagnostics`` level or message changed), ``figures``, ``run_dir``.
     """
     g = read_bag(bag_dir, cfg['n'], partial)
     off = run_formation(cfg, float(g['t'][-1])) if offline else None
@@ -228,7 +334,16 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False):
             np.linalg.norm(g['p'] - off['p'][idx], axis=2))
         res['max_graph_vs_offline_estimate_m'] = nanmax(
             np.linalg.norm(g['est_p'] - off['est_p'][idx], axis=2))
+    res['diagnostics'] = transitions(g['diagnostics'])
+    res['diagnostics_reports_n'] = len(g['diagnostics'])
+    if fell:
+        res['ground_z_m'] = round(ground_level(g, cfg['offsets']), 3)
+        res['ground_hit'] = ground_hits(g, fell, res['ground_z_m'])
     res['figures'] = plot_report(g, off, cfg['offsets'], out_dir)
+    timeline = os.path.join(out_dir, 'fault_timeline.png')
+    plot_timeline(g, cfg['offsets'], sorted(list(faults) + res['diagnostics'],
+                                            key=lambda e: e['t_s'] or 0.0), timeline)
+    res['figures'].append(timeline)
     return res
 
 

@@ -255,7 +255,7 @@ def single_vehicle_topics(namespace, adaptive):
     """
     rel = [names.ODOM, names.CMD_WRENCH] + ([names.ADAPTIVE_DIAGNOSTICS] if adaptive else []) \
         + [names.ATTITUDE_ERROR]
-    return ['%s/%s' % (namespace, r) for r in rel]
+    return ['%s/%s' % (namespace, r) for r in rel] + [names.DIAGNOSTICS]
 
 
 def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep=True,
@@ -307,7 +307,7 @@ def formation_topics(n):
     :returns: list of str.
     """
     out = [names.LEADER_STATE, names.LEADER_BOUNDS, names.TOPOLOGY_GRAPHS,
-           names.TOPOLOGY_CURRENT]
+           names.TOPOLOGY_CURRENT, names.DIAGNOSTICS]
     for i in range(1, n + 1):
         out += [names.agent_topic(i, t) for t in (names.ODOM, names.CMD_WRENCH, names.ESTIMATE,
                                                   names.ATTITUDE_ERROR)]

@@ -20,12 +20,13 @@ import pytest
 import rclpy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from quad_bringup.formation_report import read_bag
+from quad_bringup.formation_report import ground_hits, ground_level, read_bag
 from quad_bringup.graph import formation_graph
 from quad_bringup.harness import Harness, domain_context, free_domain, graph_users
 from quad_bringup.observers import FormationObserver
 from quad_bringup.procs import executable_path, isolated_env
 from quad_core import names
+from quad_core.health import transitions
 from quad_core.qos import CLOCK_QOS
 from quad_topology.graphs import cut_off_intervals
 
@@ -102,6 +103,18 @@ def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path
     assert 'input mode: failsafe_hold' in text and 'no command for' not in text
     assert 'final t=%.3f s' % DURATION_S in text       # vehicle 2 flew on to the end
     assert 'clock done: sim %.3f s' % DURATION_S in h.log_text('clock')
+    # its simulator says so on /diagnostics (failsafe), and the report gives when the vehicle
+    # reached the ground
+    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    seen = transitions(log['diagnostics'])
+    sim2 = [d for d in seen if d['node'] == '/quad2/sim_node']
+    assert sim2 and sim2[0]['level'] == 'WARN' and 'failsafe' in sim2[0]['what'], seen
+    assert 2.0 < sim2[0]['t_s'] <= 4.0
+    assert not [d for d in seen if d['node'].startswith('/quad1/')], seen
+    floor = ground_level(log, cfg['offsets'])
+    assert -2.1 < floor < -1.9          # the path goes down to z = -1 m
+    (hit,) = ground_hits(log, {2: f['t_s']}, floor).values()
+    assert hit['ground_hit_s'] is not None and f['t_s'] < hit['ground_hit_s'] <= DURATION_S, hit
 
 
 def test_clock_death_ends_the_run_and_stops_everything(domain_id, tmp_path):
@@ -201,9 +214,14 @@ def test_flight_with_a_dead_simulator_reports_it_and_exits_3(domain_id, tmp_path
     assert status == 3, out[-3000:]
     assert 'fault: t=' in out and 'sim5' in out
     metrics = json.loads((run_dir / 'metrics.json').read_text())
-    (f,) = metrics['faults']
+    (f,) = [f for f in metrics['faults'] if 'source' not in f]
     assert f['node'] == 'sim5' and f['what'] == 'killed by SIGKILL'
-    for fig in ('fig4_3_position_estimates.png', 'fig4_5_position_tracking_errors.png'):
+    # controller 5 reports on /diagnostics that its odometry stopped; it is in the faults
+    stale = [d for d in metrics['faults'] if d.get('source') == 'diagnostics']
+    assert [d['node'] for d in stale] == ['controller5'], metrics['faults']
+    assert 'odometry stale' in stale[0]['what'] and stale[0]['t_s'] > f['t_s']
+    for fig in ('fig4_3_position_estimates.png', 'fig4_5_position_tracking_errors.png',
+                'fault_timeline.png'):
         assert (run_dir / fig).stat().st_size > 10000
 
 

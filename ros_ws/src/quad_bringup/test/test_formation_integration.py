@@ -107,6 +107,13 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
     assert max(stamps) >= 2_000_000_000
     log = read_bag(str(tmp_path / 'bag'), cfg['n'])
     assert log['t'][-1] == pytest.approx(3.0)
+    # every node reported its health on /diagnostics once per sim second, all OK
+    expected = {r for s in graph.nodes for r in s.ros_names()}
+    for k in (1, 2):      # (the polling nodes stamp theirs a little after the whole second)
+        at = {name: (level, msg) for ts, name, level, msg in log['diagnostics']
+              if ts // 1_000_000_000 == k}
+        assert set(at) == expected, sorted(expected ^ set(at))
+        assert all(v == (0, 'ok') for v in at.values()), at
     off = run_formation(cfg, 3.0)
     idx = np.searchsorted(off['t'], log['t'] - 1e-9)
     assert np.abs(off['p'][idx] - log['p']).max() == 0.0

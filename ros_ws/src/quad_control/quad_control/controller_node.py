@@ -35,6 +35,8 @@ from trajectory_msgs.msg import JointTrajectory
 import numpy as np
 
 from quad_core import names
+from quad_core.diagnostics import Diagnostics
+from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_labelled, fill_wrench, odometry_to_state, reference_from_msg
 from quad_core.node_utils import ConfigError, declare_param, run_node
@@ -103,6 +105,7 @@ class ControllerNode(Node):
             raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
                               '(got %r)' % (self.source,))
         self.live = Liveness(self, on_change=self._gone_changed)
+        self.diagnostics = Diagnostics(self, self._health, warn_on=('rejected_inputs',))
         self.refs = {}
         self.extrapolated = 0       # free-running: references brought to the state's time
         self.max_lag_ns = 0
@@ -205,6 +208,7 @@ class ControllerNode(Node):
         if self.stale:
             self.get_logger().info('odometry back at t=%.3f s' % (t_ns * 1e-9))
             self.stale = False
+        self.diagnostics.tick(t_ns)
         if self.next_ns is not None and t_ns < self.next_ns:
             return
         self._command(t_ns, state)
@@ -256,6 +260,8 @@ class ControllerNode(Node):
     def check_stale(self):
         """Warn once when odometry stops (commands stop with it); release a stale wait."""
         now = self.get_clock().now().nanoseconds
+        if self.stale:
+            self.diagnostics.tick(now)
         if self.pending is not None and self.reference(self.pending[0]) is not None:
             self._command(*self.pending)
         if self.last_odom_ns is None or self.stale:
@@ -264,6 +270,19 @@ class ControllerNode(Node):
             self.stale = True
             self.get_logger().warn('odometry stale for %.2f s: no commands are sent'
                                    % ((now - self.last_odom_ns) * 1e-9))
+
+    def _health(self):
+        counters = {'rejected_inputs': self.rejected, 'limited_steps': self.limit_steps,
+                    'active_limits': ','.join(self.active_limits) or 'none',
+                    'references_extrapolated': self.extrapolated}
+        cond = []
+        if self.stale:
+            cond.append((ERROR, 'odometry stale: no commands sent'))
+        if self.hold is not None:
+            cond.append((WARN, 'reference gone or stale: holding at its last position'))
+        if self.pending is not None:
+            cond.append((WARN, 'waiting for the reference of t=%.3f s' % (self.pending[0] * 1e-9)))
+        return counters, cond
 
     def destroy_node(self):
         """Log counters, then destroy."""

@@ -30,6 +30,10 @@ HARNESS_READY = '/harness/ready'
 #: comma-separated (:mod:`quad_core.liveness`)
 GRAPH_GONE = '/graph/gone'
 
+#: every node's health once per sim second (diagnostic_msgs/DiagnosticArray, :mod:`quad_core.
+#: diagnostics`)
+DIAGNOSTICS = '/diagnostics'
+
 #: relative per-agent topics
 ODOM = 'odom'
 CMD_WRENCH = 'cmd_wrench'

@@ -27,6 +27,8 @@ from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 
 from quad_core import names
+from quad_core.diagnostics import Diagnostics
+from quad_core.health import WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import ConfigError, declare_table, run_node
@@ -83,6 +85,8 @@ class EstimatorNode(Node):
         self.late = 0
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
+        self.diagnostics = Diagnostics(self, self._health, warn_on=(
+            'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods'))
         self.graph = None
         self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
@@ -170,6 +174,17 @@ class EstimatorNode(Node):
         fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame,
                        self.information)
         self.pub.publish(self.msg)
+        self.diagnostics.tick(self.t_ns)
+
+    def _health(self):
+        counters = {'rejected_samples': self.rejected,
+                    'rejected_schedules': self.rejected_schedules, 'late_periods': self.late,
+                    'left_out_periods': sum(self.left_out.values()),
+                    'graph': (self.graph + 1) if self.graph is not None else 0}
+        cond = []
+        if self.silent:
+            cond.append((WARN, 'neighbour(s) %s silent: not waited for' % sorted(self.silent)))
+        return counters, cond
 
     def advance(self):
         """Step as far as the clock and the neighbours' samples allow."""

@@ -38,6 +38,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Empty
 
 from quad_core import names
+from quad_core.diagnostics import Diagnostics
+from quad_core.health import WARN
 from quad_core.config import ConfigError, Param
 from quad_core.liveness import Liveness
 from quad_core.msgs import header_stamp_ns
@@ -98,7 +100,21 @@ class RecorderNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.1, self.discover, clock=steady)
         self.create_timer(split_s, self._split, clock=steady)
+        self.not_acked = []
+        self.diagnostics = Diagnostics(self, self._health, poll_s=0.1)
         self.get_logger().info('recording %d topics to %s' % (len(self.wanted), out))
+
+    def _health(self):
+        counters = {'messages_received': sum(self.received.values()),
+                    'topics_subscribed': len(self.subs), 'topics_wanted': len(self.wanted),
+                    'splits_written': self.bag.index}
+        cond = []
+        missing = [t for t in self.wanted if t not in self.subs]
+        if missing:
+            cond.append((WARN, 'no publisher yet on %s' % missing))
+        if self.not_acked:
+            cond.append((WARN, 'publisher gone: %s' % self.not_acked))
+        return counters, cond
 
     def _split(self):
         t0 = time.monotonic()
@@ -123,6 +139,7 @@ class RecorderNode(Node):
             if sub is not None and topic in self.latest and self.live.publishers(topic) == 0 \
                     and self.latest[topic] >= 0:
                 del self.latest[topic]      # its publisher is gone: the ack no longer waits
+                self.not_acked.append(topic)
                 self.get_logger().warn('%s has no publisher any more: not acknowledged' % topic)
                 self._ack()
         for topic in self.wanted:

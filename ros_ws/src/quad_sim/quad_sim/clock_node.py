@@ -36,6 +36,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core.msgs import header_stamp_ns, ns_to_stamp
 from quad_core import names
+from quad_core.diagnostics import Diagnostics
+from quad_core.health import WARN
 from quad_core.liveness import Liveness
 from quad_core.node_utils import ConfigError, declare_table, make_executor, run_node
 from quad_core.qos import CLOCK_QOS, STATE_QOS
@@ -82,6 +84,15 @@ class ClockNode(Node):
         self.gone = set()
         self.tick_ns = 0
         self.msg = ClockMsg()
+        self.diagnostics = Diagnostics(self, self._health, warn_on=('late_ticks',))
+
+    def _health(self):
+        counters = {'late_ticks': self.late_ticks, 'silences': self.silent_n,
+                    'not_waited_for': ','.join(sorted(self.gone)) or 'none'}
+        cond = []
+        if self.silent:
+            cond.append((WARN, '%s silent: not waited for' % sorted(self.silent)))
+        return counters, cond
 
     def _subscribe_odom(self):
         # serialized (raw) subscriptions: only the stamp is read, nothing is deserialised;
@@ -134,6 +145,7 @@ class ClockNode(Node):
     def _publish(self):
         ns_to_stamp(self.tick_ns, self.msg.clock)
         self.pub.publish(self.msg)
+        self.diagnostics.tick(self.tick_ns)
 
     def spin(self, executor, stopped):
         """

@@ -25,6 +25,8 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core import names
+from quad_core.diagnostics import Diagnostics
+from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
 from quad_core.node_utils import ConfigError, declare_table, run_node
@@ -62,6 +64,8 @@ class SimNode(Node):
         self.stepped_on_older = 0
         self.cmd_silent = False
         self.live = Liveness(self, on_change=self.advance)
+        self.diagnostics = Diagnostics(self, self._health, warn_on=(
+            'rejected_nonfinite', 'older_than_held', 'late_commands'))
         self.last_mode = None
         self.get_logger().info(
             'quad%d: m=%.3f kg, J=%s, physics %.0f Hz, odom %.1f Hz, lockstep=%s'
@@ -143,6 +147,24 @@ class SimNode(Node):
                       self.body_frame)
         self.pub.publish(self.odom_msg)
         self.last_pub_ns = self.sim.t_ns
+        self.diagnostics.tick(self.sim.t_ns)
+
+    def _health(self):
+        s = self.sim.stats
+        counters = {'mode': self.sim.mode, 'commands_accepted': s.accepted,
+                    'rejected_nonfinite': s.rejected_nonfinite,
+                    'negative_thrust_clamped': s.clamped_negative_thrust,
+                    'limit_clamped': s.clamped_limit, 'older_than_held': s.ignored_old,
+                    'late_commands': self.late_commands,
+                    'periods_on_older_command': self.stepped_on_older}
+        cond = []
+        if self.sim.mode == 'failsafe_hold':
+            cond.append((WARN, 'failsafe: hover thrust held, no fresh command'))
+        elif self.sim.mode == 'motors_off':
+            cond.append((ERROR, 'failsafe: motors off'))
+        if self.cmd_silent:
+            cond.append((WARN, 'controller silent: not waited for'))
+        return counters, cond
 
     def destroy_node(self):
         """Log the command counters, then destroy."""

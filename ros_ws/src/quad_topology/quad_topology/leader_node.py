@@ -17,6 +17,7 @@ from trajectory_msgs.msg import JointTrajectory
 from quad_core import names
 from quad_core.config import ConfigError, Param
 from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
+from quad_core.diagnostics import Diagnostics
 from quad_core.node_utils import declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.trajectories import INFORMATION, make_trajectory
@@ -54,7 +55,9 @@ class LeaderNode(Node):
         self._bpub.publish(fill_labelled(Float64MultiArray(), names.LEADER_BOUND_NAMES,
                                          [v for _, v in self.bounds]))
         self.last_ns = None
+        self.published = 0
         self.msg = JointTrajectory()
+        self.diagnostics = Diagnostics(self, lambda: ({'samples_published': self.published}, []))
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.get_logger().info('leader: trajectory %s at %.1f Hz, bounds %s'
                                % (name, rate, dict(self.bounds)))
@@ -74,7 +77,9 @@ class LeaderNode(Node):
                            self.information)
             self.pub.publish(self.msg)
             self.last_ns = t_pub
+            self.published += 1
             t_pub += self.period_ns
+        self.diagnostics.tick(t_ns)
 
 
 def main(args=None):

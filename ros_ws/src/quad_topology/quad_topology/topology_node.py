@@ -23,6 +23,7 @@ from std_msgs.msg import String
 
 from quad_core import names
 from quad_core.config import Param
+from quad_core.diagnostics import Diagnostics
 from quad_core.node_utils import declare_table, run_node
 from quad_core.qos import LATCHED_QOS
 
@@ -67,6 +68,9 @@ class TopologyNode(Node):
         self.pub_graphs.publish(String(data=names.encode_schedule(self.n, self.period,
                                                                   self.graphs)))
         self.index = None
+        self.switches = 0
+        self.diagnostics = Diagnostics(self, lambda: (
+            {'graph': (self.index or 0) + 1, 'switches': self.switches}, []))
         self.create_timer(min(0.05, self.period / 4.0), self.tick)
         self.get_logger().info('%d graphs over %d agents, switching every %.3f s'
                                % (len(self.graphs), self.n, self.period))
@@ -75,8 +79,10 @@ class TopologyNode(Node):
         """Publish and log the active graph when it changes."""
         t = self.get_clock().now().nanoseconds * 1e-9
         k = graph_index(t, self.period, len(self.graphs))
+        self.diagnostics.tick()
         if k == self.index:
             return
+        self.switches += self.index is not None
         self.index = k
         since = (t // self.period) * self.period
         self.pub_current.publish(String(data=names.encode_current(k + 1, since,

@@ -1,0 +1,39 @@
+"""Unit tests of the health reports behind /diagnostics (quad_core.health)."""
+
+import pytest
+
+from quad_core.health import ERROR, OK, WARN, Health, transitions
+
+pytestmark = pytest.mark.unit
+
+
+def test_a_report_is_due_once_per_second_of_sim_time_from_one_second():
+    h = Health()
+    due = [t for t in range(0, 3_500_000_000, 10_000_000) if h.due(t)]
+    assert due == [1_000_000_000, 2_000_000_000, 3_000_000_000]
+    h = Health()
+    assert h.due(2_500_000_000) and not h.due(2_990_000_000) and h.due(3_000_000_000)
+
+
+def test_level_is_the_worst_condition_and_a_grown_counter_warns_once():
+    h = Health(warn_on=('rejected',))
+    assert h.report({'rejected': 0, 'mode': 'command'}) == (
+        OK, 'ok', [('rejected', '0'), ('mode', 'command')])
+    level, msg, _ = h.report({'rejected': 3})
+    assert level == WARN and msg == 'since the last report: rejected +3'
+    assert h.report({'rejected': 3})[0] == OK          # no growth since: OK again
+    level, msg, _ = h.report({'rejected': 3}, [(WARN, 'holding'), (ERROR, 'motors off')])
+    assert level == ERROR and msg == 'holding; motors off'
+
+
+def test_transitions_keep_changes_only():
+    reports = [(1_000_000_000, '/a', OK, 'ok'), (1_000_000_000, '/b', WARN, 'x'),
+               (2_000_000_000, '/a', OK, 'ok'), (2_000_000_000, '/b', WARN, 'x'),
+               (3_000_000_000, '/a', ERROR, 'motors off'), (3_000_000_000, '/b', OK, 'ok'),
+               (4_000_000_000, '/a', WARN, 'since the last report: r +1'),
+               (5_000_000_000, '/a', WARN, 'since the last report: r +2')]
+    assert transitions(reports) == [
+        {'t_s': 1.0, 'node': '/b', 'level': 'WARN', 'what': 'x'},
+        {'t_s': 3.0, 'node': '/a', 'level': 'ERROR', 'what': 'motors off'},
+        {'t_s': 3.0, 'node': '/b', 'level': 'OK', 'what': 'ok'},
+        {'t_s': 4.0, 'node': '/a', 'level': 'WARN', 'what': 'since the last report: r +1'}]
