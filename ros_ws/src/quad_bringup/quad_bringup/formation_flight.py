@@ -102,11 +102,17 @@ def main(argv=None):
     ap.add_argument('--no-lockstep', action='store_true',
                     help='free-running: the clock paces by wall time (--rtf), nobody waits, '
                     'every node acts on the newest data it has, as on real vehicles')
-    ap.add_argument('--layout', default='per-node', choices=LAYOUTS,
+    ap.add_argument('--layout', default=None, choices=LAYOUTS,
                     help='one process per node (default) or per agent (simulator, controller '
-                    'and estimator in one process)')
+                    'and estimator in one process, as on one vehicle; the default with '
+                    '--no-lockstep)')
     add_run_arguments(ap, 20.0, 1.0)
     a = ap.parse_args(argv)
+    if a.layout is None:
+        # free-running, the agent's three nodes share a process as on one vehicle's computer:
+        # one process per node missed the command of the period in over half of the periods
+        # on a 2-core machine (README, "Time and lock-step")
+        a.layout = 'per-agent' if a.no_lockstep else 'per-node'
     try:
         if a.print_graph:
             g = formation_graph(a.config, a.duration, a.rtf,

@@ -45,6 +45,10 @@ LAYOUTS = ('per-node', 'per-agent')
 #: (``lockstep_window_n``); measured in the README's performance section
 LOCKSTEP_WINDOW_N = 10
 
+#: free-running estimators subscribe to the next graph's in-neighbours this long before the
+#: switch (sim s), so that their samples are there at the switch
+FREE_RUNNING_SUBSCRIBE_AHEAD_S = 0.2
+
 #: executables that subscribe to /clock themselves (they step on its ticks)
 CLOCK_STEPPED = ('sim_node', 'estimator_node', 'leader_node')
 #: node names that differ from their executable's name
@@ -336,6 +340,8 @@ def estimator_params(cfg, i, lockstep=True):
               'lockstep': bool(lockstep), 'information': cfg['information']})
     if cfg['neighbour_rate_tau_s'] is not None:
         e['neighbour_rate_tau_s'] = float(cfg['neighbour_rate_tau_s'])
+    if not lockstep:
+        e['subscribe_ahead_s'] = FREE_RUNNING_SUBSCRIBE_AHEAD_S
     return e
 
 
@@ -405,7 +411,9 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                           params={'config_file': cfg_path}))
     nodes.append(NodeSpec('leader', 'quad_topology', 'leader_node', role='leader',
                           params=dict({'trajectory': cfg['leader_trajectory'], 'rate_hz': rate,
-                                       'information': cfg['information']}, **cfg['bounds'])))
+                                       'information': cfg['information'],
+                                       'publish_ahead_n': 0 if lockstep else 1},
+                                      **cfg['bounds'])))
     odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
     topics = formation_topics(n) if bag_dir else []
     if bag_dir:

@@ -120,6 +120,33 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
     assert np.abs(off['est_p'][idx] - log['est_p']).max() == 0.0
 
 
+def test_free_running_flight_paces_by_wall_time_and_waits_for_nobody(domain_id, tmp_path):
+    run_dir = tmp_path / 'run'
+    t0 = time.monotonic()
+    r = subprocess.run([executable_path('quad_bringup', 'formation_flight'), '--no-lockstep',
+                        '--duration', '6', '--run-dir', str(run_dir), '--domain-id',
+                        str(domain_id)], env=isolated_env(domain_id), capture_output=True,
+                       text=True, timeout=150)
+    assert r.returncode in (0, 1), r.stdout[-3000:] + r.stderr[-3000:]
+    m = json.loads((run_dir / 'metrics.json').read_text())
+    assert m['graph']['lockstep'] is False and m['graph']['layout'] == 'per-agent'
+    assert 0.9 < m['graph']['real_time_factor'] < 1.05 and time.monotonic() - t0 < 120
+    logs = run_dir / 'logs'
+    clock = (logs / 'clock.log').read_text()
+    assert 'lockstep False' in clock and 'late ticks 0' in clock
+    for i in range(1, 6):
+        text = (logs / ('agent%d.log' % i)).read_text()
+        assert 'lockstep=False' in text and 'no command for' not in text
+    # nobody waited, yet the estimates converge and every vehicle flew to about the end (the
+    # last ticks may still be on their way when the flight stops)
+    log = read_bag(str(run_dir / 'bag'), 5, partial=True)
+    assert log['flown'][log['t'] >= 5.8].any(axis=0).all()
+    late = log['t'] >= 3.0
+    est = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)[late]
+    # (a switch still kicks a free-running estimate by a few cm: README, "Time and lock-step")
+    assert np.nanmedian(est) < 0.02 and np.nanmax(est) < 0.2, np.nanmax(est, axis=0)
+
+
 def _three_agent_config(tmp_path):
     with open(default_formation_file()) as f:
         doc = yaml.safe_load(f)

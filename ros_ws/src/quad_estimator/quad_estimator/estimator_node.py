@@ -3,10 +3,12 @@ Estimator node: one agent's distributed sliding-mode estimate of the virtual lea
 
 Subscribes ``/clock``, ``/topology/graphs`` (the switching schedule, latched) and
 ``/leader/bounds`` (latched; warns at start if a gain does not exceed its bound), and, at every
-moment, exactly the current in-neighbours' topics: ``/leader/state`` when a_i0 > 0 and
+moment, the current in-neighbours' topics: ``/leader/state`` when a_i0 > 0 and
 ``/quad<j>/estimate`` for each agent j with a_ij > 0. Those subscriptions are created and
-destroyed at the scheduled switching instants (sim time); data from a non-neighbour never
-enters the update, and the samples of a neighbour are dropped when it stops being one.
+destroyed at the scheduled switching instants (sim time), those of the next graph
+``subscribe_ahead_s`` before its instant (free-running: a neighbour subscribed only at the
+switch has no sample there yet and would be left out); data from a non-neighbour never enters
+the update, and the samples of a neighbour are dropped when it stops being one.
 Publishes its own ``estimate`` (trajectory_msgs/JointTrajectory, :func:`quad_core.msgs.
 fill_reference`; the yaw is an unwrapped float).
 
@@ -36,7 +38,7 @@ from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_topology.graphs import GraphError, check_graphs, graph_index, in_neighbours
 
 from .params import ESTIMATOR_PARAMS, GAIN_NAMES
-from .smc import EstimatorGains, LeaderEstimator, predict
+from .smc import EstimatorGains, LeaderEstimator
 
 
 class EstimatorNode(Node):
@@ -56,6 +58,8 @@ class EstimatorNode(Node):
         self.start_wait_s = p['start_wait_s']
         self.first_ns = None
         self.timeout_s = p['neighbour_timeout_s']
+        self.ahead_s = p['subscribe_ahead_s']
+        self.subscribed_for = None
         self.topic_fmt = p['estimate_topic_format']
         self.frame = p['world_frame_id']
         try:
@@ -198,8 +202,12 @@ class EstimatorNode(Node):
         while self.t_ns <= self.target_ns:
             g = graph_index(self.t_ns * 1e-9, period, len(graphs))
             nbrs = in_neighbours(graphs[g], self.agent)
+            g_next = graph_index(self.t_ns * 1e-9 + self.ahead_s, period, len(graphs))
+            if (g, g_next) != self.subscribed_for:
+                self.subscribed_for = (g, g_next)
+                self._set_neighbours(sorted({j for j, _ in nbrs} | {
+                    j for j, _ in in_neighbours(graphs[g_next], self.agent)}))
             if g != self.graph:
-                self._set_neighbours([j for j, _ in nbrs])
                 self.get_logger().info('t=%.3f s: graph %d, in-neighbours %s'
                                        % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
                 self.graph = g
@@ -221,17 +229,21 @@ class EstimatorNode(Node):
                                        'periods so far)' % (self.t_ns * 1e-9, missing, limit,
                                                             self.late))
             self.wait_started = None
-            used, ids = [], []
+            used, ids, stamps = [], [], []
+            t_s = self.t_ns * 1e-9
             for j, w in nbrs:
                 have = self.samples[j]
                 if self.t_ns in have:
                     used.append((w, have[self.t_ns]))
                     ids.append(j)
+                    stamps.append(t_s)
                     continue
                 older = [s for s in have if s <= self.t_ns]
                 if older and (self.t_ns - max(older)) * 1e-9 <= self.timeout_s:
-                    used.append((w, predict(have[max(older)], (self.t_ns - max(older)) * 1e-9)))
+                    # its newest sample, at its own time: the core extrapolates it
+                    used.append((w, have[max(older)]))
                     ids.append(j)
+                    stamps.append(max(older) * 1e-9)
                     continue
                 self.left_out[j] = self.left_out.get(j, 0) + 1
                 if self.left_out[j] in (1, 100) or self.left_out[j] % 1000 == 0:
@@ -239,7 +251,7 @@ class EstimatorNode(Node):
                                            't=%.3f s: left out (%d periods so far)'
                                            % (j, self.timeout_s, self.t_ns * 1e-9,
                                               self.left_out[j]))
-            self.core.step(self.period_ns * 1e-9, self.substeps, used, ids, self.t_ns * 1e-9)
+            self.core.step(self.period_ns * 1e-9, self.substeps, used, ids, t_s, stamps)
             for have in self.samples.values():
                 for s in [s for s in have if s < self.t_ns - 1_000_000_000]:
                     del have[s]

@@ -32,6 +32,10 @@ ESTIMATOR_PARAMS = (
           'discovery of a large graph can take seconds', lo=0.0),
     Param('neighbour_timeout_s', 0.5,
           'sample age (sim s) after which a neighbour counts as silent', lo=0.0),
+    Param('subscribe_ahead_s', 0.0,
+          'sim time before a graph switch at which the next in-neighbours are subscribed, so '
+          'their samples are there at the switch (s; 0: at the switch; free-running needs it)',
+          lo=0.0),
     Param('estimate_topic_format', '/quad{}/estimate',
           'topic of agent j estimate, {} replaced by j'),
     Param('world_frame_id', 'world', 'world frame (ENU)'),

@@ -285,24 +285,34 @@ class LeaderEstimator:
         return RefSample(e.p.copy(), e.v.copy(), e.a.copy(), e.j.copy(), e.s.copy(), e.psi,
                          e.psi_d1, e.psi_d2)
 
-    def step(self, period, substeps, neighbours, ids=None, t=None):
+    def step(self, period, substeps, neighbours, ids=None, t=None, stamps=None):
         """
         Advance one exchange period.
 
         :param period: period in s.
         :param substeps: Euler steps in the period.
         :param neighbours: list of (a_ij, RefSample) of the in-neighbours (the leader's state
-            for j = 0) at the period's start. Empty: the estimate coasts.
+            for j = 0) at the period's start, or taken at ``stamps``. Empty: the estimate
+            coasts.
         :param ids: the neighbours' node numbers (j), parallel to ``neighbours``; with the
             thesis's information and ``neighbour_rate_tau_s`` set, each one's rates are
             estimated (:class:`NeighbourRate`, restarted when j becomes a neighbour again).
         :param t: the period's start (s), with ``ids``.
+        :param stamps: when each neighbour's sample was taken (s), parallel to
+            ``neighbours`` (default: all at ``t``). An older sample enters its rate estimate
+            at its own time and is then extrapolated to ``t`` by :func:`predict` (a late
+            neighbour in lock-step, every neighbour that has not delivered yet when
+            free-running).
         """
+        if stamps is None:
+            stamps = [t] * len(neighbours)
         if self.rate_tau_s is not None and ids is not None:
             for j in [j for j in self.rates if j not in ids]:
                 del self.rates[j]
             neighbours = [(w, self.rates.setdefault(j, NeighbourRate(self.rate_tau_s))
-                           .update(t, r)) for j, (w, r) in zip(ids, neighbours)]
+                           .update(s, r)) for j, s, (w, r) in zip(ids, stamps, neighbours)]
+        neighbours = [(w, r if s == t else predict(r, t - s))
+                      for s, (w, r) in zip(stamps, neighbours)]
         if not self.extended:
             self._step_thesis(period, substeps, neighbours)
             return

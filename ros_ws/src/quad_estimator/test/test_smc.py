@@ -60,3 +60,33 @@ def test_thesis_kernel_is_built_and_equals_the_python_reference_to_the_bit():
             a, b = fast.estimate(), ref.estimate()
             assert np.array_equal(a.p, b.p) and np.array_equal(a.v, b.v)
             assert a.psi == b.psi and a.psi_d1 == b.psi_d1
+
+
+def _thesis_sample(t):
+    """The leader's sample of time ``t`` with what the thesis's information carries."""
+    s = LEADER.sample(t)
+    z = np.zeros(3)
+    return smc.RefSample(s.p, s.v, z, z, z, s.psi, s.psi_d1, 0.0)
+
+
+def test_an_older_sample_enters_its_rate_at_its_own_time_and_is_extrapolated():
+    def make():
+        return LeaderEstimator([0.5, 0.0, 0.0], 0.0, EstimatorGains(), information='thesis',
+                               neighbour_rate_tau_s=0.02)
+    dt = 0.01
+    a, b, c = make(), make(), make()
+    for k in range(50):
+        t = k * dt
+        a.step(dt, 10, [(1.0, _thesis_sample(t))], ids=[0], t=t)
+        b.step(dt, 10, [(1.0, _thesis_sample(t))], ids=[0], t=t, stamps=[t])
+        # c gets every other sample one period late (a neighbour that has not delivered yet)
+        late = k % 2 == 1
+        s = t - dt if late else t
+        c.step(dt, 10, [(1.0, _thesis_sample(s))], ids=[0], t=t, stamps=[s])
+        assert np.array_equal(a.estimate().p, b.estimate().p)   # stamps at t: the same
+    # the late samples' rates were taken at their own times: the acceleration estimate is
+    # the leader's, not twice it every other period, and c tracks as closely as a
+    acc = LEADER.sample(49 * dt).a
+    assert np.abs(c.rates[0].a - acc).max() < 0.1 * np.abs(acc).max() + 0.05
+    ref = LEADER.sample(50 * dt)
+    assert np.abs(c.estimate().p - ref.p).max() < 2 * np.abs(a.estimate().p - ref.p).max() + 0.01

@@ -26,6 +26,8 @@ LEADER_PARAMS = (
     Param('trajectory', 'formation_leader', 'built-in trajectory name'),
     Param('rate_hz', 100.0, 'publish rate in sim time (Hz)', lo=0.1, hi=1e5),
     Param('world_frame_id', names.WORLD_FRAME, 'world frame (ENU)'),
+    Param('publish_ahead_n', 0, 'periods ahead of the tick the state is published (a '
+          'free-running estimator steps at the tick with the sample of the tick)', lo=0, hi=10),
     Param('information', 'thesis', 'what the leader offers: thesis (position, velocity, yaw, '
           'yaw rate) or extended (also acceleration, jerk, snap, yaw acceleration)'),
 ) + tuple(Param(n, d, desc, lo=0.0) for n, d, desc, _ in names.LEADER_BOUNDS_TABLE)
@@ -44,6 +46,7 @@ class LeaderNode(Node):
             raise ConfigError('parameter trajectory: %s' % exc)
         rate = p['rate_hz']
         self.period_ns = int(round(1e9 / rate))
+        self.ahead_ns = p['publish_ahead_n'] * self.period_ns
         self.frame = p['world_frame_id']
         self.information = p['information']
         if self.information not in INFORMATION:
@@ -70,7 +73,7 @@ class LeaderNode(Node):
         the estimators wait for the leader's sample of every period.
         """
         t_ns = stamp_to_ns(msg.clock)
-        last = t_ns - t_ns % self.period_ns
+        last = t_ns - t_ns % self.period_ns + self.ahead_ns
         t_pub = last if self.last_ns is None else self.last_ns + self.period_ns
         while t_pub <= last:
             fill_reference(self.msg, t_pub, self.traj.sample(t_pub * 1e-9), self.frame,
