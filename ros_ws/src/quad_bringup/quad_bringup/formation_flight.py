@@ -30,7 +30,8 @@ from .observers import FormationObserver
 
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
-                         domain_id=None, progress=True, layout='per-node', lockstep=True):
+                         domain_id=None, progress=True, layout='per-node', lockstep=True,
+                         on_spin=None):
     """
     Fly the formation as a node graph, then report.
 
@@ -43,6 +44,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param layout: process layout (:data:`quad_bringup.graph.LAYOUTS`).
     :param lockstep: lock-step stepping (False: free-running, the clock paced by wall time,
         nobody waits, every node acts on the newest data it holds).
+    :param on_spin: optional ``on_spin(harness)`` after every spin of the harness (the fault
+        matrix injects its faults there).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
         fault policy recorded (:class:`quad_bringup.harness.RunResult`).
     :raises ConfigError: for a malformed formation file or a run folder that already holds a
@@ -63,7 +66,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     shutil.copy(graph.config['path'], os.path.join(run_dir, 'formation.yaml'))
     with Harness(graph, run_dir, domain_id, FormationObserver(cfg['n'], cfg['offsets']),
                  progress) as h:
-        run = h.run()
+        run = h.run(on_spin=on_spin)
     if run.interrupted:
         print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
               % run.sim_s, flush=True)

@@ -455,6 +455,14 @@ class Harness:
         self.signalled[name] = sig
         self.procs[name].signal(sig)
 
+    def wall_s(self):
+        """
+        Return the wall seconds since :meth:`run` began (the ``wall_s`` of the faults).
+
+        :returns: float or None before the run.
+        """
+        return None if self._run_start is None else time.monotonic() - self._run_start
+
     def fault(self, name, what):
         """
         Record and print a fault.

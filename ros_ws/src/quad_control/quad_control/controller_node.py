@@ -28,6 +28,7 @@ import math
 
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
@@ -41,6 +42,7 @@ from quad_core.liveness import Liveness
 from quad_core.msgs import fill_labelled, fill_wrench, odometry_to_state, reference_from_msg
 from quad_core.node_utils import ConfigError, declare_param, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
+from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
 from quad_core.trajectories import RefSample, make_trajectory
 
 from .base import diagnostics_labels, diagnostics_values
@@ -105,8 +107,13 @@ class ControllerNode(Node):
             raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
                               '(got %r)' % (self.source,))
         self.live = Liveness(self, on_change=self._gone_changed)
+        # the node's ROS time follows every /clock publisher (rclpy's time source): readings
+        # of another clock's time are not taken for the staleness check
+        self.ros_time = TickFilter(declare_param(self, MAX_TICK_JUMP_PARAM) * 1e9)
         self.diagnostics = Diagnostics(self, self._health, warn_on=('rejected_inputs',))
         self.refs = {}
+        self.published = 0
+        self.published_ns = 0
         self.extrapolated = 0       # free-running: references brought to the state's time
         self.max_lag_ns = 0
         self.ref_ns = None
@@ -121,7 +128,9 @@ class ControllerNode(Node):
         self.diag = Float64MultiArray()
         self.diag_labels = None
         self.create_subscription(Odometry, names.ODOM, self.on_odom, STATE_QOS)
-        self.create_timer(0.1, self.check_stale)
+        # a steady timer that reads the ROS (sim) time: a timer on the ROS clock stalled the
+        # events executor for seconds when another /clock publisher made that time leap
+        self.create_timer(0.1, self.check_stale, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.cmd = WrenchStamped()
         self.next_ns = None
         self.last_odom_ns = None
@@ -241,6 +250,8 @@ class ControllerNode(Node):
             self.active_limits = out.limits
         fill_wrench(self.cmd, t_ns, out.thrust, out.torque, self.frame)
         self.pub.publish(self.cmd)
+        self.published += 1
+        self.published_ns = t_ns
         err = out.info.get('theta_err')
         if err is not None:
             self.att.header = self.cmd.header
@@ -260,6 +271,8 @@ class ControllerNode(Node):
     def check_stale(self):
         """Warn once when odometry stops (commands stop with it); release a stale wait."""
         now = self.get_clock().now().nanoseconds
+        if not self.ros_time.take(now):
+            return
         if self.stale:
             self.diagnostics.tick(now)
         if self.pending is not None and self.reference(self.pending[0]) is not None:
@@ -274,7 +287,10 @@ class ControllerNode(Node):
     def _health(self):
         counters = {'rejected_inputs': self.rejected, 'limited_steps': self.limit_steps,
                     'active_limits': ','.join(self.active_limits) or 'none',
-                    'references_extrapolated': self.extrapolated}
+                    'references_extrapolated': self.extrapolated,
+                    'commands_published': self.published,
+                    'commands_newest_s': self.published_ns * 1e-9,
+                    'rejected_clock_readings': self.ros_time.rejected}
         cond = []
         if self.stale:
             cond.append((ERROR, 'odometry stale: no commands sent'))

@@ -6,7 +6,7 @@ after the node's full name (``/quad3/estimator_node``), ``hardware_id`` the agen
 (``quad3``, or the node's name outside one), with the level and message of
 :class:`quad_core.health.Health` and every counter as a ``KeyValue``. A node that has sim time
 in its callbacks calls :meth:`Diagnostics.tick` with it; the others poll their ROS clock
-(``poll_s``).
+(``poll_s``), leaving out readings that leap or go back (another ``/clock`` publisher's).
 """
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -16,6 +16,10 @@ from . import names
 from .health import Health
 from .liveness import full_name
 from .qos import STATUS_QOS
+from .ticks import TickFilter
+
+#: a polled ROS-time reading this far from the previous one is another /clock's (ns)
+POLL_MAX_JUMP_NS = 1_000_000_000
 
 
 class Diagnostics:
@@ -39,6 +43,7 @@ class Diagnostics:
         ns = node.get_namespace().strip('/')
         self.hardware_id = ns or node.get_name()
         self.published = 0
+        self.ros_time = TickFilter(POLL_MAX_JUMP_NS)
         if poll_s:
             node.create_timer(poll_s, self.tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -49,7 +54,11 @@ class Diagnostics:
         :param t_ns: sim time (ns); None reads the node's ROS clock.
         """
         if t_ns is None:
+            # the node's ROS time follows every /clock publisher: another clock's readings
+            # are skipped
             t_ns = self.node.get_clock().now().nanoseconds
+            if not self.ros_time.take(t_ns):
+                return
         if not self.health.due(t_ns):
             return
         level, message, values = self.health.report(*self.report())

@@ -37,3 +37,13 @@ def test_transitions_keep_changes_only():
         {'t_s': 3.0, 'node': '/a', 'level': 'ERROR', 'what': 'motors off'},
         {'t_s': 3.0, 'node': '/b', 'level': 'OK', 'what': 'ok'},
         {'t_s': 4.0, 'node': '/a', 'level': 'WARN', 'what': 'since the last report: r +1'}]
+
+
+def test_ticks_of_another_clock_are_rejected_and_counted():
+    from quad_core.ticks import TickFilter
+    f = TickFilter(max_jump_ns=1_000_000_000)
+    taken = [t for t in (5_000_000, 10_000_000, 10_000_000, 20_000_000, 0, 900_000_000_000,
+                         30_000_000, 1_030_000_000, 1_030_000_001 + 1_000_000_000)
+             if f.take(t)]
+    assert taken == [5_000_000, 10_000_000, 20_000_000, 30_000_000, 1_030_000_000]
+    assert f.rejected == 3         # 0 (back), 900 s (a leap), and the last (1 s + 1 ns ahead)

@@ -35,6 +35,7 @@ from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
+from quad_core.ticks import TickFilter
 from quad_topology.graphs import GraphError, check_graphs, graph_index, in_neighbours
 
 from .params import ESTIMATOR_PARAMS, GAIN_NAMES
@@ -59,6 +60,8 @@ class EstimatorNode(Node):
         self.first_ns = None
         self.timeout_s = p['neighbour_timeout_s']
         self.ahead_s = p['subscribe_ahead_s']
+        self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
+        self.published = 0
         self.subscribed_for = None
         self.topic_fmt = p['estimate_topic_format']
         self.frame = p['world_frame_id']
@@ -90,7 +93,8 @@ class EstimatorNode(Node):
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
-            'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods'))
+            'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods',
+            'rejected_ticks'))
         self.graph = None
         self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
@@ -171,6 +175,10 @@ class EstimatorNode(Node):
     def on_clock(self, msg):
         """Take a tick of simulated time."""
         t_ns = stamp_to_ns(msg.clock)
+        if not self.ticks.take(t_ns):
+            if self.ticks.was_rejected:
+                self.get_logger().warn(self.ticks.warning(t_ns), throttle_duration_sec=1.0)
+            return
         self.target_ns = t_ns if self.target_ns is None else max(self.target_ns, t_ns)
         self.advance()
 
@@ -178,13 +186,17 @@ class EstimatorNode(Node):
         fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame,
                        self.information)
         self.pub.publish(self.msg)
+        self.published += 1
         self.diagnostics.tick(self.t_ns)
 
     def _health(self):
         counters = {'rejected_samples': self.rejected,
                     'rejected_schedules': self.rejected_schedules, 'late_periods': self.late,
                     'left_out_periods': sum(self.left_out.values()),
-                    'graph': (self.graph + 1) if self.graph is not None else 0}
+                    'graph': (self.graph + 1) if self.graph is not None else 0,
+                    'estimates_published': self.published,
+                    'estimates_newest_s': (self.t_ns or 0) * 1e-9,
+                    'rejected_ticks': self.ticks.rejected}
         cond = []
         if self.silent:
             cond.append((WARN, 'neighbour(s) %s silent: not waited for' % sorted(self.silent)))

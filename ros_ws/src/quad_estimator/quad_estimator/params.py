@@ -10,6 +10,7 @@ the formation file's values under these names; the offline runner builds the sam
 from dataclasses import fields
 
 from quad_core.config import ConfigError, Param
+from quad_core.ticks import MAX_TICK_JUMP_PARAM
 
 from .smc import EstimatorGains
 
@@ -28,6 +29,7 @@ ESTIMATOR_PARAMS = (
                 lo=1e-12) for k in GAIN_NAMES) + (
     Param('lockstep', True, "wait for every in-neighbour's sample of each period"),
     Param('lockstep_wait_s', 2.0, 'longest wall wait for a neighbour sample (s)', lo=0.0),
+    MAX_TICK_JUMP_PARAM,
     Param('start_wait_s', 30.0, 'longest wall wait for the first period (s): start-up '
           'discovery of a large graph can take seconds', lo=0.0),
     Param('neighbour_timeout_s', 0.5,

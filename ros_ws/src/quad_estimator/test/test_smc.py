@@ -63,7 +63,7 @@ def test_thesis_kernel_is_built_and_equals_the_python_reference_to_the_bit():
 
 
 def _thesis_sample(t):
-    """The leader's sample of time ``t`` with what the thesis's information carries."""
+    """Return the leader's sample of time ``t`` with what the thesis's information carries."""
     s = LEADER.sample(t)
     z = np.zeros(3)
     return smc.RefSample(s.p, s.v, z, z, z, s.psi, s.psi_d1, 0.0)

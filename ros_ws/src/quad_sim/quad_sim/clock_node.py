@@ -92,6 +92,9 @@ class ClockNode(Node):
         cond = []
         if self.silent:
             cond.append((WARN, '%s silent: not waited for' % sorted(self.silent)))
+        others = self.count_publishers(names.CLOCK) - 1
+        if others > 0:
+            cond.append((WARN, '%d other /clock publisher(s) in the domain' % others))
         return counters, cond
 
     def _subscribe_odom(self):

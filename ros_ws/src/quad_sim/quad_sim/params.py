@@ -12,6 +12,7 @@ J = diag(0.13, 0.13, 0.13) kg m^2; :class:`~quad_sim.dynamics.FailsafeParams`).
 from quad_core.config import ConfigError, Param, with_defaults
 from quad_core.rotations import euler_to_rot, rot_to_quat, yaw_quat
 from quad_core.state import QuadState
+from quad_core.ticks import MAX_TICK_JUMP_PARAM
 
 from .dynamics import (DISTURBANCE_PROFILES, DisturbanceParams, FailsafeParams, QuadSimulator,
                        VehicleParams)
@@ -51,6 +52,7 @@ SIM_PARAMS = (
           lo=0.0),
     Param('lockstep', True, 'wait for the command of each published state before stepping'),
     Param('lockstep_wait_s', 2.0, 'longest wall time to wait for a command (s)', lo=0.0),
+    MAX_TICK_JUMP_PARAM,
     Param('start_wait_s', 30.0, 'longest wall wait for the first command (s): start-up '
           'discovery of a large graph can take seconds', lo=0.0),
     Param('world_frame_id', 'world', 'world frame (ENU)'),

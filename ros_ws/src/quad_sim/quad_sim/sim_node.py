@@ -31,6 +31,7 @@ from quad_core.liveness import Liveness
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
 from quad_core.node_utils import ConfigError, declare_table, run_node
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS
+from quad_core.ticks import TickFilter
 
 from .params import SIM_PARAMS, simulator_from_params
 
@@ -57,15 +58,17 @@ class SimNode(Node):
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.create_timer(0.05, self.advance,  # releases lock-step waits
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
         self.target_ns = None
         self.last_pub_ns = None
         self.wait_started = None
         self.late_commands = 0
         self.stepped_on_older = 0
+        self.published = 0
         self.cmd_silent = False
         self.live = Liveness(self, on_change=self.advance)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
-            'rejected_nonfinite', 'older_than_held', 'late_commands'))
+            'rejected_nonfinite', 'older_than_held', 'late_commands', 'rejected_ticks'))
         self.last_mode = None
         self.get_logger().info(
             'quad%d: m=%.3f kg, J=%s, physics %.0f Hz, odom %.1f Hz, lockstep=%s'
@@ -93,6 +96,10 @@ class SimNode(Node):
     def on_clock(self, msg):
         """Take a tick of simulated time."""
         t_ns = stamp_to_ns(msg.clock)
+        if not self.ticks.take(t_ns):
+            if self.ticks.was_rejected:
+                self.get_logger().warn(self.ticks.warning(t_ns), throttle_duration_sec=1.0)
+            return
         if self.target_ns is None:
             self.sim.t_ns = t_ns
             self.publish()
@@ -146,6 +153,7 @@ class SimNode(Node):
         fill_odometry(self.odom_msg, self.sim.t_ns, self.sim.state, self.world_frame,
                       self.body_frame)
         self.pub.publish(self.odom_msg)
+        self.published += 1
         self.last_pub_ns = self.sim.t_ns
         self.diagnostics.tick(self.sim.t_ns)
 
@@ -156,7 +164,10 @@ class SimNode(Node):
                     'negative_thrust_clamped': s.clamped_negative_thrust,
                     'limit_clamped': s.clamped_limit, 'older_than_held': s.ignored_old,
                     'late_commands': self.late_commands,
-                    'periods_on_older_command': self.stepped_on_older}
+                    'periods_on_older_command': self.stepped_on_older,
+                    'odometry_published': self.published,
+                    'odometry_newest_s': (self.last_pub_ns or 0) * 1e-9,
+                    'rejected_ticks': self.ticks.rejected}
         cond = []
         if self.sim.mode == 'failsafe_hold':
             cond.append((WARN, 'failsafe: hover thrust held, no fresh command'))

@@ -19,6 +19,7 @@ from quad_core.config import ConfigError, Param
 from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
 from quad_core.diagnostics import Diagnostics
 from quad_core.node_utils import declare_table, run_node
+from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.trajectories import INFORMATION, make_trajectory
 
@@ -26,6 +27,7 @@ LEADER_PARAMS = (
     Param('trajectory', 'formation_leader', 'built-in trajectory name'),
     Param('rate_hz', 100.0, 'publish rate in sim time (Hz)', lo=0.1, hi=1e5),
     Param('world_frame_id', names.WORLD_FRAME, 'world frame (ENU)'),
+    MAX_TICK_JUMP_PARAM,
     Param('publish_ahead_n', 0, 'periods ahead of the tick the state is published (a '
           'free-running estimator steps at the tick with the sample of the tick)', lo=0, hi=10),
     Param('information', 'thesis', 'what the leader offers: thesis (position, velocity, yaw, '
@@ -47,6 +49,7 @@ class LeaderNode(Node):
         rate = p['rate_hz']
         self.period_ns = int(round(1e9 / rate))
         self.ahead_ns = p['publish_ahead_n'] * self.period_ns
+        self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
         self.frame = p['world_frame_id']
         self.information = p['information']
         if self.information not in INFORMATION:
@@ -60,7 +63,11 @@ class LeaderNode(Node):
         self.last_ns = None
         self.published = 0
         self.msg = JointTrajectory()
-        self.diagnostics = Diagnostics(self, lambda: ({'samples_published': self.published}, []))
+        self.diagnostics = Diagnostics(self, lambda: (
+            {'samples_published': self.published,
+             'samples_newest_s': (self.last_ns or 0) * 1e-9,
+             'rejected_ticks': self.ticks.rejected}, []),
+            warn_on=('rejected_ticks',))
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.get_logger().info('leader: trajectory %s at %.1f Hz, bounds %s'
                                % (name, rate, dict(self.bounds)))
@@ -73,6 +80,10 @@ class LeaderNode(Node):
         the estimators wait for the leader's sample of every period.
         """
         t_ns = stamp_to_ns(msg.clock)
+        if not self.ticks.take(t_ns):
+            if self.ticks.was_rejected:
+                self.get_logger().warn(self.ticks.warning(t_ns), throttle_duration_sec=1.0)
+            return
         last = t_ns - t_ns % self.period_ns + self.ahead_ns
         t_pub = last if self.last_ns is None else self.last_ns + self.period_ns
         while t_pub <= last:

@@ -18,6 +18,7 @@ a switch happens at the same simulated instant for every agent however late a me
 import os
 
 from ament_index_python.packages import get_package_share_directory
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import String
 
@@ -26,6 +27,7 @@ from quad_core.config import Param
 from quad_core.diagnostics import Diagnostics
 from quad_core.node_utils import declare_table, run_node
 from quad_core.qos import LATCHED_QOS
+from quad_core.ticks import TickFilter
 
 from .formation_config import load_formation
 from .graphs import graph_index
@@ -69,17 +71,24 @@ class TopologyNode(Node):
                                                                   self.graphs)))
         self.index = None
         self.switches = 0
+        self.ros_time = TickFilter(1_000_000_000)   # not another /clock publisher's time
         self.diagnostics = Diagnostics(self, lambda: (
             {'graph': (self.index or 0) + 1, 'switches': self.switches}, []))
-        self.create_timer(min(0.05, self.period / 4.0), self.tick)
+        # steady, reading the ROS (sim) time: a timer on the ROS clock stalled the events
+        # executor when another /clock publisher made that time leap
+        self.create_timer(min(0.05, self.period / 4.0), self.tick,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info('%d graphs over %d agents, switching every %.3f s'
                                % (len(self.graphs), self.n, self.period))
 
     def tick(self):
         """Publish and log the active graph when it changes."""
-        t = self.get_clock().now().nanoseconds * 1e-9
+        now = self.get_clock().now().nanoseconds
+        if not self.ros_time.take(now):
+            return
+        t = now * 1e-9
         k = graph_index(t, self.period, len(self.graphs))
-        self.diagnostics.tick()
+        self.diagnostics.tick(now)
         if k == self.index:
             return
         self.switches += self.index is not None

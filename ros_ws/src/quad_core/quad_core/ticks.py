@@ -1,0 +1,65 @@
+"""
+The ticks of one clock (pure: no ROS).
+
+A node stepped by ``/clock`` takes each tick through :class:`TickFilter`: the ticks of the
+graph's clock follow each other by one period (a reader that fell behind by up to its QoS
+depth sees larger steps), while a second ``/clock`` publisher (another run in the domain, a
+replayed bag, a user's test) sends stamps that go back or leap ahead. Those are rejected and
+counted instead of moving the node's time.
+"""
+
+from .config import Param
+
+#: the parameter of every node stepped by /clock
+MAX_TICK_JUMP_PARAM = Param('max_tick_jump_s', 1.0,
+                            'a /clock tick more than this far ahead of the newest (sim s), or '
+                            'older than it, comes from another clock: rejected and counted',
+                            lo=0.001)
+
+
+class TickFilter:
+    """
+    Accept the ticks of the clock a node started with; count the others.
+
+    :param max_jump_ns: largest accepted step from the newest tick (ns).
+    """
+
+    def __init__(self, max_jump_ns):
+        self.max_jump_ns = int(max_jump_ns)
+        self.last_ns = None
+        self.rejected = 0
+        #: whether the last tick refused was rejected (True) or only a repeat (False)
+        self.was_rejected = False
+
+    def take(self, t_ns):
+        """
+        Return whether tick ``t_ns`` belongs to this clock and is new.
+
+        The first tick is taken as is; a repeat of the newest is ignored (not counted); an
+        older one or one more than ``max_jump_ns`` ahead is rejected and counted.
+
+        :param t_ns: the tick's stamp (ns).
+        :returns: bool.
+        """
+        self.was_rejected = False
+        if self.last_ns is not None:
+            if t_ns == self.last_ns:
+                return False
+            if t_ns < self.last_ns or t_ns - self.last_ns > self.max_jump_ns:
+                self.rejected += 1
+                self.was_rejected = True
+                return False
+        self.last_ns = t_ns
+        return True
+
+    def warning(self, t_ns):
+        """
+        Return the warning for a rejected tick, or None after a repeat.
+
+        :param t_ns: the refused tick (ns).
+        :returns: str or None.
+        """
+        if not self.was_rejected:
+            return None
+        return ('rejected a /clock tick of t=%.3f s from another clock (newest t=%.3f s; %d '
+                'so far)' % (t_ns * 1e-9, self.last_ns * 1e-9, self.rejected))
