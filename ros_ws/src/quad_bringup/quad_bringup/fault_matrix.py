@@ -9,8 +9,9 @@ its own run folder, injects the row's fault at 5 s of sim time from the harness,
   or a hang), or sim seconds to the first ``/diagnostics`` report that shows it (``sim``);
 * ``completed``: whether the flight reached its duration, and its exit status;
 * ``agents in formation``: agents whose formation error stayed <= 5 cm over the last second,
-  of all; ``floor``: every agent the fault did not hit (its own nodes, or no path from the
-  leader) has formation RMS over [10, 20] s <= 5 cm;
+  of all (n/a when the bag ends early: a dead clock or recorder); ``floor``: every agent the
+  fault did not hit (its own nodes, or no path from the leader) has formation RMS over
+  [10, 20] s <= 5 cm;
 * ``rejected``: the ``rejected_*`` and ``older_than_held`` counters of every node's last
   ``/diagnostics`` report, summed;
 * ``bag lost``: messages published (the publishers' own counts on ``/diagnostics``: odometry,
@@ -63,7 +64,8 @@ ROWS = {
     'stop estimator': ('SIGSTOP of estimator%d for %.0f s, then SIGCONT' % (AGENT, STOP_S), 3),
     'silent estimate': ('SIGSTOP of estimator%d to the end: its estimate goes silent'
                         % AGENT, 3),
-    'second clock': ('a second /clock publisher: ticks 100 s ahead and at 0, for 2 s', 0),
+    'second clock': ('a second /clock publisher: ticks 100 s ahead and at 0, 20 Hz for 2 s',
+                     0),
     'second graph': ('a second formation_flight started into the same domain', 0),
     'garbage': ('NaN and malformed messages on every input topic of agent %d, the leader '
                 'and the topology, for 1 s' % AGENT, 0),
@@ -92,6 +94,7 @@ class Injector:
         self.pubs = None
         self.second = None          # (exit status, wall s, last line) of a second flight
         self.proc = None
+        self.next_wall = 0.0
 
     def __call__(self, h):
         """Inject, continue, or stop the row's fault (called after every harness spin)."""
@@ -154,7 +157,11 @@ class Injector:
     def _again(self, h):
         t = h.observer.t_ns or self.t_ns
         if self.row == 'second clock':
-            for stamp in (t + 100_000_000_000, 0):
+            # at 20 Hz, fixed stamps (the harness's own idea of the time follows /clock too)
+            if h.wall_s() < self.next_wall:
+                return
+            self.next_wall = h.wall_s() + 0.05
+            for stamp in (self.t_ns + 100_000_000_000, 0):
                 msg = ClockMsg()
                 ns_to_stamp(stamp, msg.clock)
                 self.pubs[0].publish(msg)
@@ -311,7 +318,7 @@ def fly_row(row, duration_s, out_dir):
     line = {'fault': row, 'what': ROWS[row][0], 'expected_exit': ROWS[row][1],
             'exit': status, 'wall_s': round(time.monotonic() - t0, 1),
             't_end_s': metrics['graph']['t_end_s'],
-            'completed': metrics['graph']['t_end_s'] >= duration_s - 0.1,
+            'completed': metrics['completed'],
             'injected_t_s': None if inj.t_ns is None else inj.t_ns * 1e-9,
             'faults': metrics['faults'], 'diagnostics': metrics['diagnostics'],
             'rejected': rejected_total(reports),
@@ -351,7 +358,8 @@ def _formation(run_dir, metrics, n, duration_s):
     err = np.linalg.norm(log['p'] - log['p0'][:, None, :] - np.asarray(cfg['offsets'])[None],
                          axis=2)
     last = log['t'] >= log['t'][-1] - 1.0
-    in_formation = [i + 1 for i in range(n) if np.all(err[last, i] <= 0.05)]
+    in_formation = ([i + 1 for i in range(n) if np.all(err[last, i] <= 0.05)]
+                    if log['t'][-1] >= duration_s - 0.1 else None)    # the bag ends early
     hit = set(int(a) for a in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}))
     for f in metrics['faults']:
         agent = f['node'][-1] if f['node'][-1:].isdigit() else None
@@ -379,10 +387,12 @@ def format_table(lines):
         exit_ok = '' if ln['exit'] == ln['expected_exit'] else ' (expected %d)' % (
             ln['expected_exit'])
         gap = ln.get('graph_vs_offline_m')
-        out.append('| %s | %s | %s (%d%s) | %d/5 %s | %s | %d | %s | %s |' % (
+        inf = ln['in_formation_at_end']
+        out.append('| %s | %s | %s (%d%s) | %s | %s | %d | %s | %s |' % (
             ln['fault'], ln['detected_after'] or 'not detected',
             'yes' if ln['completed'] else 'no, t=%.2f s' % ln['t_end_s'], ln['exit'],
-            exit_ok, len(ln['in_formation_at_end']), ln['in_formation_at_end'],
+            exit_ok, 'n/a (the bag ends at t=%.2f s)' % ln['t_end_s'] if inf is None
+            else '%d/5 %s' % (len(inf), inf),
             {True: 'PASS', False: 'FAIL', None: 'n/a'}[ln['floor']], ln['rejected'],
             sum(ln['bag_lost'].values()) if ln['bag_lost'] else 0,
             'n/a' if gap is None or gap != gap else '%.3g' % gap))

@@ -31,7 +31,7 @@ from .observers import FormationObserver
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True, layout='per-node', lockstep=True,
-                         on_spin=None):
+                         on_spin=None, respawn=False):
     """
     Fly the formation as a node graph, then report.
 
@@ -46,6 +46,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         nobody waits, every node acts on the newest data it holds).
     :param on_spin: optional ``on_spin(harness)`` after every spin of the harness (the fault
         matrix injects its faults there).
+    :param respawn: start a dead node again (:class:`quad_bringup.harness.Harness`).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
         fault policy recorded (:class:`quad_bringup.harness.RunResult`).
     :raises ConfigError: for a malformed formation file or a run folder that already holds a
@@ -65,18 +66,23 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     os.makedirs(run_dir, exist_ok=True)
     shutil.copy(graph.config['path'], os.path.join(run_dir, 'formation.yaml'))
     with Harness(graph, run_dir, domain_id, FormationObserver(cfg['n'], cfg['offsets']),
-                 progress) as h:
+                 progress, respawn=respawn) as h:
         run = h.run(on_spin=on_spin)
     if run.interrupted:
         print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
               % run.sim_s, flush=True)
     metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg,
                           partial=bool(run.faults) or run.interrupted, faults=run.faults,
-                          fell=vehicles_left(run.faults, graph))
+                          fell=vehicles_left(run.faults, graph),
+                          back=estimators_back(run.faults, graph))
     by_ros = {r: s.name for s in graph.nodes for r in s.ros_names()}
     for d in metrics['diagnostics']:
         d['ros_node'], d['node'] = d['node'], by_ros.get(d['node'], d['node'])
     metrics['interrupted'] = run.interrupted
+    metrics['completed'] = run.clock_status == 0 and not run.interrupted
+    if metrics['graph']['t_end_s'] < duration_s - 0.1:
+        # (the recorder died, or the clock, or a Ctrl-C): the report covers the bag only
+        metrics['bag_ends_s'] = metrics['graph']['t_end_s']
     metrics['graph']['real_time_factor'] = run.real_time_factor
     metrics['graph']['layout'] = layout
     metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
@@ -105,6 +111,9 @@ def main(argv=None):
     ap.add_argument('--no-lockstep', action='store_true',
                     help='free-running: the clock paces by wall time (--rtf), nobody waits, '
                     'every node acts on the newest data it has, as on real vehicles')
+    ap.add_argument('--respawn', action='store_true',
+                    help='start a node that died again with the same parameters (not the '
+                    'clock or the recorder)')
     ap.add_argument('--layout', default=None, choices=LAYOUTS,
                     help='one process per node (default) or per agent (simulator, controller '
                     'and estimator in one process, as on one vehicle; the default with '
@@ -127,7 +136,8 @@ def main(argv=None):
               % (a.duration, a.rtf or 'max'), flush=True)
         metrics, passed = run_formation_flight(a.config, a.duration, a.rtf, a.run_dir,
                                                a.domain_id, layout=a.layout,
-                                               lockstep=not a.no_lockstep)
+                                               lockstep=not a.no_lockstep,
+                                               respawn=a.respawn)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
@@ -145,6 +155,11 @@ def main(argv=None):
                if g['ground_hit_s'] is not None else 'did not reach the ground')
         print('agent %s lost its controller or simulator at t=%s s (z %s m): %s'
               % (agent, g['fault_s'], g['z_at_fault_m'], hit))
+    for agent, r in metrics.get('reconverged', {}).items():
+        print('agent %s: respawned estimator back at t=%s s (estimate %s m off): %s'
+              % (agent, r['back_s'], r['error_at_back_m'],
+                 'within 5 cm again from t=%s s' % r['reconverged_s']
+                 if r['reconverged_s'] is not None else 'not within 5 cm again'))
     for d in metrics['diagnostics']:
         print('diagnostics: t=%s s %s %s: %s' % (d['t_s'], d['node'], d['level'], d['what']))
     for agent, spans in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}).items():
@@ -152,6 +167,9 @@ def main(argv=None):
     if metrics.get('fault_effects', {}).get('unanchored_from_s') is not None:
         print('estimates unanchored (leader gone) from t=%s s'
               % metrics['fault_effects']['unanchored_from_s'])
+    if 'bag_ends_s' in metrics:
+        print('the bag ends at t=%s s: the report covers the flight up to there'
+              % metrics['bag_ends_s'])
     print('run folder: %s' % metrics['run_dir'])
     return 130 if metrics['interrupted'] else exit_status(passed, metrics['faults'])
 
@@ -161,7 +179,7 @@ def fault_effects(faults, graph, cfg, t_end_s):
     Return what the deaths meant for the formation.
 
     ``lost_leader_path_s``: agent -> intervals [t0, t1] (s) in which it had no directed path
-    from the leader, once dead estimators and a dead leader stop relaying
+    from the leader, once dead (or hung to the end) estimators and a dead leader stop relaying
     (:func:`quad_topology.graphs.cut_off_intervals`); ``unanchored_from_s``: when the leader
     died (the estimates follow their neighbours only from then on), or None.
 
@@ -171,9 +189,15 @@ def fault_effects(faults, graph, cfg, t_end_s):
     :param t_end_s: end of the report (s).
     :returns: dict.
     """
-    gone = {}
+    gone, hung = {}, {}
     for f in faults:
-        if not f['what'].startswith(('killed', 'exited')):
+        if f['what'].startswith('stopped'):
+            hung[f['node']] = f
+        elif f['what'].startswith('continued'):
+            hung.pop(f['node'], None)
+    for f in faults + list(hung.values()):
+        # a death, or a hang that never ended: its nodes relay nothing from then on
+        if not (f['what'].startswith(('killed', 'exited')) or f in hung.values()):
             continue
         s = graph.node(f['node'])
         t = f['t_s'] if f['t_s'] is not None else 0.0
@@ -201,6 +225,23 @@ def vehicles_left(faults, graph):
         s = graph.node(f['node'])
         if s.agent and s.role in ('controller', 'sim', 'agent'):
             out.setdefault(s.agent, f['t_s'] if f['t_s'] is not None else 0.0)
+    return out
+
+
+def estimators_back(faults, graph):
+    """
+    Return the agents whose respawned estimator published again, with when (sim s).
+
+    :param faults: the run's faults.
+    :param graph: the graph description.
+    :returns: dict agent -> t (s).
+    """
+    out = {}
+    for f in faults:
+        if f['what'].startswith('back'):
+            s = graph.node(f['node'])
+            if s.agent and s.role in ('estimator', 'agent'):
+                out[s.agent] = f['t_s'] if f['t_s'] is not None else 0.0
     return out
 
 

@@ -176,6 +176,34 @@ def ground_hits(g, agents, ground_z_m):
     return out
 
 
+def reconvergence(g, agents, tol_m=0.05, hold_s=0.5):
+    """
+    Return how each respawned estimator's estimate came back to the leader.
+
+    :param g: arrays of :func:`read_bag`.
+    :param agents: agent (1-based) -> time (s) its respawned estimator published again.
+    :param tol_m: error bound.
+    :param hold_s: how long the error must stay within it.
+    :returns: dict agent (str) -> {back_s, error_at_back_m, reconverged_s (or None)}.
+    """
+    err = np.linalg.norm(g['est_p'] - g['p0'][:, None, :], axis=2)
+    out = {}
+    for i, t_b in sorted(agents.items()):
+        k = np.nonzero((g['t'] >= t_b - 1e-9) & np.isfinite(err[:, i - 1]))[0]
+        if not len(k):
+            continue
+        t, e = g['t'][k], err[k, i - 1]
+        found = None
+        for j in np.nonzero(e <= tol_m)[0]:
+            span = (t >= t[j]) & (t <= t[j] + hold_s)
+            if np.all(e[span] <= tol_m) and t[-1] >= t[j] + hold_s - 1e-9:
+                found = float(t[j])
+                break
+        out[str(i)] = {'back_s': round(float(t_b), 3), 'error_at_back_m': round(float(e[0]), 3),
+                       'reconverged_s': None if found is None else round(found, 3)}
+    return out
+
+
 def plot_timeline(g, offsets, events, path):
     """
     Draw the formation error of every agent over time with the run's faults and diagnostics.
@@ -307,7 +335,8 @@ def plot_report(graph, offline, offsets, out_dir):
     return out
 
 
-def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), fell=None):
+def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), fell=None,
+                back=None):
     """
     Read a bag, compute the metrics of it and of the offline run, draw the figures.
 
@@ -320,6 +349,8 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), f
     :param faults: the harness's faults (drawn on the timeline).
     :param fell: agent -> time (s) its controller or simulator died: ``ground_hit`` says
         when it reached the ground (``ground_z_m``, :func:`ground_level`).
+    :param back: agent -> time (s) its respawned estimator published again: ``reconverged``
+        says when its estimate was back within 5 cm (:func:`reconvergence`).
     :returns: dict with ``graph`` and ``offline`` metrics, ``diagnostics`` (the moments a
         node's ``/diagnostics`` level or message changed), ``figures``, ``run_dir``.
     """
@@ -339,6 +370,8 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), f
     if fell:
         res['ground_z_m'] = round(ground_level(g, cfg['offsets']), 3)
         res['ground_hit'] = ground_hits(g, fell, res['ground_z_m'])
+    if back:
+        res['reconverged'] = reconvergence(g, back)
     res['figures'] = plot_report(g, off, cfg['offsets'], out_dir)
     timeline = os.path.join(out_dir, 'fault_timeline.png')
     plot_timeline(g, cfg['offsets'], sorted(list(faults) + res['diagnostics'],

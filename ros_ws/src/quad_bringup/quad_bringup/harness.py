@@ -35,6 +35,10 @@ peers treat it as silent after one ``lockstep_wait_s``). The clock is the except
 it nothing can go on, so its death (a signal, an error status, or an exit before the
 duration) is recorded and the run ends, every process is stopped and the report made of what
 was flown. ``strict=True`` raises :class:`GraphError` instead, for tools that must not go on.
+``respawn=True`` starts a dead process again with the same command line (every role but the
+clock and the recorder, whose bag folder exists): recorded as ``respawned``, and once its
+nodes publish again (a publisher endpoint that was not there at the death) as ``back``, when
+they leave ``/graph/gone`` and are waited for again.
 
 This is the place where a host plan or a live viewer plugs in: processes are
 started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled through
@@ -217,6 +221,13 @@ class Observer:
         :param spec: its NodeSpec.
         """
 
+    def node_back(self, spec):
+        """
+        Take note that a respawned node process publishes again.
+
+        :param spec: its NodeSpec.
+        """
+
     def complete(self, end_ns):
         """
         Return whether every sample up to ``end_ns`` has arrived (the drain stops then).
@@ -287,7 +298,7 @@ class Harness:
     """
 
     def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
-                 ready_timeout_s=60.0, strict=False, check_domain=True):
+                 ready_timeout_s=60.0, strict=False, check_domain=True, respawn=False):
         self.graph = graph
         self.run_dir = run_dir
         self.log_dir = os.path.join(run_dir, 'logs')
@@ -305,6 +316,8 @@ class Harness:
         self.procs = {}
         self.signalled = {}
         self.strict = strict
+        self.respawn = respawn
+        self.respawning = {}        # name -> publisher endpoints of its nodes at the death
         self.faults = []
         self.gone = set()
         self.stopped = set()
@@ -505,6 +518,45 @@ class Harness:
             self.observer.node_gone(self.graph.node(n))
         if self._gone_pub is not None:
             self._gone_pub.publish(String(data=encode_gone(self.gone)))
+        for n in dead:
+            if self.respawn and self.graph.node(n).role not in ('clock', 'recorder'):
+                self._respawn(n)
+
+    def _endpoints(self, name):
+        """Return the publisher endpoint ids of the nodes of process ``name``."""
+        out = set()
+        for full in self.graph.node(name).ros_names():
+            ns, _, node = full.rpartition('/')
+            try:
+                topics = self.node.get_publisher_names_and_types_by_node(node, ns or '/')
+            except Exception:   # the node is not (or no longer) in the graph
+                continue
+            for topic, _ in topics:
+                out.update(bytes(i.endpoint_gid) for i in
+                           self.node.get_publishers_info_by_topic(topic)
+                           if full_name(i.node_namespace, i.node_name) == full)
+        return out
+
+    def _respawn(self, name):
+        old = self.procs[name]
+        old.close()
+        self.respawning[name] = self._endpoints(name)
+        self.procs[name] = Process(old.argv, self.env, old.log_path, append=True)
+        self._seen_exit.discard(name)
+        self.signalled.pop(name, None)
+        self.fault(name, 'respawned (pid %d)' % self.procs[name].pid)
+
+    def _check_respawned(self):
+        for name, before in list(self.respawning.items()):
+            if self.procs[name].poll() is not None:
+                del self.respawning[name]       # died again: check() records it
+                continue
+            if self._endpoints(name) - before:
+                del self.respawning[name]
+                self.gone.difference_update(self.graph.node(name).ros_names())
+                self._gone_pub.publish(String(data=encode_gone(self.gone)))
+                self.observer.node_back(self.graph.node(name))
+                self.fault(name, 'back (its nodes publish again)')
 
     def _check_stopped(self, stopped_groups):
         for name, p in self.procs.items():
@@ -555,7 +607,9 @@ class Harness:
         cpu = time.process_time() - st['cpu0'] if wall0 is not None else 0.0
         sim = ((obs.t_ns or 0) - (st['t0'] or 0)) * 1e-9
         if not interrupted:
-            self.spin_until(lambda: obs.complete(end_ns), drain_s)
+            if self.clock_running() or self.procs['clock'].poll() == 0:
+                # the clock finished (or the run timed out): its last samples are on the way
+                self.spin_until(lambda: obs.complete(end_ns), drain_s)
             if not self.clock_running():
                 self.check()
                 self._check_clock(end_ns - 100_000_000)  # its last tick may be 0.1 s unseen
@@ -575,6 +629,8 @@ class Harness:
                 if not self.clock_running():
                     break
                 self.check()
+                if self.respawning:
+                    self._check_respawned()
             if st['wall0'] is not None and now >= next_cpu:
                 next_cpu = now + 0.5
                 self._check_stopped(self._sample_cpu(st['proc1']))

@@ -226,6 +226,22 @@ class FormationObserver(Observer):
         if spec.role in ('sim', 'controller', 'agent'):
             self.no_cmd.add(i)
 
+    def node_back(self, spec):
+        """
+        Take a respawned agent's node back into the progress line.
+
+        :param spec: the respawned process's NodeSpec.
+        """
+        if not spec.agent:
+            return
+        i = spec.agent - 1
+        if spec.role in ('sim', 'agent'):
+            self.no_odom.discard(i)
+        if spec.role in ('estimator', 'agent'):
+            self.no_est.discard(i)
+        if spec.role in ('sim', 'controller', 'agent'):
+            self.no_cmd.discard(i)
+
     def complete(self, end_ns):
         """Return whether every vehicle's last state and command up to ``end_ns`` arrived."""
         period = int(round(self.progress_period_s * 1e9)) if self.snapshots else 1

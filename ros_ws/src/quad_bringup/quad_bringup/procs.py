@@ -226,12 +226,13 @@ class Process:
     :param argv: command.
     :param env: environment.
     :param log_path: file receiving stdout and stderr.
+    :param append: append to the log (a respawned process) instead of starting it anew.
     """
 
-    def __init__(self, argv, env, log_path):
+    def __init__(self, argv, env, log_path, append=False):
         self.argv = argv
         self.log_path = log_path
-        self._log = open(log_path, 'wb')
+        self._log = open(log_path, 'ab' if append else 'wb')
         self.popen = subprocess.Popen(argv, env=env, stdout=self._log,
                                       stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                       start_new_session=True)

@@ -20,7 +20,7 @@ import pytest
 import rclpy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from quad_bringup.formation_report import ground_hits, ground_level, read_bag
+from quad_bringup.formation_report import ground_hits, ground_level, read_bag, reconvergence
 from quad_bringup.graph import formation_graph
 from quad_bringup.harness import Harness, domain_context, free_domain, graph_users
 from quad_bringup.observers import FormationObserver
@@ -291,7 +291,7 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
         assert ln['completed'] and ln['faults'] == [], ln['faults']
         assert ln['rejected'] > 0 and ln['bag_lost'] == {}
         assert ln['detected_after'] is not None and ln['detected_after'].endswith('sim')
-        assert len(ln['in_formation_at_end']) == 5
+        assert ln['in_formation_at_end'] == [1, 2, 3, 4, 5]
     # another clock's ticks are rejected by every node stepped by /clock: the flight is the
     # offline run's (garbage on /leader/state can delay the leader's samples to a reader made
     # at a switch, a lock-step wait that changes the flight: README, "Failure behaviour")
@@ -301,3 +301,32 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
     ticks = [d for d in lines[1]['diagnostics'] if 'rejected_ticks' in d['what']]
     clock = [d for d in lines[1]['diagnostics'] if 'other /clock publisher' in d['what']]
     assert ticks and clock
+
+
+def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(domain_id,
+                                                                              tmp_path):
+    graph = formation_graph(None, 9.0, 0.0, bag_dir=str(tmp_path / 'bag'))
+    cfg = graph.config['cfg']
+    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    sent = []
+
+    def inject(h):
+        if not sent and (obs.t_ns or 0) >= FAULT_AT_NS:
+            h.signal('estimator3', signal.SIGKILL)
+            sent.append(h.wall_s())
+    with Harness(graph, str(tmp_path), domain_id, obs, progress=False, respawn=True) as h:
+        assert h.ready
+        run = h.run(timeout_s=150.0, on_spin=inject)
+    assert sent and run.clock_status == 0
+    whats = [(f['node'], f['what'].split(' (')[0]) for f in run.faults]
+    assert whats == [('estimator3', 'killed by SIGKILL'), ('estimator3', 'respawned'),
+                     ('estimator3', 'back')], run.faults
+    back = run.faults[2]['t_s']
+    assert back < 8.0
+    text = h.log_text('estimator3')
+    assert text.count('estimator at 100.0 Hz') == 2       # one log, both lives
+    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    (r,) = reconvergence(log, {3: back}).values()
+    # it started again from its initial estimate (metres off), then came back to the leader
+    assert r['error_at_back_m'] > 1.0 and r['reconverged_s'] is not None, r
+    assert not np.isnan(log['est_p'][-1, 2]).any()
