@@ -67,8 +67,8 @@ ROWS = {
     'second clock': ('a second /clock publisher: ticks 100 s ahead and at 0, 20 Hz for 2 s',
                      0),
     'second graph': ('a second formation_flight started into the same domain', 0),
-    'garbage': ('NaN and malformed messages on every input topic of agent %d, the leader '
-                'and the topology, for 1 s' % AGENT, 0),
+    'garbage': ('NaN, malformed and far-future messages on every input topic of agent %d, '
+                'the leader and the topology, for 1 s' % AGENT, 0),
 }
 KILLED = {'kill clock': 'clock', 'kill sim': 'sim%d' % AGENT,
           'kill controller': 'controller%d' % AGENT, 'kill estimator': 'estimator%d' % AGENT,
@@ -193,6 +193,11 @@ def _garbage_publishers(node):
         m.points = [JointTrajectoryPoint(positions=[nan] * 4, velocities=[0.0] * 4)]
         return m
 
+    def future_traj(t):         # well-formed, but stamped by another clock
+        m = traj(t + 60_000_000_000)
+        m.points[0].positions = [1.0, 2.0, 3.0, 0.0]
+        return m
+
     def empty_traj(t):
         m = JointTrajectory()
         ns_to_stamp(t, m.header.stamp)
@@ -211,6 +216,7 @@ def _garbage_publishers(node):
     spec = [(WrenchStamped, a(AGENT, names.CMD_WRENCH), COMMAND_QOS, cmd),
             (Odometry, a(AGENT, names.ODOM), STATE_QOS, odom),
             (JointTrajectory, a(AGENT, names.ESTIMATE), ESTIMATE_QOS, traj),
+            (JointTrajectory, a(AGENT, names.ESTIMATE), ESTIMATE_QOS, future_traj),
             (JointTrajectory, names.LEADER_STATE, ESTIMATE_QOS, empty_traj),
             (Float64MultiArray, names.LEADER_BOUNDS, LATCHED_QOS, bounds),
             (String, names.TOPOLOGY_GRAPHS, LATCHED_QOS, text),

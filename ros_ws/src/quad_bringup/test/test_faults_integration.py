@@ -305,7 +305,8 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
 
 def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(domain_id,
                                                                               tmp_path):
-    graph = formation_graph(None, 9.0, 0.0, bag_dir=str(tmp_path / 'bag'))
+    # (metres off when it is back: at alpha1 = 3 m/s the estimate needs seconds to return)
+    graph = formation_graph(None, 12.0, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
     sent = []

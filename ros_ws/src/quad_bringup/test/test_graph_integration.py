@@ -192,4 +192,4 @@ def test_first_command_may_come_later_than_lockstep_wait(domain_id, tmp_path):
     log = h.log_text('sim')
     assert 'no command for t=0.000 s' not in log, log
     assert 'no command for t=0.200 s after 1.0 s wall' in log, log
-    assert re.search(r'final t=0\.500 s; .* late 1$', log, re.M), log
+    assert re.search(r'final t=0\.500 s; .* late 1,', log), log

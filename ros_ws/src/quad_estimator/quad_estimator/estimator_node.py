@@ -162,6 +162,14 @@ class EstimatorNode(Node):
                 self.get_logger().warn('rejected malformed sample from node %d (%d so far)'
                                        % (j, self.rejected), throttle_duration_sec=1.0)
                 return
+            now = self.t_ns if self.t_ns is not None else self.target_ns
+            if now is not None and parsed[0] - now > self.ticks.max_jump_ns:
+                self.rejected += 1
+                self.get_logger().warn('rejected a sample from node %d stamped t=%.3f s, far '
+                                       'ahead of t=%.3f s: another clock (%d so far)'
+                                       % (j, parsed[0] * 1e-9, now * 1e-9, self.rejected),
+                                       throttle_duration_sec=1.0)
+                return
             if j in self.samples:
                 self.samples[j][parsed[0]] = parsed[1]
                 if j in self.silent:
