@@ -150,11 +150,13 @@ class ControllerNode(Node):
                                    throttle_duration_sec=1.0)
             return
         t_ns, ref = parsed
-        if self.last_odom_ns is not None and t_ns - self.last_odom_ns > self.ros_time.max_jump_ns:
+        # the node's time: its newest state, or its ROS time once the states stopped
+        now = max(self.last_odom_ns or 0, self.ros_time.last_ns or 0)
+        if self.last_odom_ns is not None and t_ns - now > self.ros_time.max_jump_ns:
             self.rejected += 1
             self.get_logger().warn('rejected a reference stamped t=%.3f s, far ahead of the '
-                                   'state (t=%.3f s): another clock (%d so far)'
-                                   % (t_ns * 1e-9, self.last_odom_ns * 1e-9, self.rejected),
+                                   'time (t=%.3f s): another clock (%d so far)'
+                                   % (t_ns * 1e-9, now * 1e-9, self.rejected),
                                    throttle_duration_sec=1.0)
             return
         ref.p = ref.p + self.offset

@@ -5,7 +5,12 @@ A node stepped by ``/clock`` takes each tick through :class:`TickFilter`: the ti
 graph's clock follow each other by one period (a reader that fell behind by up to its QoS
 depth sees larger steps), while a second ``/clock`` publisher (another run in the domain, a
 replayed bag, a user's test) sends stamps that go back or leap ahead. Those are rejected and
-counted instead of moving the node's time.
+counted instead of moving the node's time. A node's own clock can leap too, for a node that
+was stopped (SIGSTOP) while the others went on: its reader then gets the newest ticks only. A
+leap is taken when the next tick continues from it (two ticks in a row beyond the range);
+another clock's ticks come interleaved with this clock's, which stay in range and clear it.
+(Jazzy's rclpy tells a callback no publisher id, and its events executor takes no message
+info at all, so the ticks' own order is what tells the clocks apart.)
 """
 
 from .config import Param
@@ -30,13 +35,18 @@ class TickFilter:
         self.rejected = 0
         #: whether the last tick refused was rejected (True) or only a repeat (False)
         self.was_rejected = False
+        self.leap_ns = None         # a rejected tick beyond the range: a leap if continued
+        #: leaps of this clock taken (a node that fell behind)
+        self.leaps = 0
 
     def take(self, t_ns):
         """
         Return whether tick ``t_ns`` belongs to this clock and is new.
 
         The first tick is taken as is; a repeat of the newest is ignored (not counted); an
-        older one or one more than ``max_jump_ns`` ahead is rejected and counted.
+        older one or one more than ``max_jump_ns`` ahead is rejected and counted, unless it
+        continues (within ``max_jump_ns``) from such a tick just rejected: then this clock
+        leapt, and it is taken (counted in :attr:`leaps`).
 
         :param t_ns: the tick's stamp (ns).
         :returns: bool.
@@ -45,10 +55,17 @@ class TickFilter:
         if self.last_ns is not None:
             if t_ns == self.last_ns:
                 return False
-            if t_ns < self.last_ns or t_ns - self.last_ns > self.max_jump_ns:
+            ok = self.last_ns < t_ns <= self.last_ns + self.max_jump_ns
+            if not ok and self.leap_ns is not None and \
+                    self.leap_ns < t_ns <= self.leap_ns + self.max_jump_ns:
+                ok = True
+                self.leaps += 1
+            if not ok:
                 self.rejected += 1
                 self.was_rejected = True
+                self.leap_ns = t_ns if t_ns > self.last_ns else None
                 return False
+        self.leap_ns = None
         self.last_ns = t_ns
         return True
 

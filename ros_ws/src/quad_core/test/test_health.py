@@ -47,3 +47,19 @@ def test_ticks_of_another_clock_are_rejected_and_counted():
              if f.take(t)]
     assert taken == [5_000_000, 10_000_000, 20_000_000, 30_000_000, 1_030_000_000]
     assert f.rejected == 3         # 0 (back), 900 s (a leap), and the last (1 s + 1 ns ahead)
+
+
+def test_a_leap_of_the_own_clock_is_taken_once_the_next_tick_continues_it():
+    from quad_core.ticks import TickFilter
+    s = 10_000_000
+    f = TickFilter(max_jump_ns=1_000_000_000)
+    assert f.take(500 * s)
+    # another clock, interleaved with this one at 100 s ahead: never taken
+    for k in range(1, 30):
+        assert not f.take(10_000 * s + k * s)
+        assert f.take(500 * s + k * s)
+    assert f.rejected == 29 and f.leaps == 0 and f.last_ns == 529 * s
+    # this node was stopped for 3 s: the ticks it gets next all lie beyond the range
+    assert not f.take(830 * s)                 # rejected at first ...
+    assert f.take(831 * s) and f.take(832 * s)  # ... taken once the next one continues it
+    assert f.leaps == 1 and f.last_ns == 832 * s
