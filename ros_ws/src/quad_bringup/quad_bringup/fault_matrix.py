@@ -334,7 +334,7 @@ def fly_row(row, duration_s, out_dir):
     if inj.second is not None:
         line['second_flight'] = {'exit': inj.second[0], 'wall_s': inj.second[1],
                                  'said': inj.second[2]}
-    line.update(_formation(run_dir, metrics, n, duration_s))
+    line.update(_formation(run_dir, metrics, n, duration_s, row))
     return line
 
 
@@ -356,7 +356,7 @@ def _detected(inj, metrics, row):
     return '%.2f sim' % (min(seen) - inj.t_ns * 1e-9) if seen else None
 
 
-def _formation(run_dir, metrics, n, duration_s):
+def _formation(run_dir, metrics, n, duration_s, row):
     from .formation_report import read_bag
     from .scenario import formation_config
     cfg = formation_config(os.path.join(run_dir, 'formation.yaml'))
@@ -367,6 +367,8 @@ def _formation(run_dir, metrics, n, duration_s):
     in_formation = ([i + 1 for i in range(n) if np.all(err[last, i] <= 0.05)]
                     if log['t'][-1] >= duration_s - 0.1 else None)    # the bag ends early
     hit = set(int(a) for a in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}))
+    if row == 'garbage':
+        hit.add(AGENT)      # its own input topics carried the garbage
     for f in metrics['faults']:
         agent = f['node'][-1] if f['node'][-1:].isdigit() else None
         if agent:
