@@ -210,6 +210,18 @@ def fault_effects(faults, graph, cfg, t_end_s):
             'unanchored_from_s': gone.get(0)}
 
 
+def _agents_with(faults, graph, what, roles, first=True):
+    """Return agent -> sim time (s) of the faults of ``roles`` whose text starts ``what``."""
+    out = {}
+    for f in faults:
+        if not f['what'].startswith(what):
+            continue
+        s = graph.node(f['node'])
+        if s.agent and s.role in roles and (not first or s.agent not in out):
+            out[s.agent] = f['t_s'] if f['t_s'] is not None else 0.0
+    return out
+
+
 def vehicles_left(faults, graph):
     """
     Return the agents whose controller or simulator died, with when (sim s).
@@ -218,31 +230,18 @@ def vehicles_left(faults, graph):
     :param graph: the graph description.
     :returns: dict agent -> t (s).
     """
-    out = {}
-    for f in faults:
-        if not f['what'].startswith(('killed', 'exited')):
-            continue
-        s = graph.node(f['node'])
-        if s.agent and s.role in ('controller', 'sim', 'agent'):
-            out.setdefault(s.agent, f['t_s'] if f['t_s'] is not None else 0.0)
-    return out
+    return _agents_with(faults, graph, ('killed', 'exited'), ('controller', 'sim', 'agent'))
 
 
 def estimators_back(faults, graph):
     """
-    Return the agents whose respawned estimator published again, with when (sim s).
+    Return the agents whose respawned estimator published again, with when (sim s, last).
 
     :param faults: the run's faults.
     :param graph: the graph description.
     :returns: dict agent -> t (s).
     """
-    out = {}
-    for f in faults:
-        if f['what'].startswith('back'):
-            s = graph.node(f['node'])
-            if s.agent and s.role in ('estimator', 'agent'):
-                out[s.agent] = f['t_s'] if f['t_s'] is not None else 0.0
-    return out
+    return _agents_with(faults, graph, 'back', ('estimator', 'agent'), first=False)
 
 
 def exit_status(passed, faults):

@@ -216,15 +216,17 @@ class FormationObserver(Observer):
 
         :param spec: the dead process's NodeSpec.
         """
+        for left_out in self._streams_of(spec):
+            left_out.add(spec.agent - 1)
+
+    def _streams_of(self, spec):
+        """Return the left-out sets of the streams a process's death stops."""
         if not spec.agent:
-            return
-        i = spec.agent - 1
-        if spec.role in ('sim', 'agent'):
-            self.no_odom.add(i)
-        if spec.role in ('estimator', 'agent'):
-            self.no_est.add(i)
-        if spec.role in ('sim', 'controller', 'agent'):
-            self.no_cmd.add(i)
+            return []
+        return [s for s, roles in ((self.no_odom, ('sim', 'agent')),
+                                   (self.no_est, ('estimator', 'agent')),
+                                   (self.no_cmd, ('sim', 'controller', 'agent')))
+                if spec.role in roles]
 
     def node_back(self, spec):
         """
@@ -232,15 +234,8 @@ class FormationObserver(Observer):
 
         :param spec: the respawned process's NodeSpec.
         """
-        if not spec.agent:
-            return
-        i = spec.agent - 1
-        if spec.role in ('sim', 'agent'):
-            self.no_odom.discard(i)
-        if spec.role in ('estimator', 'agent'):
-            self.no_est.discard(i)
-        if spec.role in ('sim', 'controller', 'agent'):
-            self.no_cmd.discard(i)
+        for left_out in self._streams_of(spec):
+            left_out.discard(spec.agent - 1)
 
     def complete(self, end_ns):
         """Return whether every vehicle's last state and command up to ``end_ns`` arrived."""
