@@ -411,7 +411,7 @@ class Harness:
         Stop every process, role by role in :data:`quad_bringup.graph.STOP_ORDER`.
 
         The processes of one role are signalled together (after a Ctrl-C: the clock, then
-        every node at once, then the recorder, so that all are stopped within 2 s); then the
+        every other process at once, so that all are stopped within 2 s); then the
         observer node is destroyed and the context shut down.
 
         :param timeout_s: wait per signal stage.
@@ -419,11 +419,12 @@ class Harness:
         """
         status = {}
         groups = self.graph.stop_groups()
-        if self.interrupted:    # the user is waiting: clock, then every node at once, recorder
+        if self.interrupted:
+            # the user is waiting: the clock (nothing advances any more), then every other
+            # process at once, the recorder with them (it writes what it holds as it stops;
+            # after it, 19 processes tearing down on 2 cores took over 2 s)
             flat = [n for g in groups for n in g]
-            groups = [[n for n in flat if n == 'clock'],
-                      [n for n in flat if n not in ('clock', 'recorder')],
-                      [n for n in flat if n == 'recorder']]
+            groups = [[n for n in flat if n == 'clock'], [n for n in flat if n != 'clock']]
         for group in groups:
             procs = {n: self.procs[n] for n in group if n in self.procs}
             by_pid = stop_all(procs.values(), timeout_s)
