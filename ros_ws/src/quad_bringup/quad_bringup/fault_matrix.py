@@ -38,12 +38,14 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from quad_core import names
-from quad_core.msgs import ns_to_stamp, odometry_to_state, reference_from_msg, wrench_to_command
+from quad_core.msgs import (ns_to_stamp, odometry_to_state, reference_from_msg, stamp_to_ns,
+                            wrench_to_command)
 from quad_core.qos import (CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS)
 from quad_recorder.bag import read_messages
 
 from .formation_flight import exit_status, run_formation_flight
 from .harness import free_domain
+from .metrics import formation_errors
 from .procs import executable_path, isolated_env
 
 FAULT_AT_NS = 5_000_000_000
@@ -240,7 +242,7 @@ def bag_counts(bag_dir, n):
     reports, stamps = {}, {t: set() for t in topics if t != names.DIAGNOSTICS}
     for topic, _, m in read_messages(bag_dir, topics):
         if topic == names.DIAGNOSTICS:
-            t = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+            t = stamp_to_ns(m.header.stamp)
             for st in m.status:
                 reports.setdefault(st.name, []).append(
                     (t, {kv.key: kv.value for kv in st.values}))
@@ -361,8 +363,7 @@ def _formation(run_dir, metrics, n, duration_s, row):
     from .scenario import formation_config
     cfg = formation_config(os.path.join(run_dir, 'formation.yaml'))
     log = read_bag(os.path.join(run_dir, 'bag'), n, partial=True)
-    err = np.linalg.norm(log['p'] - log['p0'][:, None, :] - np.asarray(cfg['offsets'])[None],
-                         axis=2)
+    err = formation_errors(log, cfg['offsets'])
     last = log['t'] >= log['t'][-1] - 1.0
     in_formation = ([i + 1 for i in range(n) if np.all(err[last, i] <= 0.05)]
                     if log['t'][-1] >= duration_s - 0.1 else None)    # the bag ends early

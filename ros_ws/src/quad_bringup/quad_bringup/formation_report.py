@@ -24,7 +24,8 @@ from quad_offline.lockstep import run_formation
 from quad_recorder.bag import read_messages
 
 from .graph import formation_topics
-from .metrics import format_value, formation_metrics, nanmax
+from .metrics import (estimate_errors, format_value, formation_errors, formation_metrics,
+                      nanmax)
 from .plotting import plt
 from .scenario import default_formation_file, formation_config
 
@@ -186,7 +187,7 @@ def reconvergence(g, agents, tol_m=0.05, hold_s=0.5):
     :param hold_s: how long the error must stay within it.
     :returns: dict agent (str) -> {back_s, error_at_back_m, reconverged_s (or None)}.
     """
-    err = np.linalg.norm(g['est_p'] - g['p0'][:, None, :], axis=2)
+    err = estimate_errors(g)
     out = {}
     for i, t_b in sorted(agents.items()):
         k = np.nonzero((g['t'] >= t_b - 1e-9) & np.isfinite(err[:, i - 1]))[0]
@@ -215,7 +216,7 @@ def plot_timeline(g, offsets, events, path):
     :param path: PNG to write.
     """
     colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
-    err = np.linalg.norm(g['p'] - g['p0'][:, None, :] - np.asarray(offsets)[None], axis=2)
+    err = formation_errors(g, offsets)
     fig, ax = plt.subplots(figsize=(10, 5))
     for i in range(err.shape[1]):
         ax.semilogy(g['t'], np.maximum(err[:, i], 1e-4), color=colors[i % len(colors)], lw=1,

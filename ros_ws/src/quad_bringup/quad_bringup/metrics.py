@@ -109,6 +109,27 @@ def nanmin(a):
     return None if m is None else -m
 
 
+def estimate_errors(log):
+    """
+    Return every agent's distance from its estimate of the leader to the leader (m).
+
+    :param log: arrays of :func:`formation_metrics`.
+    :returns: (samples, agents) array.
+    """
+    return np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
+
+
+def formation_errors(log, offsets):
+    """
+    Return every agent's formation error ``|p_i - p_0 - d_i0|`` (m).
+
+    :param log: arrays of :func:`formation_metrics`.
+    :param offsets: d_i0, (n, 3).
+    :returns: (samples, agents) array.
+    """
+    return np.linalg.norm(log['p'] - log['p0'][:, None, :] - np.asarray(offsets)[None], axis=2)
+
+
 def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
     """
     Return the Chapter 4 figures of a run (offline or node graph).
@@ -121,8 +142,8 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
     :returns: dict.
     """
     t = log['t']
-    est_err = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
-    form_err = np.linalg.norm(log['p'] - log['p0'][:, None, :] - offsets[None], axis=2)
+    est_err = estimate_errors(log)
+    form_err = formation_errors(log, offsets)
     after = t >= est_deadline_s - 1e-9
     w = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
     # a run with faults has NaN where an agent (or the leader) has no sample: each agent's

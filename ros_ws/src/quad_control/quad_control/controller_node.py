@@ -202,8 +202,7 @@ class ControllerNode(Node):
         if not self.wait_ref and self.ref_ns is not None:
             # free-running: the newest reference taken no later than the state (else the
             # newest), brought to the state's time by its own derivatives
-            older = [s for s in self.refs if s <= t_ns]
-            s = max(older) if older else self.ref_ns
+            s = max((s for s in self.refs if s <= t_ns), default=self.ref_ns)
             if s != t_ns:
                 self.extrapolated += 1
                 self.max_lag_ns = max(self.max_lag_ns, t_ns - s)

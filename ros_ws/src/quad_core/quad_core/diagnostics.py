@@ -15,6 +15,7 @@ from rclpy.clock import Clock, ClockType
 from . import names
 from .health import Health
 from .liveness import full_name
+from .msgs import ns_to_stamp
 from .qos import STATUS_QOS
 from .ticks import TickFilter
 
@@ -42,7 +43,6 @@ class Diagnostics:
         self.name = full_name(node.get_namespace(), node.get_name())
         ns = node.get_namespace().strip('/')
         self.hardware_id = ns or node.get_name()
-        self.published = 0
         self.ros_time = TickFilter(POLL_MAX_JUMP_NS)
         if poll_s:
             node.create_timer(poll_s, self.tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -63,9 +63,8 @@ class Diagnostics:
             return
         level, message, values = self.health.report(*self.report())
         msg = DiagnosticArray()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(t_ns), 1_000_000_000)
+        ns_to_stamp(int(t_ns), msg.header.stamp)
         msg.status = [DiagnosticStatus(level=bytes([level]), name=self.name, message=message,
                                        hardware_id=self.hardware_id,
                                        values=[KeyValue(key=k, value=v) for k, v in values])]
         self.pub.publish(msg)
-        self.published += 1

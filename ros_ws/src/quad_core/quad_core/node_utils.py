@@ -25,7 +25,7 @@ from .config import ConfigError
 CONFIG_EXIT_CODE = 2
 
 __all__ = ['CONFIG_EXIT_CODE', 'ConfigError', 'declare', 'declare_vector', 'declare_param',
-           'declare_table', 'make_executor', 'run_node']
+           'declare_table', 'make_executor', 'run_node', 'take_tick']
 
 
 def declare(node, name, default, description, lo=None, hi=None, read_only=True):
@@ -107,6 +107,22 @@ def declare_table(node, table):
     :returns: dict.
     """
     return {p.name: declare_param(node, p) for p in table}
+
+
+def take_tick(node, ticks, t_ns):
+    """
+    Return whether a node takes a /clock tick; warn (throttled) when another clock's is refused.
+
+    :param node: rclpy node.
+    :param ticks: its :class:`quad_core.ticks.TickFilter`.
+    :param t_ns: the tick (ns).
+    :returns: bool.
+    """
+    if ticks.take(t_ns):
+        return True
+    if ticks.was_rejected:
+        node.get_logger().warn(ticks.warning(t_ns), throttle_duration_sec=1.0)
+    return False
 
 
 def make_executor(context=None):

@@ -33,7 +33,7 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
-from quad_core.node_utils import ConfigError, declare_table, run_node
+from quad_core.node_utils import ConfigError, declare_table, run_node, take_tick
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.ticks import TickFilter
 from quad_topology.graphs import GraphError, check_graphs, graph_index, in_neighbours
@@ -183,9 +183,7 @@ class EstimatorNode(Node):
     def on_clock(self, msg):
         """Take a tick of simulated time."""
         t_ns = stamp_to_ns(msg.clock)
-        if not self.ticks.take(t_ns):
-            if self.ticks.was_rejected:
-                self.get_logger().warn(self.ticks.warning(t_ns), throttle_duration_sec=1.0)
+        if not take_tick(self, self.ticks, t_ns):
             return
         self.target_ns = t_ns if self.target_ns is None else max(self.target_ns, t_ns)
         self.advance()

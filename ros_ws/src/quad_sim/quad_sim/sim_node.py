@@ -29,7 +29,7 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
-from quad_core.node_utils import ConfigError, declare_table, run_node
+from quad_core.node_utils import ConfigError, declare_table, run_node, take_tick
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS
 from quad_core.ticks import TickFilter
 
@@ -96,9 +96,7 @@ class SimNode(Node):
     def on_clock(self, msg):
         """Take a tick of simulated time."""
         t_ns = stamp_to_ns(msg.clock)
-        if not self.ticks.take(t_ns):
-            if self.ticks.was_rejected:
-                self.get_logger().warn(self.ticks.warning(t_ns), throttle_duration_sec=1.0)
+        if not take_tick(self, self.ticks, t_ns):
             return
         if self.target_ns is None:
             self.sim.t_ns = t_ns

@@ -18,7 +18,7 @@ from quad_core import names
 from quad_core.config import ConfigError, Param
 from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
 from quad_core.diagnostics import Diagnostics
-from quad_core.node_utils import declare_table, run_node
+from quad_core.node_utils import declare_table, run_node, take_tick
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.trajectories import INFORMATION, make_trajectory
@@ -80,9 +80,7 @@ class LeaderNode(Node):
         the estimators wait for the leader's sample of every period.
         """
         t_ns = stamp_to_ns(msg.clock)
-        if not self.ticks.take(t_ns):
-            if self.ticks.was_rejected:
-                self.get_logger().warn(self.ticks.warning(t_ns), throttle_duration_sec=1.0)
+        if not take_tick(self, self.ticks, t_ns):
             return
         last = t_ns - t_ns % self.period_ns + self.ahead_ns
         t_pub = last if self.last_ns is None else self.last_ns + self.period_ns
