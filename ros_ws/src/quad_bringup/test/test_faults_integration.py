@@ -291,7 +291,10 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
         assert ln['completed'] and ln['faults'] == [], ln['faults']
         assert ln['rejected'] > 0 and ln['bag_lost'] == {}
         assert ln['detected_after'] is not None and ln['detected_after'].endswith('sim')
-        assert ln['in_formation_at_end'] == [1, 2, 3, 4, 5]
+        # every agent the fault did not hit (the garbage row's own agent 3 is: README,
+        # "Failure behaviour") is in formation at the end
+        hit = {3} if ln['fault'] == 'garbage' else set()
+        assert set(ln['in_formation_at_end']) >= {1, 2, 3, 4, 5} - hit, ln['in_formation_at_end']
     # another clock's ticks are rejected by every node stepped by /clock: the flight is the
     # offline run's (garbage on /leader/state can delay the leader's samples to a reader made
     # at a switch, a lock-step wait that changes the flight: README, "Failure behaviour")
