@@ -80,6 +80,10 @@ def format_rtf(rtf):
     return 'n/a' if rtf is None else '%.2f' % rtf
 
 
+#: waits (s) after SIGINT, SIGTERM and SIGKILL when a run is interrupted (README, "Failure
+#: behaviour": every node stopped within 2 s of a Ctrl-C)
+INTERRUPTED_STOP_WAITS_S = (1.3, 0.3, 0.3)
+
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
 #: a graph runs there
 GRAPH_NODE_NAMES = ('sim_clock', 'recorder', 'sim_node', 'controller_node', 'estimator_node',
@@ -419,15 +423,17 @@ class Harness:
         """
         status = {}
         groups = self.graph.stop_groups()
+        waits = timeout_s
         if self.interrupted:
-            # the user is waiting: the clock (nothing advances any more), then every other
-            # process at once, the recorder with them (it writes what it holds as it stops;
-            # after it, 19 processes tearing down on 2 cores took over 2 s)
-            flat = [n for g in groups for n in g]
-            groups = [[n for n in flat if n == 'clock'], [n for n in flat if n != 'clock']]
+            # the user is waiting (2 s at most): every process at once, the clock first in
+            # line (nothing advances any more), the recorder with them (it writes what it
+            # holds as it stops); one deadline, then SIGTERM, then SIGKILL (19 processes
+            # tearing down on 2 cores took 2.1-2.5 s when each stage waited for all)
+            groups = [sorted((n for g in groups for n in g), key=lambda n: n != 'clock')]
+            waits = INTERRUPTED_STOP_WAITS_S
         for group in groups:
             procs = {n: self.procs[n] for n in group if n in self.procs}
-            by_pid = stop_all(procs.values(), timeout_s)
+            by_pid = stop_all(procs.values(), waits)
             status.update({n: by_pid[p.pid] for n, p in procs.items()})
         if self.node is not None:
             self.node.destroy_node()

@@ -270,24 +270,26 @@ def stop_all(procs, timeout_s=5.0):
     Stop processes: SIGINT, then SIGTERM, then SIGKILL, each with a timeout.
 
     :param procs: iterable of :class:`Process`.
-    :param timeout_s: wait per stage.
+    :param timeout_s: wait per stage, or a tuple of three waits (after SIGINT, SIGTERM,
+        SIGKILL).
     :returns: dict pid -> exit status.
     """
     procs = list(procs)
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+    waits = tuple(timeout_s) if isinstance(timeout_s, (tuple, list)) else (timeout_s,) * 3
+    for sig, wait_s in zip((signal.SIGINT, signal.SIGTERM, signal.SIGKILL), waits):
         alive = [p for p in procs if p.poll() is None]
         if not alive:
             break
         for p in alive:
             p.signal(sig)
             p.signal(signal.SIGCONT)    # a stopped (SIGSTOP) process takes its signal now
-        deadline = time.monotonic() + timeout_s
+        deadline = time.monotonic() + wait_s
         while time.monotonic() < deadline and any(p.poll() is None for p in alive):
             time.sleep(0.05)
     out = {}
     for p in procs:
         try:
-            out[p.pid] = p.popen.wait(timeout=timeout_s)
+            out[p.pid] = p.popen.wait(timeout=waits[-1])
         except subprocess.TimeoutExpired:
             out[p.pid] = None
         p.close()

@@ -253,7 +253,9 @@ def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_
     assert not _pids_of(domain_id, 'quad_'), 'node processes left running'
     metrics = json.loads((run_dir / 'metrics.json').read_text())
     assert metrics['interrupted'] is True
-    assert 2.0 <= metrics['graph']['t_end_s'] < 20.0
+    # the Ctrl-C came at t >= 2 s; every node stops at once, so the last period or so that was
+    # on its way to the recorder may be missing (seen: 1.93, 1.99 s)
+    assert 1.9 <= metrics['graph']['t_end_s'] < 20.0
     assert (run_dir / 'fig4_3_position_estimates.png').stat().st_size > 10000
 
 

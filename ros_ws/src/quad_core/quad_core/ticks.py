@@ -69,6 +69,31 @@ class TickFilter:
         self.last_ns = t_ns
         return True
 
+    def far_ahead(self, t_ns):
+        """
+        Return whether a stamp is more than ``max_jump_ns`` ahead of this clock.
+
+        This clock's time is its newest tick, or a leap not taken yet (a node that was
+        stopped may see its neighbours' newer samples before its own clock's ticks).
+
+        :param t_ns: a stamp (ns) of a message of the same run.
+        :returns: bool (False before the first tick).
+        """
+        known = [v for v in (self.last_ns, self.leap_ns) if v is not None]
+        return bool(known) and t_ns - max(known) > self.max_jump_ns
+
+    def behind(self, t_ns):
+        """
+        Return whether ``t_ns`` is more than ``max_jump_ns`` behind this clock's newest tick.
+
+        A node that stepped to such a time was stopped while the others went on: the data it
+        would wait for there are gone.
+
+        :param t_ns: the node's own time (ns).
+        :returns: bool.
+        """
+        return self.last_ns is not None and self.last_ns - t_ns > self.max_jump_ns
+
     def warning(self, t_ns):
         """
         Return the warning for a rejected tick, or None after a repeat.

@@ -63,3 +63,19 @@ def test_a_leap_of_the_own_clock_is_taken_once_the_next_tick_continues_it():
     assert not f.take(830 * s)                 # rejected at first ...
     assert f.take(831 * s) and f.take(832 * s)  # ... taken once the next one continues it
     assert f.leaps == 1 and f.last_ns == 832 * s
+
+
+def test_far_ahead_and_behind_are_measured_from_the_clock_and_a_pending_leap():
+    from quad_core.ticks import TickFilter
+    s = 10_000_000
+    f = TickFilter(max_jump_ns=1_000_000_000)
+    assert not f.far_ahead(10_000 * s) and not f.behind(0)     # no tick yet: nothing known
+    assert f.take(200 * s)
+    assert not f.far_ahead(300 * s) and f.far_ahead(300 * s + 1)
+    assert not f.behind(100 * s) and f.behind(100 * s - 1)
+    # stopped 3 s: the first tick after it is a leap not taken yet; a neighbour's sample of
+    # that time is not another clock's
+    assert not f.take(500 * s)
+    assert not f.far_ahead(550 * s) and f.far_ahead(600 * s + 1)
+    assert f.take(501 * s)
+    assert f.behind(201 * s) and not f.behind(401 * s)

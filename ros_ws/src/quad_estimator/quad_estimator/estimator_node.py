@@ -84,17 +84,20 @@ class EstimatorNode(Node):
         self.rejected_schedules = 0
         self.subs = {}
         self.samples = {}
+        self.newest = {}            # neighbour -> stamp of its newest sample (ns)
         self.target_ns = None
         self.t_ns = None
         self.wait_started = None
         self.rejected = 0
         self.left_out = {}
         self.late = 0
+        self.caught_up = 0
+        self.caught_up_from = None
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
             'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods',
-            'rejected_ticks'))
+            'rejected_ticks', 'caught_up_periods'))
         self.graph = None
         self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
@@ -148,6 +151,7 @@ class EstimatorNode(Node):
         for j in [j for j in self.subs if j not in wanted]:
             self.destroy_subscription(self.subs.pop(j))
             self.samples.pop(j, None)
+            self.newest.pop(j, None)
         for j in wanted:
             if j not in self.subs:
                 self.samples[j] = {}
@@ -162,16 +166,16 @@ class EstimatorNode(Node):
                 self.get_logger().warn('rejected malformed sample from node %d (%d so far)'
                                        % (j, self.rejected), throttle_duration_sec=1.0)
                 return
-            now = self.t_ns if self.t_ns is not None else self.target_ns
-            if now is not None and parsed[0] - now > self.ticks.max_jump_ns:
+            if self.ticks.far_ahead(parsed[0]):
                 self.rejected += 1
                 self.get_logger().warn('rejected a sample from node %d stamped t=%.3f s, far '
-                                       'ahead of t=%.3f s: another clock (%d so far)'
-                                       % (j, parsed[0] * 1e-9, now * 1e-9, self.rejected),
-                                       throttle_duration_sec=1.0)
+                                       'ahead of the clock (t=%.3f s): another clock (%d so '
+                                       'far)' % (j, parsed[0] * 1e-9, self.ticks.last_ns * 1e-9,
+                                                 self.rejected), throttle_duration_sec=1.0)
                 return
             if j in self.samples:
                 self.samples[j][parsed[0]] = parsed[1]
+                self.newest[j] = max(self.newest.get(j, parsed[0]), parsed[0])
                 if j in self.silent:
                     self.silent.discard(j)
                     self.get_logger().info('neighbour %d delivers again (t=%.3f s)'
@@ -202,7 +206,8 @@ class EstimatorNode(Node):
                     'graph': (self.graph + 1) if self.graph is not None else 0,
                     'estimates_published': self.published,
                     'estimates_newest_s': (self.t_ns or 0) * 1e-9,
-                    'rejected_ticks': self.ticks.rejected}
+                    'rejected_ticks': self.ticks.rejected,
+                    'caught_up_periods': self.caught_up}
         cond = []
         if self.silent:
             cond.append((WARN, 'neighbour(s) %s silent: not waited for' % sorted(self.silent)))
@@ -230,9 +235,24 @@ class EstimatorNode(Node):
                                        % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
                 self.graph = g
             # wait for the neighbours that are neither silent (they missed one wait) nor
-            # gone (no publisher left, :mod:`quad_core.liveness`)
+            # gone (no publisher left, :mod:`quad_core.liveness`) nor past this period (a
+            # newer sample came first: samples come in order, this one never will)
             missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]
+                       and self.newest.get(j, -1) < self.t_ns
                        and j not in self.silent and not self.live.dead(self._topic(j))]
+            if self.lockstep and self.ticks.behind(self.t_ns):
+                # this node was stopped (SIGSTOP) while the others went on: its neighbours'
+                # samples of this period are gone; step on without them up to the clock
+                self.caught_up += 1
+                if self.caught_up_from is None:
+                    self.caught_up_from = self.t_ns
+                    self.get_logger().warn('t=%.3f s: %.3f s behind the clock (this node was '
+                                           'stopped): catching up without waiting'
+                                           % (self.t_ns * 1e-9,
+                                              (self.ticks.last_ns - self.t_ns) * 1e-9))
+                missing = []
+            elif self.caught_up_from is not None:
+                self.caught_up_from = None
             if missing and self.lockstep:
                 now = time.monotonic()
                 if self.wait_started is None:

@@ -24,7 +24,8 @@ the bytes, so a line per second costs a few messages per second.
 
 Crash safety: the bag is written in splits of ``split_s`` wall seconds (0.5); each split is a
 complete MCAP file and ``metadata.yaml`` is rewritten (atomically) after each, so a recorder
-killed with SIGKILL loses at most the split in progress. SIGINT closes the last split.
+killed with SIGKILL loses at most the split in progress. SIGINT closes the last split, after
+taking the messages still on their way (``DRAIN_S``).
 """
 
 import importlib
@@ -43,7 +44,7 @@ from quad_core.health import WARN
 from quad_core.config import ConfigError, Param
 from quad_core.liveness import Liveness
 from quad_core.msgs import header_stamp_ns
-from quad_core.node_utils import declare_table, run_node
+from quad_core.node_utils import declare_table, make_executor, run_node
 from quad_core.qos import LATCHED_QOS, STATE_QOS, STATUS_QOS
 
 from .bag import SplitBagWriter, qos_dict
@@ -205,9 +206,37 @@ class RecorderNode(Node):
         return super().destroy_node()
 
 
+#: after SIGINT, the recorder takes what is still on its way while the graph stops (wall s at
+#: most; it stops as soon as 0.05 s pass without a message)
+DRAIN_S = 0.4
+
+
+def spin_then_drain(node, stopped):
+    """
+    Spin until a signal, then take the messages still on their way for up to :data:`DRAIN_S`.
+
+    The harness stops every node at once after a Ctrl-C: the messages they sent last are in
+    flight when the recorder's signal arrives.
+
+    :param node: the recorder node.
+    :param stopped: callable, true once a signal arrived.
+    """
+    executor = make_executor()
+    executor.add_node(node)
+    while not stopped():
+        executor.spin_once(timeout_sec=0.1)
+    end = time.monotonic() + DRAIN_S
+    seen = -1
+    while time.monotonic() < end and sum(node.received.values()) != seen:
+        seen = sum(node.received.values())
+        quiet = time.monotonic() + 0.05
+        while time.monotonic() < quiet:
+            executor.spin_once(timeout_sec=0.01)
+
+
 def main(args=None):
     """Entry point of ``ros2 run quad_bringup recorder``."""
-    return run_node(RecorderNode, args)
+    return run_node(RecorderNode, args, spin=spin_then_drain)
 
 
 if __name__ == '__main__':
