@@ -32,6 +32,8 @@ setup(
         'bench_agent_relay = quad_bringup.relay:main',
         'formation_flight = quad_bringup.formation_flight:main',
         'fault_matrix = quad_bringup.fault_matrix:main',
+        'multihost = quad_bringup.multihost:main',
+        'linkem = quad_bringup.linkem:main',
         'report = quad_bringup.formation_report:main',
         'chapter3 = quad_bringup.chapter3:main',
         'chapter3_report = quad_bringup.chapter3_report:report_main',

@@ -25,13 +25,14 @@ from quad_topology.graphs import cut_off_intervals
 from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
+from .hosts import load_plan
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
 
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True, layout='per-node', lockstep=True,
-                         on_spin=None, respawn=False):
+                         on_spin=None, respawn=False, plan_path=None, host=None):
     """
     Fly the formation as a node graph, then report.
 
@@ -47,12 +48,18 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param on_spin: optional ``on_spin(harness)`` after every spin of the harness (the fault
         matrix injects its faults there).
     :param respawn: start a dead node again (:class:`quad_bringup.harness.Harness`).
+    :param plan_path: a host plan (:mod:`quad_bringup.hosts`): start only ``host``'s nodes.
+    :param host: this host's name in the plan; on the host without the clock this only runs
+        its nodes until the flight ends (:func:`run_host_share`), and returns (None, True).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
         fault policy recorded (:class:`quad_bringup.harness.RunResult`).
     :raises ConfigError: for a malformed formation file or a run folder that already holds a
         bag (before anything starts).
     """
-    run_dir = run_dir or os.path.join('runs', 'formation-' + time.strftime('%Y%m%d-%H%M%S'))
+    run_dir = run_dir or os.path.join('runs', 'formation-' + time.strftime('%Y%m%d-%H%M%S')
+                                      + ('-' + host if host else ''))
+    if plan_path is not None and host is None:
+        raise ConfigError('--plan needs --host NAME (which of the plan\'s hosts this is)')
     if os.path.exists(os.path.join(run_dir, 'bag')):
         raise ConfigError('run folder %s already holds a bag: choose another --run-dir (nothing '
                           'was started)' % run_dir)
@@ -61,12 +68,17 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
                             layout=layout, lockstep=lockstep)
     cfg = graph.config['cfg']
+    plan = load_plan(plan_path, graph) if plan_path is not None else None
+    if plan is not None:
+        plan.check_host(host)
+        if host != plan.report_host:
+            return run_host_share(graph, plan, host, run_dir, domain_id, respawn), True
     for w in gain_warnings(cfg):
         print('WARNING: ' + w, flush=True)
     os.makedirs(run_dir, exist_ok=True)
     shutil.copy(graph.config['path'], os.path.join(run_dir, 'formation.yaml'))
     with Harness(graph, run_dir, domain_id, FormationObserver(cfg['n'], cfg['offsets']),
-                 progress, respawn=respawn) as h:
+                 progress, respawn=respawn, plan=plan, host=host) as h:
         run = h.run(on_spin=on_spin)
     if run.interrupted:
         print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
@@ -97,6 +109,9 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         metrics['fault_effects'] = fault_effects(run.faults, graph, cfg,
                                                  metrics['graph']['t_end_s'])
     metrics['graph']['lockstep'] = lockstep
+    if plan is not None:
+        metrics['hosts'] = {n.name: plan.host_of(n.name) for n in graph.nodes}
+        metrics['discovery'] = plan.discovery
     passed = formation_floors_pass(metrics, lockstep)
     metrics['passed'] = passed
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
@@ -118,6 +133,10 @@ def main(argv=None):
                     help='one process per node (default) or per agent (simulator, controller '
                     'and estimator in one process, as on one vehicle; the default with '
                     '--no-lockstep)')
+    ap.add_argument('--plan', default=None,
+                    help='host plan YAML: start only the nodes of --host (README, "Several '
+                    'machines"); give every host the same other options')
+    ap.add_argument('--host', default=None, help='this host\'s name in --plan')
     add_run_arguments(ap, 20.0, 1.0)
     a = ap.parse_args(argv)
     if a.layout is None:
@@ -137,14 +156,24 @@ def main(argv=None):
         metrics, passed = run_formation_flight(a.config, a.duration, a.rtf, a.run_dir,
                                                a.domain_id, layout=a.layout,
                                                lockstep=not a.no_lockstep,
-                                               respawn=a.respawn)
+                                               respawn=a.respawn, plan_path=a.plan,
+                                               host=a.host)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print('interrupted: every node stopped, no report', file=sys.stderr)
         return 130
+    if 'host' in metrics:           # a host of a plan without the clock
+        for f in metrics['faults']:
+            print('fault: t=%s s %s %s' % (f['t_s'], f['node'], f['what']))
+        print('host %s: the flight ended (clock at t=%.2f s); its nodes stopped; logs in %s'
+              % (metrics['host'], metrics['clock_end_s'], metrics['run_dir']))
+        return 130 if metrics['interrupted'] else (3 if metrics['faults'] else 0)
     print(format_metrics(metrics))
+    if 'hosts' in metrics:
+        print('hosts (%s discovery): %s' % (metrics['discovery'], ', '.join(
+            '%s@%s' % kv for kv in metrics['hosts'].items())))
     print('floors %s: %s' % (json.dumps(formation_floors(metrics['graph']['lockstep'])),
                              'PASS' if passed else 'FAIL'))
     for f in metrics['faults']:
@@ -172,6 +201,29 @@ def main(argv=None):
               % metrics['bag_ends_s'])
     print('run folder: %s' % metrics['run_dir'])
     return 130 if metrics['interrupted'] else exit_status(passed, metrics['faults'])
+
+
+def run_host_share(graph, plan, host, run_dir, domain_id, respawn=False):
+    """
+    Run one host's share of a host plan until the flight ends (the clock's host reports).
+
+    :param graph: the graph description (the same on every host).
+    :param plan: HostPlan.
+    :param host: this host.
+    :param run_dir: this host's folder (``logs/``).
+    :param domain_id: ROS domain.
+    :param respawn: start a dead node of this host again.
+    :returns: dict ``host``, ``nodes``, ``faults``, ``interrupted``, ``clock_end_s``.
+    """
+    os.makedirs(run_dir, exist_ok=True)
+    mine = plan.hosts[host]
+    print('host %s: starting %s; the clock runs on host %s'
+          % (host, ', '.join(mine) or 'nothing', plan.report_host), flush=True)
+    with Harness(graph, run_dir, domain_id, progress=False, respawn=respawn, plan=plan,
+                 host=host) as h:
+        run = h.run_host()
+    return {'host': host, 'nodes': mine, 'faults': run.faults, 'interrupted': run.interrupted,
+            'clock_end_s': round(run.sim_s, 3), 'run_dir': run_dir}
 
 
 def fault_effects(faults, graph, cfg, t_end_s):

@@ -49,19 +49,21 @@ started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled th
 import argparse
 import collections
 import os
+import shutil
 import signal
 import threading
 import time
 from dataclasses import dataclass
 
 import rclpy
+from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Empty, String
 
 from quad_core import names
 from quad_core.config import ConfigError
 from quad_core.liveness import encode_gone, full_name
 from quad_core.node_utils import make_executor
-from quad_core.qos import LATCHED_QOS
+from quad_core.qos import CLOCK_QOS, LATCHED_QOS
 
 from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
 
@@ -84,6 +86,10 @@ def format_rtf(rtf):
 #: behaviour": every node stopped within 2 s of a Ctrl-C)
 INTERRUPTED_STOP_WAITS_S = (1.3, 0.3, 0.3)
 
+#: how long a flight listens for another graph in its domain before it starts anything (wall
+#: s; 0.5 s missed a graph's /clock publisher once on a loaded 2-core machine)
+DOMAIN_CHECK_S = 1.5
+
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
 #: a graph runs there
 GRAPH_NODE_NAMES = ('sim_clock', 'recorder', 'sim_node', 'controller_node', 'estimator_node',
@@ -94,21 +100,29 @@ class DomainInUse(ConfigError):
     """The ROS domain already has a graph running (a bad input: nothing was started)."""
 
 
-def domain_context(domain_id):
-    """Return an initialised rclpy context in ``domain_id``, discovery on this host."""
+def domain_context(domain_id, discovery=None):
+    """
+    Return an initialised rclpy context in ``domain_id``, discovery on this host.
+
+    :param domain_id: ROS domain.
+    :param discovery: environment variables that set the discovery instead (a host plan's,
+        :meth:`quad_bringup.hosts.HostPlan.ros_env`); default: this host only.
+    :returns: rclpy Context.
+    """
     context = rclpy.context.Context()
-    key = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
-    before = os.environ.get(key)
-    # rcl reads the range at init; the harness's own participant is created before the
-    # graph's and so gets a low participant id, which every process announces itself to
-    os.environ[key] = 'LOCALHOST'
+    # rcl and Fast DDS read these at init; the harness's own participant is created before
+    # the graph's and so gets a low participant id, which every process announces itself to
+    wanted = discovery or {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    before = {k: os.environ.get(k) for k in wanted}
+    os.environ.update(wanted)
     try:
         rclpy.init(context=context, domain_id=domain_id)
     finally:
-        if before is None:
-            os.environ.pop(key, None)
-        else:
-            os.environ[key] = before
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
     return context
 
 
@@ -161,6 +175,10 @@ def free_domain(exclude=(), wait_s=0.5):
         if not busy:
             return d
     raise DomainInUse('no free ROS domain in 1-101')
+
+
+class StartTimeout(ConfigError):
+    """Nodes of a host plan never appeared (a bad input: the plan, or the network)."""
 
 
 class GraphError(RuntimeError):
@@ -302,8 +320,22 @@ class Harness:
     """
 
     def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
-                 ready_timeout_s=60.0, strict=False, check_domain=True, respawn=False):
+                 ready_timeout_s=60.0, strict=False, check_domain=True, respawn=False,
+                 plan=None, host=None):
         self.graph = graph
+        self.plan, self.host = plan, host
+        if plan is not None:
+            plan.check_host(host)
+            if domain_id == 'auto':
+                raise ConfigError('--domain-id auto cannot be used with a host plan (every '
+                                  'host must use the same domain): give a number')
+            ready_timeout_s = plan.start_timeout_s
+        #: the processes this harness starts (a host plan's share of them, or all)
+        self.local = [s.name for s in graph.nodes
+                      if plan is None or plan.host_of(s.name) == host]
+        self.has_clock = 'clock' in self.local
+        self.discovery_server = None
+        self._clock_seen, self._clock_ns = False, None
         self.run_dir = run_dir
         self.log_dir = os.path.join(run_dir, 'logs')
         if domain_id is None:
@@ -382,10 +414,18 @@ class Harness:
 
         :returns: True when the observer's subscriptions matched in time.
         """
-        self.context = domain_context(self.domain_id)
+        discovery = self.plan.ros_env() if self.plan is not None else None
+        if discovery and 'ROS_DISCOVERY_SERVER' in discovery:
+            if self.plan.server[0] == self.host:
+                self._start_discovery_server()
+            # the harness sees the whole graph (node names, every topic's endpoints)
+            discovery = dict(discovery, ROS_SUPER_CLIENT='TRUE')
+        self.context = domain_context(self.domain_id, discovery)
         self.node = rclpy.create_node('harness', context=self.context)
-        if self.check_domain:
-            busy = graph_users(self.node)
+        if self.check_domain and self.has_clock:
+            busy = graph_users(self.node, DOMAIN_CHECK_S)
+            if self.plan is not None:   # the other hosts' nodes may be up already
+                busy = [b for b in busy if b.startswith('/clock publisher')]
             if busy:
                 raise DomainInUse(
                     'ROS domain %d already has a graph running (%s): nothing was started; '
@@ -393,22 +433,113 @@ class Harness:
                     % (self.domain_id, ', '.join(busy[:6]) + (' ...' if len(busy) > 6 else ''),
                        free_domain(exclude=(self.domain_id,))))
         os.makedirs(self.log_dir, exist_ok=True)
-        self.env = isolated_env(self.domain_id, participants=len(self.graph.nodes) + 1,
+        self.env = isolated_env(self.domain_id, participants=len(self.local) + 1,
                                 profile_dir=self.log_dir)
+        if self.plan is not None:
+            self.env.update(self.plan.ros_env())
         self.executor = make_executor(context=self.context)
         self.executor.add_node(self.node)
+        if not self.has_clock:          # another host runs the clock and watches the graph
+            self._clock_sub = self.node.create_subscription(
+                ClockMsg, names.CLOCK, self._on_clock, CLOCK_QOS)
+            self._start_local()
+            return True
         subs = self.observer.attach(self.node)
         self._gone_pub = self.node.create_publisher(String, names.GRAPH_GONE, LATCHED_QOS)
-        for spec in self.graph.nodes:
-            self.procs[spec.name] = Process(spec.argv(), self.env,
-                                            os.path.join(self.log_dir, spec.name + '.log'))
+        self._start_local()
         end = time.monotonic() + self.ready_timeout_s
-        while time.monotonic() < end and not all(s.get_publisher_count() > 0 for s in subs):
+        while time.monotonic() < end and not (all(s.get_publisher_count() > 0 for s in subs)
+                                              and not (self.plan and self.missing_nodes())):
             self.spin_once(0.05)
         self.ready = all(s.get_publisher_count() > 0 for s in subs)
+        missing = self.missing_nodes()
+        if self.plan is not None and (missing or not self.ready):
+            raise StartTimeout('after %.0f s, node(s) of the host plan never appeared: %s'
+                               % (self.ready_timeout_s, ', '.join(
+                                   '%s (host %s)' % m for m in missing) or
+                                  'none missing, but not every topic has a publisher'))
         self._ready_pub = self.node.create_publisher(Empty, names.HARNESS_READY, LATCHED_QOS)
         self._ready_pub.publish(Empty())
         return self.ready
+
+    def _start_local(self):
+        for spec in self.graph.nodes:
+            if spec.name in self.local:
+                self.procs[spec.name] = Process(spec.argv(), self.env,
+                                                os.path.join(self.log_dir, spec.name + '.log'))
+
+    def _start_discovery_server(self):
+        exe = shutil.which('fast-discovery-server')
+        argv = [exe] if exe else [shutil.which('fastdds') or 'fastdds', 'discovery']
+        _, address, port = self.plan.server
+        argv += ['-i', '0', '-l', address, '-p', str(port)]
+        os.makedirs(self.log_dir, exist_ok=True)
+        try:
+            self.discovery_server = Process(argv, dict(os.environ), os.path.join(
+                self.log_dir, 'discovery_server.log'))
+        except OSError as exc:
+            raise ConfigError('cannot start the Fast DDS discovery server (%s): %s'
+                              % (' '.join(argv), exc))
+        print('discovery server: %s (pid %d)' % (' '.join(argv), self.discovery_server.pid),
+              flush=True)
+
+    def missing_nodes(self):
+        """
+        Return the graph's ROS nodes (with their hosts) not in the domain's graph yet.
+
+        :returns: list of (full name, host).
+        """
+        seen = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
+        return [(r, self.plan.host_of(s.name) if self.plan else 'local')
+                for s in self.graph.nodes for r in s.ros_names() if r not in seen]
+
+    def _on_clock(self, msg):
+        self._clock_seen = True
+        self._clock_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+
+    def run_host(self, on_spin=None):
+        """
+        On a host without the clock: keep this host's processes running until the flight ends.
+
+        The flight has ended when the clock's last tick (the duration) arrived, or when the
+        clock, once seen, has had no publisher for 1 s (it ended early, or its host stopped).
+        A process of this host that dies is recorded (the clock's host sees its nodes leave
+        the graph). Gives up after the plan's ``start_timeout_s`` without a clock.
+
+        :param on_spin: optional callable ``on_spin(harness)`` after every spin.
+        :returns: :class:`RunResult` (``clock_status`` 0 when the flight ended normally, 1
+            when the clock never appeared).
+        :raises StartTimeout: when the clock never appeared.
+        """
+        self._clock_seen, self._clock_ns = False, None
+        start = self._run_start = time.monotonic()
+        end_ns = int(round(self.graph.duration_s * 1e9))
+        lost_since = None
+        interrupted = False
+        try:
+            while True:
+                self.spin_once(0.05)
+                if on_spin is not None:
+                    on_spin(self)
+                self.check()
+                now = time.monotonic()
+                if self._clock_ns is not None and self._clock_ns >= end_ns:
+                    break
+                if self.node.count_publishers(names.CLOCK) > 0:
+                    self._clock_seen, lost_since = True, None
+                elif self._clock_seen:
+                    lost_since = lost_since or now
+                    if now - lost_since > 1.0:
+                        break
+                elif now - start > self.ready_timeout_s:
+                    raise StartTimeout('after %.0f s, the clock (host %s) never appeared'
+                                       % (self.ready_timeout_s, self.plan.report_host))
+                if self.local and all(p.poll() is not None for p in self.procs.values()):
+                    break
+        except KeyboardInterrupt:
+            interrupted = self.interrupted = True
+        return RunResult(time.monotonic() - start, (self._clock_ns or 0) * 1e-9, 0,
+                         faults=list(self.faults), interrupted=interrupted)
 
     def stop(self, timeout_s=5.0):
         """
@@ -435,6 +566,9 @@ class Harness:
             procs = {n: self.procs[n] for n in group if n in self.procs}
             by_pid = stop_all(procs.values(), waits)
             status.update({n: by_pid[p.pid] for n, p in procs.items()})
+        if self.discovery_server is not None:
+            stop_all([self.discovery_server], waits)
+            self.discovery_server = None
         if self.node is not None:
             self.node.destroy_node()
             self.node = None

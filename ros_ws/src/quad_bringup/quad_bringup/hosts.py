@@ -1,0 +1,217 @@
+"""
+Host plans: which machine runs which node process of a graph (pure: no rclpy).
+
+A plan is a YAML file::
+
+    discovery: multicast          # or: server (Fast DDS Discovery Server)
+    discovery_server:             # with discovery: server
+      host: ground                # the host that starts fast-discovery-server
+      address: 10.77.0.1          # its address, as the other hosts reach it
+      port: 11811
+    start_timeout_s: 60           # longest wait for every node of the plan to appear
+    hosts:
+      ground: [clock, leader, topology, recorder]
+      a: [agent 1, agent 2]
+      b: [agent 3..5]
+
+An entry is a process name of the graph (``clock``, ``sim3``, ``agent2`` in the per-agent
+layout), or ``agent N`` / ``agent N..M``: every process of those agents (per node: simulator,
+controller and estimator; per agent: the one process). Every process is placed exactly once;
+the clock and the recorder share a host (the report is made there, from the bag).
+"""
+
+import re
+
+import yaml
+
+from quad_core.config import ConfigError
+
+DISCOVERY_MODES = ('multicast', 'server')
+#: Fast DDS Discovery Server's default port
+DISCOVERY_SERVER_PORT = 11811
+_AGENTS = re.compile(r'^agent\s+(\d+)(?:\s*\.\.\s*(\d+))?$')
+
+
+class HostPlan:
+    """
+    A validated host plan for one graph.
+
+    :param hosts: dict host -> list of process names, in the plan's order.
+    :param discovery: one of :data:`DISCOVERY_MODES`.
+    :param server: (host, address, port) of the discovery server, or None.
+    :param start_timeout_s: longest wait for every node to appear (wall s).
+    :param path: where the plan came from (for messages).
+    """
+
+    def __init__(self, hosts, discovery='multicast', server=None, start_timeout_s=60.0,
+                 path='<plan>'):
+        self.hosts = hosts
+        self.discovery = discovery
+        self.server = server
+        self.start_timeout_s = float(start_timeout_s)
+        self.path = path
+        self._host_of = {p: h for h, procs in hosts.items() for p in procs}
+
+    def host_of(self, name):
+        """
+        Return the host of process ``name``.
+
+        :param name: process name.
+        :returns: str.
+        """
+        return self._host_of[name]
+
+    @property
+    def report_host(self):
+        """Return the host that runs the clock (and the recorder): it makes the report."""
+        return self._host_of['clock']
+
+    def check_host(self, host):
+        """
+        Raise :class:`ConfigError` unless ``host`` is one of the plan's hosts.
+
+        :param host: host name.
+        """
+        if host not in self.hosts:
+            raise ConfigError('host plan %s: no host %r (hosts: %s)'
+                              % (self.path, host, ', '.join(self.hosts)))
+
+    def ros_env(self):
+        """
+        Return the discovery variables every process of the plan gets.
+
+        Multicast: ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` (Jazzy's default). Server:
+        ``ROS_DISCOVERY_SERVER`` (every participant a client of the server) and the range
+        ``SYSTEM_DEFAULT``, so that rmw_fastrtps leaves Fast DDS's own set-up alone.
+
+        :returns: dict.
+        """
+        if self.discovery == 'server':
+            _, address, port = self.server
+            return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT',
+                    'ROS_DISCOVERY_SERVER': '%s:%d' % (address, port)}
+        return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
+
+
+def _expand(entry, graph, where):
+    if not isinstance(entry, str):
+        raise ConfigError('%s: entries are node names or "agent N[..M]" (got %r)'
+                          % (where, entry))
+    text = entry.strip()
+    m = _AGENTS.match(text)
+    if m:
+        lo = int(m.group(1))
+        hi = int(m.group(2) or lo)
+        out = []
+        for k in range(lo, hi + 1):
+            procs = [s.name for s in graph.nodes if s.agent == k]
+            if not procs:
+                raise ConfigError('%s: the graph has no agent %d (entry %r)' % (where, k, entry))
+            out += procs
+        return out
+    if text not in graph.names:
+        raise ConfigError('%s: the graph has no node %r (its nodes: %s)'
+                          % (where, entry, ', '.join(graph.names)))
+    return [text]
+
+
+def plan_from_dict(raw, graph, path='<plan>'):
+    """
+    Validate a host plan against a graph.
+
+    :param raw: the parsed YAML (dict).
+    :param graph: :class:`quad_bringup.graph.GraphSpec`.
+    :param path: the plan's file name, for messages.
+    :returns: HostPlan.
+    :raises ConfigError: naming the key, entry or node at fault.
+    """
+    if not isinstance(raw, dict):
+        raise ConfigError('host plan %s: a mapping with key hosts expected' % path)
+    unknown = set(raw) - {'hosts', 'discovery', 'discovery_server', 'start_timeout_s'}
+    if unknown:
+        raise ConfigError('host plan %s: unknown key(s) %s' % (path, sorted(unknown)))
+    hosts_raw = raw.get('hosts')
+    if not isinstance(hosts_raw, dict) or not hosts_raw:
+        raise ConfigError('host plan %s: key hosts must map host names to lists of nodes'
+                          % path)
+    hosts, placed = {}, {}
+    for host, entries in hosts_raw.items():
+        where = 'host plan %s, hosts.%s' % (path, host)
+        if not isinstance(host, str) or not re.match(r'^[A-Za-z0-9_-]+$', host):
+            raise ConfigError('host plan %s: host name %r must be letters, digits, _ or -'
+                              % (path, host))
+        if not isinstance(entries, list):
+            raise ConfigError('%s: a list of nodes expected (got %r)' % (where, entries))
+        hosts[host] = []
+        for e in entries:
+            for name in _expand(e, graph, where):
+                if name in placed:
+                    raise ConfigError('host plan %s: node %s is placed twice (hosts %s and %s)'
+                                      % (path, name, placed[name], host))
+                placed[name] = host
+                hosts[host].append(name)
+    missing = [n for n in graph.names if n not in placed]
+    if missing:
+        raise ConfigError('host plan %s: node(s) %s placed on no host'
+                          % (path, ', '.join(missing)))
+    if 'recorder' in placed and placed['recorder'] != placed['clock']:
+        raise ConfigError('host plan %s: the recorder must run on the clock\'s host %s (the '
+                          'report is made there from the bag), not on %s'
+                          % (path, placed['clock'], placed['recorder']))
+    discovery = raw.get('discovery', 'multicast')
+    if discovery not in DISCOVERY_MODES:
+        raise ConfigError('host plan %s: discovery must be one of %s (got %r)'
+                          % (path, DISCOVERY_MODES, discovery))
+    server = None
+    if discovery == 'server':
+        ds = raw.get('discovery_server')
+        if not isinstance(ds, dict) or 'address' not in ds:
+            raise ConfigError('host plan %s: discovery: server needs discovery_server.address '
+                              '(the server host\'s address as the others reach it)' % path)
+        s_host = ds.get('host', placed['clock'])
+        if s_host not in hosts:
+            raise ConfigError('host plan %s: discovery_server.host %r is not a host of the plan'
+                              % (path, s_host))
+        try:
+            port = int(ds.get('port', DISCOVERY_SERVER_PORT))
+        except (TypeError, ValueError):
+            port = -1
+        if not 0 < port < 65536:
+            raise ConfigError('host plan %s: discovery_server.port must be a UDP port (got %r)'
+                              % (path, ds.get('port')))
+        server = (s_host, str(ds['address']), port)
+    timeout = raw.get('start_timeout_s', 60.0)
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0:
+        raise ConfigError('host plan %s: start_timeout_s must be a positive number of seconds '
+                          '(got %r)' % (path, timeout))
+    return HostPlan(hosts, discovery, server, timeout, path)
+
+
+def load_plan(path, graph):
+    """
+    Read and validate a host plan file.
+
+    :param path: YAML file.
+    :param graph: the graph it places.
+    :returns: HostPlan.
+    :raises ConfigError: for an unreadable or invalid plan.
+    """
+    try:
+        with open(path) as f:
+            raw = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError('host plan %s: %s' % (path, exc))
+    return plan_from_dict(raw, graph, path)
+
+
+def missing_nodes(graph, plan, seen):
+    """
+    Return the graph's ROS nodes not seen yet, with their hosts.
+
+    :param graph: GraphSpec.
+    :param plan: HostPlan.
+    :param seen: set of full ROS node names seen in the domain.
+    :returns: list of (full name, host), in start order.
+    """
+    return [(r, plan.host_of(s.name)) for s in graph.nodes for r in s.ros_names()
+            if r not in seen]

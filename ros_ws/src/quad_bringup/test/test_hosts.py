@@ -1,0 +1,73 @@
+"""Unit tests of host plans (quad_bringup.hosts) and the userspace link (quad_bringup.linkem)."""
+
+import pytest
+
+from quad_bringup.graph import formation_graph
+from quad_bringup.hosts import plan_from_dict
+from quad_bringup.linkem import Link
+from quad_bringup.multihost import PLAN, parse_netem
+from quad_core.config import ConfigError
+
+pytestmark = pytest.mark.unit
+
+
+@pytest.fixture(scope='module')
+def graph():
+    return formation_graph(None, 2.0, 0.0, bag_dir='/tmp/unused-bag')
+
+
+def test_agent_ranges_place_every_process_of_those_agents(graph):
+    plan = plan_from_dict({'hosts': PLAN}, graph)
+    assert plan.hosts['a'] == ['sim1', 'controller1', 'estimator1',
+                               'sim2', 'controller2', 'estimator2']
+    assert plan.host_of('estimator5') == 'b' and plan.report_host == 'ground'
+    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
+    grouped = formation_graph(None, 2.0, 0.0, bag_dir='/tmp/unused-bag', layout='per-agent')
+    assert plan_from_dict({'hosts': PLAN}, grouped).hosts['b'] == ['agent3', 'agent4', 'agent5']
+
+
+@pytest.mark.parametrize('hosts, words', [
+    ({'g': ['clock', 'leader', 'topology', 'recorder'], 'a': ['agent 1..4']}, 'sim5'),
+    ({'g': ['clock', 'leader', 'topology', 'recorder', 'sim1'], 'a': ['agent 1..5']},
+     'sim1 is placed twice'),
+    ({'g': ['clock', 'leader', 'topology', 'recorder'], 'a': ['agent 1..6']}, 'no agent 6'),
+    ({'g': ['clock', 'leader', 'topology', 'recorder'], 'a': ['agnt 1', 'agent 1..5']},
+     "no node 'agnt 1'"),
+    ({'g': ['clock', 'leader', 'topology'], 'a': ['agent 1..5', 'recorder']},
+     'recorder must run on'),
+])
+def test_a_bad_plan_names_the_node_at_fault(graph, hosts, words):
+    with pytest.raises(ConfigError, match=words):
+        plan_from_dict({'hosts': hosts}, graph, 'p.yaml')
+
+
+def test_server_discovery_needs_an_address_and_gives_the_clients_it(graph):
+    with pytest.raises(ConfigError, match='discovery_server.address'):
+        plan_from_dict({'hosts': PLAN, 'discovery': 'server'}, graph)
+    with pytest.raises(ConfigError, match='discovery must be one of'):
+        plan_from_dict({'hosts': PLAN, 'discovery': 'dns'}, graph)
+    plan = plan_from_dict({'hosts': PLAN, 'discovery': 'server',
+                           'discovery_server': {'address': '10.0.0.1', 'port': 11888}}, graph)
+    assert plan.server == ('ground', '10.0.0.1', 11888)
+    assert plan.ros_env()['ROS_DISCOVERY_SERVER'] == '10.0.0.1:11888'
+    with pytest.raises(ConfigError, match="no host 'c'"):
+        plan.check_host('c')
+
+
+def test_netem_text_is_parsed_as_tc_writes_it():
+    assert parse_netem('delay 5ms loss 1%') == (pytest.approx(0.005), pytest.approx(0.01))
+    assert parse_netem('delay 50ms') == (pytest.approx(0.05), 0.0)
+    with pytest.raises(ValueError, match='only delay and loss'):
+        parse_netem('rate 1mbit')
+
+
+def test_the_link_delays_every_frame_and_drops_the_given_share():
+    link = Link(delay_s=0.005, loss=0.0)
+    link.push(b'a', 1.0)
+    link.push(b'b', 1.001)
+    assert link.due(1.0049) == [] and link.next_due() == pytest.approx(1.005)
+    assert link.due(1.0051) == [b'a'] and link.due(2.0) == [b'b']
+    lossy = Link(delay_s=0.0, loss=0.01, seed=3)
+    for k in range(20000):
+        lossy.push(b'x', 0.0)
+    assert 150 < lossy.dropped < 250 and len(lossy.due(0.0)) == 20000 - lossy.dropped
