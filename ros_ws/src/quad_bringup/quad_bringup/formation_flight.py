@@ -16,6 +16,7 @@ import json
 import os
 import shutil
 import sys
+import tempfile
 import time
 
 from quad_core.config import ConfigError
@@ -25,9 +26,10 @@ from quad_topology.graphs import cut_off_intervals
 from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
-from .hosts import load_plan
+from .hosts import SERVER_SUBSCRIBE_AHEAD_S, load_plan, peek_discovery
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
+from .procs import isolated_env
 
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
@@ -66,7 +68,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     if not lockstep and not rtf > 0.0:
         raise ConfigError('--no-lockstep needs a wall-time pace: --rtf > 0 (got %r)' % rtf)
     graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
-                            layout=layout, lockstep=lockstep)
+                            layout=layout, lockstep=lockstep,
+                            extra_estimator_params=plan_estimator_params(plan_path))
     cfg = graph.config['cfg']
     plan = load_plan(plan_path, graph) if plan_path is not None else None
     if plan is not None:
@@ -145,10 +148,13 @@ def main(argv=None):
         # on a 2-core machine (README, "Time and lock-step")
         a.layout = 'per-agent' if a.no_lockstep else 'per-node'
     try:
+        if a.plan is not None and a.host is not None:
+            _exec_with_discovery(a)
         if a.print_graph:
             g = formation_graph(a.config, a.duration, a.rtf,
                                 bag_dir=os.path.join(a.run_dir or 'runs/formation', 'bag'),
-                                layout=a.layout, lockstep=not a.no_lockstep)
+                                layout=a.layout, lockstep=not a.no_lockstep,
+                                extra_estimator_params=plan_estimator_params(a.plan))
             print('\n'.join(g.command_lines()))
             return 0
         print('formation flight: %.0f s of sim time, real-time factor target %s'
@@ -201,6 +207,42 @@ def main(argv=None):
               % metrics['bag_ends_s'])
     print('run folder: %s' % metrics['run_dir'])
     return 130 if metrics['interrupted'] else exit_status(passed, metrics['faults'])
+
+
+def plan_estimator_params(plan_path):
+    """
+    Return the estimator parameters a host plan's discovery needs (the same on every host).
+
+    :param plan_path: host plan file or None.
+    :returns: dict or None.
+    """
+    if plan_path is not None and peek_discovery(plan_path) == 'server':
+        return {'subscribe_ahead_s': SERVER_SUBSCRIBE_AHEAD_S}
+    return None
+
+
+def _exec_with_discovery(a):
+    """
+    Start this tool again with the plan's discovery set-up, unless it has it already.
+
+    Fast DDS takes its profile (and ``ROS_DISCOVERY_SERVER``) from the environment the process
+    started with, not from a change made later: the harness's own participant must be a
+    super client of the discovery server like every node.
+    """
+    g = formation_graph(a.config, a.duration, a.rtf, bag_dir='bag', layout=a.layout,
+                        lockstep=not a.no_lockstep,
+                        extra_estimator_params=plan_estimator_params(a.plan))
+    plan = load_plan(a.plan, g)
+    xml = plan.participant_xml()
+    if xml is None or os.environ.get('QUAD_PLAN_DISCOVERY') == a.plan:
+        return
+    env = isolated_env(a.domain_id if isinstance(a.domain_id, int) else 0,
+                       profile_dir=os.path.join(tempfile.gettempdir(), 'quad-plan-%s-%d'
+                                                % (a.host, os.getpid())),
+                       participant_xml=xml)
+    env.update(plan.ros_env(), QUAD_PLAN_DISCOVERY=a.plan)
+    sys.stdout.flush()
+    os.execve(sys.executable, [sys.executable] + sys.argv, env)
 
 
 def run_host_share(graph, plan, host, run_dir, domain_id, respawn=False):

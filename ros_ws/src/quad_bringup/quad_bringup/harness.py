@@ -86,6 +86,10 @@ def format_rtf(rtf):
 #: behaviour": every node stopped within 2 s of a Ctrl-C)
 INTERRUPTED_STOP_WAITS_S = (1.3, 0.3, 0.3)
 
+#: a host without the clock ends its share this long after the clock left (wall s), should
+#: the clock's host never say that it ended
+HOST_CLOCK_GONE_S = 10.0
+
 #: how long a flight listens for another graph in its domain before it starts anything (wall
 #: s; 0.5 s missed a graph's /clock publisher once on a loaded 2-core machine)
 DOMAIN_CHECK_S = 1.5
@@ -415,13 +419,15 @@ class Harness:
         :returns: True when the observer's subscriptions matched in time.
         """
         discovery = self.plan.ros_env() if self.plan is not None else None
-        if discovery and 'ROS_DISCOVERY_SERVER' in discovery:
+        if self.plan is not None and self.plan.discovery == 'server':
             if self.plan.server[0] == self.host:
                 self._start_discovery_server()
-            # the harness sees the whole graph (node names, every topic's endpoints)
-            discovery = dict(discovery, ROS_SUPER_CLIENT='TRUE')
+            # the harness's own participant takes its profile from the environment the
+            # process started with (formation_flight starts itself again with it,
+            # quad_bringup.formation_flight._exec_with_discovery)
         self.context = domain_context(self.domain_id, discovery)
-        self.node = rclpy.create_node('harness', context=self.context)
+        self.node = rclpy.create_node('harness' if self.has_clock else 'harness_' + self.host,
+                                      context=self.context)
         if self.check_domain and self.has_clock:
             busy = graph_users(self.node, DOMAIN_CHECK_S)
             if self.plan is not None:   # the other hosts' nodes may be up already
@@ -434,7 +440,8 @@ class Harness:
                        free_domain(exclude=(self.domain_id,))))
         os.makedirs(self.log_dir, exist_ok=True)
         self.env = isolated_env(self.domain_id, participants=len(self.local) + 1,
-                                profile_dir=self.log_dir)
+                                profile_dir=self.log_dir, participant_xml=(
+                                    self.plan.participant_xml() if self.plan else None))
         if self.plan is not None:
             self.env.update(self.plan.ros_env())
         self.executor = make_executor(context=self.context)
@@ -501,10 +508,11 @@ class Harness:
         """
         On a host without the clock: keep this host's processes running until the flight ends.
 
-        The flight has ended when the clock's last tick (the duration) arrived, or when the
-        clock, once seen, has had no publisher for 1 s (it ended early, or its host stopped).
-        A process of this host that dies is recorded (the clock's host sees its nodes leave
-        the graph). Gives up after the plan's ``start_timeout_s`` without a clock.
+        The flight has ended when the clock host's harness, once seen, has left the graph (it
+        stops its nodes after the last samples arrived), or when the clock, once seen, has
+        had no publisher for :data:`HOST_CLOCK_GONE_S` (the clock's host died). A process of
+        this host that dies is recorded (the clock's host sees its nodes leave the graph).
+        Gives up after the plan's ``start_timeout_s`` without a clock.
 
         :param on_spin: optional callable ``on_spin(harness)`` after every spin.
         :returns: :class:`RunResult` (``clock_status`` 0 when the flight ended normally, 1
@@ -513,9 +521,10 @@ class Harness:
         """
         self._clock_seen, self._clock_ns = False, None
         start = self._run_start = time.monotonic()
-        end_ns = int(round(self.graph.duration_s * 1e9))
         lost_since = None
         interrupted = False
+        harness_seen = False
+        next_look = 0.0
         try:
             while True:
                 self.spin_once(0.05)
@@ -523,13 +532,18 @@ class Harness:
                     on_spin(self)
                 self.check()
                 now = time.monotonic()
-                if self._clock_ns is not None and self._clock_ns >= end_ns:
-                    break
+                if now >= next_look:
+                    next_look = now + 0.2
+                    here = '/harness' in {full_name(ns, n) for n, ns in
+                                          self.node.get_node_names_and_namespaces()}
+                    if harness_seen and not here:
+                        break
+                    harness_seen = harness_seen or here
                 if self.node.count_publishers(names.CLOCK) > 0:
                     self._clock_seen, lost_since = True, None
                 elif self._clock_seen:
                     lost_since = lost_since or now
-                    if now - lost_since > 1.0:
+                    if now - lost_since > HOST_CLOCK_GONE_S:
                         break
                 elif now - start > self.ready_timeout_s:
                     raise StartTimeout('after %.0f s, the clock (host %s) never appeared'

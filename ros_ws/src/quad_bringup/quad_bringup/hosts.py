@@ -27,8 +27,32 @@ import yaml
 from quad_core.config import ConfigError
 
 DISCOVERY_MODES = ('multicast', 'server')
+#: estimators subscribe to the next graph's in-neighbours this long before the switch (sim s)
+#: with a discovery server: a subscription made at the switch was matched only after the 2 s
+#: lock-step wait (endpoint discovery goes through the server)
+SERVER_SUBSCRIBE_AHEAD_S = 0.9
 #: Fast DDS Discovery Server's default port
 DISCOVERY_SERVER_PORT = 11811
+#: the GUID prefix of ``fast-discovery-server -i 0`` (printed by it at start)
+SERVER_PREFIX = '44.53.00.5f.45.50.52.4f.53.49.4d.41'
+SUPER_CLIENT_XML = """  <participant profile_name="quad_discovery_client" is_default_profile="true">
+    <rtps>
+      <builtin>
+        <discovery_config>
+          <discoveryProtocol>SUPER_CLIENT</discoveryProtocol>
+          <discoveryServersList>
+            <RemoteServer prefix="%(prefix)s">
+              <metatrafficUnicastLocatorList>
+                <locator><udpv4><address>%(address)s</address><port>%(port)d</port></udpv4>
+                </locator>
+              </metatrafficUnicastLocatorList>
+            </RemoteServer>
+          </discoveryServersList>
+        </discovery_config>
+      </builtin>
+    </rtps>
+  </participant>
+"""
 _AGENTS = re.compile(r'^agent\s+(\d+)(?:\s*\.\.\s*(\d+))?$')
 
 
@@ -80,17 +104,32 @@ class HostPlan:
         """
         Return the discovery variables every process of the plan gets.
 
-        Multicast: ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` (Jazzy's default). Server:
-        ``ROS_DISCOVERY_SERVER`` (every participant a client of the server) and the range
-        ``SYSTEM_DEFAULT``, so that rmw_fastrtps leaves Fast DDS's own set-up alone.
+        Multicast: ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` (Jazzy's default). Server: the
+        range ``SYSTEM_DEFAULT``, so that rmw_fastrtps leaves the Fast DDS profile's
+        discovery (:meth:`participant_xml`) alone.
 
         :returns: dict.
         """
         if self.discovery == 'server':
-            _, address, port = self.server
-            return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT',
-                    'ROS_DISCOVERY_SERVER': '%s:%d' % (address, port)}
+            return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
         return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
+
+    def participant_xml(self):
+        """
+        Return the Fast DDS participant profile of the plan's processes, or None.
+
+        With a discovery server every participant is a ``SUPER_CLIENT`` of it: a plain client
+        (what ``ROS_DISCOVERY_SERVER`` makes) learns only the endpoints of the topics it uses
+        itself, and the lock-step start and the liveness checks read the graph (who
+        publishes a topic, which nodes exist). The server's GUID prefix is the one
+        ``fast-discovery-server -i 0`` takes.
+
+        :returns: str (XML) or None.
+        """
+        if self.discovery != 'server':
+            return None
+        _, address, port = self.server
+        return SUPER_CLIENT_XML % {'prefix': SERVER_PREFIX, 'address': address, 'port': port}
 
 
 def _expand(entry, graph, where):
@@ -202,6 +241,21 @@ def load_plan(path, graph):
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError('host plan %s: %s' % (path, exc))
     return plan_from_dict(raw, graph, path)
+
+
+def peek_discovery(path):
+    """
+    Return the discovery mode a plan file asks for (before the graph exists), or None.
+
+    :param path: YAML file.
+    :returns: str or None (unreadable: :func:`load_plan` says why).
+    """
+    try:
+        with open(path) as f:
+            raw = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError):
+        return None
+    return raw.get('discovery', 'multicast') if isinstance(raw, dict) else None
 
 
 def missing_nodes(graph, plan, seen):

@@ -111,11 +111,20 @@ WRITER_PROFILE = """  <data_writer profile_name="quad_writers" is_default_profil
   </data_writer>
 """
 
+def graph_profile(participant_xml=''):
+    """
+    Return the Fast DDS profile of a graph's processes.
+
+    :param participant_xml: a participant profile to add (a host plan's discovery).
+    :returns: str (XML).
+    """
+    return ('<?xml version="1.0" encoding="UTF-8" ?>\n<profiles xmlns="http://www.eprosima.com/'
+            'XMLSchemas/fastRTPS_Profiles">\n' + WRITER_PROFILE + participant_xml
+            + '</profiles>\n')
+
+
 #: the profile of a graph of up to :data:`LOCALHOST_PARTICIPANTS_MAX` processes
-GRAPH_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
-<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-""" + WRITER_PROFILE + """</profiles>
-"""
+GRAPH_PROFILE = graph_profile()
 
 #: a Fast DDS profile equal to rmw_fastrtps's LOCALHOST set-up (shared memory, UDP on
 #: 127.0.0.1 only, unicast discovery, no multicast) but announcing to 120 participant ports
@@ -154,7 +163,8 @@ LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 """
 
 
-def isolated_env(domain_id, base=None, participants=0, profile_dir=None):
+def isolated_env(domain_id, base=None, participants=0, profile_dir=None,
+                 participant_xml=None):
     """
     Return an environment for a graph in its own ROS domain, discovery kept to this host.
 
@@ -168,6 +178,8 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None):
     :param base: environment to start from (default: this process's).
     :param participants: DDS participants the graph will have (one per process).
     :param profile_dir: folder for the Fast DDS profile.
+    :param participant_xml: a participant profile for the graph's profile (a host plan's
+        discovery server), or None.
     :returns: dict.
     """
     env = dict(os.environ if base is None else base)
@@ -179,10 +191,13 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None):
     profile_dir = profile_dir or tempfile.gettempdir()
     os.makedirs(profile_dir, exist_ok=True)
     name = 'fastdds_localhost.xml' if large else 'fastdds_graph.xml'
+    text = LOCALHOST_PROFILE if large else GRAPH_PROFILE
+    if participant_xml:
+        name, text = 'fastdds_graph_discovery_server.xml', graph_profile(participant_xml)
     path = os.path.join(profile_dir, name)
     tmp = '%s.%d' % (path, os.getpid())
     with open(tmp, 'w') as f:
-        f.write(LOCALHOST_PROFILE if large else GRAPH_PROFILE)
+        f.write(text)
     os.replace(tmp, path)           # whole, also while another run reads it
     env['FASTRTPS_DEFAULT_PROFILES_FILE'] = os.path.abspath(path)
     env['PYTHONUNBUFFERED'] = '1'
