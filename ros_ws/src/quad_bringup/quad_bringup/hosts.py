@@ -35,7 +35,8 @@ SERVER_SUBSCRIBE_AHEAD_S = 0.9
 DISCOVERY_SERVER_PORT = 11811
 #: the GUID prefix of ``fast-discovery-server -i 0`` (printed by it at start)
 SERVER_PREFIX = '44.53.00.5f.45.50.52.4f.53.49.4d.41'
-SUPER_CLIENT_XML = """  <participant profile_name="quad_discovery_client" is_default_profile="true">
+SUPER_CLIENT_XML = """\
+  <participant profile_name="quad_discovery_client" is_default_profile="true">
     <rtps>
       <builtin>
         <discovery_config>

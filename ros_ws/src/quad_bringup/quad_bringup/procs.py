@@ -111,6 +111,7 @@ WRITER_PROFILE = """  <data_writer profile_name="quad_writers" is_default_profil
   </data_writer>
 """
 
+
 def graph_profile(participant_xml=''):
     """
     Return the Fast DDS profile of a graph's processes.
