@@ -234,7 +234,7 @@ def _exec_with_discovery(a):
                         extra_estimator_params=plan_estimator_params(a.plan))
     plan = load_plan(a.plan, g)
     xml = plan.participant_xml()
-    if xml is None or os.environ.get('QUAD_PLAN_DISCOVERY') == a.plan:
+    if os.environ.get('QUAD_PLAN_DISCOVERY') == a.plan:
         return
     env = isolated_env(a.domain_id if isinstance(a.domain_id, int) else 0,
                        profile_dir=os.path.join(tempfile.gettempdir(), 'quad-plan-%s-%d'

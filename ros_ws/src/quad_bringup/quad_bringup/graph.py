@@ -197,6 +197,25 @@ class GraphSpec:
         return ['# %s (host %s)\n%s' % (n.name, n.host, n.command_line()) for n in self.nodes]
 
 
+#: a topic each role publishes (a process is in the graph while its topics have publishers)
+ROLE_TOPICS = {'sim': (names.ODOM,), 'controller': (names.CMD_WRENCH,),
+               'estimator': (names.ESTIMATE,),
+               'agent': (names.ODOM, names.CMD_WRENCH, names.ESTIMATE),
+               'leader': (names.LEADER_STATE,), 'topology': (names.TOPOLOGY_GRAPHS,),
+               'recorder': (names.RECORDER_ACK,), 'clock': (names.CLOCK,)}
+
+
+def published_topics(spec):
+    """
+    Return topics that process ``spec`` publishes (what tells another host it is there).
+
+    :param spec: NodeSpec.
+    :returns: list of str.
+    """
+    return [names.agent_topic(spec.agent, t) if spec.agent else t
+            for t in ROLE_TOPICS.get(spec.role, ())]
+
+
 def clock_subscriptions(nodes):
     """
     Return how many /clock subscriptions the nodes make (the clock waits for them to match).

@@ -65,6 +65,7 @@ from quad_core.liveness import encode_gone, full_name
 from quad_core.node_utils import make_executor
 from quad_core.qos import CLOCK_QOS, LATCHED_QOS
 
+from .graph import published_topics
 from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
 
 
@@ -339,7 +340,8 @@ class Harness:
                       if plan is None or plan.host_of(s.name) == host]
         self.has_clock = 'clock' in self.local
         self.discovery_server = None
-        self._clock_seen, self._clock_ns = False, None
+        self._clock_seen, self._clock_ns, self._done = False, None, False
+        self._remote_seen, self._remote_left, self._next_remote = set(), set(), 0.0
         self.run_dir = run_dir
         self.log_dir = os.path.join(run_dir, 'logs')
         if domain_id is None:
@@ -449,6 +451,8 @@ class Harness:
         if not self.has_clock:          # another host runs the clock and watches the graph
             self._clock_sub = self.node.create_subscription(
                 ClockMsg, names.CLOCK, self._on_clock, CLOCK_QOS)
+            self._done_sub = self.node.create_subscription(
+                Empty, names.HARNESS_DONE, self._on_done, LATCHED_QOS)
             self._start_local()
             return True
         subs = self.observer.attach(self.node)
@@ -500,6 +504,9 @@ class Harness:
         return [(r, self.plan.host_of(s.name) if self.plan else 'local')
                 for s in self.graph.nodes for r in s.ros_names() if r not in seen]
 
+    def _on_done(self, _msg):
+        self._done = True
+
     def _on_clock(self, msg):
         self._clock_seen = True
         self._clock_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
@@ -508,9 +515,10 @@ class Harness:
         """
         On a host without the clock: keep this host's processes running until the flight ends.
 
-        The flight has ended when the clock host's harness, once seen, has left the graph (it
-        stops its nodes after the last samples arrived), or when the clock, once seen, has
-        had no publisher for :data:`HOST_CLOCK_GONE_S` (the clock's host died). A process of
+        The flight has ended when the clock host's harness says so on
+        :data:`quad_core.names.HARNESS_DONE` (after the last samples arrived), or when the
+        clock, once seen, has had no publisher for :data:`HOST_CLOCK_GONE_S` (the clock's host
+        died; a partition shorter than that is ridden out). A process of
         this host that dies is recorded (the clock's host sees its nodes leave the graph).
         Gives up after the plan's ``start_timeout_s`` without a clock.
 
@@ -523,22 +531,13 @@ class Harness:
         start = self._run_start = time.monotonic()
         lost_since = None
         interrupted = False
-        harness_seen = False
-        next_look = 0.0
         try:
-            while True:
+            while not self._done:
                 self.spin_once(0.05)
                 if on_spin is not None:
                     on_spin(self)
                 self.check()
                 now = time.monotonic()
-                if now >= next_look:
-                    next_look = now + 0.2
-                    here = '/harness' in {full_name(ns, n) for n, ns in
-                                          self.node.get_node_names_and_namespaces()}
-                    if harness_seen and not here:
-                        break
-                    harness_seen = harness_seen or here
                 if self.node.count_publishers(names.CLOCK) > 0:
                     self._clock_seen, lost_since = True, None
                 elif self._clock_seen:
@@ -567,6 +566,11 @@ class Harness:
         :returns: dict name -> exit status.
         """
         status = {}
+        if self.plan is not None and self.has_clock and self.node is not None:
+            # the other hosts stop their nodes (reliable, latched: a host cut off now gets it
+            # when it joins again, or ends by itself once the clock has gone)
+            self.node.create_publisher(Empty, names.HARNESS_DONE, LATCHED_QOS).publish(Empty())
+            self.spin_until(lambda: False, 0.3)
         groups = self.graph.stop_groups()
         waits = timeout_s
         if self.interrupted:
@@ -713,6 +717,40 @@ class Harness:
                 self.observer.node_back(self.graph.node(name))
                 self.fault(name, 'back (its nodes publish again)')
 
+    def _check_remote(self):
+        """
+        Record the processes of other hosts whose nodes left the graph, and came back.
+
+        A host that dies or is cut off stops announcing its participants; after their lease
+        (:data:`quad_bringup.hosts.LEASE_S`) their publishers leave the graph, and the fault
+        policy applies to them as to a local death (announced on ``/graph/gone``, nobody
+        waits for them); when their publishers are back, so are they. (Publishers, not node
+        names: a participant found again does not always send its node names again.)
+        """
+        changed = False
+        for spec in self.graph.nodes:
+            if spec.name in self.local:
+                continue
+            here = all(self.node.count_publishers(t) > 0 for t in published_topics(spec))
+            host = self.plan.host_of(spec.name)
+            if here and spec.name not in self._remote_seen:
+                self._remote_seen.add(spec.name)
+            elif not here and spec.name in self._remote_seen and \
+                    spec.name not in self._remote_left:
+                self._remote_left.add(spec.name)
+                self.fault(spec.name, 'left the graph (host %s unreachable or dead)' % host)
+                self.gone.update(spec.ros_names())
+                self.observer.node_gone(spec)
+                changed = True
+            elif here and spec.name in self._remote_left:
+                self._remote_left.discard(spec.name)
+                self.fault(spec.name, 'back in the graph (host %s)' % host)
+                self.gone.difference_update(spec.ros_names())
+                self.observer.node_back(spec)
+                changed = True
+        if changed and self._gone_pub is not None:
+            self._gone_pub.publish(String(data=encode_gone(self.gone)))
+
     def _check_stopped(self, stopped_groups):
         for name, p in self.procs.items():
             if p.poll() is not None:
@@ -786,6 +824,9 @@ class Harness:
                 self.check()
                 if self.respawning:
                     self._check_respawned()
+                if self.plan is not None and now >= self._next_remote:
+                    self._next_remote = now + 0.25
+                    self._check_remote()
             if st['wall0'] is not None and now >= next_cpu:
                 next_cpu = now + 0.5
                 self._check_stopped(self._sample_cpu(st['proc1']))

@@ -36,10 +36,6 @@ DISCOVERY_SERVER_PORT = 11811
 #: the GUID prefix of ``fast-discovery-server -i 0`` (printed by it at start)
 SERVER_PREFIX = '44.53.00.5f.45.50.52.4f.53.49.4d.41'
 SUPER_CLIENT_XML = """\
-  <participant profile_name="quad_discovery_client" is_default_profile="true">
-    <rtps>
-      <builtin>
-        <discovery_config>
           <discoveryProtocol>SUPER_CLIENT</discoveryProtocol>
           <discoveryServersList>
             <RemoteServer prefix="%(prefix)s">
@@ -49,6 +45,19 @@ SUPER_CLIENT_XML = """\
               </metatrafficUnicastLocatorList>
             </RemoteServer>
           </discoveryServersList>
+"""
+#: the participants of a plan: a host that stops answering (dead, or cut off) leaves the
+#: others' graph after LEASE_S (Fast DDS's default lease is 20 s), and comes back once it
+#: announces itself again
+LEASE_S = 1.5
+PARTICIPANT_XML = """\
+  <participant profile_name="quad_plan_participant" is_default_profile="true">
+    <rtps>
+      <builtin>
+        <discovery_config>
+%(discovery)s\
+          <leaseDuration><sec>1</sec><nanosec>500000000</nanosec></leaseDuration>
+          <leaseAnnouncement><sec>0</sec><nanosec>300000000</nanosec></leaseAnnouncement>
         </discovery_config>
       </builtin>
     </rtps>
@@ -117,20 +126,21 @@ class HostPlan:
 
     def participant_xml(self):
         """
-        Return the Fast DDS participant profile of the plan's processes, or None.
+        Return the Fast DDS participant profile of the plan's processes.
 
-        With a discovery server every participant is a ``SUPER_CLIENT`` of it: a plain client
-        (what ``ROS_DISCOVERY_SERVER`` makes) learns only the endpoints of the topics it uses
-        itself, and the lock-step start and the liveness checks read the graph (who
+        A lease of :data:`LEASE_S`. With a discovery server every participant is a
+        ``SUPER_CLIENT`` of it: a plain client (what ``ROS_DISCOVERY_SERVER`` makes) learns
+        only the endpoints of the topics it uses itself, and the lock-step start and the liveness checks read the graph (who
         publishes a topic, which nodes exist). The server's GUID prefix is the one
         ``fast-discovery-server -i 0`` takes.
 
-        :returns: str (XML) or None.
+        :returns: str (XML).
         """
         if self.discovery != 'server':
-            return None
+            return PARTICIPANT_XML % {'discovery': ''}
         _, address, port = self.server
-        return SUPER_CLIENT_XML % {'prefix': SERVER_PREFIX, 'address': address, 'port': port}
+        return PARTICIPANT_XML % {'discovery': SUPER_CLIENT_XML % {
+            'prefix': SERVER_PREFIX, 'address': address, 'port': port}}
 
 
 def _expand(entry, graph, where):

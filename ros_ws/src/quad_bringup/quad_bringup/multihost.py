@@ -158,7 +158,8 @@ class Namespaces:
         line = self.linkem.stdout.readline()           # 'ready' once both TAPs exist
         if not line.startswith('ready'):
             raise RuntimeError('linkem did not start: %s%s' % (line, self.linkem.stdout.read()))
-        threading.Thread(target=self._pump, daemon=True).start()
+        self._pump_thread = threading.Thread(target=self._pump, daemon=True)
+        self._pump_thread.start()
         sh(['ip', 'link', 'set', outer, 'netns', self.ns[host]])
         sh(['ip', 'link', 'set', inner, 'netns', self.sw])
 
@@ -191,6 +192,7 @@ class Namespaces:
                 self.linkem.wait(timeout=5)
             except subprocess.TimeoutExpired:
                 os.killpg(self.linkem.pid, signal.SIGKILL)
+            self._pump_thread.join(timeout=5)       # its counts are printed
         for ns in reversed(self.made):
             sh(['ip', 'netns', 'del', ns], check=False)
         self.made = []

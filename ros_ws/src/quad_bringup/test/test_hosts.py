@@ -49,7 +49,10 @@ def test_server_discovery_needs_an_address_and_gives_the_clients_it(graph):
     plan = plan_from_dict({'hosts': PLAN, 'discovery': 'server',
                            'discovery_server': {'address': '10.0.0.1', 'port': 11888}}, graph)
     assert plan.server == ('ground', '10.0.0.1', 11888)
-    assert plan.ros_env()['ROS_DISCOVERY_SERVER'] == '10.0.0.1:11888'
+    xml = plan.participant_xml()
+    assert '<discoveryProtocol>SUPER_CLIENT</discoveryProtocol>' in xml
+    assert '<address>10.0.0.1</address><port>11888</port>' in xml and '<leaseDuration>' in xml
+    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
     with pytest.raises(ConfigError, match="no host 'c'"):
         plan.check_host('c')
 

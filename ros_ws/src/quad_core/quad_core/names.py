@@ -26,6 +26,9 @@ RECORDER_READY = '/recorder/ready'
 SNAPSHOT_PREFIX = '/recorder/snapshot'
 #: the harness observer's readiness (std_msgs/Empty, latched): the clock waits for it
 HARNESS_READY = '/harness/ready'
+#: latched std_msgs/Empty from the harness of the clock's host when a flight has ended: the
+#: other hosts of a plan then stop their nodes
+HARNESS_DONE = '/harness/done'
 #: the supervisor's list of nodes that are gone (std_msgs/String, latched): full node names,
 #: comma-separated (:mod:`quad_core.liveness`)
 GRAPH_GONE = '/graph/gone'

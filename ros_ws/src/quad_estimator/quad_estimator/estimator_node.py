@@ -92,7 +92,6 @@ class EstimatorNode(Node):
         self.left_out = {}
         self.late = 0
         self.caught_up = 0
-        self.caught_up_from = None
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
@@ -244,15 +243,12 @@ class EstimatorNode(Node):
                 # this node was stopped (SIGSTOP) while the others went on: its neighbours'
                 # samples of this period are gone; step on without them up to the clock
                 self.caught_up += 1
-                if self.caught_up_from is None:
-                    self.caught_up_from = self.t_ns
-                    self.get_logger().warn('t=%.3f s: %.3f s behind the clock (this node was '
-                                           'stopped): catching up without waiting'
-                                           % (self.t_ns * 1e-9,
-                                              (self.ticks.last_ns - self.t_ns) * 1e-9))
+                self.get_logger().warn('t=%.3f s: %.3f s behind the clock (this node was '
+                                       'stopped or cut off): catching up without waiting (%d '
+                                       'periods so far)' % (self.t_ns * 1e-9, (
+                                           self.ticks.last_ns - self.t_ns) * 1e-9,
+                                           self.caught_up), throttle_duration_sec=1.0)
                 missing = []
-            elif self.caught_up_from is not None:
-                self.caught_up_from = None
             if missing and self.lockstep:
                 now = time.monotonic()
                 if self.wait_started is None:

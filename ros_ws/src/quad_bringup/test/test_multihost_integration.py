@@ -1,0 +1,71 @@
+"""
+The formation over three network namespaces (``scripts/multihost.sh``), as a user runs it.
+
+Each test runs the multihost tool as a separate process: it makes its own namespaces, veth
+links and bridge (addresses only inside them), flies, and removes them. Skipped with the
+reason where namespaces cannot be made (not root, no iproute2).
+"""
+
+import json
+import subprocess
+
+import pytest
+
+from quad_bringup.multihost import can_make_namespaces
+from quad_bringup.procs import executable_path
+
+REASON = can_make_namespaces()
+pytestmark = [pytest.mark.integration,
+              pytest.mark.skipif(REASON is not None, reason=str(REASON))]
+
+
+def _namespaces():
+    out = subprocess.run(['ip', 'netns', 'list'], capture_output=True, text=True).stdout
+    return sorted(ln.split()[0] for ln in out.splitlines() if ln.strip())
+
+
+def _links():
+    out = subprocess.run(['ip', '-o', 'link'], capture_output=True, text=True).stdout
+    return sorted(ln.split(':')[1].strip() for ln in out.splitlines())
+
+
+def _multihost(tmp_path, *args):
+    before = (_namespaces(), _links())
+    r = subprocess.run([executable_path('quad_bringup', 'multihost'), '--rtf', '0',
+                        '--run-dir', str(tmp_path / 'run')] + list(args),
+                       capture_output=True, text=True, timeout=400)
+    # whatever happened, nothing it made is left
+    assert (_namespaces(), _links()) == before
+    assert 'namespaces and links removed\n' in r.stdout, r.stdout[-2000:]
+    metrics = json.loads((tmp_path / 'run' / 'metrics.json').read_text())
+    return r, metrics
+
+
+@pytest.mark.parametrize('discovery', ['multicast', 'server'])
+def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery):
+    r, m = _multihost(tmp_path, '--discovery', discovery)
+    assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
+    assert m['discovery'] == discovery and m['passed'] and m['faults'] == []
+    assert m['max_graph_vs_offline_position_m'] == 0.0
+    assert m['max_graph_vs_offline_estimate_m'] == 0.0
+    assert m['graph']['t_end_s'] == pytest.approx(20.0)
+    assert m['hosts']['sim3'] == 'b' and m['hosts']['controller1'] == 'a'
+    assert m['hosts']['clock'] == 'ground'
+    assert 'hosts (%s discovery): sim1@a' % discovery in r.stdout
+    if discovery == 'server':
+        assert 'discovery server: ' in r.stdout
+    for h in ('a', 'b'):
+        assert '[%s] host %s: the flight ended (clock at t=20.00 s)' % (h, h) in r.stdout
+
+
+def test_delay_and_loss_on_a_link_change_nothing_in_lock_step(tmp_path):
+    r, m = _multihost(tmp_path, '--netem', 'delay 5ms loss 1%')
+    assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
+    assert 'impairment on host b: delay 5ms loss 1%' in r.stdout
+    if 'userspace link' in r.stdout:
+        # frames were really lost (the link counts them); reliable QoS repaired every loss
+        dropped = [int(ln.split(', ')[1].split()[0]) for ln in r.stdout.splitlines()
+                   if 'frames forwarded' in ln]
+        assert len(dropped) == 2 and min(dropped) > 0, r.stdout[-2000:]
+    assert m['max_graph_vs_offline_position_m'] == 0.0
+    assert m['max_graph_vs_offline_estimate_m'] == 0.0
