@@ -130,9 +130,9 @@ class HostPlan:
 
         A lease of :data:`LEASE_S`. With a discovery server every participant is a
         ``SUPER_CLIENT`` of it: a plain client (what ``ROS_DISCOVERY_SERVER`` makes) learns
-        only the endpoints of the topics it uses itself, and the lock-step start and the liveness checks read the graph (who
-        publishes a topic, which nodes exist). The server's GUID prefix is the one
-        ``fast-discovery-server -i 0`` takes.
+        only the endpoints of the topics it uses itself, and the lock-step start and the
+        liveness checks read the graph (who publishes a topic, which nodes exist). The
+        server's GUID prefix is the one ``fast-discovery-server -i 0`` takes.
 
         :returns: str (XML).
         """
