@@ -70,8 +70,10 @@ ROWS = {
                      0),
     'second graph': ('a second formation_flight started into the same domain', 0),
     'garbage': ('NaN, malformed and far-future messages on every input topic of agent %d, '
-                'the leader and the topology, for 1 s' % AGENT, 0),
+                'the leader and the topology, at 100 Hz for 1 s' % AGENT, 0),
 }
+#: wall seconds between two rounds of garbage (the formation's topics run at 100 Hz)
+GARBAGE_PERIOD_S = 0.01
 KILLED = {'kill clock': 'clock', 'kill sim': 'sim%d' % AGENT,
           'kill controller': 'controller%d' % AGENT, 'kill estimator': 'estimator%d' % AGENT,
           'kill leader': 'leader', 'kill topology': 'topology', 'kill recorder': 'recorder'}
@@ -168,6 +170,11 @@ class Injector:
                 ns_to_stamp(stamp, msg.clock)
                 self.pubs[0].publish(msg)
         elif self.row == 'garbage':
+            # at the topics' own rate: published at every spin of the harness it was a flood
+            # that pushed real samples out of the readers' keep-last histories
+            if h.wall_s() < self.next_wall:
+                return
+            self.next_wall = h.wall_s() + GARBAGE_PERIOD_S
             for pub, make in self.pubs:
                 pub.publish(make(t))
 

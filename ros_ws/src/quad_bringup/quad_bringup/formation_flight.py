@@ -26,6 +26,7 @@ from quad_topology.graphs import cut_off_intervals
 from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
+from .html_report import write_report
 from .hosts import SERVER_SUBSCRIBE_AHEAD_S, load_plan, peek_discovery
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
@@ -119,6 +120,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     metrics['passed'] = passed
     with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
         json.dump(metrics, f, indent=2)
+    write_report(run_dir, metrics, formation_floors(lockstep), passed,
+                 os.path.join(run_dir, 'formation.yaml'), 'Formation flight (Chapter 4)')
     return metrics, passed
 
 

@@ -19,8 +19,10 @@ SRC = os.path.join(os.path.dirname(__file__), '..', '..')
 TABLES = {'sim_node': SIM_PARAMS, 'sim_clock': CLOCK_PARAMS, 'controller_node': node_table(),
           'estimator_node': ESTIMATOR_PARAMS, 'leader_node': LEADER_PARAMS,
           'topology_node': TOPOLOGY_PARAMS, 'recorder': RECORDER_PARAMS}
+# the formation file and the host plans (test_hosts.py) are not parameter files
 PARAM_FILES = sorted(f for f in glob.glob(os.path.join(SRC, '*', 'config', '*.yaml'))
-                     if os.path.basename(f) != 'formation.yaml')
+                     if os.path.basename(f) != 'formation.yaml'
+                     and not os.path.basename(f).startswith('hosts_'))
 
 
 def check_file(path):

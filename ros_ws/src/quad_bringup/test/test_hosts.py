@@ -1,9 +1,12 @@
 """Unit tests of host plans (quad_bringup.hosts) and the userspace link (quad_bringup.linkem)."""
 
+import glob
+import os
+
 import pytest
 
 from quad_bringup.graph import formation_graph
-from quad_bringup.hosts import plan_from_dict
+from quad_bringup.hosts import load_plan, plan_from_dict
 from quad_bringup.linkem import Link
 from quad_bringup.multihost import PLAN, parse_netem
 from quad_core.config import ConfigError
@@ -74,3 +77,41 @@ def test_the_link_delays_every_frame_and_drops_the_given_share():
     for k in range(20000):
         lossy.push(b'x', 0.0)
     assert 150 < lossy.dropped < 250 and len(lossy.due(0.0)) == 20000 - lossy.dropped
+
+
+def test_every_shipped_host_plan_places_the_default_formation(graph):
+    plans = glob.glob(os.path.join(os.path.dirname(__file__), '..', 'config', 'hosts_*.yaml'))
+    assert plans
+    for path in plans:
+        plan = load_plan(path, graph)
+        assert plan.report_host == 'ground' and sum(map(len, plan.hosts.values())) == 19
+
+
+def test_the_html_report_holds_every_figure_inline_and_the_verdict(tmp_path):
+    import base64
+    from html.parser import HTMLParser
+    from quad_bringup.html_report import write_report
+    png = base64.b64decode('iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR4nGNgYGD4'
+                           'DwABBAEAwS2OUAAAAABJRU5ErkJggg==')
+    for name in ('a.png', 'b.png'):
+        (tmp_path / name).write_bytes(png)
+    metrics = {'run_dir': str(tmp_path), 'graph': {'t_end_s': 20.0, 'rms': [0.01, None]},
+               'offline': {'t_end_s': 20.0}, 'figures': [str(tmp_path / 'a.png'), 'b.png'],
+               'faults': [{'t_s': 5.0, 'node': 'sim3', 'what': 'killed by SIGKILL <x>'}]}
+    path = write_report(str(tmp_path), metrics, {'graph_formation_rms_m': 0.03}, False)
+
+    class Page(HTMLParser):
+        imgs, text = [], []
+
+        def handle_starttag(self, tag, attrs):
+            if tag == 'img':
+                self.imgs.append(dict(attrs))
+
+        def handle_data(self, data):
+            self.text.append(data)
+    page = Page()
+    page.feed(open(path).read())
+    assert [i['alt'] for i in page.imgs] == ['a.png', 'b.png']
+    assert all(base64.b64decode(i['src'].split(',', 1)[1]) == png for i in page.imgs)
+    text = ' '.join(page.text)
+    assert 'FAIL' in text and 'killed by SIGKILL <x>' in text and '0.01; n/a' in text

@@ -352,6 +352,23 @@ class QuadSimulator:
         self.mode = 'failsafe_hold'
         return self.mass * GRAVITY, -fs.rate_damping * self.inertia * self.x[10:13]
 
+    def pause(self, gap_ns):
+        """
+        Let ``gap_ns`` of time pass without integrating: the vehicle's world stood still.
+
+        For a simulator that missed its clock for a while (stopped, or its host cut off): the
+        held command keeps its age, so the failsafe does not fire for a gap in which nothing
+        moved. ``gap_ns`` is rounded down to whole physics steps.
+
+        :param gap_ns: nanoseconds.
+        :returns: the gap taken (ns).
+        """
+        gap_ns = max(0, int(gap_ns)) // self.dt_ns * self.dt_ns
+        self.t_ns += gap_ns
+        if self.cmd_t_ns is not None:
+            self.cmd_t_ns += gap_ns
+        return gap_ns
+
     def step(self):
         """Advance by one physics step."""
         thrust, tau = self.effective_input()

@@ -63,12 +63,14 @@ class SimNode(Node):
         self.last_pub_ns = None
         self.wait_started = None
         self.late_commands = 0
+        self.paused_ns = 0
         self.stepped_on_older = 0
         self.published = 0
         self.cmd_silent = False
         self.live = Liveness(self, on_change=self.advance)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
-            'rejected_nonfinite', 'older_than_held', 'late_commands', 'rejected_ticks'))
+            'rejected_nonfinite', 'older_than_held', 'late_commands', 'rejected_ticks',
+            'paused_s'))
         self.last_mode = None
         self.get_logger().info(
             'quad%d: m=%.3f kg, J=%s, physics %.0f Hz, odom %.1f Hz, lockstep=%s'
@@ -96,13 +98,35 @@ class SimNode(Node):
     def on_clock(self, msg):
         """Take a tick of simulated time."""
         t_ns = stamp_to_ns(msg.clock)
+        leaps = self.ticks.leaps
         if not take_tick(self, self.ticks, t_ns):
             return
+        if self.ticks.leaps != leaps and self.target_ns is not None:
+            self._pause(t_ns)
         if self.target_ns is None:
             self.sim.t_ns = t_ns
             self.publish()
         self.target_ns = t_ns if self.target_ns is None else max(self.target_ns, t_ns)
         self.advance()
+
+    def _pause(self, t_ns):
+        """
+        Pause over a leap of the clock (this node was stopped, or its host cut off).
+
+        The vehicle's world stood still while no tick came: its state and the age of its
+        held command stay as they were, and it goes on from the publish instant before
+        ``t_ns`` (integrating the gap on a held command turned the motors off mid-air).
+        """
+        gap = self.sim.pause((t_ns - self.pub_period_ns) // self.pub_period_ns
+                             * self.pub_period_ns - self.sim.t_ns)
+        if gap <= 0:
+            return
+        self.paused_ns += gap
+        self.get_logger().warn('the clock leapt by %.3f s (this node was stopped or cut off): '
+                               'paused over the gap, on at t=%.3f s'
+                               % (gap * 1e-9, self.sim.t_ns * 1e-9))
+        self.wait_started = None
+        self.publish()
 
     def _command_ready(self):
         if not self.lockstep or self.last_pub_ns is None:
@@ -165,7 +189,8 @@ class SimNode(Node):
                     'periods_on_older_command': self.stepped_on_older,
                     'odometry_published': self.published,
                     'odometry_newest_s': (self.last_pub_ns or 0) * 1e-9,
-                    'rejected_ticks': self.ticks.rejected}
+                    'rejected_ticks': self.ticks.rejected,
+                    'paused_s': round(self.paused_ns * 1e-9, 3)}
         cond = []
         if self.sim.mode == 'failsafe_hold':
             cond.append((WARN, 'failsafe: hover thrust held, no fresh command'))

@@ -102,6 +102,22 @@ def test_failsafe_stages():
     assert sim.state.v[2] < v_hold - 0.9 * GRAVITY * 0.9
 
 
+def test_a_pause_keeps_the_state_and_the_command_age_and_then_flies_on_as_before():
+    a = _sim(failsafe=FailsafeParams(command_timeout_s=0.5, motor_cutoff_s=2.0))
+    b = _sim(failsafe=FailsafeParams(command_timeout_s=0.5, motor_cutoff_s=2.0))
+    for sim in (a, b):
+        sim.set_command(3.5 * GRAVITY + 3.5, np.zeros(3), 0)
+        sim.advance_to(300_000_000)
+    x = b.x.copy()
+    assert b.pause(2_500_000_400) == 2_500_000_000       # whole physics steps only
+    assert np.array_equal(b.x, x) and b.t_ns == 2_800_000_000
+    b.advance_to(3_000_000_000)
+    a.advance_to(500_000_000)
+    assert b.mode == 'command' and np.allclose(a.x, b.x, rtol=0, atol=1e-12)
+    b.advance_to(3_400_000_000)                          # 0.6 s without a command since
+    assert b.mode == 'failsafe_hold'
+
+
 def test_disturbances_bounded_and_seeded():
     a, b = _sim(d1_bound=0.05, d2_bound=0.05, seed=3), _sim(d1_bound=0.05, d2_bound=0.05, seed=3)
     seen = []
