@@ -257,6 +257,8 @@ def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_
     # on its way to the recorder may be missing (seen: 1.93, 1.99 s)
     assert 1.9 <= metrics['graph']['t_end_s'] < 20.0
     assert (run_dir / 'fig4_3_position_estimates.png').stat().st_size > 10000
+    page = (run_dir / 'report.html').read_text()
+    assert page.count('<img alt=') == len(metrics['figures']) >= 6
 
 
 def test_a_second_graph_in_a_live_domain_is_refused(domain_id, tmp_path):

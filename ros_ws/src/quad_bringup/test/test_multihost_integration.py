@@ -69,3 +69,19 @@ def test_delay_and_loss_on_a_link_change_nothing_in_lock_step(tmp_path):
         assert len(dropped) == 2 and min(dropped) > 0, r.stdout[-2000:]
     assert m['max_graph_vs_offline_position_m'] == 0.0
     assert m['max_graph_vs_offline_estimate_m'] == 0.0
+
+
+def test_a_host_cut_off_for_2_s_is_marked_the_others_fly_on_and_it_rejoins(tmp_path):
+    r, m = _multihost(tmp_path, '--partition-b', '4:2', '--duration', '12', '--rtf', '1')
+    assert r.returncode == 3, r.stdout[-4000:] + r.stderr[-2000:]
+    b = {s for s, h in m['hosts'].items() if h == 'b'}
+    left = {f['node'] for f in m['faults'] if f['what'].startswith('left the graph (host b')}
+    back = {f['node'] for f in m['faults'] if f['what'].startswith('back in the graph')}
+    assert left == b and back == b, m['faults']
+    # agents 1 and 2 (hosts ground and a) flew on as if nothing happened
+    rms = m['graph']['formation_error_rms_10_20s_m']
+    assert rms[0] <= 0.03 and rms[1] <= 0.03, rms
+    # b's simulators paused over the gap instead of flying it on a held command
+    paused = [d for d in m['diagnostics'] if d['node'] in ('sim3', 'sim4', 'sim5')
+              and 'paused_s' in d['what']]
+    assert paused, m['diagnostics']
