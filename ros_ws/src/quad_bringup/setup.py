@@ -13,7 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
-        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml') + glob('config/*.json')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -34,6 +34,7 @@ setup(
         'fault_matrix = quad_bringup.fault_matrix:main',
         'multihost = quad_bringup.multihost:main',
         'linkem = quad_bringup.linkem:main',
+        'live_view = quad_bringup.live_view:main',
         'report = quad_bringup.formation_report:main',
         'chapter3 = quad_bringup.chapter3:main',
         'chapter3_report = quad_bringup.chapter3_report:report_main',

@@ -13,7 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
-        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml') + glob('config/*.rviz')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -25,5 +25,6 @@ setup(
     entry_points={'console_scripts': [
         'leader_node = quad_topology.leader_node:main',
         'topology_node = quad_topology.topology_node:main',
+        'markers_node = quad_topology.markers_node:main',
     ]},
 )

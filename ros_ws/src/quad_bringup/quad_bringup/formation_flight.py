@@ -31,11 +31,13 @@ from .hosts import SERVER_SUBSCRIBE_AHEAD_S, load_plan, peek_discovery
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
 from .procs import isolated_env
+from .scenario import share_file
 
 
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True, layout='per-node', lockstep=True,
-                         on_spin=None, respawn=False, plan_path=None, host=None):
+                         on_spin=None, respawn=False, plan_path=None, host=None,
+                         markers=False, view_port=None):
     """
     Fly the formation as a node graph, then report.
 
@@ -52,6 +54,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         matrix injects its faults there).
     :param respawn: start a dead node again (:class:`quad_bringup.harness.Harness`).
     :param plan_path: a host plan (:mod:`quad_bringup.hosts`): start only ``host``'s nodes.
+    :param markers: run the markers node (``/formation/markers``, recorded).
+    :param view_port: serve the live view (Foxglove WebSocket) on this port, or None.
     :param host: this host's name in the plan; on the host without the clock this only runs
         its nodes until the flight ends (:func:`run_host_share`), and returns (None, True).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
@@ -69,7 +73,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     if not lockstep and not rtf > 0.0:
         raise ConfigError('--no-lockstep needs a wall-time pace: --rtf > 0 (got %r)' % rtf)
     graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
-                            layout=layout, lockstep=lockstep,
+                            layout=layout, lockstep=lockstep, markers=markers,
+                            view_port=view_port,
                             extra_estimator_params=plan_estimator_params(plan_path))
     cfg = graph.config['cfg']
     plan = load_plan(plan_path, graph) if plan_path is not None else None
@@ -139,6 +144,13 @@ def main(argv=None):
                     help='one process per node (default) or per agent (simulator, controller '
                     'and estimator in one process, as on one vehicle; the default with '
                     '--no-lockstep)')
+    ap.add_argument('--markers', action='store_true',
+                    help='run the markers node: /formation/markers (visualization_msgs/'
+                    'MarkerArray, for RViz and Foxglove), also kept in the bag')
+    ap.add_argument('--view', action='store_true',
+                    help='serve the flight live to Foxglove (WebSocket, ws://127.0.0.1:PORT; '
+                    'with the markers node)')
+    ap.add_argument('--port', type=int, default=8765, help='port of --view (8765)')
     ap.add_argument('--plan', default=None,
                     help='host plan YAML: start only the nodes of --host (README, "Several '
                     'machines"); give every host the same other options')
@@ -157,16 +169,22 @@ def main(argv=None):
             g = formation_graph(a.config, a.duration, a.rtf,
                                 bag_dir=os.path.join(a.run_dir or 'runs/formation', 'bag'),
                                 layout=a.layout, lockstep=not a.no_lockstep,
+                                markers=a.markers, view_port=a.port if a.view else None,
                                 extra_estimator_params=plan_estimator_params(a.plan))
             print('\n'.join(g.command_lines()))
             return 0
         print('formation flight: %.0f s of sim time, real-time factor target %s'
               % (a.duration, a.rtf or 'max'), flush=True)
+        if a.view:
+            print('live view: open ws://127.0.0.1:%d in the Foxglove app (layout: %s)'
+                  % (a.port, share_file('quad_bringup', 'config', 'foxglove_layout.json')),
+                  flush=True)
         metrics, passed = run_formation_flight(a.config, a.duration, a.rtf, a.run_dir,
                                                a.domain_id, layout=a.layout,
                                                lockstep=not a.no_lockstep,
                                                respawn=a.respawn, plan_path=a.plan,
-                                               host=a.host)
+                                               host=a.host, markers=a.markers,
+                                               view_port=a.port if a.view else None)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
@@ -233,7 +251,8 @@ def _exec_with_discovery(a):
     super client of the discovery server like every node.
     """
     g = formation_graph(a.config, a.duration, a.rtf, bag_dir='bag', layout=a.layout,
-                        lockstep=not a.no_lockstep,
+                        lockstep=not a.no_lockstep, markers=a.markers,
+                        view_port=a.port if a.view else None,
                         extra_estimator_params=plan_estimator_params(a.plan))
     plan = load_plan(a.plan, g)
     xml = plan.participant_xml()

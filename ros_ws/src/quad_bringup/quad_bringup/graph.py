@@ -366,7 +366,7 @@ def estimator_params(cfg, i, lockstep=True):
 
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
                     observed=True, extra_estimator_params=None, layout='per-node',
-                    window_n=LOCKSTEP_WINDOW_N):
+                    window_n=LOCKSTEP_WINDOW_N, markers=False, view_port=None):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -379,6 +379,10 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param extra_estimator_params: extra parameters for every estimator.
     :param layout: one of :data:`LAYOUTS`.
     :param window_n: the clock's ``lockstep_window_n`` (ticks it may run ahead).
+    :param markers: add the markers node (``/formation/markers`` for RViz and Foxglove); the
+        recorder keeps its arrays.
+    :param view_port: add the live view (:mod:`quad_bringup.live_view`, a Foxglove WebSocket
+        server on this port serving every recorded topic; implies ``markers``), or None.
     :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
     :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
@@ -433,8 +437,17 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                                        'information': cfg['information'],
                                        'publish_ahead_n': 0 if lockstep else 1},
                                       **cfg['bounds'])))
+    markers = markers or view_port is not None
+    if markers:
+        nodes.append(NodeSpec('markers', 'quad_topology', 'markers_node', role='other',
+                              params={'config_file': cfg_path}))
+    if view_port is not None:
+        nodes.append(NodeSpec('live_view', 'quad_bringup', 'live_view', role='other', params={
+            'port': int(view_port), 'topics': formation_topics(n) + [
+                names.MARKERS, names.FORMATION_ERRORS]}))
     odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
-    topics = formation_topics(n) if bag_dir else []
+    topics = formation_topics(n) + ([names.MARKERS, names.FORMATION_ERRORS] if markers
+                                    else []) if bag_dir else []
     if bag_dir:
         nodes.append(_recorder(topics, bag_dir, odoms, formation_snapshot_topics(n)))
         wait.append(names.RECORDER_READY)

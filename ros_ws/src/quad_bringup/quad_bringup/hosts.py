@@ -26,7 +26,10 @@ import yaml
 
 from quad_core.config import ConfigError
 
-DISCOVERY_MODES = ('multicast', 'server')
+DISCOVERY_MODES = ('multicast', 'server', 'localhost')
+#: the built-in plan of ``scripts/run_ground.sh`` and ``scripts/run_agent.sh N``: one
+#: terminal per agent and one for the rest, on this machine
+TERMINALS = 'terminals'
 #: estimators subscribe to the next graph's in-neighbours this long before the switch (sim s)
 #: with a discovery server: a subscription made at the switch was matched only after the 2 s
 #: lock-step wait (endpoint discovery goes through the server)
@@ -122,6 +125,8 @@ class HostPlan:
         """
         if self.discovery == 'server':
             return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
+        if self.discovery == 'localhost':
+            return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
         return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
 
     def participant_xml(self):
@@ -241,17 +246,35 @@ def load_plan(path, graph):
     """
     Read and validate a host plan file.
 
-    :param path: YAML file.
+    :param path: YAML file, or :data:`TERMINALS` for the built-in plan (:func:`terminals_plan`).
     :param graph: the graph it places.
     :returns: HostPlan.
     :raises ConfigError: for an unreadable or invalid plan.
     """
+    if path == TERMINALS:
+        return terminals_plan(graph)
     try:
         with open(path) as f:
             raw = yaml.safe_load(f)
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError('host plan %s: %s' % (path, exc))
     return plan_from_dict(raw, graph, path)
+
+
+def terminals_plan(graph):
+    """
+    Return the plan of one terminal per agent (``agentN``) and one for the rest (``ground``).
+
+    Discovery on this machine only (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``).
+
+    :param graph: GraphSpec.
+    :returns: HostPlan.
+    """
+    agents = sorted({s.agent for s in graph.nodes if s.agent})
+    hosts = {'ground': [s.name for s in graph.nodes if not s.agent]}
+    hosts.update({'agent%d' % k: ['agent %d' % k] for k in agents})
+    return plan_from_dict({'hosts': hosts, 'discovery': 'localhost', 'start_timeout_s': 300},
+                          graph, TERMINALS)
 
 
 def peek_discovery(path):

@@ -255,3 +255,32 @@ def test_bad_formation_file_stops_topology_manager(domain_id, tmp_path, mutate, 
                        timeout=60)
     assert r.returncode == 2, r.stdout + r.stderr
     assert msg in r.stderr and 'Traceback' not in r.stderr, r.stderr
+
+
+def test_markers_show_the_formation_at_10_hz_and_switch_with_the_graph(domain_id, tmp_path):
+    from quad_recorder.bag import read_messages
+    graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent',
+                            markers=True)
+    cfg = graph.config['cfg']
+    with Harness(graph, str(tmp_path), domain_id,
+                 FormationObserver(cfg['n'], cfg['offsets']), progress=False) as h:
+        assert h.ready
+        run = h.run(timeout_s=180.0)
+        assert run.clock_status == 0 and run.faults == [], h.log_text('markers')[-2000:]
+    arrays = [m for _, _, m in read_messages(str(tmp_path / 'bag'), [names.MARKERS])]
+    assert 25 <= len(arrays) <= 31, len(arrays)             # 10 Hz of sim time over 3 s
+    last = arrays[-1].markers
+    assert last[0].action == 3                                # DELETEALL, then the scene
+    counts = {}
+    for m in last[1:]:
+        counts[m.ns] = counts.get(m.ns, 0) + 1
+        assert m.header.frame_id == 'world'
+    n = cfg['n']
+    assert counts['vehicles'] == n and counts['estimates'] == n and counts['trails'] == n
+    assert counts['leader'] == 1 and counts['formation'] == 1
+    # one arrow per edge of the digraph in force, over the flight each of the schedule's
+    edges = {int((np.asarray(g) > 0).sum()) for g in cfg['graphs']}
+    assert counts['graph'] in edges
+    shown = [a for a in arrays if any(m.ns == 'graph' for m in a.markers)]
+    assert len(shown) >= len(arrays) - 3
+    assert {sum(m.ns == 'graph' for m in a.markers) for a in shown} == edges

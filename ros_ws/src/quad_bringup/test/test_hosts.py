@@ -115,3 +115,11 @@ def test_the_html_report_holds_every_figure_inline_and_the_verdict(tmp_path):
     assert all(base64.b64decode(i['src'].split(',', 1)[1]) == png for i in page.imgs)
     text = ' '.join(page.text)
     assert 'FAIL' in text and 'killed by SIGKILL <x>' in text and '0.01; n/a' in text
+
+
+def test_the_terminals_plan_gives_each_agent_its_own_host(graph):
+    from quad_bringup.hosts import TERMINALS
+    plan = load_plan(TERMINALS, graph)
+    assert plan.hosts['ground'] == ['topology', 'leader', 'recorder', 'clock']
+    assert plan.hosts['agent4'] == ['sim4', 'controller4', 'estimator4']
+    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}

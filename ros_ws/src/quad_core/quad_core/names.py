@@ -32,6 +32,10 @@ HARNESS_DONE = '/harness/done'
 #: the supervisor's list of nodes that are gone (std_msgs/String, latched): full node names,
 #: comma-separated (:mod:`quad_core.liveness`)
 GRAPH_GONE = '/graph/gone'
+#: visualization_msgs/MarkerArray of the formation (quad_topology markers_node)
+MARKERS = '/formation/markers'
+#: std_msgs/Float64MultiArray (labelled) of each agent's formation and estimate errors
+FORMATION_ERRORS = '/formation/errors'
 
 #: every node's health once per sim second (diagnostic_msgs/DiagnosticArray, :mod:`quad_core.
 #: diagnostics`)

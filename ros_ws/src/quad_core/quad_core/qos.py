@@ -13,6 +13,9 @@ QoS profiles of every topic in the workspace, defined once.
   transient local hands a subscription that matched late (slow discovery at start) the
   messages it missed. Receivers order by stamp and ignore what is older than what they hold.
 * Diagnostics and status: reliable, keep last 10 (recorders and ``ros2 topic echo`` match it).
+* Markers (``/formation/markers``) and the markers node's own subscriptions to odometry,
+  estimates and leader state: volatile, reliable, keep last 10 (:data:`VIEW_QOS`): a viewer
+  wants the newest scene, not a replay of the last second.
 * Latched configuration (graph schedule, current graph, leader bounds): reliable, transient
   local, keep last 1.
 * Leader state and estimates (JointTrajectory): reliable, transient local, keep last 100. An
@@ -39,3 +42,4 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 ESTIMATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                           reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+VIEW_QOS = STATUS_QOS

@@ -1,0 +1,100 @@
+"""
+The live view: a Foxglove WebSocket client, no ROS in it, sees the flight while it flies.
+
+The flight runs with ``view_port`` (the markers node and the live view node); a client with
+the ``websockets`` package connects with the Foxglove WebSocket subprotocol, waits for the
+advertised channels, subscribes to the markers and one odometry, and must receive their CDR
+bytes with their ROS 2 schemas.
+"""
+
+import json
+import socket
+import struct
+import threading
+import time
+
+import pytest
+from websockets.sync.client import connect
+
+from quad_bringup.graph import formation_graph
+from quad_bringup.harness import Harness
+from quad_bringup.observers import FormationObserver
+
+pytestmark = pytest.mark.integration
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def _client(port, want, out, deadline_s=90.0):
+    end = time.monotonic() + deadline_s
+    while time.monotonic() < end:
+        try:
+            ws = connect('ws://127.0.0.1:%d' % port, subprotocols=['foxglove.websocket.v1'],
+                         open_timeout=2)
+            break
+        except OSError:
+            time.sleep(0.2)
+    else:
+        out['error'] = 'never connected'
+        return
+    channels, subscribed = {}, {}
+    with ws:
+        while time.monotonic() < end:
+            try:
+                frame = ws.recv(timeout=1.0)
+            except TimeoutError:
+                continue
+            if isinstance(frame, str):
+                msg = json.loads(frame)
+                out.setdefault('ops', set()).add(msg.get('op'))
+                if msg.get('op') == 'advertise':
+                    channels.update({c['topic']: c for c in msg['channels']})
+                    new = [t for t in want if t in channels and t not in subscribed]
+                    for k, t in enumerate(new):
+                        subscribed[t] = len(subscribed) + 1
+                    if new:
+                        ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+                            {'id': subscribed[t], 'channelId': channels[t]['id']}
+                            for t in new]}))
+            elif frame[0] == 1:             # message data: op, subscription id, log time
+                sub, log_ns = struct.unpack_from('<IQ', frame, 1)
+                topic = [t for t, i in subscribed.items() if i == sub][0]
+                out.setdefault('got', {}).setdefault(topic, []).append((log_ns, frame[13:]))
+                if all(len(out['got'].get(t, ())) >= 5 for t in want):
+                    break
+    out['channels'] = channels
+
+
+def test_a_websocket_client_sees_markers_and_odometry_live(domain_id, tmp_path):
+    port = _free_port()
+    graph = formation_graph(None, 8.0, 1.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent',
+                            view_port=port)
+    cfg = graph.config['cfg']
+    want = ['/formation/markers', '/quad1/odom']
+    out = {}
+    client = threading.Thread(target=_client, args=(port, want, out), daemon=True)
+    with Harness(graph, str(tmp_path), domain_id,
+                 FormationObserver(cfg['n'], cfg['offsets']), progress=False) as h:
+        client.start()
+        run = h.run(timeout_s=120.0)
+        client.join(timeout=30.0)
+        log = h.log_text('live_view')
+    assert run.clock_status == 0 and 'error' not in out, (out.get('error'), log[-2000:])
+    ch = out['channels']
+    assert {'serverInfo', 'advertise'} <= out['ops']
+    assert ch['/formation/markers']['schemaName'] == 'visualization_msgs/msg/MarkerArray'
+    assert ch['/quad1/odom']['schemaName'] == 'nav_msgs/msg/Odometry'
+    assert ch['/quad1/odom']['encoding'] == 'cdr'
+    assert ch['/quad1/odom']['schemaEncoding'] == 'ros2msg'
+    assert 'geometry_msgs/PoseWithCovariance pose' in ch['/quad1/odom']['schema']
+    assert '/formation/errors' in ch and '/quad5/estimate' in ch
+    for t in want:
+        frames = out['got'][t]
+        assert len(frames) >= 5
+        assert all(data[:2] == b'\x00\x01' for _, data in frames)   # CDR, little endian
+        stamps = [ns for ns, _ in frames]
+        assert stamps == sorted(stamps) and stamps[-1] <= 8_000_000_000   # sim time
