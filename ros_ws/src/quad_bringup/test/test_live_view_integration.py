@@ -21,6 +21,8 @@ from quad_bringup.harness import Harness
 from quad_bringup.observers import FormationObserver
 
 pytestmark = pytest.mark.integration
+#: the Foxglove WebSocket subprotocol of foxglove-sdk 0.30 (it refuses foxglove.websocket.v1)
+SUBPROTOCOL = 'foxglove.sdk.v1'
 
 
 def _free_port():
@@ -33,39 +35,41 @@ def _client(port, want, out, deadline_s=90.0):
     end = time.monotonic() + deadline_s
     while time.monotonic() < end:
         try:
-            ws = connect('ws://127.0.0.1:%d' % port, subprotocols=['foxglove.websocket.v1'],
-                         open_timeout=2)
-            break
-        except OSError:
+            with connect('ws://127.0.0.1:%d' % port, subprotocols=[SUBPROTOCOL],
+                         open_timeout=2) as ws:
+                out.pop('error', None)
+                _session(ws, want, out, end)
+            return
+        except OSError as exc:          # not listening yet
+            out['error'] = 'never connected: %s' % exc
             time.sleep(0.2)
-    else:
-        out['error'] = 'never connected'
-        return
+
+
+def _session(ws, want, out, end):
     channels, subscribed = {}, {}
-    with ws:
-        while time.monotonic() < end:
-            try:
-                frame = ws.recv(timeout=1.0)
-            except TimeoutError:
-                continue
-            if isinstance(frame, str):
-                msg = json.loads(frame)
-                out.setdefault('ops', set()).add(msg.get('op'))
-                if msg.get('op') == 'advertise':
-                    channels.update({c['topic']: c for c in msg['channels']})
-                    new = [t for t in want if t in channels and t not in subscribed]
-                    for k, t in enumerate(new):
-                        subscribed[t] = len(subscribed) + 1
-                    if new:
-                        ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
-                            {'id': subscribed[t], 'channelId': channels[t]['id']}
-                            for t in new]}))
-            elif frame[0] == 1:             # message data: op, subscription id, log time
-                sub, log_ns = struct.unpack_from('<IQ', frame, 1)
-                topic = [t for t, i in subscribed.items() if i == sub][0]
-                out.setdefault('got', {}).setdefault(topic, []).append((log_ns, frame[13:]))
-                if all(len(out['got'].get(t, ())) >= 5 for t in want):
-                    break
+    while time.monotonic() < end:
+        try:
+            frame = ws.recv(timeout=1.0)
+        except TimeoutError:
+            continue
+        if isinstance(frame, str):
+            msg = json.loads(frame)
+            out.setdefault('ops', set()).add(msg.get('op'))
+            if msg.get('op') == 'advertise':
+                channels.update({c['topic']: c for c in msg['channels']})
+                new = [t for t in want if t in channels and t not in subscribed]
+                for t in new:
+                    subscribed[t] = len(subscribed) + 1
+                if new:
+                    ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+                        {'id': subscribed[t], 'channelId': channels[t]['id']}
+                        for t in new]}))
+        elif frame[0] == 1:             # message data: op, subscription id, log time
+            sub, log_ns = struct.unpack_from('<IQ', frame, 1)
+            topic = [t for t, i in subscribed.items() if i == sub][0]
+            out.setdefault('got', {}).setdefault(topic, []).append((log_ns, frame[13:]))
+            if all(len(out['got'].get(t, ())) >= 5 for t in want):
+                break
     out['channels'] = channels
 
 
