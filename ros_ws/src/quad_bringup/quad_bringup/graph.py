@@ -248,8 +248,9 @@ def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=()
                     params=params, use_sim_time=False)
 
 
-def _recorder(topics, bag_dir, ack_topics, snapshot_topics=()):
-    params = {'topics': list(topics), 'output_dir': bag_dir, 'ack_topics': list(ack_topics)}
+def _recorder(topics, bag_dir, ack_topics, snapshot_topics=(), tf=False):
+    params = {'topics': list(topics), 'output_dir': bag_dir, 'ack_topics': list(ack_topics),
+              'tf_from_odometry': bool(tf)}
     if snapshot_topics:
         params['snapshot_topics'] = list(snapshot_topics)
     return NodeSpec('recorder', 'quad_recorder', 'recorder', role='recorder', params=params)
@@ -449,7 +450,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     topics = formation_topics(n) + ([names.MARKERS, names.FORMATION_ERRORS] if markers
                                     else []) if bag_dir else []
     if bag_dir:
-        nodes.append(_recorder(topics, bag_dir, odoms, formation_snapshot_topics(n)))
+        nodes.append(_recorder(topics, bag_dir, odoms, formation_snapshot_topics(n), tf=True))
         wait.append(names.RECORDER_READY)
     if observed:
         wait.append(names.HARNESS_READY)

@@ -286,3 +286,20 @@ def test_markers_show_the_formation_at_10_hz_and_switch_with_the_graph(domain_id
     shown = [a for a in arrays if any(m.ns == 'graph' for m in a.markers)]
     assert len(shown) >= len(arrays) - 3
     assert {sum(m.ns == 'graph' for m in a.markers) for a in shown} == edges
+    # /tf in the bag: world -> quadN/base_link at every odometry sample, world -> leader
+    tf, odom = {}, {}
+    for topic, _, m in read_messages(str(tmp_path / 'bag'), [names.TF, '/quad1/odom']):
+        if topic == names.TF:
+            (t,) = m.transforms
+            st = t.header.stamp.sec * 10 ** 9 + t.header.stamp.nanosec
+            tf.setdefault(t.child_frame_id, {})[st] = t
+        else:
+            odom[m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec] = m
+    assert set(tf) == {'quad%d/base_link' % i for i in range(1, n + 1)} | {'leader'}
+    assert set(tf['quad1/base_link']) == set(odom)
+    for st, m in odom.items():
+        t = tf['quad1/base_link'][st]
+        assert t.header.frame_id == 'world'
+        assert (t.transform.translation.x, t.transform.translation.z) == (
+            m.pose.pose.position.x, m.pose.pose.position.z)
+        assert t.transform.rotation.w == m.pose.pose.orientation.w

@@ -9,6 +9,8 @@ import json
 
 #: the single simulated-time source
 CLOCK = '/clock'
+#: tf2_msgs/TFMessage, written into the bag by the recorder (``tf_from_odometry``)
+TF = '/tf'
 #: the virtual leader's state (trajectory_msgs/JointTrajectory)
 LEADER_STATE = '/leader/state'
 #: the leader's declared bounds (std_msgs/Float64MultiArray, labelled, latched)

@@ -48,6 +48,7 @@ from quad_core.node_utils import declare_table, make_executor, run_node
 from quad_core.qos import LATCHED_QOS, STATE_QOS, STATUS_QOS
 
 from .bag import SplitBagWriter, qos_dict
+from .tf import TF_TYPE, TfMaker
 
 RECORDER_PARAMS = (
     Param('topics', [''], 'topics to record'),
@@ -57,6 +58,8 @@ RECORDER_PARAMS = (
     Param('snapshot_topics', [''], 'header-stamped topics republished under '
           '/recorder/snapshot at each multiple of snapshot_period_s'),
     Param('snapshot_period_s', 1.0, 'sim seconds between snapshots', lo=0.001),
+    Param('tf_from_odometry', False, 'also write /tf into the bag: world -> child_frame_id of '
+          'every recorded Odometry, world -> leader from /leader/state'),
 )
 
 
@@ -95,6 +98,11 @@ class RecorderNode(Node):
         self.snapshot_pubs = {}
         self.snapshot_topics = snap
         self.bag = SplitBagWriter(out)
+        self.tf = None
+        self.tf_written = 0
+        if p['tf_from_odometry']:
+            self.tf = TfMaker(self.bag.typestore)
+            self.bag.add_topic(names.TF, TF_TYPE, [qos_dict(STATUS_QOS)])
         self.subs = {}
         self.received = {}
         self.ready = None
@@ -108,7 +116,7 @@ class RecorderNode(Node):
     def _health(self):
         counters = {'messages_received': sum(self.received.values()),
                     'topics_subscribed': len(self.subs), 'topics_wanted': len(self.wanted),
-                    'splits_written': self.bag.index}
+                    'splits_written': self.bag.index, 'tf_written': self.tf_written}
         cond = []
         missing = [t for t in self.wanted if t not in self.subs]
         if missing:
@@ -186,9 +194,21 @@ class RecorderNode(Node):
         write = self.bag.write
         now = self.get_clock().now
 
+        make_tf = None
+        if self.tf is not None and topic == names.LEADER_STATE:
+            make_tf = self.tf.leader
+        elif self.tf is not None and self.bag.topics[topic][0] == 'nav_msgs/msg/Odometry':
+            make_tf = self.tf.odometry
+
         def cb(data):
             received[topic] += 1
-            write(topic, now().nanoseconds, data)
+            t_bag = now().nanoseconds
+            write(topic, t_bag, data)
+            if make_tf is not None:
+                tf = make_tf(data)
+                if tf is not None:
+                    write(names.TF, t_bag, tf)
+                    self.tf_written += 1
             if ack or snap:
                 t = header_stamp_ns(data)
                 if snap and t % self.snapshot_ns == 0:
