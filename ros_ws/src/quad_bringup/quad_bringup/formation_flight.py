@@ -166,11 +166,7 @@ def main(argv=None):
         if a.plan is not None and a.host is not None:
             _exec_with_discovery(a)
         if a.print_graph:
-            g = formation_graph(a.config, a.duration, a.rtf,
-                                bag_dir=os.path.join(a.run_dir or 'runs/formation', 'bag'),
-                                layout=a.layout, lockstep=not a.no_lockstep,
-                                markers=a.markers, view_port=a.port if a.view else None,
-                                extra_estimator_params=plan_estimator_params(a.plan))
+            g = _graph_of(a, os.path.join(a.run_dir or 'runs/formation', 'bag'))
             print('\n'.join(g.command_lines()))
             return 0
         print('formation flight: %.0f s of sim time, real-time factor target %s'
@@ -242,6 +238,14 @@ def plan_estimator_params(plan_path):
     return None
 
 
+def _graph_of(a, bag_dir):
+    """Return the graph description the command-line options ``a`` ask for."""
+    return formation_graph(a.config, a.duration, a.rtf, bag_dir=bag_dir, layout=a.layout,
+                           lockstep=not a.no_lockstep, markers=a.markers,
+                           view_port=a.port if a.view else None,
+                           extra_estimator_params=plan_estimator_params(a.plan))
+
+
 def _exec_with_discovery(a):
     """
     Start this tool again with the plan's discovery set-up, unless it has it already.
@@ -250,11 +254,7 @@ def _exec_with_discovery(a):
     started with, not from a change made later: the harness's own participant must be a
     super client of the discovery server like every node.
     """
-    g = formation_graph(a.config, a.duration, a.rtf, bag_dir='bag', layout=a.layout,
-                        lockstep=not a.no_lockstep, markers=a.markers,
-                        view_port=a.port if a.view else None,
-                        extra_estimator_params=plan_estimator_params(a.plan))
-    plan = load_plan(a.plan, g)
+    plan = load_plan(a.plan, _graph_of(a, 'bag'))
     xml = plan.participant_xml()
     if os.environ.get('QUAD_PLAN_DISCOVERY') == a.plan:
         return
