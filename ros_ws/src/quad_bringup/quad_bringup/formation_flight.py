@@ -254,14 +254,13 @@ def _exec_with_discovery(a):
     started with, not from a change made later: the harness's own participant must be a
     super client of the discovery server like every node.
     """
-    plan = load_plan(a.plan, _graph_of(a, 'bag'))
-    xml = plan.participant_xml()
     if os.environ.get('QUAD_PLAN_DISCOVERY') == a.plan:
         return
+    plan = load_plan(a.plan, _graph_of(a, 'bag'))
     env = isolated_env(a.domain_id if isinstance(a.domain_id, int) else 0,
                        profile_dir=os.path.join(tempfile.gettempdir(), 'quad-plan-%s-%d'
                                                 % (a.host, os.getpid())),
-                       participant_xml=xml)
+                       participant_xml=plan.participant_xml())
     env.update(plan.ros_env(), QUAD_PLAN_DISCOVERY=a.plan)
     sys.stdout.flush()
     os.execve(sys.executable, [sys.executable] + sys.argv, env)

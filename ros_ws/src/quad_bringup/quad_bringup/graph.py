@@ -439,16 +439,15 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                                        'publish_ahead_n': 0 if lockstep else 1},
                                       **cfg['bounds'])))
     markers = markers or view_port is not None
+    shown = formation_topics(n) + ([names.MARKERS, names.FORMATION_ERRORS] if markers else [])
     if markers:
         nodes.append(NodeSpec('markers', 'quad_topology', 'markers_node', role='other',
                               params={'config_file': cfg_path}))
     if view_port is not None:
-        nodes.append(NodeSpec('live_view', 'quad_bringup', 'live_view', role='other', params={
-            'port': int(view_port), 'topics': formation_topics(n) + [
-                names.MARKERS, names.FORMATION_ERRORS]}))
+        nodes.append(NodeSpec('live_view', 'quad_bringup', 'live_view', role='other',
+                              params={'port': int(view_port), 'topics': shown}))
     odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
-    topics = formation_topics(n) + ([names.MARKERS, names.FORMATION_ERRORS] if markers
-                                    else []) if bag_dir else []
+    topics = shown if bag_dir else []
     if bag_dir:
         nodes.append(_recorder(topics, bag_dir, odoms, formation_snapshot_topics(n), tf=True))
         wait.append(names.RECORDER_READY)

@@ -62,6 +62,7 @@ from std_msgs.msg import Empty, String
 from quad_core import names
 from quad_core.config import ConfigError
 from quad_core.liveness import encode_gone, full_name
+from quad_core.msgs import stamp_to_ns
 from quad_core.node_utils import make_executor
 from quad_core.qos import CLOCK_QOS, LATCHED_QOS
 
@@ -508,8 +509,7 @@ class Harness:
         self._done = True
 
     def _on_clock(self, msg):
-        self._clock_seen = True
-        self._clock_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        self._clock_ns = stamp_to_ns(msg.clock)
 
     def run_host(self, on_spin=None):
         """
@@ -527,7 +527,6 @@ class Harness:
             when the clock never appeared).
         :raises StartTimeout: when the clock never appeared.
         """
-        self._clock_seen, self._clock_ns = False, None
         start = self._run_start = time.monotonic()
         lost_since = None
         interrupted = False
@@ -675,11 +674,15 @@ class Harness:
             self.fault(n, describe_exit(self.procs[n].poll()))
             self.gone.update(self.graph.node(n).ros_names())
             self.observer.node_gone(self.graph.node(n))
-        if self._gone_pub is not None:
-            self._gone_pub.publish(String(data=encode_gone(self.gone)))
+        self._announce_gone()
         for n in dead:
             if self.respawn and self.graph.node(n).role not in ('clock', 'recorder'):
                 self._respawn(n)
+
+    def _announce_gone(self):
+        """Publish the nodes that are gone now on ``/graph/gone`` (the clock's host only)."""
+        if self._gone_pub is not None:
+            self._gone_pub.publish(String(data=encode_gone(self.gone)))
 
     def _endpoints(self, name):
         """Return the publisher endpoint ids of the nodes of process ``name``."""
@@ -713,7 +716,7 @@ class Harness:
             if self._endpoints(name) - before:
                 del self.respawning[name]
                 self.gone.difference_update(self.graph.node(name).ros_names())
-                self._gone_pub.publish(String(data=encode_gone(self.gone)))
+                self._announce_gone()
                 self.observer.node_back(self.graph.node(name))
                 self.fault(name, 'back (its nodes publish again)')
 
@@ -748,8 +751,8 @@ class Harness:
                 self.gone.difference_update(spec.ros_names())
                 self.observer.node_back(spec)
                 changed = True
-        if changed and self._gone_pub is not None:
-            self._gone_pub.publish(String(data=encode_gone(self.gone)))
+        if changed:
+            self._announce_gone()
 
     def _check_stopped(self, stopped_groups):
         for name, p in self.procs.items():

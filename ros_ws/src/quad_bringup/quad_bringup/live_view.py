@@ -24,6 +24,7 @@ from rosbags.typesys import Stores, get_typestore
 from quad_core.config import Param
 from quad_core.node_utils import declare_table, run_node
 from quad_core.qos import VIEW_QOS
+from quad_recorder.recorder_node import message_class
 
 LIVE_VIEW_PARAMS = (
     Param('topics', [''], 'topics to serve (each once a publisher shows its type)'),
@@ -66,15 +67,8 @@ class LiveViewNode(Node):
                 name=type_name, encoding='ros2msg', data=msgdef.encode()))
             self.channels[topic] = chan
             self.forwarded[topic] = 0
-            msg_type = self._import(type_name)
-            self.create_subscription(msg_type, topic, self._forward(topic, chan), VIEW_QOS,
-                                     raw=True)
-
-    @staticmethod
-    def _import(type_name):
-        pkg, _, name = type_name.split('/')
-        module = __import__('%s.msg' % pkg, fromlist=[name])
-        return getattr(module, name)
+            self.create_subscription(message_class(type_name), topic,
+                                     self._forward(topic, chan), VIEW_QOS, raw=True)
 
     def _forward(self, topic, chan):
         clock = self.get_clock()

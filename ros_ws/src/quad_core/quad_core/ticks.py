@@ -36,10 +36,8 @@ class TickFilter:
         #: whether the last tick refused was rejected (True) or only a repeat (False)
         self.was_rejected = False
         self.leap_ns = None         # a rejected tick beyond the range: a leap if continued
-        #: leaps of this clock taken (a node that fell behind), and the last one's size (ns:
-        #: its first tick beyond the range minus the newest tick before it)
+        #: leaps of this clock taken (a node that fell behind)
         self.leaps = 0
-        self.leapt_ns = 0
 
     def take(self, t_ns):
         """
@@ -62,7 +60,6 @@ class TickFilter:
                     self.leap_ns < t_ns <= self.leap_ns + self.max_jump_ns:
                 ok = True
                 self.leaps += 1
-                self.leapt_ns = self.leap_ns - self.last_ns
             if not ok:
                 self.rejected += 1
                 self.was_rejected = True

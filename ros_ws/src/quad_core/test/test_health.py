@@ -62,7 +62,7 @@ def test_a_leap_of_the_own_clock_is_taken_once_the_next_tick_continues_it():
     # this node was stopped for 3 s: the ticks it gets next all lie beyond the range
     assert not f.take(830 * s)                 # rejected at first ...
     assert f.take(831 * s) and f.take(832 * s)  # ... taken once the next one continues it
-    assert f.leaps == 1 and f.last_ns == 832 * s and f.leapt_ns == 301 * s
+    assert f.leaps == 1 and f.last_ns == 832 * s
 
 
 def test_far_ahead_and_behind_are_measured_from_the_clock_and_a_pending_leap():

@@ -84,7 +84,6 @@ class EstimatorNode(Node):
         self.rejected_schedules = 0
         self.subs = {}
         self.samples = {}
-        self.newest = {}            # neighbour -> stamp of its newest sample (ns)
         self.target_ns = None
         self.t_ns = None
         self.wait_started = None
@@ -150,7 +149,6 @@ class EstimatorNode(Node):
         for j in [j for j in self.subs if j not in wanted]:
             self.destroy_subscription(self.subs.pop(j))
             self.samples.pop(j, None)
-            self.newest.pop(j, None)
         for j in wanted:
             if j not in self.subs:
                 self.samples[j] = {}
@@ -174,7 +172,6 @@ class EstimatorNode(Node):
                 return
             if j in self.samples:
                 self.samples[j][parsed[0]] = parsed[1]
-                self.newest[j] = max(self.newest.get(j, parsed[0]), parsed[0])
                 if j in self.silent:
                     self.silent.discard(j)
                     self.get_logger().info('neighbour %d delivers again (t=%.3f s)'
@@ -237,7 +234,7 @@ class EstimatorNode(Node):
             # gone (no publisher left, :mod:`quad_core.liveness`) nor past this period (a
             # newer sample came first: samples come in order, this one never will)
             missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]
-                       and self.newest.get(j, -1) < self.t_ns
+                       and max(self.samples[j], default=-1) < self.t_ns
                        and j not in self.silent and not self.live.dead(self._topic(j))]
             if self.lockstep and self.ticks.behind(self.t_ns):
                 # this node was stopped (SIGSTOP) while the others went on: its neighbours'

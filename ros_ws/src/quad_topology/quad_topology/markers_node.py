@@ -26,7 +26,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from quad_core import names
 from quad_core.config import Param
-from quad_core.msgs import fill_labelled, odometry_to_state, reference_from_msg, stamp_to_ns
+from quad_core.msgs import (fill_labelled, ns_to_stamp, odometry_to_state, reference_from_msg,
+                            stamp_to_ns)
 from quad_core.node_utils import declare_table, run_node, take_tick
 from quad_core.qos import CLOCK_QOS, LATCHED_QOS, VIEW_QOS
 from quad_core.rotations import quat_to_rot
@@ -133,7 +134,7 @@ class MarkersNode(Node):
         for s in self.scene.shapes():
             m = Marker()
             m.header.frame_id = self.frame
-            m.header.stamp.sec, m.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
+            ns_to_stamp(t_ns, m.header.stamp)
             m.ns, m.id, m.type, m.action = s.ns, s.id, KINDS[s.kind], Marker.ADD
             m.pose.orientation.w = 1.0
             m.scale.x, m.scale.y, m.scale.z = (float(v) for v in s.scale)
