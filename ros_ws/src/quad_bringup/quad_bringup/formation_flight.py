@@ -15,6 +15,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import sys
 import tempfile
 import time
@@ -37,7 +38,7 @@ from .scenario import share_file
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True, layout='per-node', lockstep=True,
                          on_spin=None, respawn=False, plan_path=None, host=None,
-                         markers=False, view_port=None):
+                         markers=False, view_port=None, bag_limits=None):
     """
     Fly the formation as a node graph, then report.
 
@@ -56,6 +57,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param plan_path: a host plan (:mod:`quad_bringup.hosts`): start only ``host``'s nodes.
     :param markers: run the markers node (``/formation/markers``, recorded).
     :param view_port: serve the live view (Foxglove WebSocket) on this port, or None.
+    :param bag_limits: ``max_bag_duration_s`` / ``max_bag_size_mb`` of the bag's MCAP files
+        (default: one file).
     :param host: this host's name in the plan; on the host without the clock this only runs
         its nodes until the flight ends (:func:`run_host_share`), and returns (None, True).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
@@ -74,7 +77,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         raise ConfigError('--no-lockstep needs a wall-time pace: --rtf > 0 (got %r)' % rtf)
     graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
                             layout=layout, lockstep=lockstep, markers=markers,
-                            view_port=view_port,
+                            view_port=view_port, bag_limits=bag_limits,
                             extra_estimator_params=plan_estimator_params(plan_path))
     cfg = graph.config['cfg']
     plan = load_plan(plan_path, graph) if plan_path is not None else None
@@ -155,8 +158,20 @@ def main(argv=None):
                     help='host plan YAML: start only the nodes of --host (README, "Several '
                     'machines"); give every host the same other options')
     ap.add_argument('--host', default=None, help='this host\'s name in --plan')
+    ap.add_argument('--max-bag-duration', type=float, default=0.0, metavar='S',
+                    help='a new MCAP file of the bag after S seconds of sim time (as ros2 bag '
+                    'record; default 0: one file)')
+    ap.add_argument('--max-bag-size', type=float, default=0.0, metavar='MB',
+                    help='a new MCAP file of the bag past MB megabytes (default 0: one file)')
     add_run_arguments(ap, 20.0, 1.0)
     a = ap.parse_args(argv)
+    # Ctrl-C (SIGINT) ends the run also when the shell that started it ignores SIGINT (a
+    # background job: Python would keep the ignore and the flight would run on)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    if a.max_bag_duration < 0 or a.max_bag_size < 0:
+        print('error: --max-bag-duration and --max-bag-size must be >= 0 (0: no limit)',
+              file=sys.stderr)
+        return 2
     if a.layout is None:
         # free-running, the agent's three nodes share a process as on one vehicle's computer:
         # one process per node missed the command of the period in over half of the periods
@@ -180,7 +195,8 @@ def main(argv=None):
                                                lockstep=not a.no_lockstep,
                                                respawn=a.respawn, plan_path=a.plan,
                                                host=a.host, markers=a.markers,
-                                               view_port=a.port if a.view else None)
+                                               view_port=a.port if a.view else None,
+                                               bag_limits=_bag_limits(a))
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
@@ -242,8 +258,13 @@ def _graph_of(a, bag_dir):
     """Return the graph description the command-line options ``a`` ask for."""
     return formation_graph(a.config, a.duration, a.rtf, bag_dir=bag_dir, layout=a.layout,
                            lockstep=not a.no_lockstep, markers=a.markers,
-                           view_port=a.port if a.view else None,
+                           view_port=a.port if a.view else None, bag_limits=_bag_limits(a),
                            extra_estimator_params=plan_estimator_params(a.plan))
+
+
+def _bag_limits(a):
+    """Return the recorder's file limits from the command-line options ``a``."""
+    return {'max_bag_duration_s': a.max_bag_duration, 'max_bag_size_mb': a.max_bag_size}
 
 
 def _exec_with_discovery(a):

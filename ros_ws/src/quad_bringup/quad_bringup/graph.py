@@ -248,9 +248,10 @@ def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=()
                     params=params, use_sim_time=False)
 
 
-def _recorder(topics, bag_dir, ack_topics, snapshot_topics=(), tf=False):
+def _recorder(topics, bag_dir, ack_topics, snapshot_topics=(), tf=False, bag_limits=None):
     params = {'topics': list(topics), 'output_dir': bag_dir, 'ack_topics': list(ack_topics),
               'tf_from_odometry': bool(tf)}
+    params.update({k: float(v) for k, v in (bag_limits or {}).items()})
     if snapshot_topics:
         params['snapshot_topics'] = list(snapshot_topics)
     return NodeSpec('recorder', 'quad_recorder', 'recorder', role='recorder', params=params)
@@ -367,7 +368,8 @@ def estimator_params(cfg, i, lockstep=True):
 
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
                     observed=True, extra_estimator_params=None, layout='per-node',
-                    window_n=LOCKSTEP_WINDOW_N, markers=False, view_port=None):
+                    window_n=LOCKSTEP_WINDOW_N, markers=False, view_port=None,
+                    bag_limits=None):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -384,6 +386,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         recorder keeps its arrays.
     :param view_port: add the live view (:mod:`quad_bringup.live_view`, a Foxglove WebSocket
         server on this port serving every recorded topic; implies ``markers``), or None.
+    :param bag_limits: the recorder's file limits, ``max_bag_duration_s`` and
+        ``max_bag_size_mb`` (default: one MCAP file).
     :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
     :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
@@ -449,7 +453,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
     topics = shown if bag_dir else []
     if bag_dir:
-        nodes.append(_recorder(topics, bag_dir, odoms, formation_snapshot_topics(n), tf=True))
+        nodes.append(_recorder(topics, bag_dir, odoms, formation_snapshot_topics(n), tf=True,
+                               bag_limits=bag_limits))
         wait.append(names.RECORDER_READY)
     if observed:
         wait.append(names.HARNESS_READY)

@@ -56,6 +56,7 @@ import time
 from dataclasses import dataclass
 
 import rclpy
+from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Empty, String
 
@@ -88,9 +89,15 @@ def format_rtf(rtf):
 #: behaviour": every node stopped within 2 s of a Ctrl-C)
 INTERRUPTED_STOP_WAITS_S = (1.3, 0.3, 0.3)
 
-#: a host without the clock ends its share this long after the clock left (wall s), should
-#: the clock's host never say that it ended
+#: a host without the clock ends its share this long after the clock or the clock host's
+#: harness left (wall s), should the clock's host never say that it ended
 HOST_CLOCK_GONE_S = 10.0
+
+#: how long the clock's host waits for the other hosts to acknowledge the end (wall s)
+HOST_DONE_ACK_S = 2.0
+
+#: how often a host without the clock looks for the clock host's harness node (wall s)
+HOST_LOOK_PERIOD_S = 0.5
 
 #: how long a flight listens for another graph in its domain before it starts anything (wall
 #: s; 0.5 s missed a graph's /clock publisher once on a loaded 2-core machine)
@@ -365,7 +372,7 @@ class Harness:
         self.gone = set()
         self.stopped = set()
         self._seen_exit = set()
-        self._gone_pub = None
+        self._gone_pub = self._done_pub = None
         self._run_start = None
         self.interrupted = False
         self.context = None
@@ -458,6 +465,9 @@ class Harness:
             return True
         subs = self.observer.attach(self.node)
         self._gone_pub = self.node.create_publisher(String, names.GRAPH_GONE, LATCHED_QOS)
+        if self.plan is not None:
+            # made now, so that every host has matched it long before the end is announced
+            self._done_pub = self.node.create_publisher(Empty, names.HARNESS_DONE, LATCHED_QOS)
         self._start_local()
         end = time.monotonic() + self.ready_timeout_s
         while time.monotonic() < end and not (all(s.get_publisher_count() > 0 for s in subs)
@@ -517,10 +527,12 @@ class Harness:
 
         The flight has ended when the clock host's harness says so on
         :data:`quad_core.names.HARNESS_DONE` (after the last samples arrived), or when the
-        clock, once seen, has had no publisher for :data:`HOST_CLOCK_GONE_S` (the clock's host
-        died; a partition shorter than that is ridden out). A process of
-        this host that dies is recorded (the clock's host sees its nodes leave the graph).
-        Gives up after the plan's ``start_timeout_s`` without a clock.
+        clock or the clock host's harness node, once seen, has been gone for
+        :data:`HOST_CLOCK_GONE_S` (the clock's host died or ended without a word reaching this
+        host; a partition shorter than that is ridden out; a stray ``/clock`` publisher of
+        something else does not keep this host running). A process of this host that dies is
+        recorded (the clock's host sees its nodes leave the graph). Gives up after the plan's
+        ``start_timeout_s`` without both.
 
         :param on_spin: optional callable ``on_spin(harness)`` after every spin.
         :returns: :class:`RunResult` (``clock_status`` 0 when the flight ended normally, 1
@@ -530,6 +542,7 @@ class Harness:
         start = self._run_start = time.monotonic()
         lost_since = None
         interrupted = False
+        harness, next_look = False, start
         try:
             while not self._done:
                 self.spin_once(0.05)
@@ -537,15 +550,22 @@ class Harness:
                     on_spin(self)
                 self.check()
                 now = time.monotonic()
-                if self.node.count_publishers(names.CLOCK) > 0:
+                if now >= next_look:
+                    next_look = now + HOST_LOOK_PERIOD_S
+                    harness = ('harness', '/') in self.node.get_node_names_and_namespaces()
+                if harness and self.node.count_publishers(names.CLOCK) > 0:
                     self._clock_seen, lost_since = True, None
                 elif self._clock_seen:
                     lost_since = lost_since or now
                     if now - lost_since > HOST_CLOCK_GONE_S:
+                        print('host %s: the clock or the harness of host %s has been gone '
+                              'for %.0f s: ending' % (self.host, self.plan.report_host,
+                                                      HOST_CLOCK_GONE_S), flush=True)
                         break
                 elif now - start > self.ready_timeout_s:
-                    raise StartTimeout('after %.0f s, the clock (host %s) never appeared'
-                                       % (self.ready_timeout_s, self.plan.report_host))
+                    raise StartTimeout('after %.0f s, the clock and the harness of host %s '
+                                       'never appeared' % (self.ready_timeout_s,
+                                                           self.plan.report_host))
                 if self.local and all(p.poll() is not None for p in self.procs.values()):
                     break
         except KeyboardInterrupt:
@@ -565,11 +585,12 @@ class Harness:
         :returns: dict name -> exit status.
         """
         status = {}
-        if self.plan is not None and self.has_clock and self.node is not None:
+        if self._done_pub is not None and self.node is not None:
             # the other hosts stop their nodes (reliable, latched: a host cut off now gets it
             # when it joins again, or ends by itself once the clock has gone)
-            self.node.create_publisher(Empty, names.HARNESS_DONE, LATCHED_QOS).publish(Empty())
-            self.spin_until(lambda: False, 0.3)
+            self._done_pub.publish(Empty())
+            self._done_pub.wait_for_all_acked(Duration(seconds=HOST_DONE_ACK_S))
+            self._done_pub = None
         groups = self.graph.stop_groups()
         waits = timeout_s
         if self.interrupted:

@@ -12,6 +12,7 @@ Integration: the formation graph as real processes, in its own ROS domain.
 """
 
 import json
+import os
 import signal
 import subprocess
 import time
@@ -32,6 +33,7 @@ from quad_core import names
 from quad_core.msgs import reference_from_msg
 from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
 from quad_offline.lockstep import run_estimators, run_formation
+from quad_recorder.bag import repair_bag
 
 pytestmark = pytest.mark.integration
 
@@ -53,7 +55,10 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
         run = h.run(timeout_s=240.0, on_spin=kill_recorder)
         assert run.clock_status == 0, h.log_text('clock')[-2000:]
     assert killed_at
-    # the bag still reads; it lost at most the last second before the kill
+    # one MCAP file, cut by the kill (no summary); the readers make it whole; it lost at most
+    # the last second before the kill
+    assert sorted(os.listdir(tmp_path / 'bag')) == ['bag_0.mcap', 'metadata.yaml']
+    assert repair_bag(str(tmp_path / 'bag')) == ['bag_0.mcap']
     log = read_bag(str(tmp_path / 'bag'), cfg['n'])
     before = [t for w, t in history if w <= killed_at[0] - 1.0]
     assert log['t'][-1] >= (max(before) if before else 0) * 1e-9
@@ -125,9 +130,14 @@ def test_free_running_flight_paces_by_wall_time_and_waits_for_nobody(domain_id, 
     t0 = time.monotonic()
     r = subprocess.run([executable_path('quad_bringup', 'formation_flight'), '--no-lockstep',
                         '--duration', '6', '--run-dir', str(run_dir), '--domain-id',
-                        str(domain_id)], env=isolated_env(domain_id), capture_output=True,
-                       text=True, timeout=150)
+                        str(domain_id), '--max-bag-duration', '2'], env=isolated_env(domain_id),
+                       capture_output=True, text=True, timeout=150)
     assert r.returncode in (0, 1), r.stdout[-3000:] + r.stderr[-3000:]
+    # a new MCAP file every 2 s of bag time, each closed whole
+    meta = yaml.safe_load((run_dir / 'bag' / 'metadata.yaml').read_text())
+    files = meta['rosbag2_bagfile_information']['relative_file_paths']
+    assert files[:3] == ['bag_0.mcap', 'bag_1.mcap', 'bag_2.mcap'] and len(files) <= 4, files
+    assert repair_bag(str(run_dir / 'bag')) == []
     m = json.loads((run_dir / 'metrics.json').read_text())
     assert m['graph']['lockstep'] is False and m['graph']['layout'] == 'per-agent'
     assert 0.9 < m['graph']['real_time_factor'] < 1.05 and time.monotonic() - t0 < 120

@@ -18,6 +18,10 @@ from quad_bringup.procs import executable_path, isolated_env
 
 pytestmark = pytest.mark.integration
 
+#: longest wait for an agent terminal once the ground's has ended (wall s): it ends on the
+#: ground's word, or 10 s after the ground's clock and harness left
+HOST_END_S = 30
+
 
 def test_ground_and_five_agent_terminals_fly_the_offline_run(domain_id, tmp_path):
     exe = executable_path('quad_bringup', 'formation_flight')
@@ -32,7 +36,20 @@ def test_ground_and_five_agent_terminals_fly_the_offline_run(domain_id, tmp_path
                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                 start_new_session=True)
             time.sleep(0.5)
-        outs = {h: p.communicate(timeout=240)[0] for h, p in procs.items()}
+        outs = {}
+        try:
+            # the ground first: an agent terminal ends once the ground's flight has ended
+            outs['ground'] = procs['ground'].communicate(timeout=240)[0]
+            for h, p in procs.items():
+                outs[h] = outs.get(h) or p.communicate(timeout=HOST_END_S)[0]
+        except subprocess.TimeoutExpired:
+            for p in procs.values():
+                if p.poll() is None:
+                    os.killpg(p.pid, signal.SIGKILL)
+            outs = {h: outs.get(h) or p.communicate()[0] for h, p in procs.items()}
+            pytest.fail('a terminal did not end:\n' + '\n'.join(
+                '--- %s (exit %s)\n%s' % (h, procs[h].returncode, o[-1500:])
+                for h, o in outs.items()))
     finally:
         for p in procs.values():
             if p.poll() is None:

@@ -22,10 +22,12 @@ snapshot/quad1/odom``) whenever its stamp is a multiple of ``snapshot_period_s``
 progress monitor subscribes to those instead of every 100 Hz topic: the recorder already holds
 the bytes, so a line per second costs a few messages per second.
 
-Crash safety: the bag is written in splits of ``split_s`` wall seconds (0.5); each split is a
-complete MCAP file and ``metadata.yaml`` is rewritten (atomically) after each, so a recorder
-killed with SIGKILL loses at most the split in progress. SIGINT closes the last split, after
-taking the messages still on their way (``DRAIN_S``).
+Files and crash safety: one MCAP file per bag, as ``ros2 bag record`` writes it, or a new file
+past ``max_bag_duration_s`` of bag time or ``max_bag_size_mb`` (0: no limit). Every
+``flush_period_s`` of wall time (0.5) the pending MCAP chunk is written and ``metadata.yaml``
+rewritten (atomically), so a recorder killed with SIGKILL loses at most the last half second;
+the readers make the cut file whole (:func:`quad_recorder.bag.repair_bag`). SIGINT closes the
+file with its MCAP summary, after taking the messages still on their way (``DRAIN_S``).
 """
 
 import importlib
@@ -47,13 +49,18 @@ from quad_core.msgs import header_stamp_ns
 from quad_core.node_utils import declare_table, make_executor, run_node
 from quad_core.qos import LATCHED_QOS, STATE_QOS, STATUS_QOS
 
-from .bag import SplitBagWriter, qos_dict
+from .bag import BagWriter, qos_dict
 from .tf import TF_TYPE, TfMaker
 
 RECORDER_PARAMS = (
     Param('topics', [''], 'topics to record'),
     Param('output_dir', 'bag', 'bag directory to create'),
-    Param('split_s', 0.5, 'wall seconds per bag split', lo=0.05),
+    Param('flush_period_s', 0.5, 'wall seconds between MCAP chunks written to disk (what a '
+          'SIGKILL can lose)', lo=0.05),
+    Param('max_bag_duration_s', 0.0, 'bag seconds per MCAP file, then a new file (0: one '
+          'file)', lo=0.0),
+    Param('max_bag_size_mb', 0.0, 'megabytes per MCAP file, then a new file (0: one file)',
+          lo=0.0),
     Param('ack_topics', [''], 'topics whose stamps /recorder/ack reports'),
     Param('snapshot_topics', [''], 'header-stamped topics republished under '
           '/recorder/snapshot at each multiple of snapshot_period_s'),
@@ -81,7 +88,7 @@ class RecorderNode(Node):
         super().__init__('recorder')
         p = declare_table(self, RECORDER_PARAMS)
         self.wanted = [t for t in p['topics'] if t]
-        out, split_s = p['output_dir'], p['split_s']
+        out = p['output_dir']
         self.ack_topics = [t for t in p['ack_topics'] if t]
         self.latest = {t: -1 for t in self.ack_topics}
         self.acked = -1
@@ -97,7 +104,7 @@ class RecorderNode(Node):
         self.snapshot_ns = int(round(p['snapshot_period_s'] * 1e9))
         self.snapshot_pubs = {}
         self.snapshot_topics = snap
-        self.bag = SplitBagWriter(out)
+        self.bag = BagWriter(out, p['max_bag_duration_s'], p['max_bag_size_mb'])
         self.tf = None
         self.tf_written = 0
         if p['tf_from_odometry']:
@@ -108,7 +115,7 @@ class RecorderNode(Node):
         self.ready = None
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.1, self.discover, clock=steady)
-        self.create_timer(split_s, self._split, clock=steady)
+        self.create_timer(p['flush_period_s'], self._flush, clock=steady)
         self.not_acked = []
         self.diagnostics = Diagnostics(self, self._health, poll_s=0.1)
         self.get_logger().info('recording %d topics to %s' % (len(self.wanted), out))
@@ -116,7 +123,7 @@ class RecorderNode(Node):
     def _health(self):
         counters = {'messages_received': sum(self.received.values()),
                     'topics_subscribed': len(self.subs), 'topics_wanted': len(self.wanted),
-                    'splits_written': self.bag.index, 'tf_written': self.tf_written}
+                    'files_written': self.bag.files, 'tf_written': self.tf_written}
         cond = []
         missing = [t for t in self.wanted if t not in self.subs]
         if missing:
@@ -125,12 +132,11 @@ class RecorderNode(Node):
             cond.append((WARN, 'publisher gone: %s' % self.not_acked))
         return counters, cond
 
-    def _split(self):
+    def _flush(self):
         t0 = time.monotonic()
-        n = self.bag.count
-        self.bag.split()
-        self.get_logger().debug('split %d: %d messages, %.3f s'
-                                % (self.bag.index - 1, n, time.monotonic() - t0))
+        self.bag.flush()
+        self.get_logger().debug('flush: %d messages, %.3f s'
+                                % (self.bag.count, time.monotonic() - t0))
 
     def discover(self):
         """
@@ -219,10 +225,10 @@ class RecorderNode(Node):
         return cb
 
     def destroy_node(self):
-        """Close the last split, then destroy."""
-        self.bag.split(final=True)
-        self.get_logger().info('bag closed: %d splits; messages received per topic: %s'
-                               % (self.bag.index, self.received))
+        """Close the bag, then destroy."""
+        self.bag.close()
+        self.get_logger().info('bag closed: %d MCAP file(s); messages received per topic: %s'
+                               % (self.bag.files, self.received))
         return super().destroy_node()
 
 
