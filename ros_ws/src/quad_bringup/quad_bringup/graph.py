@@ -440,7 +440,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     nodes.append(NodeSpec('leader', 'quad_topology', 'leader_node', role='leader',
                           params=dict({'trajectory': cfg['leader_trajectory'], 'rate_hz': rate,
                                        'information': cfg['information'],
-                                       'publish_ahead_n': 0 if lockstep else 1},
+                                       'publish_ahead_n': 0 if lockstep else 1,
+                                       'lockstep': bool(lockstep)},
                                       **cfg['bounds'])))
     markers = markers or view_port is not None
     shown = formation_topics(n) + ([names.MARKERS, names.FORMATION_ERRORS] if markers else [])

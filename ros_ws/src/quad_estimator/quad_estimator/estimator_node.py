@@ -35,8 +35,9 @@ from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import ConfigError, declare_table, run_node, take_tick
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
+from quad_core.receivers import ReceiverGate
 from quad_core.ticks import TickFilter
-from quad_topology.graphs import GraphError, check_graphs, graph_index, in_neighbours
+from quad_topology.graphs import graph_index, in_neighbours, out_neighbours, parse_schedule
 
 from .params import ESTIMATOR_PARAMS, GAIN_NAMES
 from .smc import EstimatorGains, LeaderEstimator
@@ -77,8 +78,15 @@ class EstimatorNode(Node):
         self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
                                  LATCHED_QOS)
-        self.create_timer(0.05, self.advance,  # releases lock-step waits
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.05, self.advance, clock=steady)   # releases lock-step waits
+        # while a sample waits for its receivers to subscribe (ReceiverGate), every 2 ms
+        self.retry = self.create_timer(0.002, self.advance, clock=steady)
+        self.retry.cancel()
+        self.receiver_fmt = p['receiver_node_format']
+        self.receiver_wait_s = p['receiver_wait_s']
+        self.pending = False
+        self.fresh = set()      # neighbours subscribed that have not delivered since
         self.schedule = None
         self.schedule_text = None
         self.rejected_schedules = 0
@@ -93,9 +101,11 @@ class EstimatorNode(Node):
         self.caught_up = 0
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
+        self.gate = ReceiverGate(self, self.pub, self.receiver_wait_s,
+                                 gone=lambda: self.live.gone)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
             'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods',
-            'rejected_ticks', 'caught_up_periods'))
+            'rejected_ticks', 'caught_up_periods', 'unconfirmed_receivers'))
         self.graph = None
         self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
@@ -117,9 +127,8 @@ class EstimatorNode(Node):
                                        '(%d so far)' % self.rejected_schedules)
             return
         try:
-            n, period, raw = names.decode_schedule(msg.data)
-            graphs, _ = check_graphs(raw, n, allow_unreachable=True)
-        except (ValueError, TypeError, GraphError) as exc:
+            period, graphs = parse_schedule(msg.data)
+        except ValueError as exc:
             self.get_logger().error('rejected malformed graph schedule: %s' % exc)
             return
         if self.agent > graphs[0].shape[0]:
@@ -149,11 +158,29 @@ class EstimatorNode(Node):
         for j in [j for j in self.subs if j not in wanted]:
             self.destroy_subscription(self.subs.pop(j))
             self.samples.pop(j, None)
+            self.fresh.discard(j)
         for j in wanted:
             if j not in self.subs:
                 self.samples[j] = {}
+                self.fresh.add(j)
                 self.subs[j] = self.create_subscription(
                     JointTrajectory, self._topic(j), self._sample_cb(j), ESTIMATE_QOS)
+
+    def _subscribe(self, t_ns):
+        """
+        Hold the subscriptions the graph of ``t_ns`` needs (and the next one's, ahead).
+
+        :returns: the graph index at ``t_ns``.
+        """
+        period, graphs = self.schedule
+        g = graph_index(t_ns * 1e-9, period, len(graphs))
+        g_next = graph_index(t_ns * 1e-9 + self.ahead_s, period, len(graphs))
+        if (g, g_next) != self.subscribed_for:
+            self.subscribed_for = (g, g_next)
+            self._set_neighbours(sorted({j for j, _ in in_neighbours(graphs[g], self.agent)} |
+                                        {j for j, _ in in_neighbours(graphs[g_next],
+                                                                     self.agent)}))
+        return g
 
     def _sample_cb(self, j):
         def cb(msg):
@@ -172,6 +199,7 @@ class EstimatorNode(Node):
                 return
             if j in self.samples:
                 self.samples[j][parsed[0]] = parsed[1]
+                self.fresh.discard(j)
                 if j in self.silent:
                     self.silent.discard(j)
                     self.get_logger().info('neighbour %d delivers again (t=%.3f s)'
@@ -189,11 +217,33 @@ class EstimatorNode(Node):
         self.advance()
 
     def _publish(self):
+        """
+        Publish the estimate of ``t_ns`` once the agents that take it subscribe.
+
+        In lock-step the receivers are this agent's out-neighbours in the graph of ``t_ns``
+        (:class:`quad_core.receivers.ReceiverGate`); until they subscribe, the sample is
+        held (``pending``) and tried again every 2 ms.
+
+        :returns: bool, True when published.
+        """
+        if self.lockstep:
+            period, graphs = self.schedule
+            g = graph_index(self.t_ns * 1e-9, period, len(graphs))
+            if not self.gate.ready(self.receiver_fmt.format(i)
+                                   for i in out_neighbours(graphs[g], self.agent)):
+                self.pending = True
+                if self.retry.is_canceled():
+                    self.retry.reset()
+                return False
+        if not self.retry.is_canceled():
+            self.retry.cancel()
+        self.pending = False
         fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame,
                        self.information)
         self.pub.publish(self.msg)
         self.published += 1
         self.diagnostics.tick(self.t_ns)
+        return True
 
     def _health(self):
         counters = {'rejected_samples': self.rejected,
@@ -203,7 +253,9 @@ class EstimatorNode(Node):
                     'estimates_published': self.published,
                     'estimates_newest_s': (self.t_ns or 0) * 1e-9,
                     'rejected_ticks': self.ticks.rejected,
-                    'caught_up_periods': self.caught_up}
+                    'caught_up_periods': self.caught_up,
+                    'unconfirmed_receivers': self.gate.unconfirmed,
+                    'receiver_waits': self.gate.waits}
         cond = []
         if self.silent:
             cond.append((WARN, 'neighbour(s) %s silent: not waited for' % sorted(self.silent)))
@@ -213,19 +265,17 @@ class EstimatorNode(Node):
         """Step as far as the clock and the neighbours' samples allow."""
         if self.schedule is None or self.target_ns is None:
             return
+        period, graphs = self.schedule
         if self.t_ns is None:
             self.t_ns = self.target_ns - self.target_ns % self.period_ns
             self.first_ns = self.t_ns
-            self._publish()
-        period, graphs = self.schedule
+            self._subscribe(self.t_ns)
+            self.pending = True
+        if self.pending and not self._publish():
+            return
         while self.t_ns <= self.target_ns:
-            g = graph_index(self.t_ns * 1e-9, period, len(graphs))
+            g = self._subscribe(self.t_ns)
             nbrs = in_neighbours(graphs[g], self.agent)
-            g_next = graph_index(self.t_ns * 1e-9 + self.ahead_s, period, len(graphs))
-            if (g, g_next) != self.subscribed_for:
-                self.subscribed_for = (g, g_next)
-                self._set_neighbours(sorted({j for j, _ in nbrs} | {
-                    j for j, _ in in_neighbours(graphs[g_next], self.agent)}))
             if g != self.graph:
                 self.get_logger().info('t=%.3f s: graph %d, in-neighbours %s'
                                        % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
@@ -251,6 +301,10 @@ class EstimatorNode(Node):
                 if self.wait_started is None:
                     self.wait_started = now
                 limit = self.start_wait_s if self.t_ns == self.first_ns else self.wait_s
+                if any(j in self.fresh for j in missing):
+                    # subscribed lately: the sender holds its sample until it sees this
+                    # subscription (ReceiverGate), up to receiver_wait_s
+                    limit = max(limit, self.receiver_wait_s + self.wait_s)
                 if now - self.wait_started < limit:
                     return
                 self.late += 1
@@ -287,7 +341,8 @@ class EstimatorNode(Node):
                 for s in [s for s in have if s < self.t_ns - 1_000_000_000]:
                     del have[s]
             self.t_ns += self.period_ns
-            self._publish()
+            if not self._publish():
+                return
 
     def destroy_node(self):
         """Log counters, then destroy."""

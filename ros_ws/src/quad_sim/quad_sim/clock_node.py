@@ -97,11 +97,12 @@ class ClockNode(Node):
             cond.append((WARN, '%d other /clock publisher(s) in the domain' % others))
         return counters, cond
 
-    def _subscribe_odom(self):
+    def _subscribe_odom(self, acked_ns=-1):
         # serialized (raw) subscriptions: only the stamp is read, nothing is deserialised;
-        # transient local, so subscribing late still delivers the recent stamps
+        # taking over from a dead delegate, what it acknowledged counts (the topics are
+        # volatile: samples sent before these subscriptions match are not delivered again)
         for topic in self.odom_topics:
-            self.acked[topic] = -1
+            self.acked[topic] = acked_ns
             self.create_subscription(Odometry, topic, self._ack_cb(topic), STATE_QOS, raw=True)
 
     def _gone(self, topic):
@@ -110,7 +111,7 @@ class ClockNode(Node):
             self.delegate = None
             self.get_logger().warn('%s no longer acknowledges the odometry: the clock reads %s '
                                    'itself' % (topic, self.odom_topics))
-            self._subscribe_odom()
+            self._subscribe_odom(self.acked.get(topic, -1))
 
     def _gone_changed(self):
         self.checked_wall = 0.0         # check the waits at once

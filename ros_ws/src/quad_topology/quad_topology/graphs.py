@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from quad_core import names
+
 
 class GraphError(ValueError):
     """A graph is malformed or leaves agents unreachable from the leader."""
@@ -86,6 +88,22 @@ def check_graphs(graphs, n, allow_unreachable=False):
     return out, problems
 
 
+def parse_schedule(text):
+    """
+    Return (period_s, graphs) of a ``/topology/graphs`` message, checked.
+
+    :param text: its JSON text (:func:`quad_core.names.encode_schedule`).
+    :returns: tuple (float, list of adjacency arrays).
+    :raises ValueError: when malformed (:class:`GraphError` is one).
+    """
+    try:
+        n, period, raw = names.decode_schedule(text)
+        graphs, _ = check_graphs(raw, n, allow_unreachable=True)
+    except TypeError as exc:
+        raise ValueError('malformed schedule: %s' % exc)
+    return period, graphs
+
+
 def graph_index(t, period_s, count):
     """
     Return the index (0-based) of the active graph at time ``t``: 0, 1, ..., 0, 1, ...
@@ -108,6 +126,17 @@ def in_neighbours(a, agent):
     """
     row = a[agent - 1]
     return [(j, float(w)) for j, w in enumerate(row) if w > 0.0]
+
+
+def out_neighbours(a, node):
+    """
+    Return the agents that receive ``node`` (0 = leader, else an agent number).
+
+    :param a: adjacency (n, n + 1).
+    :param node: sender.
+    :returns: list of agent numbers (1-based).
+    """
+    return [i + 1 for i in range(a.shape[0]) if a[i, node] > 0.0]
 
 
 def random_reaching_graph(n, rng, extra_edge_p=0.15):

@@ -1,0 +1,119 @@
+"""
+Hold back a lock-step publication until the nodes that are to take it subscribe.
+
+Odometry, commands, estimates and the leader's state are volatile (no history replayed to a
+late joiner such as ``ros2 topic echo``), so a sample published before a reader's
+subscription has matched the writer never reaches that reader. An estimator subscribes to a
+new in-neighbour at the graph switch; in lock-step it waits for that neighbour's sample of
+the switching instant, so that sample must not go out before the subscription is there. The
+sender knows the schedule, hence who takes its sample of each instant; :class:`ReceiverGate`
+lets it publish once every such node is listed among the topic's subscriptions (the graph
+lists a remote subscription once this participant has discovered it, which is when its
+writer matches it), waiting at most ``wait_s`` of wall time for any one receiver (then it is
+counted as unconfirmed and not waited for again while it stays a receiver). A receiver whose
+node is not in the graph (this run has no such agent, or it is gone) is not waited for.
+"""
+
+import time
+
+from .config import Param
+from .liveness import full_name
+
+#: the parameters of a node that gates its samples (the estimators and the leader)
+RECEIVER_PARAMS = (
+    Param('receiver_wait_s', 10.0, 'lock-step: longest wall wait for an estimator that is to '
+          'take a sample to subscribe, then it is published without it (s)', lo=0.0),
+    Param('receiver_node_format', '/quad{}/estimator_node',
+          'full name of agent i\'s estimator node, {} replaced by i'),
+)
+
+
+class ReceiverGate:
+    """
+    The receivers of one publisher, confirmed by the graph.
+
+    A receiver counts as subscribed once the graph lists its subscription and then the writer
+    has matched as many readers as the graph lists, or its matched count has grown since the
+    receiver was missing, or ``SETTLE_S`` has passed (the graph can list a remote reader a
+    moment before the writer pairs with it; a subscription being dropped at the same time, or
+    a reader with incompatible QoS, can hide it in the counts).
+
+    :param node: the rclpy node that publishes.
+    :param publisher: its publisher.
+    :param wait_s: longest wall wait for a receiver (s).
+    :param gone: optional callable returning the full names of nodes that are gone (never
+        waited for).
+    """
+
+    #: wall time after a receiver's subscription is listed when it counts even without a
+    #: grown matched count (s)
+    SETTLE_S = 0.05
+
+    def __init__(self, node, publisher, wait_s, gone=None):
+        self.node = node
+        self.publisher = publisher
+        self.topic = publisher.topic_name
+        self.wait_s = wait_s
+        self.gone = gone or (lambda: ())
+        self.confirmed = set()
+        self.waiting_since = None
+        self.listed_since = None
+        self.matched_before = None
+        self.unconfirmed = 0
+        self.waits = 0
+
+    def ready(self, receivers):
+        """
+        Return whether every receiver of the next sample subscribes (or was waited for).
+
+        A receiver that stops being one is forgotten, so it is confirmed again when it is one
+        again (it made a new subscription then).
+
+        :param receivers: full node names (``/quad3/estimator_node``) that take the sample.
+        :returns: bool; False means: try again shortly.
+        """
+        want = set(receivers)
+        self.confirmed &= want
+        need = want - self.confirmed - set(self.gone())
+        if not need:
+            self._done()
+            return True
+        now = time.monotonic()
+        if self.waiting_since is None:
+            self.waiting_since = now
+            self.waits += 1
+            self.matched_before = self.publisher.get_subscription_count()
+        listed = self.node.get_subscriptions_info_by_topic(self.topic)
+        present = {full_name(i.node_namespace, i.node_name) for i in listed}
+        missing = need - present
+        if missing:
+            # a receiver that is not in the graph at all (not started in this run) is not
+            # waited for (nor confirmed: it is looked for again next time)
+            nodes = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
+            need -= missing - nodes
+            missing &= nodes
+            if not need:
+                self._done()
+                return True
+        if not missing:
+            if self.listed_since is None:
+                self.listed_since = now
+            matched = self.publisher.get_subscription_count()
+            if (matched >= len(listed) or matched > self.matched_before
+                    or now - self.listed_since >= self.SETTLE_S):
+                self.confirmed |= need & present
+                self._done()
+                return True
+            return False
+        if now - self.waiting_since < self.wait_s:
+            return False
+        self.unconfirmed += len(missing)
+        self.node.get_logger().warn(
+            'no subscription of %s on %s after %.1f s wall: published without it (%d so far)'
+            % (sorted(missing), self.topic, self.wait_s, self.unconfirmed))
+        self.confirmed |= need
+        self._done()
+        return True
+
+    def _done(self):
+        self.waiting_since = self.listed_since = self.matched_before = None

@@ -1,0 +1,91 @@
+"""The receiver gate: a sample waits for the subscriptions of the nodes that take it."""
+
+import time
+from types import SimpleNamespace
+
+from quad_core.receivers import ReceiverGate
+
+
+class _Logger:
+    def __init__(self):
+        self.lines = []
+
+    def warn(self, text):
+        self.lines.append(text)
+
+
+class _Graph:
+    """What the gate asks a node and a publisher: listed subscriptions, nodes, matched."""
+
+    def __init__(self):
+        self.subs = []          # (namespace, name) listed on the topic
+        self.nodes = set()      # (namespace, name)
+        self.matched = 0
+        self.log = _Logger()
+
+    def get_subscriptions_info_by_topic(self, topic):
+        assert topic == '/quad2/estimate'
+        return [SimpleNamespace(node_namespace=ns, node_name=n) for ns, n in self.subs]
+
+    def get_node_names_and_namespaces(self):
+        return [(n, ns) for ns, n in self.nodes]
+
+    def get_subscription_count(self):
+        return self.matched
+
+    def get_logger(self):
+        return self.log
+
+
+def _gate(wait_s=1.0, gone=()):
+    g = _Graph()
+    g.topic_name = '/quad2/estimate'
+    return g, ReceiverGate(g, g, wait_s, gone=lambda: gone)
+
+
+def test_a_sample_waits_until_its_receiver_is_listed_and_matched():
+    g, gate = _gate()
+    g.nodes = {('/quad5', 'estimator_node')}
+    g.subs, g.matched = [('/', 'recorder')], 1
+    assert gate.ready([])                                   # nobody takes it
+    assert not gate.ready(['/quad5/estimator_node'])        # a node, not subscribed yet
+    g.subs.append(('/quad5', 'estimator_node'))
+    assert not gate.ready(['/quad5/estimator_node'])        # listed, the writer not paired
+    g.matched = 2
+    assert gate.ready(['/quad5/estimator_node'])
+    assert gate.ready(['/quad5/estimator_node'])            # confirmed: no graph query
+    assert gate.waits == 1 and gate.unconfirmed == 0
+
+
+def test_a_listed_receiver_counts_after_the_settle_time_without_a_grown_count():
+    g, gate = _gate()
+    g.nodes = {('/quad5', 'estimator_node')}
+    g.subs, g.matched = [('/', 'recorder'), ('/', 'echo')], 1    # echo: incompatible QoS
+    assert not gate.ready(['/quad5/estimator_node'])
+    g.subs.append(('/quad5', 'estimator_node'))
+    assert not gate.ready(['/quad5/estimator_node'])        # 1 of 3 matched
+    time.sleep(ReceiverGate.SETTLE_S + 0.01)
+    assert gate.ready(['/quad5/estimator_node'])
+
+
+def test_absent_and_gone_receivers_are_not_waited_for_and_a_timeout_is_counted():
+    g, gate = _gate(wait_s=0.05, gone={'/quad4/estimator_node'})
+    # agent 3 has no node in this run, agent 4 died: nothing to wait for
+    assert gate.ready(['/quad3/estimator_node', '/quad4/estimator_node'])
+    g.nodes = {('/quad5', 'estimator_node')}
+    assert not gate.ready(['/quad5/estimator_node'])
+    time.sleep(0.06)
+    assert gate.ready(['/quad5/estimator_node'])            # waited wait_s: published
+    assert gate.unconfirmed == 1 and 'no subscription' in g.log.lines[0]
+    assert gate.ready(['/quad5/estimator_node'])            # not waited for again
+
+
+def test_a_receiver_that_stops_being_one_is_confirmed_again_when_it_returns():
+    g, gate = _gate()
+    g.nodes = {('/quad5', 'estimator_node')}
+    g.subs, g.matched = [('/quad5', 'estimator_node')], 1
+    assert gate.ready(['/quad5/estimator_node'])
+    assert gate.ready([])                                   # the graph switched away
+    g.subs, g.matched = [], 0                               # and it dropped its subscription
+    assert not gate.ready(['/quad5/estimator_node'])        # back: its new one is awaited
+    assert gate.waits == 2
