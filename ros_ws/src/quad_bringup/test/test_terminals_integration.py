@@ -59,6 +59,7 @@ def test_ground_and_five_agent_terminals_fly_the_offline_run(domain_id, tmp_path
         assert procs['agent%d' % k].returncode == 0, out[-2000:]
         assert 'host agent%d: starting sim%d, controller%d, estimator%d' % (k, k, k, k) in out
         assert 'the flight ended (clock at t=4.00 s)' in out
+        assert 'has been gone for' not in out      # it ended on the ground's word
     m = json.loads((tmp_path / 'ground' / 'metrics.json').read_text())
     assert m['max_graph_vs_offline_position_m'] == 0.0, outs['ground'][-3000:]
     assert m['max_graph_vs_offline_estimate_m'] == 0.0
