@@ -8,6 +8,7 @@ configuration error found while the node is constructed is printed with the name
 offending parameter and the process exits with status 2.
 """
 
+import gc
 import math
 import os
 import signal
@@ -174,6 +175,10 @@ def run_node(factory, args=None, spin=None):
     """
     Run a node with the Jazzy ``main()`` idiom.
 
+    After construction the process's objects are frozen (``gc.freeze``): the collector's
+    full passes then scan only what the run allocates, and take no longer than a control
+    period.
+
     SIGINT and SIGTERM only set a stop flag that the spin loop checks every 0.1 s, so a signal
     never interrupts rclpy's C++ code (where a KeyboardInterrupt surfaces as a RuntimeError)
     and the context stays valid while ``destroy_node`` logs its final counters. A configuration
@@ -207,6 +212,11 @@ def run_node(factory, args=None, spin=None):
             print('[FATAL] configuration error: %s' % (exc,), file=sys.stderr, flush=True)
             return CONFIG_EXIT_CODE
         nodes = list(made) if isinstance(made, (list, tuple)) else [made]
+        # what the process built so far lives to the end: out of the collector's way (a full
+        # collection over it stopped every agent process for ~40 ms at about the same moment
+        # of a free-running flight, the vehicles flying those periods on held commands)
+        gc.collect()
+        gc.freeze()
         profile = _start_profile()
         try:
             if spin is not None:
