@@ -61,13 +61,18 @@ class ReceiverGate:
         self.matched_before = None
         self.unconfirmed = 0
         self.waits = 0
+        self.first = True
+        self.counted = False
 
     def ready(self, receivers):
         """
         Return whether every receiver of the next sample subscribes (or was waited for).
 
         A receiver that stops being one is forgotten, so it is confirmed again when it is one
-        again (it made a new subscription then).
+        again (it made a new subscription then). The first sample of the publisher's life (a
+        node started, or started again after a death) also waits until the writer has
+        matched every subscription the graph lists on the topic (the recorder and the
+        controller among them), bounded by ``wait_s``.
 
         :param receivers: full node names (``/quad3/estimator_node``) that take the sample.
         :returns: bool; False means: try again shortly.
@@ -75,13 +80,12 @@ class ReceiverGate:
         want = set(receivers)
         self.confirmed &= want
         need = want - self.confirmed - set(self.gone())
-        if not need:
+        if not need and not self.first:
             self._done()
             return True
         now = time.monotonic()
         if self.waiting_since is None:
             self.waiting_since = now
-            self.waits += 1
             self.matched_before = self.publisher.get_subscription_count()
         listed = self.node.get_subscriptions_info_by_topic(self.topic)
         present = {full_name(i.node_namespace, i.node_name) for i in listed}
@@ -92,21 +96,23 @@ class ReceiverGate:
             nodes = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
             need -= missing - nodes
             missing &= nodes
-            if not need:
+            if not need and not self.first:
                 self._done()
                 return True
         if not missing:
             if self.listed_since is None:
                 self.listed_since = now
             matched = self.publisher.get_subscription_count()
-            if (matched >= len(listed) or matched > self.matched_before
-                    or now - self.listed_since >= self.SETTLE_S):
+            if matched >= len(listed) or (not self.first and (
+                    matched > self.matched_before or now - self.listed_since >= self.SETTLE_S)):
                 self.confirmed |= need & present
                 self._done()
                 return True
-            return False
+            if now - self.waiting_since < self.wait_s:
+                return self._not_yet()
+            missing = {'(%d of %d listed subscriptions matched)' % (matched, len(listed))}
         if now - self.waiting_since < self.wait_s:
-            return False
+            return self._not_yet()
         self.unconfirmed += len(missing)
         self.node.get_logger().warn(
             'no subscription of %s on %s after %.1f s wall: published without it (%d so far)'
@@ -115,5 +121,12 @@ class ReceiverGate:
         self._done()
         return True
 
+    def _not_yet(self):
+        if not self.counted:
+            self.counted = True
+            self.waits += 1
+        return False
+
     def _done(self):
         self.waiting_since = self.listed_since = self.matched_before = None
+        self.first = self.counted = False
