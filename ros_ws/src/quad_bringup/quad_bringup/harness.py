@@ -71,10 +71,6 @@ from .graph import published_topics
 from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
 
 
-def _interrupt(signum, _frame):
-    raise KeyboardInterrupt('signal %d' % signum)
-
-
 def format_rtf(rtf):
     """
     Return a real-time factor for a progress line (``n/a`` when there is none yet).
@@ -100,8 +96,8 @@ HOST_DONE_ACK_S = 2.0
 HOST_LOOK_PERIOD_S = 0.5
 
 #: how long a flight listens for another graph in its domain before it starts anything (wall
-#: s; 0.5 s missed a graph's /clock publisher once on a loaded 2-core machine)
-DOMAIN_CHECK_S = 1.5
+#: s; 0.5 s and 1.5 s each missed a graph's /clock publisher once on a loaded 2-core machine)
+DOMAIN_CHECK_S = 2.5
 
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
 #: a graph runs there
@@ -385,12 +381,16 @@ class Harness:
         """
         Start the graph.
 
-        SIGTERM (``timeout``, ``kill``) is turned into KeyboardInterrupt while the graph runs,
-        so the processes are stopped as on Ctrl-C instead of being left running.
+        SIGINT (Ctrl-C) and SIGTERM (``timeout``, ``kill``) become a KeyboardInterrupt while
+        the graph runs, so the processes are stopped as on Ctrl-C instead of being left
+        running. The handler only notes the signal and :meth:`spin_once` raises it: raised
+        inside a callback that rclpy's C++ executor runs it would come out as a RuntimeError.
         """
-        self._old_term = None
+        self._old_term = self._old_int = None
+        self._stop_signal = None
         if threading.current_thread() is threading.main_thread():
-            self._old_term = signal.signal(signal.SIGTERM, _interrupt)
+            self._old_term = signal.signal(signal.SIGTERM, self._note_signal)
+            self._old_int = signal.signal(signal.SIGINT, self._note_signal)
         try:
             self.start()
         except BaseException:
@@ -404,18 +404,20 @@ class Harness:
 
         A further SIGTERM does not cut that short; a further Ctrl-C kills what is left at once.
         """
-        old_int = None
         if self._old_term is not None:
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
-            old_int = signal.signal(signal.SIGINT, self._kill_all)
+            signal.signal(signal.SIGINT, self._kill_all)
         try:
             self.stop()
         finally:
             if self._old_term is not None:
                 signal.signal(signal.SIGTERM, self._old_term)
-                signal.signal(signal.SIGINT, old_int)
-                self._old_term = None
+                signal.signal(signal.SIGINT, self._old_int)
+                self._old_term = self._old_int = None
         return False
+
+    def _note_signal(self, signum, _frame):
+        self._stop_signal = signum
 
     def _kill_all(self, *_):
         for p in self.procs.values():
@@ -621,8 +623,12 @@ class Harness:
         Spin the observer node once.
 
         :param timeout_s: longest wait.
+        :raises KeyboardInterrupt: once SIGINT or SIGTERM came (see :meth:`__enter__`).
         """
         self.executor.spin_once(timeout_sec=timeout_s)
+        if getattr(self, '_stop_signal', None) is not None:
+            signum, self._stop_signal = self._stop_signal, None
+            raise KeyboardInterrupt('signal %d' % signum)
 
     def spin_until(self, cond, timeout_s):
         """

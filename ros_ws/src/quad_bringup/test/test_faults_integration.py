@@ -335,14 +335,17 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
     assert text.count('estimator at 100.0 Hz') == 2       # one log, both lives
     log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
     (r,) = reconvergence(log, {3: back}).values()
-    # it started again from its initial estimate (its first sample after the gap is exactly
-    # that: how far off it still is when the harness sees it back depends on when that is,
-    # 0.004 m to 9.7 m seen), then came back to the leader
+    # it started again from its initial estimate (its second life's first estimate is exactly
+    # that; the recorder may miss the first samples of a new writer on a volatile topic, and
+    # how far off it still is when the harness sees it back depends on when that is, 0.004 m
+    # to 9.7 m seen), then came back to the leader
+    firsts = [ln for ln in text.splitlines() if 'first estimate, t=' in ln]
+    assert len(firsts) == 2, firsts
+    p0 = [float(v) for v in firsts[1].split('position [')[1].split(']')[0].split(',')]
+    assert np.allclose(p0, cfg['est_p0'][2], rtol=0, atol=1e-9), firsts[1]
     e3 = log['est_p'][:, 2]
     missing = np.isnan(e3).any(axis=1)
     gap = np.nonzero(missing & (log['t'] > FAULT_AT_NS * 1e-9))[0]
     assert len(gap), 'no gap in the estimate after the kill'
-    again = np.nonzero(~missing & (np.arange(len(e3)) > gap[0]))[0]
-    assert np.allclose(e3[again[0]], cfg['est_p0'][2], rtol=0, atol=1e-9), e3[again[0]]
     assert r['reconverged_s'] is not None, r
     assert not np.isnan(log['est_p'][-1, 2]).any()

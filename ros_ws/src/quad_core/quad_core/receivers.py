@@ -21,8 +21,9 @@ from .liveness import full_name
 
 #: the parameters of a node that gates its samples (the estimators and the leader)
 RECEIVER_PARAMS = (
-    Param('receiver_wait_s', 10.0, 'lock-step: longest wall wait for an estimator that is to '
-          'take a sample to subscribe, then it is published without it (s)', lo=0.0),
+    Param('receiver_wait_s', 1.0, 'lock-step: longest wall wait for an estimator that is to '
+          'take a sample to subscribe, then it is published without it (s; a hung receiver '
+          'cannot subscribe: the wait is short)', lo=0.0),
     Param('receiver_node_format', '/quad{}/estimator_node',
           'full name of agent i\'s estimator node, {} replaced by i'),
 )
@@ -61,7 +62,6 @@ class ReceiverGate:
         self.matched_before = None
         self.unconfirmed = 0
         self.waits = 0
-        self.first = True
         self.counted = False
 
     def ready(self, receivers):
@@ -69,10 +69,7 @@ class ReceiverGate:
         Return whether every receiver of the next sample subscribes (or was waited for).
 
         A receiver that stops being one is forgotten, so it is confirmed again when it is one
-        again (it made a new subscription then). The first sample of the publisher's life (a
-        node started, or started again after a death) also waits until the writer has
-        matched every subscription the graph lists on the topic (the recorder and the
-        controller among them), bounded by ``wait_s``.
+        again (it made a new subscription then).
 
         :param receivers: full node names (``/quad3/estimator_node``) that take the sample.
         :returns: bool; False means: try again shortly.
@@ -80,7 +77,7 @@ class ReceiverGate:
         want = set(receivers)
         self.confirmed &= want
         need = want - self.confirmed - set(self.gone())
-        if not need and not self.first:
+        if not need:
             self._done()
             return True
         now = time.monotonic()
@@ -96,21 +93,19 @@ class ReceiverGate:
             nodes = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
             need -= missing - nodes
             missing &= nodes
-            if not need and not self.first:
+            if not need:
                 self._done()
                 return True
         if not missing:
             if self.listed_since is None:
                 self.listed_since = now
             matched = self.publisher.get_subscription_count()
-            if matched >= len(listed) or (not self.first and (
-                    matched > self.matched_before or now - self.listed_since >= self.SETTLE_S)):
+            if (matched >= len(listed) or matched > self.matched_before
+                    or now - self.listed_since >= self.SETTLE_S):
                 self.confirmed |= need & present
                 self._done()
                 return True
-            if now - self.waiting_since < self.wait_s:
-                return self._not_yet()
-            missing = {'(%d of %d listed subscriptions matched)' % (matched, len(listed))}
+            return self._not_yet()
         if now - self.waiting_since < self.wait_s:
             return self._not_yet()
         self.unconfirmed += len(missing)
@@ -129,4 +124,4 @@ class ReceiverGate:
 
     def _done(self):
         self.waiting_since = self.listed_since = self.matched_before = None
-        self.first = self.counted = False
+        self.counted = False

@@ -59,7 +59,6 @@ def test_a_sample_waits_until_its_receiver_is_listed_and_matched():
 
 def test_a_listed_receiver_counts_after_the_settle_time_without_a_grown_count():
     g, gate = _gate()
-    gate.first = False                  # not the first sample of its life (see below)
     g.nodes = {('/quad5', 'estimator_node')}
     g.subs, g.matched = [('/', 'recorder'), ('/', 'echo')], 1    # echo: incompatible QoS
     assert not gate.ready(['/quad5/estimator_node'])
@@ -90,21 +89,3 @@ def test_a_receiver_that_stops_being_one_is_confirmed_again_when_it_returns():
     g.subs, g.matched = [], 0                               # and it dropped its subscription
     assert not gate.ready(['/quad5/estimator_node'])        # back: its new one is awaited
     assert gate.waits == 1                                # (the first took no wait)
-
-
-def test_the_first_sample_of_a_life_waits_for_every_listed_subscription_to_match():
-    # a respawned estimator: the recorder's and the controller's subscriptions are listed,
-    # its new writer has not paired with them yet
-    g, gate = _gate(wait_s=0.05)
-    g.subs = [('/', 'recorder'), ('/quad2', 'controller_node')]
-    g.matched = 1
-    assert not gate.ready([])
-    g.matched = 2
-    assert gate.ready([])
-    g.matched = 0                       # later samples: only the receivers are waited for
-    assert gate.ready([])
-    g2, gate2 = _gate(wait_s=0.05)
-    g2.subs, g2.matched = [('/', 'echo_with_incompatible_qos')], 0
-    assert not gate2.ready([])
-    time.sleep(0.06)
-    assert gate2.ready([]) and gate2.unconfirmed == 1     # bounded, counted

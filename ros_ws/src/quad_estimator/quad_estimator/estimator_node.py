@@ -241,6 +241,10 @@ class EstimatorNode(Node):
         fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame,
                        self.information)
         self.pub.publish(self.msg)
+        if self.published == 0:
+            self.get_logger().info('first estimate, t=%.3f s: position %s m, yaw %.6f rad'
+                                   % (self.t_ns * 1e-9, list(self.msg.points[0].positions[:3]),
+                                      self.msg.points[0].positions[3]))
         self.published += 1
         self.diagnostics.tick(self.t_ns)
         return True
