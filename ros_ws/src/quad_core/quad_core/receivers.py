@@ -21,9 +21,10 @@ from .liveness import full_name
 
 #: the parameters of a node that gates its samples (the estimators and the leader)
 RECEIVER_PARAMS = (
-    Param('receiver_wait_s', 1.0, 'lock-step: longest wall wait for an estimator that is to '
-          'take a sample to subscribe, then it is published without it (s; a hung receiver '
-          'cannot subscribe: the wait is short)', lo=0.0),
+    Param('receiver_wait_s', 0.0, 'lock-step: longest wall wait for an estimator that is to '
+          'take a sample to subscribe, then it is published without it (s; 0: samples are not '
+          'held, the transient-local topics hand a late subscription what it missed)',
+          lo=0.0),
     Param('receiver_node_format', '/quad{}/estimator_node',
           'full name of agent i\'s estimator node, {} replaced by i'),
 )

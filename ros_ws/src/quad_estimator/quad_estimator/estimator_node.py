@@ -226,7 +226,7 @@ class EstimatorNode(Node):
 
         :returns: bool, True when published.
         """
-        if self.lockstep:
+        if self.lockstep and self.receiver_wait_s > 0.0:
             period, graphs = self.schedule
             g = graph_index(self.t_ns * 1e-9, period, len(graphs))
             if not self.gate.ready(self.receiver_fmt.format(i)
@@ -305,7 +305,7 @@ class EstimatorNode(Node):
                 if self.wait_started is None:
                     self.wait_started = now
                 limit = self.start_wait_s if self.t_ns == self.first_ns else self.wait_s
-                if any(j in self.fresh for j in missing):
+                if self.receiver_wait_s > 0.0 and any(j in self.fresh for j in missing):
                     # subscribed lately: the sender holds its sample until it sees this
                     # subscription (ReceiverGate), up to receiver_wait_s
                     limit = max(limit, self.receiver_wait_s + self.wait_s)

@@ -139,7 +139,7 @@ class LeaderNode(Node):
             return
         while self.next_ns <= self.until_ns:
             t_pub = self.next_ns
-            if self.lockstep:
+            if self.lockstep and self.gate.wait_s > 0.0:
                 receivers = self._receivers(t_pub)
                 if receivers is None or not self.gate.ready(receivers):
                     if self.retry.is_canceled():
