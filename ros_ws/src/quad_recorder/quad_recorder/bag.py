@@ -293,7 +293,6 @@ def repair_bag(bag_dir):
     """
     from mcap.stream_reader import StreamReader
     from mcap.records import Channel, Message, Schema
-    from rosbags.rosbag2.storage_mcap import McapWriter
 
     meta_path = os.path.join(bag_dir, 'metadata.yaml')
     if not os.path.exists(meta_path):
@@ -331,21 +330,9 @@ def repair_bag(bag_dir):
         for cid, ch in sorted(channels.items()):
             sch = schemas[ch.schema_id]
             qos_yaml = ch.metadata.get('offered_qos_profiles', '')
-            conn = Connection(
-                id=len(w.connections) + 1, topic=ch.topic, msgtype=sch.name,
-                msgdef=MessageDefinition(MessageDefinitionFormat.MSG, sch.data.decode()),
-                digest=typestore.hash_rihs01(sch.name), msgcount=0,
-                ext=ConnectionExtRosbag2(serialization_format=ch.message_encoding,
-                                         offered_qos_profiles=parse_qos(
-                                             yaml.safe_load(qos_yaml) or [])),
-                owner=w)
-            if sch.name not in w.added_types:
-                w.storage.add_msgtype(conn)
-                w.added_types.add(sch.name)
-            McapWriter.add_connection(w.storage, conn, qos_yaml)
-            w.connections.append(conn)
-            w.counts[conn.id] = 0
-            conns[cid] = conn
+            conns[cid] = w.add_connection_fast(
+                ch.topic, sch.name, sch.data.decode(), typestore.hash_rihs01(sch.name),
+                parse_qos(yaml.safe_load(qos_yaml) or []), qos_yaml)
         for m in msgs:
             w.write(conns[m.channel_id], m.log_time, m.data)
         w.storage.path = Path(path)
