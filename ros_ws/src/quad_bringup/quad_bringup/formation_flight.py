@@ -28,7 +28,8 @@ from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
 from .html_report import write_report
-from .hosts import SERVER_SUBSCRIBE_AHEAD_S, load_plan, peek_discovery
+from .hosts import (SERVER_RECEIVER_WAIT_S, SERVER_SUBSCRIBE_AHEAD_S, load_plan,
+                    peek_discovery)
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
 from .procs import isolated_env
@@ -250,7 +251,8 @@ def plan_estimator_params(plan_path):
     :returns: dict or None.
     """
     if plan_path is not None and peek_discovery(plan_path) == 'server':
-        return {'subscribe_ahead_s': SERVER_SUBSCRIBE_AHEAD_S}
+        return {'subscribe_ahead_s': SERVER_SUBSCRIBE_AHEAD_S,
+                'receiver_wait_s': SERVER_RECEIVER_WAIT_S}
     return None
 
 

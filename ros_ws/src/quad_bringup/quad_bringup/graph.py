@@ -233,6 +233,42 @@ def clock_subscriptions(nodes):
     return n
 
 
+#: whose subscriptions each executable's first data sample waits for (the start protocol of
+#: the volatile data topics, ``first_sample_readers``): the executables of the same agent
+#: (None: any agent) that read its topic in lock-step, then the recorder, or the clock when no
+#: recorder acknowledges the odometry on its behalf
+FIRST_SAMPLE_READERS = {
+    'sim_node': ('controller_node', 'recorder|sim_clock'),
+    'controller_node': ('sim_node', 'recorder'),
+    'estimator_node': ('controller_node', 'recorder'),
+    'leader_node': ('recorder',),
+    'recorder': ('sim_clock',),
+}
+
+
+def hold_first_samples(nodes):
+    """
+    Set ``first_sample_readers`` of every node from :data:`FIRST_SAMPLE_READERS`.
+
+    A reader that is not in the graph is left out (``a|b``: a if it is in the graph, else b).
+
+    :param nodes: NodeSpecs (groups: their members); changed in place.
+    """
+    members = [m for spec in nodes for m in (spec.members or [spec])]
+    where = {(m.executable, m.agent if m.namespace else None): m.ros_names()[0]
+             for m in members}
+    for m in members:
+        readers = []
+        for choice in FIRST_SAMPLE_READERS.get(m.executable, ()):
+            for exe in choice.split('|'):
+                name = where.get((exe, m.agent)) or where.get((exe, None))
+                if name:
+                    readers.append(name)
+                    break
+        if readers:
+            m.params['first_sample_readers'] = readers
+
+
 def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=(), rate_hz=None,
            window_n=1):
     params = {'duration_s': float(duration_s), 'real_time_factor': float(rtf),
@@ -320,6 +356,7 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
     if observed:
         wait.append(names.HARNESS_READY)
     nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), nodes, files))
+    hold_first_samples(nodes)
     return GraphSpec(scenario, nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      [ns], {'files': files, 'overrides': overrides})
 
@@ -461,5 +498,6 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         wait.append(names.HARNESS_READY)
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
                         rate_hz=rate, window_n=window_n))
+    hold_first_samples(nodes)
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      agents, {'cfg': cfg, 'path': cfg_path, 'layout': layout})

@@ -34,6 +34,11 @@ TERMINALS = 'terminals'
 #: with a discovery server: a subscription made at the switch was matched only after the 2 s
 #: lock-step wait (endpoint discovery goes through the server)
 SERVER_SUBSCRIBE_AHEAD_S = 0.9
+
+#: with a discovery server a new subscription reaches the other participants only through it
+#: (seconds under load): how long a sender holds a sample for a new receiver's subscription
+#: (``receiver_wait_s`` of the estimators and the leader; 1 s otherwise)
+SERVER_RECEIVER_WAIT_S = 10.0
 #: Fast DDS Discovery Server's default port
 DISCOVERY_SERVER_PORT = 11811
 #: the GUID prefix of ``fast-discovery-server -i 0`` (printed by it at start)

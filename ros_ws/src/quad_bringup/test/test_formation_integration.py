@@ -20,6 +20,10 @@ import time
 import numpy as np
 import pytest
 import yaml
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -91,17 +95,24 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
     lines, nodes = [], set()
+    late = {}          # topic -> [sim ns at joining, first stamp received, lost count]
 
     def watch(h):
         lines.append(obs.errors())
         if not nodes and (obs.t_ns or 0) > 1_000_000_000:
             nodes.update(ns.rstrip('/') + '/' + name
                          for name, ns in h.node.get_node_names_and_namespaces())
+            _join_late(h.node, late, obs.t_ns)
     with Harness(graph, str(tmp_path), domain_id, obs, progress=False) as h:
         assert h.ready
         run = h.run(timeout_s=180.0, on_spin=watch)
         assert run.clock_status == 0, h.log_text('clock')[-2000:]
         assert set(run.cpu_s) == set(graph.names)
+    # late joiners as `ros2 topic echo` makes them (the publishers' durability, reliable,
+    # keep last 10) got no replay of old samples and lost nothing (issue 12)
+    for topic, (joined, first, lost) in late.items():
+        assert first is not None and first >= joined - 100_000_000, (topic, joined, first)
+        assert lost == 0, topic
     # the same ROS nodes as in the per-node layout, three to a process
     for i in range(1, cfg['n'] + 1):
         for node in ('sim_node', 'controller_node', 'estimator_node'):
@@ -123,6 +134,27 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
     idx = np.searchsorted(off['t'], log['t'] - 1e-9)
     assert np.abs(off['p'][idx] - log['p']).max() == 0.0
     assert np.abs(off['est_p'][idx] - log['est_p']).max() == 0.0
+
+
+def _join_late(node, late, t_ns):
+    """Subscribe to data topics mid-flight with the QoS ``ros2 topic echo`` picks."""
+    for topic, cls in (('/quad1/odom', Odometry), ('/quad2/cmd_wrench', WrenchStamped),
+                       ('/quad3/estimate', JointTrajectory), (names.LEADER_STATE,
+                                                              JointTrajectory)):
+        infos = node.get_publishers_info_by_topic(topic)
+        assert infos, topic
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=infos[0].qos_profile.durability)
+        late[topic] = [t_ns, None, 0]
+
+        def got(msg, topic=topic):
+            if late[topic][1] is None:
+                late[topic][1] = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+        def lost(info, topic=topic):
+            late[topic][2] += info.total_count_change
+        node.create_subscription(cls, topic, got, qos, event_callbacks=SubscriptionEventCallbacks(
+            message_lost=lost))
 
 
 def test_free_running_flight_paces_by_wall_time_and_waits_for_nobody(domain_id, tmp_path):

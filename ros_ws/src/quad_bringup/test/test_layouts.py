@@ -5,7 +5,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pytest
 
-from quad_bringup.graph import clock_subscriptions, formation_graph
+from quad_bringup.graph import clock_subscriptions, formation_graph, single_vehicle_graph
 from quad_bringup.group import NODE_CLASSES, split_groups
 from quad_bringup.procs import LOCALHOST_PARTICIPANTS_MAX, isolated_env
 from quad_bringup.scaling import scaling_config
@@ -49,6 +49,25 @@ def test_clock_subscriptions_count_time_sources_and_ticks():
     # leader 2, the topology manager and the recorder 1 each; the clock none
     assert clock_subscriptions(graph.nodes) == 5 * n + 2 + 1 + 1
     assert graph.node('clock').params['clock_subscriptions_n'] == 5 * n + 4
+
+
+def test_first_samples_wait_for_the_nodes_that_read_them_in_lock_step():
+    for layout in ('per-node', 'per-agent'):
+        graph = formation_graph(None, 5.0, 0.0, bag_dir='bag', layout=layout)
+        members = {m.name: m.params.get('first_sample_readers')
+                   for spec in graph.nodes for m in (spec.members or [spec])}
+        assert members['sim3'] == ['/quad3/controller_node', '/recorder']
+        assert members['controller3'] == ['/quad3/sim_node', '/recorder']
+        assert members['estimator3'] == ['/quad3/controller_node', '/recorder']
+        assert members['leader'] == ['/recorder'] and members['recorder'] == ['/sim_clock']
+        assert members['topology'] is None and members['clock'] is None
+    # without a recorder the clock reads the odometry itself, and nobody waits for a recorder
+    bare = _by_name(formation_graph(None, 5.0, 0.0))
+    assert bare['sim1'].params['first_sample_readers'] == ['/quad1/controller_node',
+                                                           '/sim_clock']
+    assert 'first_sample_readers' not in bare['leader'].params
+    one = _by_name(single_vehicle_graph(bag_dir='bag'))
+    assert one['controller'].params['first_sample_readers'] == ['/quad1/sim_node', '/recorder']
 
 
 def test_layout_and_group_arguments_are_checked():

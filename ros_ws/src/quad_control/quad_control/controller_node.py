@@ -40,8 +40,9 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_labelled, fill_wrench, odometry_to_state, reference_from_msg
-from quad_core.node_utils import ConfigError, declare_param, run_node
+from quad_core.node_utils import ConfigError, HeldPublisher, declare_param, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
+from quad_core.receivers import START_PARAMS
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
 from quad_core.trajectories import RefSample, make_trajectory
 
@@ -74,6 +75,7 @@ class ControllerNode(Node):
         self.controller = make_core(self, kind)
         self.adaptive = kind != 'lqr'
         v = {name: declare_param(self, p) for name, p in own.items() if name != 'controller'}
+        v.update({p.name: declare_param(self, p) for p in START_PARAMS})
         rate = v['control_rate_hz']
         self.period_ns = int(round(1e9 / rate))
         self.source = v['reference_source']
@@ -119,7 +121,9 @@ class ControllerNode(Node):
         self.ref_ns = None
         self.hold = None
         self.pending = None
-        self.pub = self.create_publisher(WrenchStamped, names.CMD_WRENCH, COMMAND_QOS)
+        self.pub = HeldPublisher(
+            self, self.create_publisher(WrenchStamped, names.CMD_WRENCH, COMMAND_QOS),
+            v['first_sample_readers'], v['first_sample_wait_s'])
         self.att_pub = self.create_publisher(Vector3Stamped, names.ATTITUDE_ERROR, STATUS_QOS)
         self.att = Vector3Stamped()
         self.diag_pub = (self.create_publisher(Float64MultiArray,

@@ -8,20 +8,24 @@ configuration error found while the node is constructed is printed with the name
 offending parameter and the process exits with status 2.
 """
 
+import copy
 import gc
 import math
 import os
 import signal
 import sys
+import time
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterException)
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from .config import ConfigError
+from .receivers import ReceiverGate
 
 CONFIG_EXIT_CODE = 2
 
@@ -236,3 +240,78 @@ def run_node(factory, args=None, spin=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+class HeldPublisher:
+    """
+    A publisher whose first samples wait until the nodes that read them have subscribed.
+
+    The start protocol of the volatile data topics: until every node in ``readers`` is
+    listed among the topic's subscriptions and paired with the writer (checked by
+    :class:`quad_core.receivers.ReceiverGate`, which here also waits for a node that
+    discovery has not found yet), each sample is kept (a copy, in order) and the check
+    is repeated every ``RETRY_S`` of wall time; then the kept samples go out in order, and
+    every later one at once. In lock-step the graph waits meanwhile (nothing downstream can
+    step without the sample), so no reader misses a sample of the run. After ``wait_s`` the
+    samples go out anyway, with a warning naming the missing readers.
+
+    :param node: the rclpy node that publishes.
+    :param publisher: its publisher.
+    :param readers: full node names (empty strings ignored; none: publish at once).
+    :param wait_s: longest wall wait (s; 0: publish at once).
+    """
+
+    #: wall period of the check while samples are kept (s)
+    RETRY_S = 0.002
+
+    def __init__(self, node, publisher, readers, wait_s):
+        self.node = node
+        self.publisher = publisher
+        self.topic_name = publisher.topic_name
+        self.readers = [r for r in readers if r]
+        self.gate = ReceiverGate(node, publisher, wait_s, wait_absent=True)
+        self.open = not self.readers or wait_s <= 0.0
+        self.held = []
+        self.held_s = 0.0
+        self.timer = None
+        self.since = None
+
+    def publish(self, msg):
+        """
+        Publish ``msg`` now, or keep it until the readers have subscribed.
+
+        :param msg: a message of the publisher's type, or its serialized bytes.
+        :returns: bool, True when it went out now.
+        """
+        if self.open:
+            self.publisher.publish(msg)
+            return True
+        self.held.append(msg if isinstance(msg, bytes) else copy.deepcopy(msg))
+        if self.since is None:
+            self.since = time.monotonic()
+        return self._release()
+
+    def _release(self):
+        if self.open:
+            return True
+        if not self.gate.ready(self.readers):
+            if self.timer is None:
+                self.timer = self.node.create_timer(
+                    self.RETRY_S, self._release, clock=Clock(clock_type=ClockType.STEADY_TIME))
+            return False
+        self.open = True
+        if self.timer is not None:
+            self.node.destroy_timer(self.timer)
+            self.timer = None
+        held, self.held = self.held, []
+        for data in held:
+            self.publisher.publish(data)
+        self.held_s = time.monotonic() - self.since
+        self.node.get_logger().info('%s: %s subscribed, the first %d sample(s) out after '
+                                    '%.3f s wall' % (self.topic_name, self.readers, len(held),
+                                                     self.held_s))
+        return True
+
+    def get_subscription_count(self):
+        """Return the publisher's matched subscriptions."""
+        return self.publisher.get_subscription_count()

@@ -7,25 +7,26 @@ QoS profiles of every topic in the workspace, defined once.
   keep-last reader drops its oldest samples once its queue is full. A reliable publisher
   still serves rclpy's best-effort time-source subscription.
 * State (Odometry) and commands (WrenchStamped): reliable, keep last 100 (1 s at 100 Hz),
-  transient local. In lock-step every message carries one control period, so none may be lost:
-  the deep history lets a slower observer (a monitor or recorder) keep up with a graph running
-  faster than real time (a reliable keep-last writer drops what its history cannot hold), and
-  transient local hands a subscription that matched late (slow discovery at start) the
-  messages it missed. Receivers order by stamp and ignore what is older than what they hold.
-  (Volatile was tried on 2026-12-14, so that ``ros2 topic echo`` gets no replay: a sample
-  published before a reader had matched at start was then lost and stalled lock-step starts
-  on a loaded machine; see README, "Topics and messages".)
+  volatile. In lock-step every message carries one control period, so none may be lost: the
+  deep history lets a slower observer (a monitor or recorder) keep up with a graph running
+  faster than real time (a reliable keep-last writer drops what its history cannot hold).
+  Volatile: a late joiner (``ros2 topic echo``, ``ros2 topic hz``, a late ``ros2 bag
+  record``) gets the newest samples only, no replay of the last second and no lost-sample
+  warning; the start protocol (the clock's first tick only after every node's publishers and
+  /clock subscriptions are there, the recorder and harness subscriptions matched, and a
+  further ``start_delay_s``) makes sure every subscription of the run is matched when the
+  first sample goes out. Receivers order by stamp and ignore what is older than what they
+  hold.
 * Diagnostics and status: reliable, keep last 10 (recorders and ``ros2 topic echo`` match it).
 * Markers (``/formation/markers``) and the markers node's own subscriptions to odometry,
   estimates and leader state: volatile, reliable, keep last 10 (:data:`VIEW_QOS`): a viewer
   wants the newest scene, not a replay of the last second.
 * Latched configuration (graph schedule, current graph, leader bounds): reliable, transient
   local, keep last 1.
-* Leader state and estimates (JointTrajectory): reliable, transient local, keep last 100. An
-  estimator subscribes to a new in-neighbour at the moment the graph switches; transient local
-  hands it the samples that neighbour published just before the subscription matched, so the
-  lock-step exchange loses nothing at a switch. (A sender can also hold a sample until its
-  receivers subscribe, :mod:`quad_core.receivers`, off by default: ``receiver_wait_s`` 0.)
+* Leader state and estimates (JointTrajectory): reliable, volatile, keep last 100. An
+  estimator subscribes to a new in-neighbour at the moment the graph switches; in lock-step the
+  sender holds each sample until the estimators that take it subscribe
+  (:class:`quad_core.receivers.ReceiverGate`), so the exchange loses nothing at a switch.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -35,7 +36,7 @@ CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        durability=DurabilityPolicy.VOLATILE)
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                        reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                       durability=DurabilityPolicy.VOLATILE)
 COMMAND_QOS = STATE_QOS
 STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                         reliability=ReliabilityPolicy.RELIABLE,
@@ -45,5 +46,5 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 ESTIMATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                           reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                          durability=DurabilityPolicy.VOLATILE)
 VIEW_QOS = STATUS_QOS

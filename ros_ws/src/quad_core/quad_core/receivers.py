@@ -21,10 +21,9 @@ from .liveness import full_name
 
 #: the parameters of a node that gates its samples (the estimators and the leader)
 RECEIVER_PARAMS = (
-    Param('receiver_wait_s', 0.0, 'lock-step: longest wall wait for an estimator that is to '
-          'take a sample to subscribe, then it is published without it (s; 0: samples are not '
-          'held, the transient-local topics hand a late subscription what it missed)',
-          lo=0.0),
+    Param('receiver_wait_s', 1.0, 'lock-step: longest wall wait for an estimator that is to '
+          'take a sample to subscribe, then it is published without it (s; a hung receiver '
+          'cannot subscribe: the wait is short; 0: samples are not held)', lo=0.0),
     Param('receiver_node_format', '/quad{}/estimator_node',
           'full name of agent i\'s estimator node, {} replaced by i'),
 )
@@ -35,8 +34,9 @@ class ReceiverGate:
     The receivers of one publisher, confirmed by the graph.
 
     A receiver counts as subscribed once the graph lists its subscription and then the writer
-    has matched as many readers as the graph lists, or its matched count has grown since the
-    receiver was missing, or ``SETTLE_S`` has passed (the graph can list a remote reader a
+    has matched as many readers as the graph lists, or (not with ``wait_absent``, nor for a
+    first sample) its matched count has grown since the receiver was missing, or ``SETTLE_S``
+    has passed (the graph can list a remote reader a
     moment before the writer pairs with it; a subscription being dropped at the same time, or
     a reader with incompatible QoS, can hide it in the counts).
 
@@ -45,14 +45,21 @@ class ReceiverGate:
     :param wait_s: longest wall wait for a receiver (s).
     :param gone: optional callable returning the full names of nodes that are gone (never
         waited for).
+    :param wait_absent: also wait (up to ``wait_s``) for a receiver whose node is not in the
+        graph yet (at start, when discovery may not have found it), instead of publishing
+        without it.
+    :param first_wait_s: the wait for the receivers of the node's first sample (``ready(...,
+        first=True)``), which also waits for receivers not found yet (the start protocol).
     """
 
     #: wall time after a receiver's subscription is listed when it counts even without a
     #: grown matched count (s)
     SETTLE_S = 0.05
 
-    def __init__(self, node, publisher, wait_s, gone=None):
+    def __init__(self, node, publisher, wait_s, gone=None, wait_absent=False, first_wait_s=0.0):
         self.node = node
+        self.wait_absent = wait_absent
+        self.first_wait_s = first_wait_s
         self.publisher = publisher
         self.topic = publisher.topic_name
         self.wait_s = wait_s
@@ -65,7 +72,7 @@ class ReceiverGate:
         self.waits = 0
         self.counted = False
 
-    def ready(self, receivers):
+    def ready(self, receivers, first=False):
         """
         Return whether every receiver of the next sample subscribes (or was waited for).
 
@@ -73,8 +80,12 @@ class ReceiverGate:
         again (it made a new subscription then).
 
         :param receivers: full node names (``/quad3/estimator_node``) that take the sample.
+        :param first: the node's first sample: wait ``first_wait_s``, also for receivers not
+            found yet.
         :returns: bool; False means: try again shortly.
         """
+        wait_s = self.first_wait_s if first else self.wait_s
+        wait_absent = self.wait_absent or first
         want = set(receivers)
         self.confirmed &= want
         need = want - self.confirmed - set(self.gone())
@@ -88,7 +99,7 @@ class ReceiverGate:
         listed = self.node.get_subscriptions_info_by_topic(self.topic)
         present = {full_name(i.node_namespace, i.node_name) for i in listed}
         missing = need - present
-        if missing:
+        if missing and not wait_absent:
             # a receiver that is not in the graph at all (not started in this run) is not
             # waited for (nor confirmed: it is looked for again next time)
             nodes = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
@@ -101,18 +112,20 @@ class ReceiverGate:
             if self.listed_since is None:
                 self.listed_since = now
             matched = self.publisher.get_subscription_count()
-            if (matched >= len(listed) or matched > self.matched_before
-                    or now - self.listed_since >= self.SETTLE_S):
+            # (the start: only a writer paired with every listed reader will do; a reader with
+            # incompatible QoS then costs the wait, once)
+            if matched >= len(listed) or not wait_absent and (
+                    matched > self.matched_before or now - self.listed_since >= self.SETTLE_S):
                 self.confirmed |= need & present
                 self._done()
                 return True
             return self._not_yet()
-        if now - self.waiting_since < self.wait_s:
+        if now - self.waiting_since < wait_s:
             return self._not_yet()
         self.unconfirmed += len(missing)
         self.node.get_logger().warn(
             'no subscription of %s on %s after %.1f s wall: published without it (%d so far)'
-            % (sorted(missing), self.topic, self.wait_s, self.unconfirmed))
+            % (sorted(missing), self.topic, wait_s, self.unconfirmed))
         self.confirmed |= need
         self._done()
         return True
@@ -126,3 +139,14 @@ class ReceiverGate:
     def _done(self):
         self.waiting_since = self.listed_since = self.matched_before = None
         self.counted = False
+
+
+#: the parameters of a node whose first samples wait for their readers (the start protocol)
+START_PARAMS = (
+    Param('first_sample_readers', [''], 'full names of the nodes (``/quad1/controller_node``) '
+          'that must have subscribed to this node\'s data topic, and been paired with its '
+          'writer, before its first sample goes out: the topic is volatile, so a sample sent '
+          'before then would never reach them ([\'\']: none, publish at once)'),
+    Param('first_sample_wait_s', 10.0, 'longest wall wait for first_sample_readers; then the '
+          'samples go out without the missing ones (logged and counted) (s)', lo=0.0),
+)

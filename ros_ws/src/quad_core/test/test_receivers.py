@@ -89,3 +89,86 @@ def test_a_receiver_that_stops_being_one_is_confirmed_again_when_it_returns():
     g.subs, g.matched = [], 0                               # and it dropped its subscription
     assert not gate.ready(['/quad5/estimator_node'])        # back: its new one is awaited
     assert gate.waits == 1                                # (the first took no wait)
+
+
+def test_the_first_sample_waits_for_a_receiver_discovery_has_not_found_yet():
+    g, gate = _gate(wait_s=0.0)
+    gate.first_wait_s = 0.2
+    # not a node of the graph yet: a later sample is not held for it, the first one is
+    assert gate.ready(['/quad5/estimator_node'])
+    assert not gate.ready(['/quad5/estimator_node'], first=True)
+    g.nodes = {('/quad5', 'estimator_node')}
+    g.subs, g.matched = [('/quad5', 'estimator_node')], 1
+    assert gate.ready(['/quad5/estimator_node'], first=True)
+    assert gate.unconfirmed == 0
+
+
+def test_the_first_sample_goes_out_after_first_wait_s_without_a_receiver_that_never_comes():
+    g, gate = _gate(wait_s=0.0)
+    gate.first_wait_s = 0.05
+    assert not gate.ready(['/quad5/estimator_node'], first=True)
+    time.sleep(0.06)
+    assert gate.ready(['/quad5/estimator_node'], first=True)
+    assert gate.unconfirmed == 1 and '/quad5/estimator_node' in g.log.lines[0]
+
+
+class _Timer:
+    def __init__(self, period, cb):
+        self.period, self.cb = period, cb
+
+
+class _Node(_Graph):
+    """A node that records what is published and the timers it makes."""
+
+    def __init__(self):
+        super().__init__()
+        self.topic_name = '/quad2/estimate'
+        self.sent = []
+        self.timers = []
+        self.destroyed = []
+
+    def publish(self, msg):
+        self.sent.append(msg)
+
+    def create_timer(self, period, cb, clock=None):
+        self.timers.append(_Timer(period, cb))
+        return self.timers[-1]
+
+    def destroy_timer(self, timer):
+        self.destroyed.append(timer)
+
+    def info(self, text):
+        self.log.lines.append(text)
+
+
+def test_held_publisher_keeps_samples_in_order_until_its_readers_are_paired():
+    from std_msgs.msg import String
+    from quad_core.node_utils import HeldPublisher
+    g = _Node()
+    g.log.info = g.info
+    pub = HeldPublisher(g, g, ['/quad2/controller_node', '/recorder', ''], 1.0)
+    msg = String(data='t0')
+    assert not pub.publish(msg)
+    msg.data = 't1'                         # the node reuses its message object
+    assert not pub.publish(msg)
+    assert g.sent == [] and len(g.timers) == 1
+    g.nodes = {('/quad2', 'controller_node'), ('/', 'recorder')}
+    g.subs = [('/quad2', 'controller_node'), ('/', 'recorder')]
+    g.matched = 1
+    assert not g.timers[0].cb()             # one of two paired
+    g.matched = 2
+    assert g.timers[0].cb()
+    assert [m.data for m in g.sent] == ['t0', 't1']
+    assert g.destroyed == g.timers
+    msg.data = 't2'
+    assert pub.publish(msg) and g.sent[-1] is msg       # open: straight through
+    assert 'the first 2 sample(s)' in g.log.lines[-1]
+
+
+def test_held_publisher_without_readers_or_wait_publishes_at_once():
+    from std_msgs.msg import String
+    from quad_core.node_utils import HeldPublisher
+    for readers, wait_s in (([''], 10.0), (['/recorder'], 0.0)):
+        g = _Node()
+        pub = HeldPublisher(g, g, readers, wait_s)
+        assert pub.publish(String(data='x')) and len(g.sent) == 1 and not g.timers

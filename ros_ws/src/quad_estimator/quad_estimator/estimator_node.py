@@ -33,7 +33,8 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
-from quad_core.node_utils import ConfigError, declare_table, run_node, take_tick
+from quad_core.node_utils import (ConfigError, HeldPublisher, declare_table, run_node,
+                                  take_tick)
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.receivers import ReceiverGate
 from quad_core.ticks import TickFilter
@@ -73,7 +74,9 @@ class EstimatorNode(Node):
             raise ConfigError(str(exc))
         self.gains = gains
         self.period_ns = int(round(1e9 / rate))
-        self.pub = self.create_publisher(JointTrajectory, names.ESTIMATE, ESTIMATE_QOS)
+        raw = self.create_publisher(JointTrajectory, names.ESTIMATE, ESTIMATE_QOS)
+        self.pub = HeldPublisher(self, raw, p['first_sample_readers'],
+                                 p['first_sample_wait_s'])
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
@@ -101,8 +104,8 @@ class EstimatorNode(Node):
         self.caught_up = 0
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
-        self.gate = ReceiverGate(self, self.pub, self.receiver_wait_s,
-                                 gone=lambda: self.live.gone)
+        self.gate = ReceiverGate(self, raw, self.receiver_wait_s, gone=lambda: self.live.gone,
+                                 first_wait_s=p['first_sample_wait_s'])
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
             'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods',
             'rejected_ticks', 'caught_up_periods', 'unconfirmed_receivers'))
@@ -226,11 +229,12 @@ class EstimatorNode(Node):
 
         :returns: bool, True when published.
         """
-        if self.lockstep and self.receiver_wait_s > 0.0:
+        first = self.published == 0 and self.gate.first_wait_s > 0.0
+        if self.lockstep and (self.receiver_wait_s > 0.0 or first):
             period, graphs = self.schedule
             g = graph_index(self.t_ns * 1e-9, period, len(graphs))
-            if not self.gate.ready(self.receiver_fmt.format(i)
-                                   for i in out_neighbours(graphs[g], self.agent)):
+            if not self.gate.ready((self.receiver_fmt.format(i)
+                                    for i in out_neighbours(graphs[g], self.agent)), first):
                 self.pending = True
                 if self.retry.is_canceled():
                     self.retry.reset()

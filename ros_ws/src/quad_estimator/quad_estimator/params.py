@@ -10,7 +10,7 @@ the formation file's values under these names; the offline runner builds the sam
 from dataclasses import fields
 
 from quad_core.config import ConfigError, Param
-from quad_core.receivers import RECEIVER_PARAMS
+from quad_core.receivers import RECEIVER_PARAMS, START_PARAMS
 from quad_core.ticks import MAX_TICK_JUMP_PARAM
 
 from .smc import EstimatorGains
@@ -46,7 +46,7 @@ ESTIMATOR_PARAMS = (
           'rate) or extended (also the feed-forward channels)'),
     Param('neighbour_rate_tau_s', -1.0, 'thesis: low-pass time constant of each neighbour\'s '
           'estimated rates, used to extrapolate it within a period (s; < 0: held linear)'),
-) + RECEIVER_PARAMS
+) + RECEIVER_PARAMS + START_PARAMS
 
 
 def gains_from_config(cfg):

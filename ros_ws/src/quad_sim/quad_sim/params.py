@@ -12,6 +12,7 @@ J = diag(0.13, 0.13, 0.13) kg m^2; :class:`~quad_sim.dynamics.FailsafeParams`).
 from quad_core.config import ConfigError, Param, with_defaults
 from quad_core.rotations import euler_to_rot, rot_to_quat, yaw_quat
 from quad_core.state import QuadState
+from quad_core.receivers import START_PARAMS
 from quad_core.ticks import MAX_TICK_JUMP_PARAM
 
 from .dynamics import (DISTURBANCE_PROFILES, DisturbanceParams, FailsafeParams, QuadSimulator,
@@ -56,7 +57,7 @@ SIM_PARAMS = (
     Param('start_wait_s', 30.0, 'longest wall wait for the first command (s): start-up '
           'discovery of a large graph can take seconds', lo=0.0),
     Param('world_frame_id', 'world', 'world frame (ENU)'),
-)
+) + START_PARAMS
 
 CLOCK_PARAMS = (
     Param('rate_hz', 100.0, 'ticks per simulated second (Hz)', lo=1.0, hi=1e5),

@@ -25,8 +25,8 @@ from quad_core.config import ConfigError, Param
 from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
 from quad_core.diagnostics import Diagnostics
 from quad_core.liveness import Liveness
-from quad_core.node_utils import declare_table, run_node, take_tick
-from quad_core.receivers import RECEIVER_PARAMS, ReceiverGate
+from quad_core.node_utils import HeldPublisher, declare_table, run_node, take_tick
+from quad_core.receivers import RECEIVER_PARAMS, START_PARAMS, ReceiverGate
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.trajectories import INFORMATION, make_trajectory
@@ -44,8 +44,8 @@ LEADER_PARAMS = (
           'yaw rate) or extended (also acceleration, jerk, snap, yaw acceleration)'),
     Param('lockstep', True, 'hold the state of an instant until the estimators that take it '
           'subscribe'),
-) + RECEIVER_PARAMS + tuple(Param(n, d, desc, lo=0.0)
-                            for n, d, desc, _ in names.LEADER_BOUNDS_TABLE)
+) + RECEIVER_PARAMS + START_PARAMS + tuple(
+    Param(n, d, desc, lo=0.0) for n, d, desc, _ in names.LEADER_BOUNDS_TABLE)
 
 
 class LeaderNode(Node):
@@ -69,7 +69,9 @@ class LeaderNode(Node):
             raise ConfigError('parameter information must be one of %s (got %r)'
                               % (INFORMATION, self.information))
         self.bounds = [(n, p[n]) for n in names.LEADER_BOUND_NAMES]
-        self.pub = self.create_publisher(JointTrajectory, names.LEADER_STATE, ESTIMATE_QOS)
+        raw = self.create_publisher(JointTrajectory, names.LEADER_STATE, ESTIMATE_QOS)
+        self.pub = HeldPublisher(self, raw, p['first_sample_readers'],
+                                 p['first_sample_wait_s'])
         self._bpub = self.create_publisher(Float64MultiArray, names.LEADER_BOUNDS, LATCHED_QOS)
         self._bpub.publish(fill_labelled(Float64MultiArray(), names.LEADER_BOUND_NAMES,
                                          [v for _, v in self.bounds]))
@@ -81,8 +83,8 @@ class LeaderNode(Node):
         self.receiver_fmt = p['receiver_node_format']
         self.schedule = None
         self.live = Liveness(self, on_change=self._pump)
-        self.gate = ReceiverGate(self, self.pub, p['receiver_wait_s'],
-                                 gone=lambda: self.live.gone)
+        self.gate = ReceiverGate(self, raw, p['receiver_wait_s'], gone=lambda: self.live.gone,
+                                 first_wait_s=p['first_sample_wait_s'])
         self.diagnostics = Diagnostics(self, lambda: (
             {'samples_published': self.published,
              'samples_newest_s': (self.last_ns or 0) * 1e-9,
@@ -139,9 +141,10 @@ class LeaderNode(Node):
             return
         while self.next_ns <= self.until_ns:
             t_pub = self.next_ns
-            if self.lockstep and self.gate.wait_s > 0.0:
+            first = self.published == 0 and self.gate.first_wait_s > 0.0
+            if self.lockstep and (self.gate.wait_s > 0.0 or first):
                 receivers = self._receivers(t_pub)
-                if receivers is None or not self.gate.ready(receivers):
+                if receivers is None or not self.gate.ready(receivers, first):
                     if self.retry.is_canceled():
                         self.retry.reset()
                     return
