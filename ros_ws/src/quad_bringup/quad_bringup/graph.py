@@ -26,6 +26,7 @@ from quad_core import names
 from quad_control.factory import node_table
 from quad_core.config import ConfigError, check_values, node_params
 from quad_topology.formation_config import follower_controller_params
+from quad_topology.graphs import out_neighbours
 
 from .procs import node_command, ros_args
 from .scenario import formation_config, scenario_files, share_file
@@ -246,13 +247,16 @@ FIRST_SAMPLE_READERS = {
 }
 
 
-def hold_first_samples(nodes):
+def hold_first_samples(nodes, first_graph=None):
     """
     Set ``first_sample_readers`` of every node from :data:`FIRST_SAMPLE_READERS`.
 
     A reader that is not in the graph is left out (``a|b``: a if it is in the graph, else b).
+    With the formation's first digraph, an estimator's and the leader's first samples also
+    wait for the estimators that take them in it.
 
     :param nodes: NodeSpecs (groups: their members); changed in place.
+    :param first_graph: adjacency (n, n + 1) of the first digraph, or None.
     """
     members = [m for spec in nodes for m in (spec.members or [spec])]
     where = {(m.executable, m.agent if m.namespace else None): m.ros_names()[0]
@@ -265,6 +269,11 @@ def hold_first_samples(nodes):
                 if name:
                     readers.append(name)
                     break
+        sender = {'estimator_node': m.agent, 'leader_node': 0}.get(m.executable)
+        if first_graph is not None and sender is not None:
+            readers += [where[k] for k in (('estimator_node', j)
+                                           for j in out_neighbours(first_graph, sender))
+                        if k in where]
         if readers:
             m.params['first_sample_readers'] = readers
 
@@ -498,6 +507,6 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         wait.append(names.HARNESS_READY)
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
                         rate_hz=rate, window_n=window_n))
-    hold_first_samples(nodes)
+    hold_first_samples(nodes, cfg['graphs'][0])
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      agents, {'cfg': cfg, 'path': cfg_path, 'layout': layout})

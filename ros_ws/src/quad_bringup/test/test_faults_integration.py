@@ -149,21 +149,29 @@ def test_hung_estimator_is_waited_for_once_then_silent_until_it_continues(domain
     assert not np.isnan(log['est_p'][-1, 3]).any()
 
 
-def _pids_of(domain_id, *words):
-    """Return the pids whose command line has every word and whose ROS domain is ours."""
+def _pids_of(domain_id, exe=None, ns=None):
+    """
+    Return the pids of this workspace's processes in our ROS domain.
+
+    :param exe: only those of this executable (the last path part of an argument: another
+        node's parameters can name ``/quad5/sim_node``).
+    :param ns: only those started in this namespace (``__ns:=``).
+    """
     out = []
     for pid in os.listdir('/proc'):
         if not pid.isdigit():
             continue
         try:
             with open('/proc/%s/cmdline' % pid, 'rb') as f:
-                cmd = f.read().decode(errors='replace')
+                args = f.read().decode(errors='replace').split('\0')
             with open('/proc/%s/environ' % pid, 'rb') as f:
                 env = f.read().decode(errors='replace').split('\0')
         except OSError:
             continue
-        if 'ROS_DOMAIN_ID=%d' % domain_id in env and all(w in cmd for w in words) \
-                and 'python' in cmd:
+        cmd = ' '.join(args)
+        if ('ROS_DOMAIN_ID=%d' % domain_id in env and 'python' in cmd and 'quad_' in cmd
+                and (exe is None or exe in {a.rsplit('/', 1)[-1] for a in args})
+                and (ns is None or '__ns:=' + ns in args)):
             out.append(int(pid))
     return out
 
@@ -250,7 +258,7 @@ def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_
     status, out = _fly_cli(domain_id, run_dir, 20.0, ctrl_c, watch)
     assert status == 130, out[-3000:]
     assert stopped and stopped[0] < 2.0
-    assert not _pids_of(domain_id, 'quad_'), 'node processes left running'
+    assert not _pids_of(domain_id), 'node processes left running'
     metrics = json.loads((run_dir / 'metrics.json').read_text())
     assert metrics['interrupted'] is True
     # the Ctrl-C came at t >= 2 s; every node stops at once, so the last period or so that was

@@ -58,14 +58,19 @@ def test_first_samples_wait_for_the_nodes_that_read_them_in_lock_step():
                    for spec in graph.nodes for m in (spec.members or [spec])}
         assert members['sim3'] == ['/quad3/controller_node', '/recorder']
         assert members['controller3'] == ['/quad3/sim_node', '/recorder']
-        assert members['estimator3'] == ['/quad3/controller_node', '/recorder']
-        assert members['leader'] == ['/recorder'] and members['recorder'] == ['/sim_clock']
+        # and an estimator's and the leader's for the estimators that take them in graph 1
+        first = graph.config['cfg']['graphs'][0]
+        assert members['estimator3'] == ['/quad3/controller_node', '/recorder'] + [
+            '/quad%d/estimator_node' % j for j in range(1, 6) if first[j - 1, 3] > 0]
+        assert members['leader'] == ['/recorder'] + [
+            '/quad%d/estimator_node' % j for j in range(1, 6) if first[j - 1, 0] > 0]
+        assert len(members['leader']) > 1 and members['recorder'] == ['/sim_clock']
         assert members['topology'] is None and members['clock'] is None
     # without a recorder the clock reads the odometry itself, and nobody waits for a recorder
     bare = _by_name(formation_graph(None, 5.0, 0.0))
     assert bare['sim1'].params['first_sample_readers'] == ['/quad1/controller_node',
                                                            '/sim_clock']
-    assert 'first_sample_readers' not in bare['leader'].params
+    assert '/recorder' not in bare['leader'].params['first_sample_readers']
     one = _by_name(single_vehicle_graph(bag_dir='bag'))
     assert one['controller'].params['first_sample_readers'] == ['/quad1/sim_node', '/recorder']
 

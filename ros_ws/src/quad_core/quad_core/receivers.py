@@ -34,11 +34,10 @@ class ReceiverGate:
     The receivers of one publisher, confirmed by the graph.
 
     A receiver counts as subscribed once the graph lists its subscription and then the writer
-    has matched as many readers as the graph lists, or (not with ``wait_absent``, nor for a
-    first sample) its matched count has grown since the receiver was missing, or ``SETTLE_S``
-    has passed (the graph can list a remote reader a
-    moment before the writer pairs with it; a subscription being dropped at the same time, or
-    a reader with incompatible QoS, can hide it in the counts).
+    has matched as many readers as the graph lists, or (not with ``wait_absent``) its matched
+    count has grown since the receiver was missing, or ``SETTLE_S`` has passed (the graph can
+    list a remote reader a moment before the writer pairs with it; a subscription being
+    dropped at the same time, or a reader with incompatible QoS, can hide it in the counts).
 
     :param node: the rclpy node that publishes.
     :param publisher: its publisher.
@@ -48,18 +47,15 @@ class ReceiverGate:
     :param wait_absent: also wait (up to ``wait_s``) for a receiver whose node is not in the
         graph yet (at start, when discovery may not have found it), instead of publishing
         without it.
-    :param first_wait_s: the wait for the receivers of the node's first sample (``ready(...,
-        first=True)``), which also waits for receivers not found yet (the start protocol).
     """
 
     #: wall time after a receiver's subscription is listed when it counts even without a
     #: grown matched count (s)
     SETTLE_S = 0.05
 
-    def __init__(self, node, publisher, wait_s, gone=None, wait_absent=False, first_wait_s=0.0):
+    def __init__(self, node, publisher, wait_s, gone=None, wait_absent=False):
         self.node = node
         self.wait_absent = wait_absent
-        self.first_wait_s = first_wait_s
         self.publisher = publisher
         self.topic = publisher.topic_name
         self.wait_s = wait_s
@@ -72,7 +68,7 @@ class ReceiverGate:
         self.waits = 0
         self.counted = False
 
-    def ready(self, receivers, first=False):
+    def ready(self, receivers):
         """
         Return whether every receiver of the next sample subscribes (or was waited for).
 
@@ -80,12 +76,9 @@ class ReceiverGate:
         again (it made a new subscription then).
 
         :param receivers: full node names (``/quad3/estimator_node``) that take the sample.
-        :param first: the node's first sample: wait ``first_wait_s``, also for receivers not
-            found yet.
         :returns: bool; False means: try again shortly.
         """
-        wait_s = self.first_wait_s if first else self.wait_s
-        wait_absent = self.wait_absent or first
+        wait_s, wait_absent = self.wait_s, self.wait_absent
         want = set(receivers)
         self.confirmed &= want
         need = want - self.confirmed - set(self.gone())

@@ -104,8 +104,8 @@ class EstimatorNode(Node):
         self.caught_up = 0
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
-        self.gate = ReceiverGate(self, raw, self.receiver_wait_s, gone=lambda: self.live.gone,
-                                 first_wait_s=p['first_sample_wait_s'])
+        self.gate = ReceiverGate(self, raw, self.receiver_wait_s,
+                                 gone=lambda: self.live.gone)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
             'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods',
             'rejected_ticks', 'caught_up_periods', 'unconfirmed_receivers'))
@@ -229,12 +229,11 @@ class EstimatorNode(Node):
 
         :returns: bool, True when published.
         """
-        first = self.published == 0 and self.gate.first_wait_s > 0.0
-        if self.lockstep and (self.receiver_wait_s > 0.0 or first):
+        if self.lockstep and self.receiver_wait_s > 0.0:
             period, graphs = self.schedule
             g = graph_index(self.t_ns * 1e-9, period, len(graphs))
-            if not self.gate.ready((self.receiver_fmt.format(i)
-                                    for i in out_neighbours(graphs[g], self.agent)), first):
+            if not self.gate.ready(self.receiver_fmt.format(i)
+                                   for i in out_neighbours(graphs[g], self.agent)):
                 self.pending = True
                 if self.retry.is_canceled():
                     self.retry.reset()

@@ -83,8 +83,8 @@ class LeaderNode(Node):
         self.receiver_fmt = p['receiver_node_format']
         self.schedule = None
         self.live = Liveness(self, on_change=self._pump)
-        self.gate = ReceiverGate(self, raw, p['receiver_wait_s'], gone=lambda: self.live.gone,
-                                 first_wait_s=p['first_sample_wait_s'])
+        self.gate = ReceiverGate(self, raw, p['receiver_wait_s'],
+                                 gone=lambda: self.live.gone)
         self.diagnostics = Diagnostics(self, lambda: (
             {'samples_published': self.published,
              'samples_newest_s': (self.last_ns or 0) * 1e-9,
@@ -141,10 +141,9 @@ class LeaderNode(Node):
             return
         while self.next_ns <= self.until_ns:
             t_pub = self.next_ns
-            first = self.published == 0 and self.gate.first_wait_s > 0.0
-            if self.lockstep and (self.gate.wait_s > 0.0 or first):
+            if self.lockstep and self.gate.wait_s > 0.0:
                 receivers = self._receivers(t_pub)
-                if receivers is None or not self.gate.ready(receivers, first):
+                if receivers is None or not self.gate.ready(receivers):
                     if self.retry.is_canceled():
                         self.retry.reset()
                     return

@@ -1,0 +1,1 @@
+/work/main/ros_ws/src/quad_topology/setup.py

@@ -1,0 +1,1 @@
+/work/main/build/quad_bringup/config/chapter3.yaml

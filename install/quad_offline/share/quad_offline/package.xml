@@ -1,0 +1,1 @@
+/work/main/build/quad_offline/package.xml

@@ -1,0 +1,1 @@
+/work/main/build/quad_sim/config/sim.yaml

@@ -1,0 +1,1 @@
+/work/main/build/quad_topology/package.xml
