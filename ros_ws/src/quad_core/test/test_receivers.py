@@ -91,24 +91,28 @@ def test_a_receiver_that_stops_being_one_is_confirmed_again_when_it_returns():
     assert gate.waits == 1                                # (the first took no wait)
 
 
-def test_the_first_sample_waits_for_a_receiver_discovery_has_not_found_yet():
-    g, gate = _gate(wait_s=0.0)
-    gate.first_wait_s = 0.2
-    # not a node of the graph yet: a later sample is not held for it, the first one is
+def test_wait_absent_waits_for_a_receiver_discovery_has_not_found_yet():
+    g, gate = _gate(wait_s=0.2)
+    # not a node of the graph yet: an ordinary gate does not wait for it, the start's does
     assert gate.ready(['/quad5/estimator_node'])
-    assert not gate.ready(['/quad5/estimator_node'], first=True)
+    gate.wait_absent = True
+    assert not gate.ready(['/quad5/estimator_node'])
     g.nodes = {('/quad5', 'estimator_node')}
-    g.subs, g.matched = [('/quad5', 'estimator_node')], 1
-    assert gate.ready(['/quad5/estimator_node'], first=True)
+    g.subs, g.matched = [('/', 'recorder'), ('/quad5', 'estimator_node')], 1
+    assert not gate.ready(['/quad5/estimator_node'])        # grown count: not enough here
+    time.sleep(ReceiverGate.SETTLE_S + 0.01)
+    assert not gate.ready(['/quad5/estimator_node'])        # nor the settle time
+    g.matched = 2
+    assert gate.ready(['/quad5/estimator_node'])            # every listed reader paired
     assert gate.unconfirmed == 0
 
 
-def test_the_first_sample_goes_out_after_first_wait_s_without_a_receiver_that_never_comes():
-    g, gate = _gate(wait_s=0.0)
-    gate.first_wait_s = 0.05
-    assert not gate.ready(['/quad5/estimator_node'], first=True)
+def test_wait_absent_gives_up_after_wait_s_on_a_receiver_that_never_comes():
+    g, gate = _gate(wait_s=0.05)
+    gate.wait_absent = True
+    assert not gate.ready(['/quad5/estimator_node'])
     time.sleep(0.06)
-    assert gate.ready(['/quad5/estimator_node'], first=True)
+    assert gate.ready(['/quad5/estimator_node'])
     assert gate.unconfirmed == 1 and '/quad5/estimator_node' in g.log.lines[0]
 
 
