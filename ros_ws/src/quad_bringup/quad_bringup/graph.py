@@ -251,6 +251,9 @@ def hold_first_samples(nodes, first_graph=None):
     """
     Set ``first_sample_readers`` of every node from :data:`FIRST_SAMPLE_READERS`.
 
+    Lock-step graphs only: free-running, the clock does not wait for a held sample, so
+    holding one would only start that node late.
+
     A reader that is not in the graph is left out (``a|b``: a if it is in the graph, else b).
     With the formation's first digraph, an estimator's and the leader's first samples also
     wait for the estimators that take them in it.
@@ -365,7 +368,8 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
     if observed:
         wait.append(names.HARNESS_READY)
     nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), nodes, files))
-    hold_first_samples(nodes)
+    if lockstep:
+        hold_first_samples(nodes)
     return GraphSpec(scenario, nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      [ns], {'files': files, 'overrides': overrides})
 
@@ -507,6 +511,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         wait.append(names.HARNESS_READY)
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
                         rate_hz=rate, window_n=window_n))
-    hold_first_samples(nodes, cfg['graphs'][0])
+    if lockstep:
+        hold_first_samples(nodes, cfg['graphs'][0])
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,
                      agents, {'cfg': cfg, 'path': cfg_path, 'layout': layout})

@@ -12,11 +12,11 @@ QoS profiles of every topic in the workspace, defined once.
   faster than real time (a reliable keep-last writer drops what its history cannot hold).
   Volatile: a late joiner (``ros2 topic echo``, ``ros2 topic hz``, a late ``ros2 bag
   record``) gets the newest samples only, no replay of the last second and no lost-sample
-  warning; the start protocol (the clock's first tick only after every node's publishers and
-  /clock subscriptions are there, the recorder and harness subscriptions matched, and a
-  further ``start_delay_s``) makes sure every subscription of the run is matched when the
-  first sample goes out. Receivers order by stamp and ignore what is older than what they
-  hold.
+  warning. A volatile writer sends nothing to a reader it has not paired with, so the start
+  protocol holds every node's first samples until the nodes that read them in lock-step are
+  subscribed and paired (``first_sample_readers``, :class:`quad_core.node_utils.HeldPublisher`;
+  the recorder's acknowledgements to the clock too). Receivers order by stamp and ignore what
+  is older than what they hold.
 * Diagnostics and status: reliable, keep last 10 (recorders and ``ros2 topic echo`` match it).
 * Markers (``/formation/markers``) and the markers node's own subscriptions to odometry,
   estimates and leader state: volatile, reliable, keep last 10 (:data:`VIEW_QOS`): a viewer
@@ -26,7 +26,8 @@ QoS profiles of every topic in the workspace, defined once.
 * Leader state and estimates (JointTrajectory): reliable, volatile, keep last 100. An
   estimator subscribes to a new in-neighbour at the moment the graph switches; in lock-step the
   sender holds each sample until the estimators that take it subscribe
-  (:class:`quad_core.receivers.ReceiverGate`), so the exchange loses nothing at a switch.
+  (:class:`quad_core.receivers.ReceiverGate`), so the exchange loses nothing at a switch; the
+  first samples wait as above, also for the estimators of the first digraph.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
