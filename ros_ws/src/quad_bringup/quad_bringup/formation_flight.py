@@ -28,7 +28,7 @@ from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
 from .html_report import write_report
-from .hosts import (SERVER_RECEIVER_WAIT_S, SERVER_SUBSCRIBE_AHEAD_S, load_plan,
+from .hosts import (PLAN_RECEIVER_WAIT_S, SERVER_SUBSCRIBE_AHEAD_S, load_plan,
                     peek_discovery)
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
@@ -245,15 +245,20 @@ def main(argv=None):
 
 def plan_estimator_params(plan_path):
     """
-    Return the estimator parameters a host plan's discovery needs (the same on every host).
+    Return the estimator parameters a host plan needs (the same on every host).
+
+    With a plan a sender holds a sample longer for a new receiver (``receiver_wait_s``, also
+    the leader's); with a discovery server estimators also subscribe ahead of a switch.
 
     :param plan_path: host plan file or None.
     :returns: dict or None.
     """
-    if plan_path is not None and peek_discovery(plan_path) == 'server':
-        return {'subscribe_ahead_s': SERVER_SUBSCRIBE_AHEAD_S,
-                'receiver_wait_s': SERVER_RECEIVER_WAIT_S}
-    return None
+    if plan_path is None:
+        return None
+    out = {'receiver_wait_s': PLAN_RECEIVER_WAIT_S}
+    if peek_discovery(plan_path) == 'server':
+        out['subscribe_ahead_s'] = SERVER_SUBSCRIBE_AHEAD_S
+    return out
 
 
 def _graph_of(a, bag_dir):

@@ -429,7 +429,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param lockstep: lock-step stepping.
     :param bag_dir: start a recorder writing this bag (None: no recorder).
     :param observed: the clock also waits for the harness observer.
-    :param extra_estimator_params: extra parameters for every estimator.
+    :param extra_estimator_params: extra parameters for every estimator (its
+        ``receiver_wait_s`` also the leader's).
     :param layout: one of :data:`LAYOUTS`.
     :param window_n: the clock's ``lockstep_window_n`` (ticks it may run ahead).
     :param markers: add the markers node (``/formation/markers`` for RViz and Foxglove); the
@@ -492,7 +493,9 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                                        'information': cfg['information'],
                                        'publish_ahead_n': 0 if lockstep else 1,
                                        'lockstep': bool(lockstep)},
-                                      **cfg['bounds'])))
+                                      **cfg['bounds'], **{
+                                          k: v for k, v in (extra_estimator_params or {}).items()
+                                          if k == 'receiver_wait_s'})))
     markers = markers or view_port is not None
     shown = formation_topics(n) + ([names.MARKERS, names.FORMATION_ERRORS] if markers else [])
     if markers:

@@ -35,10 +35,12 @@ TERMINALS = 'terminals'
 #: lock-step wait (endpoint discovery goes through the server)
 SERVER_SUBSCRIBE_AHEAD_S = 0.9
 
-#: with a discovery server a new subscription reaches the other participants only through it
-#: (seconds under load): how long a sender holds a sample for a new receiver's subscription
-#: (``receiver_wait_s`` of the estimators and the leader; 1 s otherwise)
-SERVER_RECEIVER_WAIT_S = 10.0
+#: with a host plan a new subscription's announcement can take seconds to reach the sender:
+#: through a discovery server, or when the network lost it (repaired at the next discovery
+#: heartbeat; seen with 1 % loss on a link): how long a sender holds a sample for a new
+#: receiver's subscription (``receiver_wait_s`` of the estimators and the leader; 1 s
+#: otherwise)
+PLAN_RECEIVER_WAIT_S = 10.0
 #: Fast DDS Discovery Server's default port
 DISCOVERY_SERVER_PORT = 11811
 #: the GUID prefix of ``fast-discovery-server -i 0`` (printed by it at start)
