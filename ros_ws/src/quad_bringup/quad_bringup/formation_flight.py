@@ -28,8 +28,7 @@ from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments
 from .html_report import write_report
-from .hosts import (PLAN_RECEIVER_WAIT_S, SERVER_SUBSCRIBE_AHEAD_S, load_plan,
-                    peek_discovery)
+from .hosts import PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S, load_plan
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
 from .procs import isolated_env
@@ -248,17 +247,16 @@ def plan_estimator_params(plan_path):
     Return the estimator parameters a host plan needs (the same on every host).
 
     With a plan a sender holds a sample longer for a new receiver (``receiver_wait_s``, also
-    the leader's); with a discovery server estimators also subscribe ahead of a switch.
+    the leader's), and the estimators subscribe to the next graph's in-neighbours ahead of a
+    switch, so that the announcement of the subscription has that much longer to arrive.
 
     :param plan_path: host plan file or None.
     :returns: dict or None.
     """
     if plan_path is None:
         return None
-    out = {'receiver_wait_s': PLAN_RECEIVER_WAIT_S}
-    if peek_discovery(plan_path) == 'server':
-        out['subscribe_ahead_s'] = SERVER_SUBSCRIBE_AHEAD_S
-    return out
+    return {'receiver_wait_s': PLAN_RECEIVER_WAIT_S,
+            'subscribe_ahead_s': PLAN_SUBSCRIBE_AHEAD_S}
 
 
 def _graph_of(a, bag_dir):

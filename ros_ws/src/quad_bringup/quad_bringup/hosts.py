@@ -30,17 +30,18 @@ DISCOVERY_MODES = ('multicast', 'server', 'localhost')
 #: the built-in plan of ``scripts/run_ground.sh`` and ``scripts/run_agent.sh N``: one
 #: terminal per agent and one for the rest, on this machine
 TERMINALS = 'terminals'
-#: estimators subscribe to the next graph's in-neighbours this long before the switch (sim s)
-#: with a discovery server: a subscription made at the switch was matched only after the 2 s
-#: lock-step wait (endpoint discovery goes through the server)
-SERVER_SUBSCRIBE_AHEAD_S = 0.9
+#: with a host plan estimators subscribe to the next graph's in-neighbours this long before
+#: the switch (sim s): with a discovery server a subscription made at the switch was matched
+#: only after the 2 s lock-step wait (endpoint discovery goes through the server)
+PLAN_SUBSCRIBE_AHEAD_S = 0.9
 
 #: with a host plan a new subscription's announcement can take seconds to reach the sender:
-#: through a discovery server, or when the network lost it (repaired at the next discovery
+#: through a discovery server, or when the network lost it (repaired at a later discovery
 #: heartbeat; seen with 1 % loss on a link): how long a sender holds a sample for a new
 #: receiver's subscription (``receiver_wait_s`` of the estimators and the leader; 1 s
-#: otherwise)
-PLAN_RECEIVER_WAIT_S = 10.0
+#: otherwise). Not longer: every agent waits meanwhile (10 s made a host that rejoined after
+#: a partition stall the others)
+PLAN_RECEIVER_WAIT_S = 3.0
 #: Fast DDS Discovery Server's default port
 DISCOVERY_SERVER_PORT = 11811
 #: the GUID prefix of ``fast-discovery-server -i 0`` (printed by it at start)
