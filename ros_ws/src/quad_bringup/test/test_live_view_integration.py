@@ -31,6 +31,11 @@ def _free_port():
         return s.getsockname()[1]
 
 
+#: topics the server must also advertise before the client leaves (the server opens a channel
+#: once the topic is in its graph, at its next 0.5 s look)
+ADVERTISED = ('/formation/errors', '/quad5/estimate')
+
+
 def _client(port, want, out, deadline_s=90.0):
     end = time.monotonic() + deadline_s
     while time.monotonic() < end:
@@ -68,7 +73,8 @@ def _session(ws, want, out, end):
             sub, log_ns = struct.unpack_from('<IQ', frame, 1)
             topic = [t for t, i in subscribed.items() if i == sub][0]
             out.setdefault('got', {}).setdefault(topic, []).append((log_ns, frame[13:]))
-            if all(len(out['got'].get(t, ())) >= 5 for t in want):
+            if all(len(out['got'].get(t, ())) >= 5 for t in want) and all(
+                    t in channels for t in ADVERTISED):
                 break
     out['channels'] = channels
 
@@ -95,7 +101,7 @@ def test_a_websocket_client_sees_markers_and_odometry_live(domain_id, tmp_path):
     assert ch['/quad1/odom']['encoding'] == 'cdr'
     assert ch['/quad1/odom']['schemaEncoding'] == 'ros2msg'
     assert 'geometry_msgs/PoseWithCovariance pose' in ch['/quad1/odom']['schema']
-    assert '/formation/errors' in ch and '/quad5/estimate' in ch
+    assert all(t in ch for t in ADVERTISED)
     for t in want:
         frames = out['got'][t]
         assert len(frames) >= 5

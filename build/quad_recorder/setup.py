@@ -1,1 +1,0 @@
-/work/main/ros_ws/src/quad_recorder/setup.py

@@ -1,1 +1,0 @@
-/work/main/build/quad_bringup/config/hosts_two_machines.yaml

@@ -1,1 +1,0 @@
-/work/main/build/quad_core/package.xml

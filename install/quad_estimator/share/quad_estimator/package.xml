@@ -1,1 +1,0 @@
-/work/main/build/quad_estimator/package.xml

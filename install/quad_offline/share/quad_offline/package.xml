@@ -1,1 +1,0 @@
-/work/main/build/quad_offline/package.xml

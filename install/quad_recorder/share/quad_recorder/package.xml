@@ -1,1 +1,0 @@
-/work/main/build/quad_recorder/package.xml

@@ -1,1 +1,0 @@
-/work/main/build/quad_sim/config/sim.yaml

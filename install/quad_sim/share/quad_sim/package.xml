@@ -1,1 +1,0 @@
-/work/main/build/quad_sim/package.xml
