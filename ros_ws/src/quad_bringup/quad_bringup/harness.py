@@ -96,8 +96,10 @@ HOST_DONE_ACK_S = 2.0
 HOST_LOOK_PERIOD_S = 0.5
 
 #: how long a flight listens for another graph in its domain before it starts anything (wall
-#: s; 0.5 s and 1.5 s each missed a graph's /clock publisher once on a loaded 2-core machine)
-DOMAIN_CHECK_S = 2.5
+#: s; 0.5 s, 1.5 s and 2.5 s each missed a graph's /clock publisher once in a full test suite
+#: on a loaded 2-core machine: a participant whose first announcements were not heard is
+#: found at its next periodic one, every 3 s in Fast DDS)
+DOMAIN_CHECK_S = 3.5
 
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
 #: a graph runs there
