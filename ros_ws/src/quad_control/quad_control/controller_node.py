@@ -40,7 +40,7 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_labelled, fill_wrench, odometry_to_state, reference_from_msg
-from quad_core.node_utils import ConfigError, HeldPublisher, declare_param, run_node
+from quad_core.node_utils import ConfigError, declare_param, held_publisher, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
 from quad_core.receivers import START_PARAMS
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
@@ -121,9 +121,7 @@ class ControllerNode(Node):
         self.ref_ns = None
         self.hold = None
         self.pending = None
-        self.pub = HeldPublisher(
-            self, self.create_publisher(WrenchStamped, names.CMD_WRENCH, COMMAND_QOS),
-            v['first_sample_readers'], v['first_sample_wait_s'])
+        self.pub = held_publisher(self, WrenchStamped, names.CMD_WRENCH, COMMAND_QOS, v)
         self.att_pub = self.create_publisher(Vector3Stamped, names.ATTITUDE_ERROR, STATUS_QOS)
         self.att = Vector3Stamped()
         self.diag_pub = (self.create_publisher(Float64MultiArray,

@@ -272,7 +272,6 @@ class HeldPublisher:
         self.gate = ReceiverGate(node, publisher, wait_s, wait_absent=True)
         self.open = not self.readers or wait_s <= 0.0
         self.held = []
-        self.held_s = 0.0
         self.timer = None
         self.since = None
 
@@ -306,12 +305,23 @@ class HeldPublisher:
         held, self.held = self.held, []
         for data in held:
             self.publisher.publish(data)
-        self.held_s = time.monotonic() - self.since
         self.node.get_logger().info('%s: %s subscribed, the first %d sample(s) out after '
                                     '%.3f s wall' % (self.topic_name, self.readers, len(held),
-                                                     self.held_s))
+                                                     time.monotonic() - self.since))
         return True
 
-    def get_subscription_count(self):
-        """Return the publisher's matched subscriptions."""
-        return self.publisher.get_subscription_count()
+
+def held_publisher(node, msg_type, topic, qos, params):
+    """
+    Create a publisher whose first samples wait for their readers (:class:`HeldPublisher`).
+
+    :param node: the rclpy node.
+    :param msg_type: message class.
+    :param topic: topic name.
+    :param qos: QoS profile.
+    :param params: the node's parameter values, with ``first_sample_readers`` and
+        ``first_sample_wait_s`` (:data:`quad_core.receivers.START_PARAMS`).
+    :returns: HeldPublisher (its rclpy publisher is ``.publisher``).
+    """
+    return HeldPublisher(node, node.create_publisher(msg_type, topic, qos),
+                         params['first_sample_readers'], params['first_sample_wait_s'])

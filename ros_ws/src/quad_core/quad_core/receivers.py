@@ -78,7 +78,6 @@ class ReceiverGate:
         :param receivers: full node names (``/quad3/estimator_node``) that take the sample.
         :returns: bool; False means: try again shortly.
         """
-        wait_s, wait_absent = self.wait_s, self.wait_absent
         want = set(receivers)
         self.confirmed &= want
         need = want - self.confirmed - set(self.gone())
@@ -92,7 +91,7 @@ class ReceiverGate:
         listed = self.node.get_subscriptions_info_by_topic(self.topic)
         present = {full_name(i.node_namespace, i.node_name) for i in listed}
         missing = need - present
-        if missing and not wait_absent:
+        if missing and not self.wait_absent:
             # a receiver that is not in the graph at all (not started in this run) is not
             # waited for (nor confirmed: it is looked for again next time)
             nodes = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
@@ -107,18 +106,18 @@ class ReceiverGate:
             matched = self.publisher.get_subscription_count()
             # (the start: only a writer paired with every listed reader will do; a reader with
             # incompatible QoS then costs the wait, once)
-            if matched >= len(listed) or not wait_absent and (
+            if matched >= len(listed) or not self.wait_absent and (
                     matched > self.matched_before or now - self.listed_since >= self.SETTLE_S):
                 self.confirmed |= need & present
                 self._done()
                 return True
             return self._not_yet()
-        if now - self.waiting_since < wait_s:
+        if now - self.waiting_since < self.wait_s:
             return self._not_yet()
         self.unconfirmed += len(missing)
         self.node.get_logger().warn(
             'no subscription of %s on %s after %.1f s wall: published without it (%d so far)'
-            % (sorted(missing), self.topic, wait_s, self.unconfirmed))
+            % (sorted(missing), self.topic, self.wait_s, self.unconfirmed))
         self.confirmed |= need
         self._done()
         return True

@@ -33,7 +33,7 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
-from quad_core.node_utils import (ConfigError, HeldPublisher, declare_table, run_node,
+from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
                                   take_tick)
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
 from quad_core.receivers import ReceiverGate
@@ -74,9 +74,7 @@ class EstimatorNode(Node):
             raise ConfigError(str(exc))
         self.gains = gains
         self.period_ns = int(round(1e9 / rate))
-        raw = self.create_publisher(JointTrajectory, names.ESTIMATE, ESTIMATE_QOS)
-        self.pub = HeldPublisher(self, raw, p['first_sample_readers'],
-                                 p['first_sample_wait_s'])
+        self.pub = held_publisher(self, JointTrajectory, names.ESTIMATE, ESTIMATE_QOS, p)
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
@@ -104,7 +102,7 @@ class EstimatorNode(Node):
         self.caught_up = 0
         self.silent = set()
         self.live = Liveness(self, on_change=self.advance)
-        self.gate = ReceiverGate(self, raw, self.receiver_wait_s,
+        self.gate = ReceiverGate(self, self.pub.publisher, self.receiver_wait_s,
                                  gone=lambda: self.live.gone)
         self.diagnostics = Diagnostics(self, self._health, warn_on=(
             'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods',

@@ -46,8 +46,8 @@ from quad_core.health import WARN
 from quad_core.config import ConfigError, Param
 from quad_core.liveness import Liveness
 from quad_core.msgs import header_stamp_ns
+from quad_core.node_utils import declare_table, held_publisher, make_executor, run_node
 from quad_core.receivers import START_PARAMS
-from quad_core.node_utils import HeldPublisher, declare_table, make_executor, run_node
 from quad_core.qos import LATCHED_QOS, STATE_QOS, STATUS_QOS
 
 from .bag import BagWriter, qos_dict
@@ -93,9 +93,7 @@ class RecorderNode(Node):
         self.ack_topics = [t for t in p['ack_topics'] if t]
         self.latest = {t: -1 for t in self.ack_topics}
         self.acked = -1
-        self.ack_pub = HeldPublisher(
-            self, self.create_publisher(ClockMsg, names.RECORDER_ACK, STATE_QOS),
-            p['first_sample_readers'], p['first_sample_wait_s'])
+        self.ack_pub = held_publisher(self, ClockMsg, names.RECORDER_ACK, STATE_QOS, p)
         self.live = Liveness(self, on_change=self.discover)
         self.ack_msg = ClockMsg()
         if not self.wanted:

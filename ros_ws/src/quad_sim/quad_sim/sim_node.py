@@ -29,7 +29,7 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
-from quad_core.node_utils import (ConfigError, HeldPublisher, declare_table, run_node,
+from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
                                   take_tick)
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS
 from quad_core.ticks import TickFilter
@@ -53,8 +53,7 @@ class SimNode(Node):
         if self.pub_period_ns % self.sim.dt_ns:
             raise ConfigError('publish_rate_hz must divide physics_rate_hz')
         self.odom_msg = Odometry()
-        self.pub = HeldPublisher(self, self.create_publisher(Odometry, names.ODOM, STATE_QOS),
-                                 p['first_sample_readers'], p['first_sample_wait_s'])
+        self.pub = held_publisher(self, Odometry, names.ODOM, STATE_QOS, p)
         self.cmd_sub = self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_command,
                                                 COMMAND_QOS)
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)

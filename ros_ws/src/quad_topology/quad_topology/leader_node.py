@@ -25,7 +25,7 @@ from quad_core.config import ConfigError, Param
 from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
 from quad_core.diagnostics import Diagnostics
 from quad_core.liveness import Liveness
-from quad_core.node_utils import HeldPublisher, declare_table, run_node, take_tick
+from quad_core.node_utils import declare_table, held_publisher, run_node, take_tick
 from quad_core.receivers import RECEIVER_PARAMS, START_PARAMS, ReceiverGate
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
 from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
@@ -69,9 +69,7 @@ class LeaderNode(Node):
             raise ConfigError('parameter information must be one of %s (got %r)'
                               % (INFORMATION, self.information))
         self.bounds = [(n, p[n]) for n in names.LEADER_BOUND_NAMES]
-        raw = self.create_publisher(JointTrajectory, names.LEADER_STATE, ESTIMATE_QOS)
-        self.pub = HeldPublisher(self, raw, p['first_sample_readers'],
-                                 p['first_sample_wait_s'])
+        self.pub = held_publisher(self, JointTrajectory, names.LEADER_STATE, ESTIMATE_QOS, p)
         self._bpub = self.create_publisher(Float64MultiArray, names.LEADER_BOUNDS, LATCHED_QOS)
         self._bpub.publish(fill_labelled(Float64MultiArray(), names.LEADER_BOUND_NAMES,
                                          [v for _, v in self.bounds]))
@@ -83,7 +81,7 @@ class LeaderNode(Node):
         self.receiver_fmt = p['receiver_node_format']
         self.schedule = None
         self.live = Liveness(self, on_change=self._pump)
-        self.gate = ReceiverGate(self, raw, p['receiver_wait_s'],
+        self.gate = ReceiverGate(self, self.pub.publisher, p['receiver_wait_s'],
                                  gone=lambda: self.live.gone)
         self.diagnostics = Diagnostics(self, lambda: (
             {'samples_published': self.published,
