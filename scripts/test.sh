@@ -5,4 +5,5 @@
 set -eo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$QUAD_ROOT"
-python -m pytest -p no:cacheprovider --import-mode=importlib ros_ws/src "$@"
+# (pytest.ini: options and the root; every run lists its 15 slowest tests)
+python -m pytest --durations=15 ros_ws/src "$@"

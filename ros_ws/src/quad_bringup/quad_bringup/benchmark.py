@@ -151,11 +151,18 @@ def relay_main(args=None):
 
 
 def main(argv=None):
-    """Entry point of ``benchmark``: print the table (``--scaling``: :mod:`.scaling`)."""
+    """
+    Entry point of ``benchmark``: print the table.
+
+    ``--scaling``: :mod:`.scaling`; ``--free-running``: :mod:`.free_running`.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     if '--scaling' in argv:
         from .scaling import main as scaling_main
         return scaling_main(argv)
+    if '--free-running' in argv:
+        from .free_running import main as free_running_main
+        return free_running_main(argv)
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=20.0, help='graph sim seconds')
     ap.add_argument('--domain-id', type=int, default=77)

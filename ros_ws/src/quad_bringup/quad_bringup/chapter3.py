@@ -63,6 +63,25 @@ def run_offline(kind, duration_s, overrides=None, start='flying'):
     return arrays_from_offline(log), traj, wall
 
 
+def _fly_raw(job):
+    kind, duration_s, start = job
+    return fly_offline(SCENARIO, duration_s, _overrides(kind), files_for(start))[0]
+
+
+def fly_offline_many(jobs, processes=None):
+    """
+    Fly several chapter3 scenarios offline in parallel (one process per core).
+
+    :param jobs: list of (controller kind, sim seconds, start).
+    :param processes: worker processes (default: one per core).
+    :returns: the raw logs of :func:`quad_bringup.single.fly_offline` (with ``info``), in the
+        order of ``jobs``; :func:`arrays_from_offline` turns one into :func:`run_offline`'s
+        arrays.
+    """
+    with multiprocessing.Pool(processes or os.cpu_count()) as pool:
+        return pool.map(_fly_raw, jobs)
+
+
 def off_nominal_overrides():
     """
     Return the controller overrides of the comparison: nominal model off the truth.

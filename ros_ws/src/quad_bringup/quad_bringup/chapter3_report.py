@@ -32,11 +32,14 @@ ADAPTIVE = tuple(FIGURES)
 SCENARIO = 'chapter3'
 STARTS = ('flying', 'rest')
 FLOORS = {'robust_adaptive': {'position_error_after_120s_m': 0.05},
-          'saturated_robust_adaptive': {'thrust_max_n': 12.0, 'max_abs_torque_nm': 0.05}}
-#: from rest Theorem 3.2 has to converge to within 1 m by 120 s as well
+          'saturated_robust_adaptive': {'thrust_max_n': 12.0, 'max_abs_torque_nm': 0.05,
+                                        'position_error_after_120s_m': 0.05,
+                                        'q_err_vector_max_after_10s': 0.05}}
+#: from rest Theorem 3.2 holds its limits and closes in to within 1 m by 120 s (it does not
+#: converge by then: its torque is saturated for most of the climb)
 REST_FLOORS = {'robust_adaptive': FLOORS['robust_adaptive'],
-               'saturated_robust_adaptive': dict(FLOORS['saturated_robust_adaptive'],
-                                                 position_error_after_120s_m=1.0)}
+               'saturated_robust_adaptive': {'thrust_max_n': 12.0, 'max_abs_torque_nm': 0.05,
+                                             'position_error_after_120s_m': 1.0}}
 
 
 def floors_for(kind, start='flying'):
@@ -192,6 +195,9 @@ def summary(a, true_mass, true_inertia):
             out['q_err_vector_at_%gs' % tc] = float(sample_at(t, qv, [tc])[0])
     late = t >= CHECK_TIMES[-1] - 1e-9
     out['position_error_after_120s_m'] = float(err[late].max()) if late.any() else None
+    settled = t >= 10.0 - 1e-9
+    # the thesis's bound on the vector part of q~ (0.05), once the first 10 s are flown
+    out['q_err_vector_max_after_10s'] = float(qv[settled].max()) if settled.any() else None
     out['thrust_min_n'] = float(np.min(a['thrust']))
     out['thrust_max_n'] = float(np.max(a['thrust']))
     out['max_abs_torque_nm'] = float(np.max(np.abs(a['torque'])))

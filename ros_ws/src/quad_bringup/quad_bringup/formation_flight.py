@@ -26,7 +26,7 @@ from quad_topology.graphs import cut_off_intervals
 
 from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
-from .harness import Harness, add_run_arguments
+from .harness import Harness, add_run_arguments, free_domain
 from .html_report import write_report
 from .hosts import PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S, load_plan
 from .metrics import formation_floors, formation_floors_pass
@@ -35,10 +35,16 @@ from .procs import isolated_env
 from .scenario import share_file
 
 
+def default_run_dir(host=None):
+    """Return the default run folder, ``runs/formation-<time>[-<host>]`` (relative)."""
+    return os.path.join('runs', 'formation-' + time.strftime('%Y%m%d-%H%M%S')
+                        + ('-' + host if host else ''))
+
+
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True, layout='per-node', lockstep=True,
                          on_spin=None, respawn=False, plan_path=None, host=None,
-                         markers=False, view_port=None, bag_limits=None):
+                         markers=False, view_port=None, bag_limits=None, rtf_auto=None):
     """
     Fly the formation as a node graph, then report.
 
@@ -59,6 +65,8 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param view_port: serve the live view (Foxglove WebSocket) on this port, or None.
     :param bag_limits: ``max_bag_duration_s`` / ``max_bag_size_mb`` of the bag's MCAP files
         (default: one file).
+    :param rtf_auto: what :func:`probe_rtf` measured when ``rtf`` came from it (kept in the
+        metrics), or None.
     :param host: this host's name in the plan; on the host without the clock this only runs
         its nodes until the flight ends (:func:`run_host_share`), and returns (None, True).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
@@ -66,8 +74,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :raises ConfigError: for a malformed formation file or a run folder that already holds a
         bag (before anything starts).
     """
-    run_dir = run_dir or os.path.join('runs', 'formation-' + time.strftime('%Y%m%d-%H%M%S')
-                                      + ('-' + host if host else ''))
+    run_dir = run_dir or default_run_dir(host)
     if plan_path is not None and host is None:
         raise ConfigError('--plan needs --host NAME (which of the plan\'s hosts this is)')
     if os.path.exists(os.path.join(run_dir, 'bag')):
@@ -108,14 +115,19 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         # (the recorder died, or the clock, or a Ctrl-C): the report covers the bag only
         metrics['bag_ends_s'] = metrics['graph']['t_end_s']
     metrics['graph']['real_time_factor'] = run.real_time_factor
+    metrics['graph']['real_time_factor_target'] = rtf
+    if rtf_auto is not None:
+        metrics['graph']['rtf_auto'] = rtf_auto
     metrics['graph']['layout'] = layout
     metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
     metrics['graph']['cpu_pct_of_a_core_by_node'] = {
         n: round(c, 1) for n, c in run.cpu_pct().items()}
-    # the harness's own observations, and every node's own ERROR reports on /diagnostics
+    # the harness's own observations, every node's own ERROR reports on /diagnostics, and
+    # free-running, what a graph slower than its clock did (failsafe, ground)
     metrics['faults'] = sorted(run.faults + [
         {'t_s': d['t_s'], 'node': d['node'], 'what': 'diagnostics ERROR: ' + d['what'],
-         'source': 'diagnostics'} for d in metrics['diagnostics'] if d['level'] == 'ERROR'],
+         'source': 'diagnostics'} for d in metrics['diagnostics'] if d['level'] == 'ERROR']
+        + ([] if lockstep else load_faults(metrics, graph)),
         key=lambda f: f['t_s'] if f['t_s'] is not None else -1.0)
     if run.faults:
         metrics['fault_effects'] = fault_effects(run.faults, graph, cfg,
@@ -163,7 +175,7 @@ def main(argv=None):
                     'record; default 0: one file)')
     ap.add_argument('--max-bag-size', type=float, default=0.0, metavar='MB',
                     help='a new MCAP file of the bag past MB megabytes (default 0: one file)')
-    add_run_arguments(ap, 20.0, 1.0)
+    add_run_arguments(ap, 20.0, 1.0, rtf_auto=True)
     a = ap.parse_args(argv)
     # Ctrl-C (SIGINT) ends the run also when the shell that started it ignores SIGINT (a
     # background job: Python would keep the ignore and the flight would run on)
@@ -180,10 +192,20 @@ def main(argv=None):
     try:
         if a.plan is not None and a.host is not None:
             _exec_with_discovery(a)
+        if a.rtf == 'auto' and (a.print_graph or a.plan is not None):
+            if a.plan is not None:
+                raise ConfigError('--rtf auto cannot be used with a host plan (every host must '
+                                  'fly the same pace): give a number')
+            a.rtf = 1.0         # (the probe runs only when flying)
         if a.print_graph:
             g = _graph_of(a, os.path.join(a.run_dir or 'runs/formation', 'bag'))
             print('\n'.join(g.command_lines()))
             return 0
+        auto = None
+        if a.rtf == 'auto':
+            a.run_dir = a.run_dir or default_run_dir()
+            auto = probe_rtf(a.config, a.layout, a.domain_id, a.run_dir)
+            a.rtf = auto['rtf']
         print('formation flight: %.0f s of sim time, real-time factor target %s'
               % (a.duration, a.rtf or 'max'), flush=True)
         if a.view:
@@ -196,7 +218,7 @@ def main(argv=None):
                                                respawn=a.respawn, plan_path=a.plan,
                                                host=a.host, markers=a.markers,
                                                view_port=a.port if a.view else None,
-                                               bag_limits=_bag_limits(a))
+                                               bag_limits=_bag_limits(a), rtf_auto=auto)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
@@ -235,11 +257,72 @@ def main(argv=None):
     if metrics.get('fault_effects', {}).get('unanchored_from_s') is not None:
         print('estimates unanchored (leader gone) from t=%s s'
               % metrics['fault_effects']['unanchored_from_s'])
+    print_load(metrics, a.rtf)
     if 'bag_ends_s' in metrics:
         print('the bag ends at t=%s s: the report covers the flight up to there'
               % metrics['bag_ends_s'])
     print('run folder: %s' % metrics['run_dir'])
     return 130 if metrics['interrupted'] else exit_status(passed, metrics['faults'])
+
+
+#: sim seconds of the lock-step probe of ``--rtf auto``
+PROBE_S = 2.0
+#: the share of the probe's real-time factor that ``--rtf auto`` flies free-running
+PROBE_MARGIN = 0.7
+
+
+def probe_rtf(cfg_path, layout, domain_id, run_dir):
+    """
+    Measure the real-time factor this machine sustains for a formation graph (``--rtf auto``).
+
+    Flies :data:`PROBE_S` of the same graph (formation file, layout) in lock-step as fast as
+    it goes, in a free domain of its own, and returns :data:`PROBE_MARGIN` of the real-time
+    factor it reached (at most 1, two significant digits): a free-running graph must keep up
+    with its clock with room for the machine's jitter.
+
+    :param cfg_path: formation YAML or None.
+    :param layout: process layout.
+    :param domain_id: the flight's domain (the probe uses another one).
+    :param run_dir: the flight's run folder (the probe's logs go to ``probe/`` in it).
+    :returns: dict ``probe_rtf`` (measured), ``rtf`` (to fly), ``probe_s``.
+    """
+    run_dir = run_dir or tempfile.mkdtemp(prefix='quad-probe-')
+    probe_dir = os.path.join(run_dir, 'probe')
+    graph = formation_graph(cfg_path, PROBE_S, 0.0, bag_dir=os.path.join(probe_dir, 'bag'),
+                            layout=layout)
+    cfg = graph.config['cfg']
+    exclude = (domain_id,) if isinstance(domain_id, int) else ()
+    with Harness(graph, probe_dir, free_domain(exclude=exclude),
+                 FormationObserver(cfg['n'], cfg['offsets']), progress=False) as h:
+        run = h.run()
+    if run.clock_status != 0 or not run.real_time_factor:
+        raise ConfigError('--rtf auto: the lock-step probe did not complete (clock status %s, '
+                          'logs in %s): give --rtf' % (run.clock_status, probe_dir))
+    measured = run.real_time_factor
+    rtf = min(1.0, float('%.2g' % (PROBE_MARGIN * measured)))
+    print('--rtf auto: a %.0f s lock-step probe of this graph ran at real-time factor %.2f on '
+          'this machine: flying at %s (%.0f %% of it)'
+          % (PROBE_S, measured, rtf, 100 * PROBE_MARGIN), flush=True)
+    return {'probe_rtf': round(measured, 3), 'rtf': rtf, 'probe_s': PROBE_S}
+
+
+def print_load(metrics, rtf):
+    """
+    Print the late periods of every simulator, and what to do when the graph did not keep up.
+
+    :param metrics: the flight's metrics.
+    :param rtf: the real-time factor flown.
+    """
+    load = metrics['load']
+    late = load['late_periods']
+    if late and not metrics['graph']['lockstep']:
+        print('late periods (flown on a command older than late_command_s): %s' % ', '.join(
+            '%s %d/%d' % (n, k, m) for n, k, m in ((n, *v) for n, v in late.items())))
+    if load['overloaded']:
+        print('the graph could not keep up with its clock at real-time factor %s on this '
+              'machine (%s): fly slower, e.g. --rtf auto (a short lock-step probe measures '
+              'what this machine sustains)' % (rtf, ', '.join(
+                  '%s from t=%s s' % kv for kv in load['overloaded'].items())))
 
 
 def plan_estimator_params(plan_path):
@@ -360,6 +443,30 @@ def _agents_with(faults, graph, what, roles, first=True):
         s = graph.node(f['node'])
         if s.agent and s.role in roles and (not first or s.agent not in out):
             out[s.agent] = f['t_s'] if f['t_s'] is not None else 0.0
+    return out
+
+
+def load_faults(metrics, graph):
+    """
+    Return the faults of a free-running flight that its nodes report only as WARN or not at all.
+
+    A failsafe that took over (no fresh command within ``command_timeout_s``) and a vehicle
+    that reached the ground without a known death (:func:`vehicles_left` covers those).
+
+    :param metrics: :func:`quad_bringup.formation_report.make_report`'s result (``load``,
+        ``diagnostics`` with process names).
+    :param graph: the graph description.
+    :returns: list of fault dicts (``source`` ``load``).
+    """
+    load = metrics['load']
+    by_ros = {r: s.name for s in graph.nodes for r in s.ros_names()}
+    out = [{'t_s': f['t_s'], 'node': by_ros.get(f['node'], f['node']), 'what': f['what'],
+            'source': 'load'} for f in load['failsafe']]
+    sims = {s.agent: s.name for s in graph.nodes if s.role in ('sim', 'agent')}
+    for agent, t in load['ground_hit_s'].items():
+        out.append({'t_s': t, 'node': sims.get(int(agent), 'agent%s' % agent),
+                    'what': 'reached the ground (z <= %s m)' % metrics['ground_z_m'],
+                    'source': 'load'})
     return out
 
 

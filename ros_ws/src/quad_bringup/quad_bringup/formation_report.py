@@ -46,10 +46,12 @@ def read_bag(bag_dir, n, partial=False):
     est = [dict() for _ in range(n)]
     cmd = [dict() for _ in range(n)]
     att = [dict() for _ in range(n)]
-    leader, switches, diagnostics = {}, [], []
+    leader, switches, diagnostics, counters = {}, [], [], {}
     for topic, _, m in read_messages(bag_dir, formation_topics(n)):
         if topic == names.DIAGNOSTICS:
             diagnostics += diagnostic_reports(m)
+            for st in m.status:         # each node's newest counters
+                counters[st.name] = {kv.key: kv.value for kv in st.values}
             continue
         if topic == names.TOPOLOGY_CURRENT:
             index, since = names.decode_current(m.data)
@@ -116,6 +118,7 @@ def read_bag(bag_dir, n, partial=False):
         'att_err': np.array([[att[i].get(s, zero3) for i in range(n)] for s in stamps]),
         'flown': np.array([[s in flown[i] for i in range(n)] for s in stamps]),
         'diagnostics': sorted(diagnostics, key=lambda r: r[0]),
+        'counters': counters,
     }
 
 
@@ -175,6 +178,37 @@ def ground_hits(g, agents, ground_z_m):
                        'ground_hit_s': round(float(t[hit[0]]), 3) if len(hit) else None,
                        'z_min_m': round(float(z.min()), 3)}
     return out
+
+
+def load_summary(g, diagnostics, ground_z_m):
+    """
+    Return what a graph slower than its clock did to the flight (free-running).
+
+    :param g: arrays of :func:`read_bag` (``counters``: each node's newest ``/diagnostics``
+        values).
+    :param diagnostics: the run's :func:`quad_core.health.transitions`.
+    :param ground_z_m: the ground's z (:func:`ground_level`).
+    :returns: dict: ``late_periods`` (simulator node -> [late, flown]: periods flown on a
+        command older than its ``late_command_s``), ``overloaded`` (the nodes that reported
+        they cannot keep up, with when first), ``failsafe`` (when a vehicle's failsafe took
+        over: [{t_s, node, what}]), ``ground_hit_s`` (agent -> when it first reached the
+        ground, agents that did).
+    """
+    late = {name: [int(c['late_command_periods']), int(c['periods_flown'])]
+            for name, c in sorted(g['counters'].items()) if 'periods_flown' in c}
+    overloaded, failsafe = {}, []
+    for d in diagnostics:
+        if d['level'] == 'ERROR' and 'cannot keep up' in d['what']:
+            overloaded.setdefault(d['node'], d['t_s'])
+        if d['what'].startswith('failsafe'):
+            failsafe.append({k: d[k] for k in ('t_s', 'node', 'what')})
+    hits = {}
+    for i in range(g['p'].shape[1]):
+        k = np.nonzero(g['p'][:, i, 2] <= ground_z_m)[0]
+        if len(k):
+            hits[str(i + 1)] = round(float(g['t'][k[0]]), 3)
+    return {'late_periods': late, 'overloaded': overloaded, 'failsafe': failsafe,
+            'ground_hit_s': hits}
 
 
 def reconvergence(g, agents, tol_m=0.05, hold_s=0.5):
@@ -353,7 +387,8 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), f
     :param back: agent -> time (s) its respawned estimator published again: ``reconverged``
         says when its estimate was back within 5 cm (:func:`reconvergence`).
     :returns: dict with ``graph`` and ``offline`` metrics, ``diagnostics`` (the moments a
-        node's ``/diagnostics`` level or message changed), ``figures``, ``run_dir``.
+        node's ``/diagnostics`` level or message changed), ``figures`` (file names relative
+        to ``out_dir``, so the folder can be moved or given as a relative path), ``run_dir``.
     """
     g = read_bag(bag_dir, cfg['n'], partial)
     off = run_formation(cfg, float(g['t'][-1])) if offline else None
@@ -368,9 +403,10 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), f
             np.linalg.norm(g['est_p'] - off['est_p'][idx], axis=2))
     res['diagnostics'] = transitions(g['diagnostics'])
     res['diagnostics_reports_n'] = len(g['diagnostics'])
+    res['ground_z_m'] = round(ground_level(g, cfg['offsets']), 3)
     if fell:
-        res['ground_z_m'] = round(ground_level(g, cfg['offsets']), 3)
         res['ground_hit'] = ground_hits(g, fell, res['ground_z_m'])
+    res['load'] = load_summary(g, res['diagnostics'], res['ground_z_m'])
     if back:
         res['reconverged'] = reconvergence(g, back)
     res['figures'] = plot_report(g, off, cfg['offsets'], out_dir)
@@ -378,6 +414,7 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), f
     plot_timeline(g, cfg['offsets'], sorted(list(faults) + res['diagnostics'],
                                             key=lambda e: e['t_s'] or 0.0), timeline)
     res['figures'].append(timeline)
+    res['figures'] = [os.path.relpath(f, out_dir) for f in res['figures']]
     return res
 
 

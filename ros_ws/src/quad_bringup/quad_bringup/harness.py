@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import rclpy
 from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock as ClockMsg
+from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Empty, String
 
 from quad_core import names
@@ -65,7 +66,8 @@ from quad_core.config import ConfigError
 from quad_core.liveness import encode_gone, full_name
 from quad_core.msgs import stamp_to_ns
 from quad_core.node_utils import make_executor
-from quad_core.qos import CLOCK_QOS, LATCHED_QOS
+from quad_core.health import ERROR
+from quad_core.qos import CLOCK_QOS, LATCHED_QOS, STATUS_QOS
 
 from .graph import published_topics
 from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
@@ -468,6 +470,10 @@ class Harness:
             self._start_local()
             return True
         subs = self.observer.attach(self.node)
+        self._diag_errors = {}
+        self._by_ros = {r: sp.name for sp in self.graph.nodes for r in sp.ros_names()}
+        self.node.create_subscription(DiagnosticArray, names.DIAGNOSTICS, self._on_diagnostics,
+                                      STATUS_QOS)
         self._gone_pub = self.node.create_publisher(String, names.GRAPH_GONE, LATCHED_QOS)
         if self.plan is not None:
             # made now, so that every host has matched it long before the end is announced
@@ -518,6 +524,25 @@ class Harness:
         seen = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
         return [(r, self.plan.host_of(s.name) if self.plan else 'local')
                 for s in self.graph.nodes for r in s.ros_names() if r not in seen]
+
+    def _on_diagnostics(self, msg):
+        """
+        Print a node's ERROR on ``/diagnostics`` as it happens, once per episode.
+
+        The report's faults come from the bag (:func:`quad_bringup.formation_report.make_report`);
+        this only says it while the graph flies (a graph that cannot keep up, a motors-off
+        failsafe).
+        """
+        for st in msg.status:
+            level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+            text = st.message if level >= ERROR else None
+            if self._diag_errors.get(st.name) == text:
+                continue
+            self._diag_errors[st.name] = text
+            if text is not None:
+                print('FAULT at t=%.2f s: %s reports ERROR on /diagnostics: %s'
+                      % (stamp_to_ns(msg.header.stamp) * 1e-9,
+                         self._by_ros.get(st.name, st.name), text), flush=True)
 
     def _on_done(self, _msg):
         self._done = True
@@ -911,7 +936,16 @@ def _domain_arg(text):
         raise argparse.ArgumentTypeError('a ROS domain id or auto (got %r)' % text)
 
 
-def add_run_arguments(parser, duration_s, rtf):
+def _rtf_auto_arg(text):
+    if text == 'auto':
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError('a real-time factor or auto (got %r)' % text)
+
+
+def add_run_arguments(parser, duration_s, rtf, rtf_auto=False):
     """
     Add the options every flight tool shares to an argparse parser.
 
@@ -920,11 +954,15 @@ def add_run_arguments(parser, duration_s, rtf):
     :param parser: argparse.ArgumentParser.
     :param duration_s: default sim seconds.
     :param rtf: default real-time factor of the clock.
+    :param rtf_auto: ``--rtf`` also takes ``auto`` (the tool measures what the machine
+        sustains).
     :returns: the parser.
     """
     parser.add_argument('--duration', type=float, default=duration_s, help='sim seconds')
-    parser.add_argument('--rtf', type=float, default=rtf,
-                        help='real-time factor of the clock (0: as fast as possible)')
+    parser.add_argument('--rtf', type=_rtf_auto_arg if rtf_auto else float, default=rtf,
+                        help='real-time factor of the clock (0: as fast as possible%s)' % (
+                            '; auto: what a short lock-step probe of the graph on this '
+                            'machine sustains, with a margin' if rtf_auto else ''))
     parser.add_argument('--run-dir', default=None, help='run folder (default runs/<name>)')
     parser.add_argument('--domain-id', type=_domain_arg, default=None,
                         help='ROS_DOMAIN_ID of the graph, or auto (a free one; default: the '

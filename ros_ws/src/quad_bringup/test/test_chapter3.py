@@ -4,15 +4,29 @@ import numpy as np
 import pytest
 
 from quad_bringup import maps
-from quad_bringup.chapter3 import run_graph, run_offline
-from quad_bringup.chapter3_report import (files_for, floors_pass, lyapunov, plot,
+from quad_bringup.chapter3 import fly_offline_many, run_graph, run_offline
+from quad_bringup.chapter3_report import (arrays_from_offline, floors_pass, lyapunov, plot,
                                           plot_lyapunov, read_bag, summary, truth)
-from quad_bringup.single import fly_offline
+
+KINDS = ('robust_adaptive', 'saturated_robust_adaptive')
+
+
+@pytest.fixture(scope='module')
+def flights():
+    """
+    Fly the four 120 s offline flights the slow tests read: (kind, start) -> raw log.
+
+    Slow by nature (120 s of a Chapter 3 core at 100 Hz, about 30 s of one core each): each is
+    flown once for every test that reads it, two at a time.
+    """
+    keys = [(k, s) for s in ('flying', 'rest') for k in KINDS]
+    logs = fly_offline_many([(k, 120.0, s) for k, s in keys], processes=2)
+    return dict(zip(keys, logs))
 
 
 @pytest.mark.slow
-def test_theorem_3_1_flight_converges_with_the_mass_unknown():
-    a, _, _ = run_offline('robust_adaptive', 120.0)
+def test_theorem_3_1_flight_converges_with_the_mass_unknown(flights):
+    a = arrays_from_offline(flights['robust_adaptive', 'flying'])
     m, J = truth()
     s = summary(a, m, J)
     ok, checks = floors_pass('robust_adaptive', s)
@@ -26,8 +40,13 @@ def test_theorem_3_1_flight_converges_with_the_mass_unknown():
 
 
 @pytest.mark.slow
-def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
-    a, _, _ = run_offline('saturated_robust_adaptive', 120.0)
+def test_theorem_3_2_flight_converges_with_its_limits_held_at_every_step(flights):
+    a = arrays_from_offline(flights['saturated_robust_adaptive', 'flying'])
+    # the scenario's PASS is the theorem's promise: tracking converges (below 5 cm by 120 s,
+    # q~ within the thesis's 0.05 after 10 s) with the limits held, not only the limits
+    ok, checks = floors_pass('saturated_robust_adaptive', summary(a, *truth()))
+    assert ok and set(checks) >= {'position_error_after_120s_m', 'q_err_vector_max_after_10s'}, \
+        checks
     assert np.all(a['thrust'] > 0.0) and np.all(a['thrust'] <= 12.0)
     assert np.all(np.abs(a['torque']) <= 0.05)
     err = np.linalg.norm(a['p'] - a['pd'], axis=1)
@@ -43,12 +62,19 @@ def test_theorem_3_2_flight_keeps_its_bounds_at_every_step():
 
 
 @pytest.mark.slow
-def test_from_rest_both_theorems_converge_within_their_floors():
+def test_from_rest_theorem_3_1_converges_and_theorem_3_2_closes_in_within_its_limits(flights):
+    """
+    From rest: Theorem 3.1 ends below 5 cm; Theorem 3.2 closes in within its limits.
+
+    Theorem 3.2, its torque saturated, does not converge in 120 s but closes in (6.1 m at the
+    peak, 3.1 m at 20 s, 1.6 m at 60 s, 0.53 m at 120 s, measured) with both limits held at
+    every step: within 1 m by 120 s, and falling.
+    """
     m, J = truth()
-    s1 = summary(run_offline('robust_adaptive', 120.0, start='rest')[0], m, J)
+    s1 = summary(arrays_from_offline(flights['robust_adaptive', 'rest']), m, J)
     assert floors_pass('robust_adaptive', s1, 'rest')[0]
     assert s1['position_error_after_120s_m'] < 0.05
-    a2 = run_offline('saturated_robust_adaptive', 120.0, start='rest')[0]
+    a2 = arrays_from_offline(flights['saturated_robust_adaptive', 'rest'])
     s2 = summary(a2, m, J)
     ok, checks = floors_pass('saturated_robust_adaptive', s2, 'rest')
     assert ok, checks
@@ -56,11 +82,13 @@ def test_from_rest_both_theorems_converge_within_their_floors():
     assert np.all(np.abs(a2['torque']) <= 0.05)
     err = np.linalg.norm(a2['p'] - a2['pd'], axis=1)
     assert err[0] < err.max() and err[-1] < 1.0 and err[-1] < err.max() / 5   # it did move off
+    assert s2['position_error_at_120s_m'] < s2['position_error_at_60s_m'] \
+        < s2['position_error_at_20s_m']                                          # and closes in
     assert s2['limit_active_s'].get('torque_saturation', 0.0) > 0.5             # and saturated
 
 
 @pytest.mark.integration
-@pytest.mark.parametrize('kind', ['robust_adaptive', 'saturated_robust_adaptive'])
+@pytest.mark.parametrize('kind', KINDS)
 def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, domain_id):
     graph, rtf = run_graph(kind, 3.0, 0.0, str(tmp_path), domain_id, progress=False)
     assert rtf and rtf > 0.0
@@ -76,21 +104,34 @@ def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, domain_id):
     assert 'controller %s' % kind in log
 
 
+#: the band the tracking part of V3 / V5 may rise by once the transient is over: the floor on
+#: delta(t) and the disturbances (D1 = D2 = 0.05) keep it from reaching 0 (measured: rises of
+#: at most 1.8e-5 for Theorem 3.1 and 4.7e-5 for Theorem 3.2 after 5 s)
+ULTIMATE_BAND = 1e-4
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize('kind', ['robust_adaptive', 'saturated_robust_adaptive'])
-def test_lyapunov_function_does_not_grow_after_the_transient(kind, tmp_path):
-    """V3 / V5 along the 120 s flight: non-increasing after 5 s within a 2 % ultimate band."""
-    log, _, _ = fly_offline('chapter3', 120.0, {'controller_node': {'controller': kind}},
-                            files_for('flying'))
+@pytest.mark.parametrize('kind', KINDS)
+def test_lyapunov_tracking_part_decays_into_its_band_and_the_estimates_stay_bounded(
+        kind, flights, tmp_path):
+    """
+    V3 / V5 along the 120 s flight, the tracking part apart from the estimate terms.
+
+    The tracking part (V1 + 2 (1 - eta~) + the body-rate term) is what the theorems drive
+    down: after the 5 s transient it never rises by more than :data:`ULTIMATE_BAND` above any
+    earlier value, and by 120 s it is below a twentieth of its value at 5 s. The estimate
+    terms (inertia, and for Theorem 3.2 Pi) only have to stay bounded.
+    """
+    log = flights[kind, 'flying']
     parts = lyapunov(log, kind)
-    V = parts.sum(axis=1)
     t = log['t']
+    track, est = parts[:, 0], parts[:, 1]
     k5 = int(np.searchsorted(t, 5.0))
-    tail_max = np.maximum.accumulate(V[::-1])[::-1]          # max over [t, 120]
-    assert np.all(tail_max[k5:] <= V[k5:] * 1.02 + 1e-9)
-    assert V[0] > V[k5] > 0.0
-    track = parts[:, 0]
-    assert track[-1] < track[k5] / 1.5                        # the tracking part decays
+    tail_max = np.maximum.accumulate(track[::-1])[::-1]          # max over [t, 120]
+    rise = (tail_max[k5:] - track[k5:]).max()
+    assert rise <= ULTIMATE_BAND, rise
+    assert track[0] > track[k5] > 20.0 * track[-1] > 0.0, (track[0], track[k5], track[-1])
+    assert np.all(np.isfinite(est)) and est.max() <= 2.0 * est[0]
     assert plot_lyapunov(t, parts, kind, str(tmp_path)).startswith('lyapunov_V')
 
 

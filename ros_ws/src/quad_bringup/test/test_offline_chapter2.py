@@ -33,7 +33,15 @@ def test_chapter2_offline_floors():
 def test_chapter2_figures_are_drawn(tmp_path):
     log, traj, _ = fly_offline('chapter2', 3.0, files=_files())
     a = ch2.arrays(log['t'], log['p'], log['psi'], log['thrust'], log['torque'], traj)
-    assert np.allclose(a['e_p'], log['p'] - log['pd'])
+    # what the figures draw against the thesis's reference written out here (SPEC, Chapter 2):
+    # a wrong reference, sign or yaw wrap in the figures' arrays fails
+    t = log['t']
+    pd = np.stack([10 * (1 - np.cos(np.pi * t / 360)), 10 * np.sin(np.pi * t / 180),
+                   10 - 9 * np.exp(-0.2 * t)], axis=1)
+    assert np.abs(a['e_p'] - (log['p'] - pd)).max() < 1e-12
+    e_psi = np.angle(np.exp(1j * (log['psi'] - np.pi / 2 * np.sin(0.1 * t))))
+    assert np.abs(a['e_psi'] - e_psi).max() < 1e-12
+    assert np.abs(a['e_p'][0]).max() > 0.5          # it starts at rest, away from pd(0)
     names = ch2.plot(a, a, str(tmp_path))
     assert names == ['fig2_2_position_error.png', 'fig2_3_thrust.png', 'fig2_4_yaw_error.png',
                      'fig2_5_torque.png']

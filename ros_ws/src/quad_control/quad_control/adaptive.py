@@ -37,7 +37,8 @@ Theorem 3.2, (3.37)-(3.52): the auxiliary system ``q_a' = A(q_a)(R~_a omega_a - 
 of (3.50), ``tau = sigma3(tau_d)`` with ``sigma3(x) = M_tau tanh(x / M_tau)`` (slope 1 at zero;
 ``sigma3_slope`` changes it), ``theta^' = Proj_[1/J_max, 1/J_min](gamma2 tau omega~)`` (item 9),
 ``Pi^' = gamma3 B omega~`` (item 9). The chain for ``mu'`` needs ``omega_a'``, which depends on
-``tau_d`` itself: the previous step's saturation deficit ``tau - tau_d`` is used there.
+``tau_d`` itself: the chain leaves the saturation deficit out (``omega_a' = -k4 omega_a``
+there; docs/theory.md says why: the previous step's deficit instead diverged from 2 m off).
 
 Integration: at each call, the adaptive states (and the auxiliary system) are advanced from the
 previous call's time with explicit Euler using the previous call's derivatives, then clipped to

@@ -68,6 +68,51 @@ class Health:
         return level, '; '.join(parts) or 'ok', values
 
 
+class LateWindow:
+    """
+    Periods flown on a late input, counted per report (a graph that cannot keep up).
+
+    A node stepped by the clock counts each period it flies (:meth:`count`); a period whose
+    input is older than the node's bound is late. :meth:`condition` returns ERROR when more
+    than ``fraction`` of the periods since the previous report were late: in a free-running
+    graph the node acts on the newest input it holds, so a graph slower than its clock shows
+    as late periods, not as waits.
+
+    :param fraction: share of late periods in one report period that is an ERROR (0..1).
+    """
+
+    def __init__(self, fraction):
+        self.fraction = float(fraction)
+        self.late = self.periods = 0          # cumulative
+        self._late0 = self._periods0 = 0      # at the previous report
+
+    def count(self, late):
+        """
+        Count one period.
+
+        :param late: whether its input was late.
+        """
+        self.periods += 1
+        self.late += bool(late)
+
+    def condition(self, what):
+        """
+        Return the conditions of the periods since the previous report, and start a new one.
+
+        :param what: the late input and its bound, for the message (e.g. ``'a command older
+            than 20 ms'``).
+        :returns: list of (level, text): one ERROR, or empty. The text is the same for every
+            report of an episode (the counts are the node's counters), so a run's report
+            lists the episode once (:func:`transitions`).
+        """
+        late, periods = self.late - self._late0, self.periods - self._periods0
+        self._late0, self._periods0 = self.late, self.periods
+        if periods and late > self.fraction * periods:
+            return [(ERROR, 'cannot keep up with the clock: over %.0f %% of the periods since '
+                     'the last report flown on %s' % (100.0 * self.fraction, what))]
+        return []
+
+
 def transitions(reports):
     """
     Return the moments a node's report changed level or message.

@@ -9,6 +9,10 @@ counted instead of moving the node's time. A node's own clock can leap too, for 
 was stopped (SIGSTOP) while the others went on: its reader then gets the newest ticks only. A
 leap is taken when the next tick continues from it (two ticks in a row beyond the range);
 another clock's ticks come interleaved with this clock's, which stay in range and clear it.
+A step within the range that skips ticks (more than 1.5 of the clock's periods, the smallest
+step seen) is a gap: reliable ticks are lost only when a reader was cut off or stopped for
+longer than the clock's QoS history holds, so the ticks in between never arrive
+(:attr:`TickFilter.gaps`; a simulator pauses over a gap as over a leap).
 (Jazzy's rclpy tells a callback no publisher id, and its events executor takes no message
 info at all, so the ticks' own order is what tells the clocks apart.)
 """
@@ -38,6 +42,11 @@ class TickFilter:
         self.leap_ns = None         # a rejected tick beyond the range: a leap if continued
         #: leaps of this clock taken (a node that fell behind)
         self.leaps = 0
+        #: the clock's period as seen (the smallest step between two ticks taken), or None
+        self.period_ns = None
+        #: steps within the range that skipped ticks (more than 1.5 periods): ticks that never
+        #: arrived (a host cut off, or a reader stopped longer than the QoS history holds)
+        self.gaps = 0
 
     def take(self, t_ns):
         """
@@ -66,6 +75,12 @@ class TickFilter:
                 self.leap_ns = t_ns if t_ns > self.last_ns else None
                 return False
         self.leap_ns = None
+        if self.last_ns is not None and t_ns > self.last_ns:
+            step = t_ns - self.last_ns
+            if self.period_ns is None or step < self.period_ns:
+                self.period_ns = step
+            elif 2 * step > 3 * self.period_ns:
+                self.gaps += 1
         self.last_ns = t_ns
         return True
 

@@ -79,3 +79,34 @@ def test_far_ahead_and_behind_are_measured_from_the_clock_and_a_pending_leap():
     assert not f.far_ahead(550 * s) and f.far_ahead(600 * s + 1)
     assert f.take(501 * s)
     assert f.behind(201 * s) and not f.behind(401 * s)
+
+
+def test_lost_ticks_within_the_range_are_a_gap():
+    from quad_core.ticks import TickFilter
+    s = 10_000_000
+    f = TickFilter(max_jump_ns=1_000_000_000)
+    for k in range(100, 110):
+        assert f.take(k * s)
+    assert f.period_ns == s and f.gaps == 0
+    assert f.take(160 * s)                     # 0.5 s of ticks never arrived (within range)
+    assert f.gaps == 1 and f.leaps == 0
+    assert f.take(161 * s) and f.take(163 * s)     # one lost tick is a gap too
+    assert f.gaps == 2 and f.period_ns == s
+
+
+def test_late_periods_over_the_fraction_since_the_last_report_are_an_error():
+    from quad_core.health import LateWindow
+    w = LateWindow(0.1)
+    assert w.condition('x') == []                  # nothing flown: nothing to say
+    for k in range(100):
+        w.count(k < 10)                            # 10 %: not over it
+    assert w.condition('x') == []
+    for k in range(100):
+        w.count(k < 11)
+    (level, text), = w.condition('a command older than 20 ms')
+    assert level == ERROR and text == ('cannot keep up with the clock: over 10 % of the periods '
+                                       'since the last report flown on a command older than '
+                                       '20 ms')
+    for k in range(50):
+        w.count(False)                             # a new report period, all on time
+    assert w.condition('x') == [] and (w.late, w.periods) == (21, 250)

@@ -18,7 +18,8 @@ component, with xi the bound on the leader's |y0'| and beta > xi: the rate error
 ``t1 = |y^(0) - y0(0)| / (beta - xi)`` (it decreases at least at beta - xi), during which the
 position error grows at most at ``max(0, |y^(0) - y0(0)| - alpha)``; it then decreases at rate
 alpha, so it is 0 by ``T = t1 + (|x^(0) - x0(0)| + t1 max(0, |y^(0) - y0(0)| - alpha)) / alpha``.
-This is the corrected single-hop form of (4.8)-(4.9); for agents further from the leader the
+This is the project's single-hop bound in the place of (4.8)-(4.9) (the printed (4.8) mixes
+units; docs/theory.md states both); for agents further from the leader the
 cited result (Cao and Ren, IEEE TAC 2012) gives convergence in finite time without this explicit
 constant, and the project measures it.
 """
@@ -58,10 +59,12 @@ def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
 
 def network_bound(x_err0, y_err0, alpha, beta, xi):
     """
-    Return a convergence-time bound of the whole estimator network (corrected (4.8)).
+    Return a convergence-time bound of the whole estimator network (the project's, not (4.8)).
 
     The printed (4.8) is not consistent in its units (a position error times t1 over alpha1
-    is s^2). Implemented, per component, with the max-norm argument of the cited estimator
+    is s^2) and has terms this bound does not (``2 t1``, ``(xi + beta1) t1^2 / (2 alpha1)``):
+    a unit-consistent reading of it gives about 12 s on the default file, this bound 5.1 s.
+    Implemented, per component, with the max-norm argument of the cited estimator
     (Cao and Ren, IEEE TAC 2012) on digraphs in which the leader reaches every agent at every
     instant: the largest rate error ``V0 = max_i |y^_i(0) - y0(0)|`` decreases at least at
     ``beta - xi``, so every rate estimate is exact by ``t1 = V0 / (beta - xi)`` (this is

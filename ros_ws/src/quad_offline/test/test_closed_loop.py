@@ -53,12 +53,13 @@ def _mu_dot_error(controller):
     traj, _, init = _ref_state()
     sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 10000.0)
     infos = []
-    run_lockstep(sim, controller, traj, 1.0, 10000.0,
+    # 0.6 s at 10 kHz (a slow test: 6000 steps of a Chapter 3 core), compared over [0.2, 0.58] s
+    run_lockstep(sim, controller, traj, 0.6, 10000.0,
                  on_step=lambda t, s, r, o: infos.append(o.info))
     mu = np.array([i['mu'] for i in infos])
     mu_dot = np.array([i['mu_dot'] for i in infos])
     fd = (mu[2:] - mu[:-2]) / 2e-4
-    k = slice(5000, 9000)
+    k = slice(2000, 5800)
     scale = np.abs(mu_dot[1:-1][k]).max()
     assert scale > 1e-3
     return np.abs(fd[k] - mu_dot[1:-1][k]).max() / scale

@@ -4,12 +4,13 @@ import math
 import os
 
 import numpy as np
+import pytest
 import yaml
 
 from quad_core.trajectories import make_trajectory
 from quad_estimator.params import GAIN_NAMES
 from quad_estimator.smc import finite_time_bound, network_bound
-from quad_offline.lockstep import convergence_time, run_estimators, run_network
+from quad_offline.lockstep import convergence_time, run_network
 from quad_topology.formation_config import load_formation
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'quad_topology', 'config',
@@ -85,19 +86,36 @@ def test_beta_below_acceleration_bound_does_not_converge():
     assert math.isinf(finite_time_bound([1.0], [1.0], 5.0, 2.0, XI))
 
 
-def test_formation_estimates_settle_within_the_network_bound_on_the_switching_graphs():
-    """Each agent's measured settle time (5 cm) is below the bound (4.8), corrected."""
+def test_network_bound_is_met_and_tight_when_the_leader_accelerates_at_its_bound():
+    """
+    The bound where it is attained: the leader accelerates at -xi against every rate error.
+
+    On the default switching pair, every rate estimate starts V0 above the leader's and the
+    leader's rate falls at xi, so the agents that hear the leader close the gap at exactly
+    beta1 - xi: the rate errors must vanish by t1 = V0 / (beta1 - xi) (4.9), and not before
+    95 % of it (a t1 too large, or computed with beta1 + xi, fails one side); the positions
+    settle by the bound T and no sooner than the fastest possible, X0 / (alpha1 + V0).
+    """
     cfg = load_formation(CONFIG, gain_names=GAIN_NAMES)
-    log = run_estimators(cfg, 6.0)
-    s0 = LEADER.sample(0.0)
-    bound = network_bound(cfg['est_p0'] - s0.p, np.zeros((5, 3)) - s0.v, cfg['gains']['alpha1'],
-                          cfg['gains']['beta1'], XI)
-    err = np.linalg.norm(log['est_p'] - np.array([LEADER.sample(t).p for t in log['t']])[:, None],
-                         axis=2)
-    for i in range(5):
-        late = np.nonzero(err[:, i] > 0.05)[0]
-        settle = log['t'][late[-1] + 1] if len(late) else 0.0
-        assert 0.5 < settle < bound, (i, settle, bound)
-    assert bound < 6.0
+    a, b = cfg['gains']['alpha1'], cfg['gains']['beta1']
+    v_0, x_0 = 2.0, 3.0
+
+    def leader(t):
+        return np.full(3, -0.5 * XI * t * t), np.full(3, -XI * t)
+    x0, y0 = np.full((5, 3), x_0), np.full((5, 3), v_0)
+    dt = 1e-3
+    log = run_network(cfg['graphs'], cfg['period_s'], leader, x0, y0, a, b, dt, 6.0)
+    t1 = v_0 / (b - XI)
+    bound = network_bound(x0 - leader(0.0)[0], y0 - leader(0.0)[1], a, b, XI)
+    assert bound == pytest.approx(t1 + (x_0 + v_0 * t1) / a)
+
+    def settle(err, tol):
+        late = np.nonzero(err > tol)[0]
+        return log['t'][late[-1] + 1] if len(late) else 0.0
+    # (the chattering band of a sign() estimator with an Euler step: (beta1 + xi) dt per hop)
+    t_rate = settle(np.abs(log['y'] - log['y0'][:, None, :]).max(axis=(1, 2)), 0.05)
+    assert 0.95 * t1 <= t_rate <= t1 + 0.02, (t_rate, t1)
+    t_pos = settle(np.abs(log['x'] - log['x0'][:, None, :]).max(axis=(1, 2)), 0.05)
+    assert x_0 / (a + v_0) <= t_pos <= bound, (t_pos, bound)
     # below the bound's assumption (beta1 <= xi) there is none
-    assert network_bound(cfg['est_p0'], np.ones((5, 3)), 3.0, XI, XI) == float('inf')
+    assert network_bound(x0, y0, a, XI, XI) == float('inf')

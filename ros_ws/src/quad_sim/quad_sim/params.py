@@ -57,6 +57,11 @@ SIM_PARAMS = (
     Param('start_wait_s', 30.0, 'longest wall wait for the first command (s): start-up '
           'discovery of a large graph can take seconds', lo=0.0),
     Param('world_frame_id', 'world', 'world frame (ENU)'),
+    Param('late_command_s', 0.02, 'a period flown on a command older than this (sim s) is '
+          'late: the control loop did not close within it (late_periods)', lo=0.0),
+    Param('overload_fraction', 0.1, 'free-running: more late periods than this share of a '
+          "second's periods is an ERROR on /diagnostics, the graph cannot keep up with its "
+          'clock (a fault of the run)', lo=0.0, hi=1.0),
 ) + START_PARAMS
 
 CLOCK_PARAMS = (

@@ -26,8 +26,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core import names
 from quad_core.diagnostics import Diagnostics
-from quad_core.health import ERROR, WARN
-from quad_core.liveness import Liveness
+from quad_core.health import ERROR, WARN, LateWindow
+from quad_core.liveness import Liveness, full_name
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
 from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
                                   take_tick)
@@ -66,6 +66,9 @@ class SimNode(Node):
         self.late_commands = 0
         self.paused_ns = 0
         self.stepped_on_older = 0
+        self.late_ns = int(round(p['late_command_s'] * 1e9))
+        self.late = LateWindow(p['overload_fraction'])
+        self.controller_name = full_name(self.get_namespace(), 'controller_node')
         self.published = 0
         self.cmd_silent = False
         self.live = Liveness(self, on_change=self.advance)
@@ -99,10 +102,10 @@ class SimNode(Node):
     def on_clock(self, msg):
         """Take a tick of simulated time."""
         t_ns = stamp_to_ns(msg.clock)
-        leaps = self.ticks.leaps
+        jumps = self.ticks.leaps + self.ticks.gaps
         if not take_tick(self, self.ticks, t_ns):
             return
-        if self.ticks.leaps != leaps and self.target_ns is not None:
+        if self.ticks.leaps + self.ticks.gaps != jumps and self.target_ns is not None:
             self._pause(t_ns)
         if self.target_ns is None:
             self.sim.t_ns = t_ns
@@ -112,7 +115,11 @@ class SimNode(Node):
 
     def _pause(self, t_ns):
         """
-        Pause over a leap of the clock (this node was stopped, or its host cut off).
+        Pause over a leap or a gap of the clock (this node was stopped, or its host cut off).
+
+        Whatever the gap's length (a leap beyond ``max_tick_jump_s``, or lost ticks within it,
+        :class:`quad_core.ticks.TickFilter`), the instants whose ticks never arrived are not
+        flown.
 
         The vehicle's world stood still while no tick came: its state and the age of its
         held command stay as they were, and it goes on from the publish instant before
@@ -163,6 +170,7 @@ class SimNode(Node):
             if (self.last_pub_ns is not None and self.sim.t_ns == self.last_pub_ns
                     and (self.sim.cmd_t_ns is None or self.sim.cmd_t_ns < self.last_pub_ns)):
                 self.stepped_on_older += 1
+            self._count_period()
             next_pub = (self.sim.t_ns // self.pub_period_ns + 1) * self.pub_period_ns
             self.sim.advance_to(min(next_pub, self.target_ns))
             if self.sim.t_ns % self.pub_period_ns == 0 and self.sim.t_ns != self.last_pub_ns:
@@ -170,6 +178,19 @@ class SimNode(Node):
             if self.sim.mode != self.last_mode:
                 self.get_logger().info('input mode: %s' % self.sim.mode)
                 self.last_mode = self.sim.mode
+
+    def _count_period(self):
+        """
+        Count the period about to be flown as late when its command is older than the bound.
+
+        Before the first command, and once the controller is known gone (``/graph/gone``:
+        the harness's fault, the failsafe flies), periods are not counted.
+        """
+        cmd = self.sim.cmd_t_ns
+        if cmd is None or self.sim.t_ns % self.pub_period_ns \
+                or self.controller_name in self.live.gone:
+            return
+        self.late.count(self.sim.t_ns - cmd > self.late_ns)
 
     def publish(self):
         """Publish the current state."""
@@ -191,8 +212,11 @@ class SimNode(Node):
                     'odometry_published': self.published,
                     'odometry_newest_s': (self.last_pub_ns or 0) * 1e-9,
                     'rejected_ticks': self.ticks.rejected,
-                    'paused_s': round(self.paused_ns * 1e-9, 3)}
-        cond = []
+                    'paused_s': round(self.paused_ns * 1e-9, 3),
+                    'late_command_periods': self.late.late,
+                    'periods_flown': self.late.periods}
+        cond = [] if self.lockstep else self.late.condition(
+            'a command older than %.0f ms' % (self.late_ns * 1e-6))
         if self.sim.mode == 'failsafe_hold':
             cond.append((WARN, 'failsafe: hover thrust held, no fresh command'))
         elif self.sim.mode == 'motors_off':

@@ -25,8 +25,10 @@ graphs:
 leader:
   trajectory: formation_leader     # p0 = [sin 2t + t/5, sin 1.5t + 2t, cos 2t], psi0 = (pi/2) sin 0.2t
   # what the leader offers and the agents exchange (docs/theory.md, correction 16):
-  #   thesis   - position, velocity, yaw, yaw rate only: (4.7) and (4.10) exactly; each follower
-  #              derives its feed-forward itself (controller reference_derivatives: fit)
+  #   thesis   - position, velocity, yaw, yaw rate only, what (4.7) and (4.10) estimate (the
+  #              laws as printed, corrections 11-12); added: between samples each receiver
+  #              extrapolates its neighbours with rates it estimates itself (without it 2.9-6.4
+  #              cm RMS); each follower derives its feed-forward itself (reference_derivatives)
   #   extended - also acceleration, jerk, snap, yaw acceleration, with four more sign-consensus
   #              channels (beta_acc ... beta_yaw_acc) and the bounds below (beyond the thesis)
   information: thesis
@@ -44,10 +46,11 @@ estimator:
   # how fast a receiver's estimate of each neighbour's rates (difference quotient of its
   # samples, low-pass filtered) follows; used only to extrapolate within the period (thesis)
   neighbour_rate_tau_s: 0.02
+  # the gains are the project's choice (the thesis prints none)
   alpha1: 3.0          # position gain of (4.7) (m/s)
   beta1: 6.0           # velocity gain of (4.7) (m/s^2), > the leader's 4 m/s^2
-  alpha2: 2.0
-  beta2: 0.5
+  alpha2: 2.0          # yaw gain of (4.10) (rad/s)
+  beta2: 0.5           # yaw-rate gain of (4.10) (rad/s^2), > the leader's 0.063 rad/s^2
   beta_acc: 12.0
   beta_jerk: 24.0
   beta_snap: 48.0
@@ -72,7 +75,8 @@ controller:          # nominal parameters and LQR weights of every follower
   inertia_kgm2: [0.04856, 0.04856, 0.09801]
   thrust_max_n: 30.0
   thrust_min_n: 0.1
-  lqr:                 # stiffer than the Chapter 2 weights: position poles about -2.3 +- 2.2j,
+  lqr:                 # the project's choice (the thesis prints no weights); stiffer than the
+    #                    Chapter 2 weights: position poles about -2.3 +- 2.2j,
     q_pos: 100.0       # attitude about -7.3 +- 6.8j rad/s; nu bounded so that the large
     q_att: 10000.0     # initial estimate errors do not saturate thrust and tilt
     max_virtual_accel_mps2: 6.0
