@@ -174,7 +174,16 @@ def plot_quaternion_errors(a, out_dir):
     return name
 
 
-def summary(a, true_mass, true_inertia):
+def sim_torque_limit():
+    """
+    Return the simulator's torque limit per axis in the chapter3 scenario (N m).
+
+    :returns: float.
+    """
+    return float(node_params(scenario_files(SCENARIO), 'sim_node')['max_torque_nm'])
+
+
+def summary(a, true_mass, true_inertia, torque_limit_nm=None):
     """
     Return the Chapter 3 figures of one flight.
 
@@ -182,6 +191,9 @@ def summary(a, true_mass, true_inertia):
         and ``limits`` (name -> bool array).
     :param true_mass: simulator's mass (kg).
     :param true_inertia: simulator's inertia diagonal.
+    :param torque_limit_nm: the simulator's torque clamp per axis (default: the scenario's,
+        :func:`sim_torque_limit`): ``simulator_torque_clamped_steps`` counts the steps whose
+        commanded torque it cut (the controller's ``max_abs_torque_nm`` is what was asked).
     :returns: dict.
     """
     t = np.asarray(a['t'])
@@ -201,6 +213,9 @@ def summary(a, true_mass, true_inertia):
     out['thrust_min_n'] = float(np.min(a['thrust']))
     out['thrust_max_n'] = float(np.max(a['thrust']))
     out['max_abs_torque_nm'] = float(np.max(np.abs(a['torque'])))
+    limit = sim_torque_limit() if torque_limit_nm is None else torque_limit_nm
+    out['simulator_torque_limit_nm'] = limit
+    out['simulator_torque_clamped_steps'] = int((np.abs(a['torque']) > limit).any(axis=1).sum())
     out['final_mass_estimate_kg'] = float(1.0 / a['inv_mass_est'][-1])
     out['true_mass_kg'] = float(true_mass)
     out['final_inertia_estimate_kgm2'] = [float(x) for x in a['inertia_est'][-1]]

@@ -267,8 +267,11 @@ def main(argv=None):
 
 #: sim seconds of the lock-step probe of ``--rtf auto``
 PROBE_S = 2.0
-#: the share of the probe's real-time factor that ``--rtf auto`` flies free-running
-PROBE_MARGIN = 0.7
+#: the share of the probe's real-time factor that ``--rtf auto`` flies free-running: the
+#: probe measures the graph's average throughput, a free-running graph must also absorb its
+#: bursts (a graph switch, a collection) within each period (0.7 of the probe still gave a
+#: run at 5.03 cm with a second of late periods)
+PROBE_MARGIN = 0.5
 
 
 def probe_rtf(cfg_path, layout, domain_id, run_dir):
@@ -284,7 +287,8 @@ def probe_rtf(cfg_path, layout, domain_id, run_dir):
     :param layout: process layout.
     :param domain_id: the flight's domain (the probe uses another one).
     :param run_dir: the flight's run folder (the probe's logs go to ``probe/`` in it).
-    :returns: dict ``probe_rtf`` (measured), ``rtf`` (to fly), ``probe_s``.
+    :returns: dict ``probe_rtf`` (measured), ``rtf`` (to fly), ``probe_s``,
+        ``probe_domain_id``.
     """
     run_dir = run_dir or tempfile.mkdtemp(prefix='quad-probe-')
     probe_dir = os.path.join(run_dir, 'probe')
@@ -292,7 +296,8 @@ def probe_rtf(cfg_path, layout, domain_id, run_dir):
                             layout=layout)
     cfg = graph.config['cfg']
     exclude = (domain_id,) if isinstance(domain_id, int) else ()
-    with Harness(graph, probe_dir, free_domain(exclude=exclude),
+    probe_domain = free_domain(exclude=exclude)
+    with Harness(graph, probe_dir, probe_domain,
                  FormationObserver(cfg['n'], cfg['offsets']), progress=False) as h:
         run = h.run()
     if run.clock_status != 0 or not run.real_time_factor:
@@ -303,7 +308,8 @@ def probe_rtf(cfg_path, layout, domain_id, run_dir):
     print('--rtf auto: a %.0f s lock-step probe of this graph ran at real-time factor %.2f on '
           'this machine: flying at %s (%.0f %% of it)'
           % (PROBE_S, measured, rtf, 100 * PROBE_MARGIN), flush=True)
-    return {'probe_rtf': round(measured, 3), 'rtf': rtf, 'probe_s': PROBE_S}
+    return {'probe_rtf': round(measured, 3), 'rtf': rtf, 'probe_s': PROBE_S,
+            'probe_domain_id': probe_domain}
 
 
 def print_load(metrics, rtf):

@@ -26,6 +26,7 @@ import numpy as np
 
 from .formation_flight import probe_rtf, run_formation_flight
 from .graph import LAYOUTS
+from .harness import free_domain
 
 #: the benchmark's floors per run (issue 19): every agent's RMS, and the worst estimate error
 FLOORS = {'formation_rms_m': 0.05, 'estimate_error_after_3s_m': 0.20}
@@ -73,15 +74,18 @@ def main(argv=None):
     ap.add_argument('--layout', default='per-agent', choices=LAYOUTS)
     ap.add_argument('--rtf', default='auto', help='real-time factor, or auto (default)')
     ap.add_argument('--duration', type=float, default=20.0, help='sim seconds per flight')
-    ap.add_argument('--domain-id', type=int, default=78)
+    ap.add_argument('--domain-id', type=int, default=78, help='domain of the --rtf auto probe '
+                    '(the probe and each flight take a free one)')
     ap.add_argument('--out', default=None, help='folder of the run folders (default: temp)')
     a = ap.parse_args(argv)
     out = a.out or tempfile.mkdtemp(prefix='quad-free-running-')
     print('shared memory: %s' % ' '.join(clean_shared_memory()), flush=True)
     auto = None
+    used = {a.domain_id}        # domains flown in: a graph's announcements outlive it a moment
     if a.rtf == 'auto':
         auto = probe_rtf(None, a.layout, a.domain_id, os.path.join(out, 'probe'))
         rtf = auto['rtf']
+        used.add(auto['probe_domain_id'])
     else:
         rtf = float(a.rtf)
     print('free-running, layout %s, real-time factor %s%s, %d runs of %.0f s, in %s'
@@ -94,9 +98,13 @@ def main(argv=None):
     rows = []
     t0 = time.monotonic()
     for k in range(a.runs):
+        # a domain of its own per run: the participants of a run before may still be
+        # announced for a moment after it stopped
+        domain = free_domain(exclude=tuple(used))
+        used.add(domain)
         metrics, _ = run_formation_flight(None, a.duration, rtf,
                                           os.path.join(out, '%s-%02d' % (a.layout, k)),
-                                          a.domain_id, progress=False, layout=a.layout,
+                                          domain, progress=False, layout=a.layout,
                                           lockstep=False)
         r = run_row(metrics)
         rows.append(r)

@@ -636,6 +636,14 @@ class Harness:
         if self.discovery_server is not None:
             stop_all([self.discovery_server], waits)
             self.discovery_server = None
+        # the executor first: it holds the node and the context, and an executor left alive
+        # kept the harness's DDS participant (and its threads) after the run, so that a later
+        # harness in the same process and domain saw '/harness' as a graph already running
+        if self.executor is not None:
+            if self.node is not None:
+                self.executor.remove_node(self.node)
+            self.executor.shutdown()
+            self.executor = None
         if self.node is not None:
             self.node.destroy_node()
             self.node = None

@@ -51,7 +51,7 @@ def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None):
         elif resume_after_s and len(sent) == 1 and now - h._run_start > sent[0] + resume_after_s:
             h.signal(victim, signal.SIGCONT)
             sent.append(now - h._run_start)
-    with Harness(graph, str(tmp_path), domain_id, obs, progress=False) as h:
+    with Harness(graph, str(tmp_path), domain_id, obs, progress=False, check_domain=False) as h:
         assert h.ready
         run = h.run(timeout_s=120.0, on_spin=inject)
     assert sent, 'the fault was never injected'
@@ -330,7 +330,8 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
         if not sent and (obs.t_ns or 0) >= FAULT_AT_NS:
             h.signal('estimator3', signal.SIGKILL)
             sent.append(h.wall_s())
-    with Harness(graph, str(tmp_path), domain_id, obs, progress=False, respawn=True) as h:
+    with Harness(graph, str(tmp_path), domain_id, obs, progress=False, respawn=True,
+                 check_domain=False) as h:
         assert h.ready
         run = h.run(timeout_s=150.0, on_spin=inject)
     assert sent and run.clock_status == 0

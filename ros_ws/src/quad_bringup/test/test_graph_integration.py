@@ -95,7 +95,8 @@ class _Pilot(Observer):
 def test_bad_commands_are_rejected_and_counted(domain_id, tmp_path):
     pilot = _Pilot()
     graph = _start_sim_and_clock({})
-    with Harness(graph, str(tmp_path), domain_id, pilot, progress=False) as h:
+    with Harness(graph, str(tmp_path), domain_id, pilot, progress=False,
+                 check_domain=False) as h:
         assert h.spin_until(lambda: len(pilot.states) > 20, 30.0)
         hover = 3.5 * 9.81
         pilot.send(float('nan'))
@@ -117,7 +118,8 @@ def test_lost_commands_failsafe_then_motors_off(domain_id, tmp_path):
     graph = _start_sim_and_clock({'command_timeout_s': 0.2, 'motor_cutoff_s': 0.8,
                                   'initial_position_m': [0.0, 0.0, 5.0]}, rtf=2.0)
     pilot = _Pilot()
-    with Harness(graph, str(tmp_path), domain_id, pilot, progress=False) as h:
+    with Harness(graph, str(tmp_path), domain_id, pilot, progress=False,
+                 check_domain=False) as h:
         assert h.spin_until(lambda: len(pilot.states) > 5, 30.0)
         t_stop = pilot.latest() + 500_000_000
         while pilot.latest() < t_stop:
@@ -174,7 +176,8 @@ def test_first_command_may_come_later_than_lockstep_wait(domain_id, tmp_path):
                             'odom_topics': ['/quad1/odom']})
     pilot = _Pilot(publish=False)                  # the controller is not there yet
     hover = 3.5 * 9.81
-    with Harness(graph, str(tmp_path), domain_id, pilot, progress=False) as h:
+    with Harness(graph, str(tmp_path), domain_id, pilot, progress=False,
+                 check_domain=False) as h:
         assert h.spin_until(lambda: 0 in pilot.states, 30.0)
         h.spin_until(lambda: False, 2.5)                 # no commander for 2.5 s
         assert pilot.latest() == 0                        # the simulator waited for it

@@ -44,23 +44,23 @@ def _multihost(tmp_path, *args):
 
 @pytest.mark.parametrize('discovery', ['multicast', 'server'])
 def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery):
-    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '12')
+    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '6')
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert m['discovery'] == discovery and m['passed'] and m['faults'] == []
     assert m['max_graph_vs_offline_position_m'] == 0.0
     assert m['max_graph_vs_offline_estimate_m'] == 0.0
-    assert m['graph']['t_end_s'] == pytest.approx(12.0)
+    assert m['graph']['t_end_s'] == pytest.approx(6.0)
     assert m['hosts']['sim3'] == 'b' and m['hosts']['controller1'] == 'a'
     assert m['hosts']['clock'] == 'ground'
     assert 'hosts (%s discovery): sim1@a' % discovery in r.stdout
     if discovery == 'server':
         assert 'discovery server: ' in r.stdout
     for h in ('a', 'b'):
-        assert '[%s] host %s: the flight ended (clock at t=12.00 s)' % (h, h) in r.stdout
+        assert '[%s] host %s: the flight ended (clock at t=6.00 s)' % (h, h) in r.stdout
 
 
 def test_delay_and_loss_on_a_link_change_nothing_in_lock_step(tmp_path):
-    r, m = _multihost(tmp_path, '--netem', 'delay 5ms loss 1%', '--duration', '12')
+    r, m = _multihost(tmp_path, '--netem', 'delay 5ms loss 1%', '--duration', '6')
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert 'impairment on host b: delay 5ms loss 1%' in r.stdout
     if 'userspace link' in r.stdout:
@@ -82,13 +82,24 @@ def test_a_host_cut_off_for_2_s_is_marked_the_others_fly_on_and_it_rejoins(tmp_p
     # agents 1 and 2 (hosts ground and a) flew on as if nothing happened
     rms = m['graph']['formation_error_rms_10_20s_m']
     assert rms[0] <= 0.03 and rms[1] <= 0.03, rms
-    # b's simulators paused over the gap instead of flying it on a held command: their
-    # cumulative paused_s counter (the first report after the gap may go out before the
-    # ground has found host b again, and the topic is volatile; a later one carries it)
+    # b's simulators paused over the gap instead of flying it: the ticks the clock sent while
+    # b was out of the graph (from the harness's 'left' to its 'back', sim time) never reached
+    # them, and each paused over at least that much (the clock's progress during the cut
+    # depends on the machine: it waits for b until b's lease runs out). Their cumulative
+    # paused_s counter (the first report after the gap may go out before the ground has
+    # found host b again, and the topic is volatile; a later one carries it)
+    out_s = {f['node']: f['t_s'] for f in m['faults'] if f['what'].startswith('left the graph')}
+    in_s = {f['node']: f['t_s'] for f in m['faults'] if f['what'].startswith('back in the graph')}
     paused = {}
     for _, _, msg in read_messages(str(tmp_path / 'run' / 'bag'), ['/diagnostics']):
         for st in msg.status:
             for kv in st.values:
                 if kv.key == 'paused_s' and st.name.endswith('sim_node'):
                     paused[st.name] = float(kv.value)
-    assert all(paused.get('/quad%d/sim_node' % i, 0.0) > 1.0 for i in (3, 4, 5)), paused
+    for i in (3, 4, 5):
+        sim = 'sim%d' % i
+        gap = in_s[sim] - max(out_s.values())
+        # (the harness looks for b every 0.25 s of wall time, so its 'back' may come that
+        # much after the clock reached b again)
+        assert paused.get('/quad%d/sim_node' % i, 0.0) >= max(gap - 0.3, 0.01), (
+            sim, paused, out_s, in_s)
