@@ -5,5 +5,8 @@
 set -eo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$QUAD_ROOT"
-# (pytest.ini: options and the root; every run lists its 15 slowest tests)
-python -m pytest --durations=15 ros_ws/src "$@"
+# (pytest.ini: options and the root.) Two pytest-xdist workers (QUAD_TEST_WORKERS; 0: none,
+# in this process): the integration tests wait for processes much of the time, and each
+# worker has ROS domains of its own (quad_bringup/test/conftest.py). Every run lists its 15
+# slowest tests and why they are slow.
+python -m pytest -n "${QUAD_TEST_WORKERS:-2}" --dist loadgroup --durations=15 ros_ws/src "$@"

@@ -27,3 +27,42 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if not any(item.get_closest_marker(m) for m in ('integration', 'slow')):
             item.add_marker(pytest.mark.unit)
+
+
+_TIMES, _WHY = {}, {}
+
+
+def _why(item):
+    """Return what a test says about its cost: its docstring's line that opens 'Slow', or None."""
+    doc = getattr(getattr(item, 'function', None), '__doc__', None) or ''
+    for line in doc.splitlines():
+        line = line.strip()
+        if line.lower().startswith('slow'):
+            return line
+    return None
+
+
+def pytest_runtest_setup(item):
+    """Carry the test's reason for its cost in its reports (also across pytest-xdist)."""
+    why = _why(item)
+    if why:
+        item.user_properties.append(('why_slow', why))
+
+
+def pytest_runtest_logreport(report):
+    """Add up each test's setup, call and teardown time, and keep its reason."""
+    _TIMES[report.nodeid] = _TIMES.get(report.nodeid, 0.0) + report.duration
+    for key, value in getattr(report, 'user_properties', ()):
+        if key == 'why_slow':
+            _WHY[report.nodeid] = value
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """After the durations, say why each of the 15 slowest tests takes that long."""
+    slow = sorted(_TIMES.items(), key=lambda kv: -kv[1])[:15]
+    if not slow:
+        return
+    terminalreporter.write_sep('=', 'why the slowest tests are slow')
+    for nodeid, t in slow:
+        terminalreporter.write_line('%6.1fs %s: %s' % (
+            t, nodeid.split('::', 1)[-1], _WHY.get(nodeid, 'its docstring says nothing')))

@@ -164,18 +164,42 @@ def graph_users(node, wait_s=0.5):
         time.sleep(0.05)
 
 
+#: environment variable naming the domains ``--domain-id auto`` may take, ``FIRST-LAST``
+#: (default 1-101): on a machine shared with other graphs (or a test session running two at
+#: once), each user can keep to a range of its own
+AUTO_DOMAINS_ENV = 'QUAD_AUTO_DOMAINS'
+
+
+def auto_domains():
+    """
+    Return the domain ids ``--domain-id auto`` may take (:data:`AUTO_DOMAINS_ENV`).
+
+    :returns: range.
+    :raises ConfigError: for a malformed value.
+    """
+    text = os.environ.get(AUTO_DOMAINS_ENV, '1-101')
+    try:
+        lo, hi = (int(x) for x in text.split('-'))
+    except ValueError:
+        raise ConfigError('%s must be FIRST-LAST (got %r)' % (AUTO_DOMAINS_ENV, text))
+    if not 0 <= lo <= hi <= 232:
+        raise ConfigError('%s must lie in 0-232 (got %r)' % (AUTO_DOMAINS_ENV, text))
+    return range(lo, hi + 1)
+
+
 def free_domain(exclude=(), wait_s=0.5):
     """
-    Return a ROS domain id (1-101) in which no graph runs, probing them in turn.
+    Return a ROS domain id in which no graph runs, probing :func:`auto_domains` in turn.
 
     :param exclude: ids not to take.
     :param wait_s: listening time per probe.
     :returns: int.
     :raises DomainInUse: when every domain is taken.
     """
-    start = os.getpid() % 101
-    for k in range(101):
-        d = (start + k) % 101 + 1
+    ids = auto_domains()
+    start = os.getpid() % len(ids)
+    for k in range(len(ids)):
+        d = ids[(start + k) % len(ids)]
         if d in exclude:
             continue
         context = domain_context(d)
@@ -187,7 +211,7 @@ def free_domain(exclude=(), wait_s=0.5):
             rclpy.try_shutdown(context=context)
         if not busy:
             return d
-    raise DomainInUse('no free ROS domain in 1-101')
+    raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
 
 
 class StartTimeout(ConfigError):

@@ -8,17 +8,18 @@ import subprocess
 import pytest
 
 
-def _first_domain():
-    # each pytest-xdist worker (gw0, gw1, ...) takes its own block of 20 domains, so two tests
-    # running at once never share one; without xdist a block from the process id
+def _worker():
     worker = os.environ.get('PYTEST_XDIST_WORKER', '')
-    if worker.startswith('gw') and worker[2:].isdigit():
-        return 1 + 20 * (int(worker[2:]) % 5)
-    return 1 + 20 * (os.getpid() % 5)
+    return int(worker[2:]) % 4 if worker.startswith('gw') and worker[2:].isdigit() else 0
 
 
-_BLOCK = _first_domain()
+# Each pytest-xdist worker (gw0, gw1, ...; without xdist: the one session) has domains of its
+# own, so two tests running at once never share one: 20 for the domain_id fixture
+# (1-20, 21-40, ...) and 25 that the tools' `--domain-id auto` may take (101-125, 126-150, ...;
+# quad_bringup.harness.AUTO_DOMAINS_ENV).
+_BLOCK = 1 + 20 * _worker()
 _DOMAINS = itertools.count()
+os.environ['QUAD_AUTO_DOMAINS'] = '%d-%d' % (101 + 25 * _worker(), 125 + 25 * _worker())
 
 
 @pytest.fixture

@@ -9,6 +9,8 @@ from quad_bringup.chapter3_report import (arrays_from_offline, floors_pass, lyap
                                           plot_lyapunov, read_bag, summary, truth)
 
 KINDS = ('robust_adaptive', 'saturated_robust_adaptive')
+#: the tests that read the flights run on one pytest-xdist worker, so they are flown once
+ON_THE_FLIGHTS = pytest.mark.xdist_group('chapter3_flights')
 
 
 @pytest.fixture(scope='module')
@@ -25,7 +27,14 @@ def flights():
 
 
 @pytest.mark.slow
+@ON_THE_FLIGHTS
 def test_theorem_3_1_flight_converges_with_the_mass_unknown(flights):
+    """
+    Theorem 3.1's 120 s flight ends below 5 cm with the mass unknown in [0.7, 1] kg.
+
+    Slow: the first to read the flights fixture, which flies the four 120 s Chapter 3 flights
+    (two at a time).
+    """
     a = arrays_from_offline(flights['robust_adaptive', 'flying'])
     m, J = truth()
     s = summary(a, m, J)
@@ -40,6 +49,7 @@ def test_theorem_3_1_flight_converges_with_the_mass_unknown(flights):
 
 
 @pytest.mark.slow
+@ON_THE_FLIGHTS
 def test_theorem_3_2_flight_converges_with_its_limits_held_at_every_step(flights):
     a = arrays_from_offline(flights['saturated_robust_adaptive', 'flying'])
     # the scenario's PASS is the theorem's promise: tracking converges (below 5 cm by 120 s,
@@ -62,6 +72,7 @@ def test_theorem_3_2_flight_converges_with_its_limits_held_at_every_step(flights
 
 
 @pytest.mark.slow
+@ON_THE_FLIGHTS
 def test_from_rest_theorem_3_1_converges_and_theorem_3_2_closes_in_within_its_limits(flights):
     """
     From rest: Theorem 3.1 ends below 5 cm; Theorem 3.2 closes in within its limits.
@@ -111,6 +122,7 @@ ULTIMATE_BAND = 1e-4
 
 
 @pytest.mark.slow
+@ON_THE_FLIGHTS
 @pytest.mark.parametrize('kind', KINDS)
 def test_lyapunov_tracking_part_decays_into_its_band_and_the_estimates_stay_bounded(
         kind, flights, tmp_path):
@@ -137,6 +149,7 @@ def test_lyapunov_tracking_part_decays_into_its_band_and_the_estimates_stay_boun
 
 @pytest.mark.slow
 def test_convergence_maps_classify_and_cache(tmp_path):
+    """Slow: twelve 12 s Chapter 3 flights, two at a time."""
     rows = maps.run_maps(2, 12.0, str(tmp_path), processes=2, progress=False)
     assert len(rows) == 3 * 4 and {r['class'] for r in rows} <= set(maps.CLASSES)
     again = maps.run_maps(2, 12.0, str(tmp_path), processes=2, progress=False)

@@ -63,6 +63,7 @@ def _late_ticks(h):
 
 
 def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
+    """Slow: a 6 s formation flight of 19 processes."""
     h, run, sent, cfg = _fly(tmp_path, domain_id, 'estimator3')
     assert run.clock_status == 0
     (f,) = run.faults
@@ -95,6 +96,7 @@ def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
 
 
 def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path):
+    """Slow: a 6 s formation flight of 19 processes."""
     h, run, sent, cfg = _fly(tmp_path, domain_id, 'controller2')
     (f,) = run.faults
     assert f['node'] == 'controller2' and 0.0 <= f['wall_s'] - sent[0] <= 0.5
@@ -118,6 +120,7 @@ def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path
 
 
 def test_clock_death_ends_the_run_and_stops_everything(domain_id, tmp_path):
+    """Slow: a formation flight of 19 processes until the clock dies."""
     t0 = time.monotonic()
     h, run, sent, cfg = _fly(tmp_path, domain_id, 'clock')
     assert run.clock_status == -signal.SIGKILL
@@ -132,6 +135,11 @@ def test_clock_death_ends_the_run_and_stops_everything(domain_id, tmp_path):
 
 
 def test_hung_estimator_is_waited_for_once_then_silent_until_it_continues(domain_id, tmp_path):
+    """
+    A stopped estimator is waited for once, then silent until it is continued.
+
+    Slow: a 6 s formation flight with a 4 s SIGSTOP, and the lock-step wait for the hung node.
+    """
     h, run, sent, cfg = _fly(tmp_path, domain_id, 'estimator4', signal.SIGSTOP,
                              resume_after_s=4.0)
     assert len(sent) == 2
@@ -210,6 +218,11 @@ def _fly_cli(domain_id, run_dir, duration_s, at_2s, on_line=None):
 
 
 def test_flight_with_a_dead_simulator_reports_it_and_exits_3(domain_id, tmp_path):
+    """
+    A simulator killed mid-flight is a fault: reported, and the flight exits 3.
+
+    Slow: a formation flight through formation_flight, then its report (offline run, figures).
+    """
     run_dir = tmp_path / 'run'
     killed = []
 
@@ -245,6 +258,7 @@ def test_existing_run_folder_is_refused_before_anything_starts(domain_id, tmp_pa
 
 
 def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_path):
+    """Slow: a formation flight through formation_flight, interrupted, then its report."""
     run_dir = tmp_path / 'run'
     sent, stopped = [], []
 
@@ -291,6 +305,12 @@ def test_a_second_graph_in_a_live_domain_is_refused(domain_id, tmp_path):
 
 
 def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
+    """
+    The fault matrix's garbage and second-clock rows: nothing crashes, nothing is lost.
+
+    Slow: two 7 s formation flights (19 processes each), garbage and a second clock, each
+    reported.
+    """
     out = tmp_path / 'matrix'
     r = subprocess.run([executable_path('quad_bringup', 'fault_matrix'), '--rows',
                         'garbage,second clock', '--duration', '7', '--out', str(out)],
@@ -320,6 +340,12 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
 
 def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(domain_id,
                                                                               tmp_path):
+    """
+    A respawned estimator starts from its initial estimate and reconverges.
+
+    Slow: a 12 s formation flight: the respawned estimator needs seconds to come back from
+    metres off.
+    """
     # (metres off when it is back: at alpha1 = 3 m/s the estimate needs seconds to return)
     graph = formation_graph(None, 12.0, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']

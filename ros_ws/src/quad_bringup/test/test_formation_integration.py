@@ -43,6 +43,7 @@ pytestmark = pytest.mark.integration
 
 
 def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id, tmp_path):
+    """Slow: an 8 s formation flight of 19 processes, and the report tool on its bag."""
     graph = formation_graph(None, 8.0, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
@@ -91,6 +92,7 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
 
 
 def test_per_agent_layout_equals_offline(domain_id, tmp_path):
+    """Slow: a 3 s formation flight (9 processes) checked sample by sample."""
     graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent')
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
@@ -170,7 +172,7 @@ def _fly_free_running(domain_id, run_dir, rtf, duration_s, *extra):
 
 
 def _waits_for_nobody(run_dir, m, rtf):
-    """What free-running guarantees on any machine: paced by wall time, nobody waits."""
+    """Check what free-running guarantees on any machine: paced by wall time, nobody waits."""
     assert m['graph']['lockstep'] is False and m['graph']['layout'] == 'per-agent'
     assert m['graph']['real_time_factor'] <= 1.05 * rtf      # the clock never runs ahead
     logs = run_dir / 'logs'
@@ -335,6 +337,7 @@ def test_bad_formation_file_stops_topology_manager(domain_id, tmp_path, mutate, 
 
 
 def test_markers_show_the_formation_at_10_hz_and_switch_with_the_graph(domain_id, tmp_path):
+    """Slow: a 3 s formation flight with the markers node."""
     from quad_recorder.bag import read_messages
     graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent',
                             markers=True)

@@ -16,7 +16,9 @@ from quad_bringup.procs import executable_path
 from quad_recorder.bag import read_messages
 
 REASON = can_make_namespaces()
-pytestmark = [pytest.mark.integration,
+# (one pytest-xdist worker runs them all, one after the other: each compares the machine's
+# namespaces and links before and after it)
+pytestmark = [pytest.mark.integration, pytest.mark.xdist_group('network_namespaces'),
               pytest.mark.skipif(REASON is not None, reason=str(REASON))]
 
 
@@ -44,6 +46,7 @@ def _multihost(tmp_path, *args):
 
 @pytest.mark.parametrize('discovery', ['multicast', 'server'])
 def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery):
+    """Slow: three network namespaces, a 6 s flight of 19 processes across them, and the report."""
     r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '6')
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert m['discovery'] == discovery and m['passed'] and m['faults'] == []
@@ -60,6 +63,7 @@ def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery):
 
 
 def test_delay_and_loss_on_a_link_change_nothing_in_lock_step(tmp_path):
+    """Slow: three network namespaces, a 6 s flight over a lossy, delayed link."""
     r, m = _multihost(tmp_path, '--netem', 'delay 5ms loss 1%', '--duration', '6')
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert 'impairment on host b: delay 5ms loss 1%' in r.stdout
@@ -73,6 +77,7 @@ def test_delay_and_loss_on_a_link_change_nothing_in_lock_step(tmp_path):
 
 
 def test_a_host_cut_off_for_2_s_is_marked_the_others_fly_on_and_it_rejoins(tmp_path):
+    """Slow: a 12 s flight in real time (the partition is in wall seconds)."""
     r, m = _multihost(tmp_path, '--partition-b', '4:2', '--duration', '12', '--rtf', '1')
     assert r.returncode == 3, r.stdout[-4000:] + r.stderr[-2000:]
     b = {s for s, h in m['hosts'].items() if h == 'b'}

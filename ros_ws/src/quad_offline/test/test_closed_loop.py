@@ -72,7 +72,11 @@ def _mu_dot_error(controller):
     ('3.2 unsaturated, adapting, with the auxiliary chain', 1e-3),
 ])
 def test_mu_dot_matches_the_closed_loop_derivative(case, bound):
-    """The mu' of (3.34), (3.50) is the derivative of mu along the flight (finite differences)."""
+    """
+    The mu' of (3.34), (3.50) is the derivative of mu along the flight (finite differences).
+
+    Slow: 6000 steps of a Chapter 3 core at 10 kHz (finite differences need the fine step).
+    """
     off = (0.06, 0.06, 0.08)
     controller = {
         '3.1 exact parameters, no adaptation': lambda: RobustAdaptiveController(
@@ -90,6 +94,7 @@ def test_mu_dot_matches_the_closed_loop_derivative(case, bound):
 @pytest.mark.slow
 @pytest.mark.parametrize('cls', [RobustAdaptiveController, SaturatedAdaptiveController])
 def test_closed_loop_converges_with_exact_parameters(cls):
+    """Slow: 60 s of a Chapter 3 core at 100 Hz."""
     traj, _, init = _ref_state()
     sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 1000.0)
     params = (AdaptiveParams if cls is RobustAdaptiveController else SaturatedParams)(

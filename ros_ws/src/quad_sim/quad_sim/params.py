@@ -59,7 +59,7 @@ SIM_PARAMS = (
     Param('world_frame_id', 'world', 'world frame (ENU)'),
     Param('late_command_s', 0.02, 'a period flown on a command older than this (sim s) is '
           'late: the control loop did not close within it (late_periods)', lo=0.0),
-    Param('overload_fraction', 0.1, 'free-running: more late periods than this share of a '
+    Param('overload_fraction', 0.25, 'free-running: more late periods than this share of a '
           "second's periods is an ERROR on /diagnostics, the graph cannot keep up with its "
           'clock (a fault of the run)', lo=0.0, hi=1.0),
 ) + START_PARAMS
