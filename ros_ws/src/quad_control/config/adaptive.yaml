@@ -6,7 +6,8 @@
 # Theorem 3.1; attitude faster than position for Theorem 3.2, whose torque is 60 times smaller).
 # delta_floor: h(G, delta) tends to sign(G) as delta(t) = exp(-delta1 t) -> 0, and its exact
 # derivative (needed by omega_d and mu') grows like 1/delta: with delta_floor = 0 (the thesis)
-# the Theorem 3.1 flight reached |tau| = 4.9e6 N m after 60 s. 0.05 keeps h smooth.
+# the Theorem 3.1 flight reached |tau| = 1.6e5 N m at t = 113 s (docs/theory.md). 0.05 keeps
+# h smooth.
 /**/controller_node:
   ros__parameters:
     mass_min_kg: 0.7
