@@ -33,12 +33,12 @@ _TIMES, _WHY = {}, {}
 
 
 def _why(item):
-    """Return what a test says about its cost: its docstring's line that opens 'Slow', or None."""
+    """Return what a test says about its cost: its docstring's paragraph that opens 'Slow'."""
     doc = getattr(getattr(item, 'function', None), '__doc__', None) or ''
-    for line in doc.splitlines():
-        line = line.strip()
-        if line.lower().startswith('slow'):
-            return line
+    for para in doc.split('\n\n'):
+        text = ' '.join(para.split())
+        if text.lower().startswith('slow'):
+            return text
     return None
 
 

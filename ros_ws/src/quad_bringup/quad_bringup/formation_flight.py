@@ -102,8 +102,11 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     if run.interrupted:
         print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
               % run.sim_s, flush=True)
+    # (free-running, a graph that cannot keep up may leave an agent without a command at any
+    # instant: the report covers what each agent has, as after a fault)
     metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg,
-                          partial=bool(run.faults) or run.interrupted, faults=run.faults,
+                          partial=bool(run.faults) or run.interrupted or not lockstep,
+                          faults=run.faults,
                           fell=vehicles_left(run.faults, graph),
                           back=estimators_back(run.faults, graph))
     by_ros = {r: s.name for s in graph.nodes for r in s.ros_names()}

@@ -167,6 +167,7 @@ def _fly_free_running(domain_id, run_dir, rtf, duration_s, *extra):
                         '--duration', str(duration_s), '--rtf', str(rtf), '--run-dir',
                         str(run_dir), '--domain-id', str(domain_id)] + list(extra),
                        env=isolated_env(domain_id), capture_output=True, text=True, timeout=300)
+    assert (run_dir / 'metrics.json').is_file(), r.stdout[-4000:] + r.stderr[-4000:]
     m = json.loads((run_dir / 'metrics.json').read_text())
     return r, m
 
@@ -208,20 +209,23 @@ def test_free_running_flight_paces_by_wall_time_and_waits_for_nobody(domain_id, 
 
 def test_free_running_graph_that_cannot_keep_up_says_so_as_a_fault(domain_id, tmp_path):
     """
-    At 20 times real time no machine of this kind keeps up: the overload is a fault.
+    At 6 times real time no machine of this kind keeps up: the overload is a fault.
+
+    (This one sustains 0.4-0.7 free-running, a machine 3 times faster about 2; at 20 times
+    real time some simulators lost ticks and never flew a commanded period.)
 
     Still nobody waits; the simulators count the periods flown on a late command, report
     ERROR on /diagnostics, and the flight lists them in ``metrics.json`` ``faults`` and the
     fault timeline, prints them, and exits 3 instead of a bare FAIL.
     """
     run_dir = tmp_path / 'run'
-    r, m = _fly_free_running(domain_id, run_dir, 20.0, 4.0)
+    r, m = _fly_free_running(domain_id, run_dir, 6.0, 4.0)
     assert r.returncode == 3, r.stdout[-3000:] + r.stderr[-3000:]
-    _waits_for_nobody(run_dir, m, 20.0)
+    _waits_for_nobody(run_dir, m, 6.0)
     over = [f for f in m['faults'] if 'cannot keep up with the clock' in f['what']]
     assert over and {f['node'] for f in over} <= {'agent%d' % i for i in range(1, 6)}, m['faults']
     assert m['load']['overloaded'] and sum(v[0] for v in m['load']['late_periods'].values()) > 0
-    assert 'the graph could not keep up with its clock at real-time factor 20.0' in r.stdout
+    assert 'the graph could not keep up with its clock at real-time factor 6.0' in r.stdout
     assert 'FAULT at t=' in r.stdout and 'reports ERROR on /diagnostics' in r.stdout
     assert (run_dir / 'fault_timeline.png').stat().st_size > 10000
 

@@ -80,6 +80,11 @@ def _session(ws, want, out, end):
 
 
 def test_a_websocket_client_sees_markers_and_odometry_live(domain_id, tmp_path):
+    """
+    A Foxglove WebSocket client sees the markers and the odometry while the formation flies.
+
+    Slow: a formation flight with the markers node and the live view's server in it.
+    """
     port = _free_port()
     graph = formation_graph(None, 8.0, 1.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent',
                             view_port=port)

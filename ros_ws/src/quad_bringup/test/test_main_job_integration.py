@@ -28,6 +28,11 @@ FIGURES = ['fig4_3_position_estimates.png', 'fig4_4_yaw_estimates.png',
 
 
 def test_fly_sh_as_the_readme_runs_it_leaves_every_artefact(domain_id):
+    """
+    Run ``./scripts/fly.sh`` with no arguments, as the README's first command.
+
+    Slow by design: 20 s of sim time at real time (the default), 19 processes, the report.
+    """
     assert os.path.isfile(os.path.join(ROOT, 'scripts', 'fly.sh')), ROOT
     r = subprocess.run(['./scripts/fly.sh'], cwd=ROOT, env=isolated_env(domain_id),
                        capture_output=True, text=True, timeout=400)

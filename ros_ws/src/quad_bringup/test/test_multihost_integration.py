@@ -46,25 +46,30 @@ def _multihost(tmp_path, *args):
 
 @pytest.mark.parametrize('discovery', ['multicast', 'server'])
 def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery):
-    """Slow: three network namespaces, a 6 s flight of 19 processes across them, and the report."""
-    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '6')
+    """
+    Three hosts fly the offline run exactly.
+
+    Slow: three network namespaces, a 12 s flight of 19 processes across them, the report.
+    """
+    # (12 s: the floors need part of the [10, 20] s window of the formation RMS)
+    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '12')
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert m['discovery'] == discovery and m['passed'] and m['faults'] == []
     assert m['max_graph_vs_offline_position_m'] == 0.0
     assert m['max_graph_vs_offline_estimate_m'] == 0.0
-    assert m['graph']['t_end_s'] == pytest.approx(6.0)
+    assert m['graph']['t_end_s'] == pytest.approx(12.0)
     assert m['hosts']['sim3'] == 'b' and m['hosts']['controller1'] == 'a'
     assert m['hosts']['clock'] == 'ground'
     assert 'hosts (%s discovery): sim1@a' % discovery in r.stdout
     if discovery == 'server':
         assert 'discovery server: ' in r.stdout
     for h in ('a', 'b'):
-        assert '[%s] host %s: the flight ended (clock at t=6.00 s)' % (h, h) in r.stdout
+        assert '[%s] host %s: the flight ended (clock at t=12.00 s)' % (h, h) in r.stdout
 
 
 def test_delay_and_loss_on_a_link_change_nothing_in_lock_step(tmp_path):
-    """Slow: three network namespaces, a 6 s flight over a lossy, delayed link."""
-    r, m = _multihost(tmp_path, '--netem', 'delay 5ms loss 1%', '--duration', '6')
+    """Slow: three network namespaces, a 12 s flight over a lossy, delayed link."""
+    r, m = _multihost(tmp_path, '--netem', 'delay 5ms loss 1%', '--duration', '12')
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert 'impairment on host b: delay 5ms loss 1%' in r.stdout
     if 'userspace link' in r.stdout:

@@ -24,6 +24,12 @@ HOST_END_S = 30
 
 
 def test_ground_and_five_agent_terminals_fly_the_offline_run(domain_id, tmp_path):
+    """
+    Six terminals (ground and one per agent) fly the offline run.
+
+    Slow: six formation_flight processes, each with its own harness and nodes, that find each
+    other before a 4 s flight, and the report.
+    """
     exe = executable_path('quad_bringup', 'formation_flight')
     common = ['--plan', 'terminals', '--duration', '4', '--rtf', '0',
               '--domain-id', str(domain_id)]
