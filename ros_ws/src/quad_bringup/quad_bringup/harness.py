@@ -959,22 +959,20 @@ class Harness:
         return self.procs[name].log_text()
 
 
-def _domain_arg(text):
-    if text == 'auto':
-        return text
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError('a ROS domain id or auto (got %r)' % text)
+def _or_auto(cast, what):
+    """Return an argparse type: ``auto``, or the text as ``cast`` (an error naming ``what``)."""
+    def parse(text):
+        if text == 'auto':
+            return text
+        try:
+            return cast(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError('%s or auto (got %r)' % (what, text))
+    return parse
 
 
-def _rtf_auto_arg(text):
-    if text == 'auto':
-        return text
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError('a real-time factor or auto (got %r)' % text)
+_domain_arg = _or_auto(int, 'a ROS domain id')
+_rtf_auto_arg = _or_auto(float, 'a real-time factor')
 
 
 def add_run_arguments(parser, duration_s, rtf, rtf_auto=False):

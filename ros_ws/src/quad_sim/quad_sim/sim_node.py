@@ -14,6 +14,11 @@ wall time has passed (``start_wait_s`` for the first command), which is counted 
 command. Once its command publisher is gone it does not wait (the failsafe flies); before the
 first command it waits even without one, since at start a controller may just not be
 discovered yet. Command handling and the failsafe are those of :class:`quad_sim.dynamics`.
+
+Every period flown on a command older than ``late_command_s`` is late (counted; free-running,
+where nobody waits, a graph slower than its clock shows so): more than ``overload_fraction`` of
+the periods since the last ``/diagnostics`` report is an ERROR, ``cannot keep up with the
+clock``. Ticks that never arrive (a leap, or a gap within ``max_tick_jump_s``) are paused over.
 """
 
 import time
@@ -231,9 +236,10 @@ class SimNode(Node):
         self.get_logger().info(
             'final t=%.3f s; commands accepted %d, rejected non-finite %d, negative thrust '
             'clamped %d, limit clamped %d, older than held %d, late %d, periods stepped on an '
-            'older command %d'
+            'older command %d, periods flown on a command older than %.0f ms %d of %d'
             % (self.sim.t, s.accepted, s.rejected_nonfinite, s.clamped_negative_thrust,
-               s.clamped_limit, s.ignored_old, self.late_commands, self.stepped_on_older))
+               s.clamped_limit, s.ignored_old, self.late_commands, self.stepped_on_older,
+               self.late_ns * 1e-6, self.late.late, self.late.periods))
         return super().destroy_node()
 
 
