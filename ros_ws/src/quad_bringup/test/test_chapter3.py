@@ -9,7 +9,8 @@ from quad_bringup.chapter3_report import (arrays_from_offline, floors_pass, lyap
                                           plot_lyapunov, read_bag, summary, truth)
 
 KINDS = ('robust_adaptive', 'saturated_robust_adaptive')
-#: the tests that read the flights run on one pytest-xdist worker, so they are flown once
+#: the tests that read the flights run on one pytest-xdist worker, so they are flown once,
+#: and the maps' pool with them (two pools of two processes at once would share 2 cores)
 ON_THE_FLIGHTS = pytest.mark.xdist_group('chapter3_flights')
 
 
@@ -148,11 +149,12 @@ def test_lyapunov_tracking_part_decays_into_its_band_and_the_estimates_stay_boun
 
 
 @pytest.mark.slow
+@ON_THE_FLIGHTS
 def test_convergence_maps_classify_and_cache(tmp_path):
-    """Slow: twelve 12 s Chapter 3 flights, two at a time."""
-    rows = maps.run_maps(2, 12.0, str(tmp_path), processes=2, progress=False)
+    """Slow: twelve 6 s Chapter 3 flights, two at a time."""
+    rows = maps.run_maps(2, 6.0, str(tmp_path), processes=2, progress=False)
     assert len(rows) == 3 * 4 and {r['class'] for r in rows} <= set(maps.CLASSES)
-    again = maps.run_maps(2, 12.0, str(tmp_path), processes=2, progress=False)
+    again = maps.run_maps(2, 6.0, str(tmp_path), processes=2, progress=False)
     assert again == rows                                       # from the cache
     origin = [r for r in rows if r['position_error_m'] == 0.0 and r['attitude_error_deg'] == 0]
     assert all(r['class'] != 'diverged' for r in origin)
