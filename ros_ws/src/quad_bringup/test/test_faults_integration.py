@@ -62,6 +62,12 @@ def _late_ticks(h):
     return int(h.log_text('clock').rsplit('late ticks', 1)[1].split()[0])
 
 
+def _waited_for(h, topic):
+    """Return the clock's late ticks that waited for ``topic`` (its warnings name them)."""
+    return [ln for ln in h.log_text('clock').splitlines()
+            if 'not acknowledged by' in ln and topic in ln.split('not acknowledged by', 1)[1]]
+
+
 def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
     """Slow: a 6 s formation flight of 19 processes."""
     h, run, sent, cfg = _fly(tmp_path, domain_id, 'estimator3')
@@ -70,8 +76,10 @@ def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
     assert f['node'] == 'estimator3' and f['what'] == 'killed by SIGKILL'
     assert f['nodes'] == ['/quad3/estimator_node']
     assert 0.0 <= f['wall_s'] - sent[0] <= 0.5
-    # nobody waited for it: no late tick, no simulator without its command
-    assert _late_ticks(h) == 0, h.log_text('clock')[-3000:]
+    # nobody waited for it: no tick waited for its agent's odometry (a machine loaded by other
+    # work may still make the recorder miss one wait: that is not this death's), no simulator
+    # without its command
+    assert _waited_for(h, '/quad3/odom') == [], h.log_text('clock')[-3000:]
     for i in range(1, 6):
         assert 'no command for' not in h.log_text('sim%d' % i)
     # controller 3 holds its last reference and hovers there
@@ -100,7 +108,7 @@ def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path
     h, run, sent, cfg = _fly(tmp_path, domain_id, 'controller2')
     (f,) = run.faults
     assert f['node'] == 'controller2' and 0.0 <= f['wall_s'] - sent[0] <= 0.5
-    assert _late_ticks(h) == 0, h.log_text('clock')[-3000:]
+    assert _waited_for(h, '/quad2/odom') == [], h.log_text('clock')[-3000:]
     text = h.log_text('sim2')
     assert 'input mode: failsafe_hold' in text and 'no command for' not in text
     assert 'final t=%.3f s' % DURATION_S in text       # vehicle 2 flew on to the end

@@ -62,8 +62,10 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
     assert killed_at
     # one MCAP file, cut by the kill (no summary); the readers make it whole; it lost at most
     # the last second before the kill
-    assert sorted(os.listdir(tmp_path / 'bag')) == ['bag_0.mcap', 'metadata.yaml']
+    # (a kill during the metadata rewrite leaves metadata.yaml.tmp beside the whole one: the
+    # repair removes it)
     assert repair_bag(str(tmp_path / 'bag')) == ['bag_0.mcap']
+    assert sorted(os.listdir(tmp_path / 'bag')) == ['bag_0.mcap', 'metadata.yaml']
     log = read_bag(str(tmp_path / 'bag'), cfg['n'])
     before = [t for w, t in history if w <= killed_at[0] - 1.0]
     assert log['t'][-1] >= (max(before) if before else 0) * 1e-9

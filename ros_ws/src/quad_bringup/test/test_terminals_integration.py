@@ -20,7 +20,9 @@ pytestmark = pytest.mark.integration
 
 #: longest wait for an agent terminal once the ground's has ended (wall s): it ends on the
 #: ground's word, or 10 s after the ground's clock and harness left
-HOST_END_S = 30
+# how long the test waits for an agent terminal to end after the ground's (on a loaded machine
+# one took over 30 s to see /harness/done and stop its nodes)
+HOST_END_S = 90
 
 
 def test_ground_and_five_agent_terminals_fly_the_offline_run(domain_id, tmp_path):

@@ -295,6 +295,10 @@ def repair_bag(bag_dir):
     from mcap.records import Channel, Message, Schema
 
     meta_path = os.path.join(bag_dir, 'metadata.yaml')
+    if os.path.exists(meta_path + '.tmp'):
+        # a rewrite of metadata.yaml cut by the kill (written aside, then renamed over it):
+        # the metadata.yaml beside it is the previous whole one
+        os.remove(meta_path + '.tmp')
     if not os.path.exists(meta_path):
         return []
     with open(meta_path) as f:
