@@ -5,9 +5,10 @@
 set -eo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$QUAD_ROOT"
-# (pytest.ini: options and the root.) QUAD_TEST_WORKERS=2 runs the tests on two pytest-xdist
-# workers, each with ROS domains of its own (quad_bringup/test/conftest.py); the default, 0,
-# runs them in this process, one after the other (two workers on 2 cores loaded the machine
-# so much that a recorder missed a 2 s lock-step wait). Every run lists its 15 slowest tests
-# and why they are slow.
-python -m pytest -n "${QUAD_TEST_WORKERS:-0}" --dist loadgroup --durations=15 ros_ws/src "$@"
+# (pytest.ini: options and the root.) Two pytest-xdist workers (QUAD_TEST_WORKERS; one on a
+# one-core machine, 0: in this process): one runs the integration tests one after the other (one
+# group, ros_ws/src/conftest.py: one graph of processes at a time), the other the pure tests
+# beside it; each worker has ROS domains of its own (quad_bringup/test/conftest.py). Every run
+# lists its 15 slowest tests and why they are slow.
+workers=${QUAD_TEST_WORKERS:-$(( $(nproc) > 1 ? 2 : 0 ))}
+python -m pytest -n "$workers" --dist loadgroup --durations=15 ros_ws/src "$@"

@@ -5,6 +5,11 @@ pytest markers of the whole workspace, registered in one place.
 * ``slow``: a pure test that takes more than a few seconds (long offline flights);
 * ``unit``: everything else, given automatically: ``scripts/test.sh -m unit`` runs the fast
   tests in seconds.
+
+Under pytest-xdist (``scripts/test.sh`` runs two workers) every integration test is in one
+group, :data:`GRAPH_GROUP`, so one worker runs them one after the other (one graph of processes
+on the machine at a time, as its timing assumes, and the network-namespace tests never overlap)
+while the other runs the pure tests beside it.
 """
 
 import pytest
@@ -22,10 +27,16 @@ def pytest_configure(config):
         config.addinivalue_line('markers', '%s: %s' % (name, text))
 
 
+#: the pytest-xdist group of every integration test (``--dist loadgroup``)
+GRAPH_GROUP = 'graphs'
+
+
 def pytest_collection_modifyitems(config, items):
-    """Mark every test that is neither integration nor slow as unit."""
+    """Mark every test that is neither integration nor slow as unit; group the graphs."""
     for item in items:
-        if not any(item.get_closest_marker(m) for m in ('integration', 'slow')):
+        if item.get_closest_marker('integration'):
+            item.add_marker(pytest.mark.xdist_group(GRAPH_GROUP))
+        elif not item.get_closest_marker('slow'):
             item.add_marker(pytest.mark.unit)
 
 

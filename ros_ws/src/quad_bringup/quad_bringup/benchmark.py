@@ -128,7 +128,7 @@ def bench_graph(duration_s, domain_id, run_dir):
     :returns: dict.
     """
     graph = single_vehicle_graph('chapter2', duration_s, 0.0)
-    obs = VehicleObserver(graph.namespaces[0])
+    obs = VehicleObserver(graph.namespaces[0], ack=True)
     with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
         run = h.run()
     return {'graph_ms': obs.latencies_ms(), 'rtf': run.real_time_factor, 'wall_s': run.wall_s,

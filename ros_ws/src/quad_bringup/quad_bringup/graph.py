@@ -50,6 +50,12 @@ LOCKSTEP_WINDOW_N = 10
 #: switch (sim s), so that their samples are there at the switch
 FREE_RUNNING_SUBSCRIBE_AHEAD_S = 0.2
 
+#: the lock-step clock's wait between finding its inputs' publishers and the first tick (wall
+#: s; the clock's own default, 1 s, lets free-running discovery settle): in lock-step every
+#: node's first samples are held until their readers have paired (``first_sample_readers``,
+#: :func:`hold_first_samples`), so the clock need not wait for discovery
+LOCKSTEP_START_DELAY_S = 0.2
+
 #: executables that subscribe to /clock themselves (they step on its ticks)
 CLOCK_STEPPED = ('sim_node', 'estimator_node', 'leader_node')
 #: node names that differ from their executable's name
@@ -282,14 +288,18 @@ def hold_first_samples(nodes, first_graph=None):
 
 
 def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=(), rate_hz=None,
-           window_n=1):
+           window_n=1, harness_ack=False):
+    acks = ([names.RECORDER_ACK] if record else []) + ([names.HARNESS_ACK] if harness_ack
+                                                       else [])
     params = {'duration_s': float(duration_s), 'real_time_factor': float(rtf),
               'lockstep': bool(lockstep), 'odom_topics': list(odom_topics),
               'wait_for_topics': list(wait),
-              'ack_topics': [names.RECORDER_ACK] if record else [''],
+              'ack_topics': acks or [''],
               'odom_acked_by': names.RECORDER_ACK if record else '',
               'lockstep_window_n': int(window_n),
               'clock_subscriptions_n': clock_subscriptions(nodes)}
+    if lockstep:
+        params['start_delay_s'] = LOCKSTEP_START_DELAY_S
     if rate_hz is not None:
         params = dict({'rate_hz': float(rate_hz)}, **params)
     return NodeSpec('clock', 'quad_sim', 'sim_clock', role='clock', params_files=list(files),
@@ -342,7 +352,9 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
     :param lockstep: lock-step stepping.
     :param bag_dir: start a recorder writing this bag (None: no recorder).
     :param overrides: ``{'sim_node': {...}, 'controller_node': {...}}`` parameters.
-    :param observed: the clock also waits for the harness observer (:data:`HARNESS_READY`).
+    :param observed: the clock also waits for the harness observer (:data:`HARNESS_READY`)
+        and, in lock-step, for its acknowledgement of each state (:data:`HARNESS_ACK`,
+        :class:`quad_bringup.observers.VehicleObserver` with ``ack=True``).
     :param files: parameter files (default: the scenario's, package defaults first).
     :returns: GraphSpec.
     """
@@ -367,7 +379,8 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
         wait.append(names.RECORDER_READY)
     if observed:
         wait.append(names.HARNESS_READY)
-    nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), nodes, files))
+    nodes.append(_clock([odom], duration_s, rtf, lockstep, wait, bool(bag_dir), nodes, files,
+                        harness_ack=observed and lockstep))
     if lockstep:
         hold_first_samples(nodes)
     return GraphSpec(scenario, nodes, float(duration_s), float(rtf), bool(lockstep), topics,

@@ -18,8 +18,8 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from quad_core import names
-from quad_core.msgs import (header_stamp_ns, odometry_to_state, reference_from_msg,
-                            wrench_to_command)
+from quad_core.msgs import (header_stamp_ns, ns_to_stamp, odometry_to_state,
+                            reference_from_msg, wrench_to_command)
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, LATCHED_QOS, STATE_QOS, STATUS_QOS
 from quad_core.rotations import quat_yaw
 
@@ -33,17 +33,24 @@ class VehicleObserver(Observer):
     :param namespace: vehicle namespace, e.g. ``/quad1``.
     :param reference: optional trajectory (``sample(t)``) for the progress line's error.
     :param progress_period_s: sim seconds between progress lines.
+    :param ack: acknowledge each state taken on :data:`quad_core.names.HARNESS_ACK` (the
+        lock-step clock of :func:`quad_bringup.graph.single_vehicle_graph` waits for it).
     """
 
-    def __init__(self, namespace='/quad1', reference=None, progress_period_s=5.0):
+    def __init__(self, namespace='/quad1', reference=None, progress_period_s=5.0, ack=False):
         self.namespace = namespace
+        self.ack = ack
+        self.ack_pub = None
+        self.ack_msg = ClockMsg()
         self.reference = reference
         self.progress_period_s = progress_period_s
         self.odom, self.cmd = {}, {}
         self.rx_odom, self.rx_cmd = {}, {}
 
     def attach(self, node):
-        """Subscribe to the vehicle's odometry and commands."""
+        """Subscribe to the vehicle's odometry and commands (and acknowledge the states)."""
+        if self.ack:
+            self.ack_pub = node.create_publisher(ClockMsg, names.HARNESS_ACK, STATE_QOS)
         return [node.create_subscription(Odometry, self.namespace + '/' + names.ODOM,
                                          self.on_odom, STATE_QOS),
                 node.create_subscription(WrenchStamped, self.namespace + '/' + names.CMD_WRENCH,
@@ -55,6 +62,9 @@ class VehicleObserver(Observer):
         if parsed is not None:
             self.odom[parsed[0]] = parsed[1]
             self.rx_odom.setdefault(parsed[0], time.perf_counter())
+            if self.ack_pub is not None:
+                ns_to_stamp(parsed[0], self.ack_msg.clock)
+                self.ack_pub.publish(self.ack_msg)
 
     def on_cmd(self, msg):
         """Keep the command at its stamp."""

@@ -56,7 +56,7 @@ def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, overrides=None
     _, cp = single_params(graph.config['files'], overrides)
     obs = VehicleObserver(graph.namespaces[0], make_trajectory(cp.get('trajectory',
                                                                       'chapter2')),
-                          progress_period_s)
+                          progress_period_s, ack=lockstep)
     with Harness(graph, run_dir, domain_id, obs, progress) as h:
         result = h.run()
     return obs, result, h, graph

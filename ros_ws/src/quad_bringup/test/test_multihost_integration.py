@@ -16,9 +16,9 @@ from quad_bringup.procs import executable_path
 from quad_recorder.bag import read_messages
 
 REASON = can_make_namespaces()
-# (one pytest-xdist worker runs them all, one after the other: each compares the machine's
-# namespaces and links before and after it)
-pytestmark = [pytest.mark.integration, pytest.mark.xdist_group('network_namespaces'),
+# (like every integration test, in the one pytest-xdist group of ros_ws/src/conftest.py: they
+# run one after the other, each comparing the machine's namespaces and links before and after)
+pytestmark = [pytest.mark.integration,
               pytest.mark.skipif(REASON is not None, reason=str(REASON))]
 
 
@@ -44,19 +44,25 @@ def _multihost(tmp_path, *args):
     return r, metrics
 
 
-@pytest.mark.parametrize('discovery', ['multicast', 'server'])
-def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery):
+@pytest.mark.parametrize('discovery,netem', [('server', None), ('multicast', 'delay 5ms loss 1%')])
+def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery, netem):
     """
-    Three hosts fly the offline run exactly.
+    Three hosts fly the offline run exactly, also over a link that delays and loses frames.
+
+    Through a discovery server; by multicast with host b's link delayed and lossy (reliable
+    QoS repairs every loss).
 
     Slow: three network namespaces, a 12 s flight of 19 processes across them, the report.
     """
     # (12 s: the floors need part of the [10, 20] s window of the formation RMS)
-    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '12')
+    extra = ['--netem', netem] if netem else []
+    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '12', *extra)
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert m['discovery'] == discovery and m['passed'] and m['faults'] == []
-    assert m['max_graph_vs_offline_position_m'] == 0.0
-    assert m['max_graph_vs_offline_estimate_m'] == 0.0
+    # (what broke the lock-step, if anything did: the nodes' warnings and the run's output)
+    why = (m['diagnostics'], r.stdout[-3000:])
+    assert m['max_graph_vs_offline_position_m'] == 0.0, why
+    assert m['max_graph_vs_offline_estimate_m'] == 0.0, why
     assert m['graph']['t_end_s'] == pytest.approx(12.0)
     assert m['hosts']['sim3'] == 'b' and m['hosts']['controller1'] == 'a'
     assert m['hosts']['clock'] == 'ground'
@@ -65,20 +71,13 @@ def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery):
         assert 'discovery server: ' in r.stdout
     for h in ('a', 'b'):
         assert '[%s] host %s: the flight ended (clock at t=12.00 s)' % (h, h) in r.stdout
-
-
-def test_delay_and_loss_on_a_link_change_nothing_in_lock_step(tmp_path):
-    """Slow: three network namespaces, a 12 s flight over a lossy, delayed link."""
-    r, m = _multihost(tmp_path, '--netem', 'delay 5ms loss 1%', '--duration', '12')
-    assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
-    assert 'impairment on host b: delay 5ms loss 1%' in r.stdout
-    if 'userspace link' in r.stdout:
-        # frames were really lost (the link counts them); reliable QoS repaired every loss
+    if netem:
+        assert 'impairment on host b: %s' % netem in r.stdout
+    if netem and 'userspace link' in r.stdout:
+        # frames were really lost (the link counts them)
         dropped = [int(ln.split(', ')[1].split()[0]) for ln in r.stdout.splitlines()
                    if 'frames forwarded' in ln]
         assert len(dropped) == 2 and min(dropped) > 0, r.stdout[-2000:]
-    assert m['max_graph_vs_offline_position_m'] == 0.0
-    assert m['max_graph_vs_offline_estimate_m'] == 0.0
 
 
 def test_a_host_cut_off_for_2_s_is_marked_the_others_fly_on_and_it_rejoins(tmp_path):

@@ -28,6 +28,11 @@ RECORDER_READY = '/recorder/ready'
 SNAPSHOT_PREFIX = '/recorder/snapshot'
 #: the harness observer's readiness (std_msgs/Empty, latched): the clock waits for it
 HARNESS_READY = '/harness/ready'
+#: the harness observer's lock-step acknowledgement of the odometry it has taken
+#: (rosgraph_msgs/Clock): the single-vehicle clock waits for it, so the observer, whose
+#: samples make the Chapter 2 and 3 summaries, never falls so far behind that a writer's
+#: history drops samples before it takes them
+HARNESS_ACK = '/harness/ack'
 #: latched std_msgs/Empty from the harness of the clock's host when a flight has ended: the
 #: other hosts of a plan then stop their nodes
 HARNESS_DONE = '/harness/done'

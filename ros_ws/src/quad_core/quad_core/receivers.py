@@ -33,11 +33,16 @@ class ReceiverGate:
     """
     The receivers of one publisher, confirmed by the graph.
 
-    A receiver counts as subscribed once the graph lists its subscription and then the writer
-    has matched as many readers as the graph lists, or (not with ``wait_absent``) its matched
-    count has grown since the receiver was missing, or ``SETTLE_S`` has passed (the graph can
-    list a remote reader a moment before the writer pairs with it; a subscription being
-    dropped at the same time, or a reader with incompatible QoS, can hide it in the counts).
+    A receiver counts as subscribed once the graph lists its subscription and the writer has
+    paired with as many readers as the graph lists on the topic. Nothing less will do: a
+    sample written before the writer paired with a reader never reaches it (volatile), and in
+    lock-step that reader would then wait for it in vain and step without it, so the graph
+    would no longer equal the offline run. (An earlier rule also took a listed reader after
+    50 ms, or a grown matched count; under load or through a discovery server the writer can
+    pair later than that, and a sample was lost at a switch.) While the counts disagree for
+    another reason (a reader with incompatible QoS is listed but never paired; a dropped
+    subscription is still listed) the sample waits up to ``wait_s``, then goes out with a
+    warning, counted in ``unconfirmed``.
 
     :param node: the rclpy node that publishes.
     :param publisher: its publisher.
@@ -49,10 +54,6 @@ class ReceiverGate:
         without it.
     """
 
-    #: wall time after a receiver's subscription is listed when it counts even without a
-    #: grown matched count (s)
-    SETTLE_S = 0.05
-
     def __init__(self, node, publisher, wait_s, gone=None, wait_absent=False):
         self.node = node
         self.wait_absent = wait_absent
@@ -62,8 +63,6 @@ class ReceiverGate:
         self.gone = gone or (lambda: ())
         self.confirmed = set()
         self.waiting_since = None
-        self.listed_since = None
-        self.matched_before = None
         self.unconfirmed = 0
         self.waits = 0
         self.counted = False
@@ -87,7 +86,6 @@ class ReceiverGate:
         now = time.monotonic()
         if self.waiting_since is None:
             self.waiting_since = now
-            self.matched_before = self.publisher.get_subscription_count()
         listed = self.node.get_subscriptions_info_by_topic(self.topic)
         present = {full_name(i.node_namespace, i.node_name) for i in listed}
         missing = need - present
@@ -100,24 +98,24 @@ class ReceiverGate:
             if not need:
                 self._done()
                 return True
-        if not missing:
-            if self.listed_since is None:
-                self.listed_since = now
-            matched = self.publisher.get_subscription_count()
-            # (the start: only a writer paired with every listed reader will do; a reader with
-            # incompatible QoS then costs the wait, once)
-            if matched >= len(listed) or not self.wait_absent and (
-                    matched > self.matched_before or now - self.listed_since >= self.SETTLE_S):
-                self.confirmed |= need & present
-                self._done()
-                return True
-            return self._not_yet()
+        if not missing and self.publisher.get_subscription_count() >= len(listed):
+            self.confirmed |= need & present
+            self._done()
+            return True
         if now - self.waiting_since < self.wait_s:
             return self._not_yet()
-        self.unconfirmed += len(missing)
-        self.node.get_logger().warn(
-            'no subscription of %s on %s after %.1f s wall: published without it (%d so far)'
-            % (sorted(missing), self.topic, self.wait_s, self.unconfirmed))
+        if missing:
+            self.unconfirmed += len(missing)
+            self.node.get_logger().warn(
+                'no subscription of %s on %s after %.1f s wall: published without it (%d so '
+                'far)' % (sorted(missing), self.topic, self.wait_s, self.unconfirmed))
+        else:
+            self.unconfirmed += len(need)
+            self.node.get_logger().warn(
+                'the writer of %s paired with %d of the %d listed readers after %.1f s wall '
+                '(a reader with incompatible QoS?): published, %s may miss it (%d so far)'
+                % (self.topic, self.publisher.get_subscription_count(), len(listed),
+                   self.wait_s, sorted(need), self.unconfirmed))
         self.confirmed |= need
         self._done()
         return True
@@ -129,7 +127,7 @@ class ReceiverGate:
         return False
 
     def _done(self):
-        self.waiting_since = self.listed_since = self.matched_before = None
+        self.waiting_since = None
         self.counted = False
 
 

@@ -57,15 +57,32 @@ def test_a_sample_waits_until_its_receiver_is_listed_and_matched():
     assert gate.waits == 1 and gate.unconfirmed == 0
 
 
-def test_a_listed_receiver_counts_after_the_settle_time_without_a_grown_count():
-    g, gate = _gate()
+def test_a_listed_receiver_waits_until_the_writer_paired_with_every_listed_reader():
+    g, gate = _gate(wait_s=0.2)
     g.nodes = {('/quad5', 'estimator_node')}
-    g.subs, g.matched = [('/', 'recorder'), ('/', 'echo')], 1    # echo: incompatible QoS
+    g.subs, g.matched = [('/', 'recorder')], 1
     assert not gate.ready(['/quad5/estimator_node'])
     g.subs.append(('/quad5', 'estimator_node'))
-    assert not gate.ready(['/quad5/estimator_node'])        # 1 of 3 matched
-    time.sleep(ReceiverGate.SETTLE_S + 0.01)
+    # listed, the writer not paired yet: neither time (the old 50 ms rule) nor another
+    # reader pairing meanwhile lets the sample out
+    time.sleep(0.06)
+    assert not gate.ready(['/quad5/estimator_node'])
+    g.subs.append(('/', 'markers'))
+    g.matched = 2
+    assert not gate.ready(['/quad5/estimator_node'])        # 2 of 3 paired
+    g.matched = 3
     assert gate.ready(['/quad5/estimator_node'])
+    assert gate.unconfirmed == 0
+
+
+def test_a_reader_that_never_pairs_costs_the_wait_then_a_warning():
+    g, gate = _gate(wait_s=0.05)
+    g.nodes = {('/quad5', 'estimator_node')}
+    g.subs, g.matched = [('/', 'echo'), ('/quad5', 'estimator_node')], 1   # echo: incompatible
+    assert not gate.ready(['/quad5/estimator_node'])
+    time.sleep(0.06)
+    assert gate.ready(['/quad5/estimator_node'])            # waited wait_s: published
+    assert gate.unconfirmed == 1 and 'paired with 1 of the 2 listed' in g.log.lines[0]
 
 
 def test_absent_and_gone_receivers_are_not_waited_for_and_a_timeout_is_counted():
@@ -99,9 +116,9 @@ def test_wait_absent_waits_for_a_receiver_discovery_has_not_found_yet():
     assert not gate.ready(['/quad5/estimator_node'])
     g.nodes = {('/quad5', 'estimator_node')}
     g.subs, g.matched = [('/', 'recorder'), ('/quad5', 'estimator_node')], 1
-    assert not gate.ready(['/quad5/estimator_node'])        # grown count: not enough here
-    time.sleep(ReceiverGate.SETTLE_S + 0.01)
-    assert not gate.ready(['/quad5/estimator_node'])        # nor the settle time
+    assert not gate.ready(['/quad5/estimator_node'])        # 1 of 2 paired
+    time.sleep(0.06)
+    assert not gate.ready(['/quad5/estimator_node'])        # nor after a while
     g.matched = 2
     assert gate.ready(['/quad5/estimator_node'])            # every listed reader paired
     assert gate.unconfirmed == 0
