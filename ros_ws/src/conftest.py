@@ -2,7 +2,9 @@
 pytest markers of the whole workspace, registered in one place.
 
 * ``integration``: starts real node processes (each test in its own ROS domain);
-* ``slow``: a pure test that takes more than a few seconds (long offline flights);
+* ``slow``: a test that takes more than a few seconds: long offline flights, and every test
+  whose docstring has a paragraph that opens with "Slow" (it says why; given automatically),
+  so ``scripts/test.sh -m "not slow"`` is the edit loop;
 * ``unit``: everything else, given automatically: ``scripts/test.sh -m unit`` runs the fast
   tests in seconds.
 
@@ -17,7 +19,7 @@ import pytest
 MARKERS = {
     'unit': 'fast test of a pure core or helper (given to every test not marked otherwise)',
     'integration': 'starts real node processes in its own ROS domain',
-    'slow': 'pure but takes more than a few seconds (long offline flights)',
+    'slow': 'takes more than a few seconds (long offline flights, graphs that fly for long)',
 }
 
 
@@ -32,8 +34,10 @@ GRAPH_GROUP = 'graphs'
 
 
 def pytest_collection_modifyitems(config, items):
-    """Mark every test that is neither integration nor slow as unit; group the graphs."""
+    """Mark slow what says why it is slow, the rest unit (if not integration); group graphs."""
     for item in items:
+        if _why(item) and not item.get_closest_marker('slow'):
+            item.add_marker(pytest.mark.slow)
         if item.get_closest_marker('integration'):
             item.add_marker(pytest.mark.xdist_group(GRAPH_GROUP))
         elif not item.get_closest_marker('slow'):

@@ -50,12 +50,6 @@ LOCKSTEP_WINDOW_N = 10
 #: switch (sim s), so that their samples are there at the switch
 FREE_RUNNING_SUBSCRIBE_AHEAD_S = 0.2
 
-#: the lock-step clock's wait between finding its inputs' publishers and the first tick (wall
-#: s; the clock's own default, 1 s, lets free-running discovery settle): in lock-step every
-#: node's first samples are held until their readers have paired (``first_sample_readers``,
-#: :func:`hold_first_samples`), so the clock need not wait for discovery
-LOCKSTEP_START_DELAY_S = 0.2
-
 #: executables that subscribe to /clock themselves (they step on its ticks)
 CLOCK_STEPPED = ('sim_node', 'estimator_node', 'leader_node')
 #: node names that differ from their executable's name
@@ -298,8 +292,6 @@ def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=()
               'odom_acked_by': names.RECORDER_ACK if record else '',
               'lockstep_window_n': int(window_n),
               'clock_subscriptions_n': clock_subscriptions(nodes)}
-    if lockstep:
-        params['start_delay_s'] = LOCKSTEP_START_DELAY_S
     if rate_hz is not None:
         params = dict({'rate_hz': float(rate_hz)}, **params)
     return NodeSpec('clock', 'quad_sim', 'sim_clock', role='clock', params_files=list(files),

@@ -37,6 +37,16 @@ def domain_id(monkeypatch):
     return dom
 
 
+@pytest.fixture(scope='module')
+def module_domain_id():
+    """Return a fresh ROS domain id like :func:`domain_id`, for a module's shared flight."""
+    with pytest.MonkeyPatch.context() as mp:
+        dom = _BLOCK + next(_DOMAINS) % 20
+        mp.setenv('ROS_DOMAIN_ID', str(dom))
+        mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        yield dom
+
+
 @pytest.fixture(scope='session', autouse=True)
 def clean_fast_dds_shared_memory():
     """Remove the shared memory that killed node processes leave, before and after the tests."""

@@ -102,6 +102,11 @@ def test_from_rest_theorem_3_1_converges_and_theorem_3_2_closes_in_within_its_li
 @pytest.mark.integration
 @pytest.mark.parametrize('kind', KINDS)
 def test_short_graph_run_equals_offline_and_reports(kind, tmp_path, domain_id):
+    """
+    A 3 s Chapter 3 graph run equals the offline run and reports.
+
+    Slow: a graph of four processes, its bag and the offline run.
+    """
     graph, rtf = run_graph(kind, 3.0, 0.0, str(tmp_path), domain_id, progress=False)
     assert rtf and rtf > 0.0
     assert len(graph['t']) == 301 and graph['t'][-1] == pytest.approx(3.0)

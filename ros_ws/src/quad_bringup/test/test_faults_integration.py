@@ -37,7 +37,12 @@ FAULT_AT_NS = 2_000_000_000
 
 
 def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None):
-    """Fly with ``victim`` signalled at 2 s; return (harness, run, wall time of the signal)."""
+    """
+    Fly with ``victim`` signalled at 2 s; return (harness, run, wall times of the signals).
+
+    :param victim: a node name, or a tuple of names all signalled at once.
+    """
+    victims = (victim,) if isinstance(victim, str) else tuple(victim)
     graph = formation_graph(None, DURATION_S, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
@@ -46,16 +51,38 @@ def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None):
     def inject(h):
         now = time.monotonic()
         if not sent and (obs.t_ns or 0) >= FAULT_AT_NS:
-            h.signal(victim, sig)
+            for v in victims:
+                h.signal(v, sig)
             sent.append(now - h._run_start)
         elif resume_after_s and len(sent) == 1 and now - h._run_start > sent[0] + resume_after_s:
-            h.signal(victim, signal.SIGCONT)
+            for v in victims:
+                h.signal(v, signal.SIGCONT)
             sent.append(now - h._run_start)
     with Harness(graph, str(tmp_path), domain_id, obs, progress=False, check_domain=False) as h:
         assert h.ready
         run = h.run(timeout_s=120.0, on_spin=inject)
     assert sent, 'the fault was never injected'
     return h, run, sent, cfg
+
+
+@pytest.fixture(scope='module')
+def two_deaths(tmp_path_factory, module_domain_id):
+    """
+    One flight for the two deaths that do not touch each other's checks.
+
+    Estimator 3 and controller 2 killed at the same instant (agent 2 keeps its estimator,
+    agent 3 its controller).
+
+    :returns: (harness, run, sent, cfg, bag dir).
+    """
+    tmp = tmp_path_factory.mktemp('two_deaths')
+    h, run, sent, cfg = _fly(tmp, module_domain_id, ('estimator3', 'controller2'))
+    return h, run, sent, cfg, str(tmp / 'bag')
+
+
+def _fault(run, node):
+    (f,) = [f for f in run.faults if f['node'] == node]
+    return f
 
 
 def _late_ticks(h):
@@ -68,12 +95,13 @@ def _waited_for(h, topic):
             if 'not acknowledged by' in ln and topic in ln.split('not acknowledged by', 1)[1]]
 
 
-def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
-    """Slow: a 6 s formation flight of 19 processes."""
-    h, run, sent, cfg = _fly(tmp_path, domain_id, 'estimator3')
+def test_estimator_death_is_detected_and_the_others_fly_on(two_deaths):
+    """Slow: a 6 s formation flight of 19 processes (shared with the controller's death)."""
+    h, run, sent, cfg, bag = two_deaths
     assert run.clock_status == 0
-    (f,) = run.faults
-    assert f['node'] == 'estimator3' and f['what'] == 'killed by SIGKILL'
+    assert sorted(f['node'] for f in run.faults) == ['controller2', 'estimator3']
+    f = _fault(run, 'estimator3')
+    assert f['what'] == 'killed by SIGKILL'
     assert f['nodes'] == ['/quad3/estimator_node']
     assert 0.0 <= f['wall_s'] - sent[0] <= 0.5
     # nobody waited for it: no tick waited for its agent's odometry (a machine loaded by other
@@ -88,7 +116,7 @@ def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
     t_last, e_est, _ = h.observer.errors()
     assert t_last >= 5_000_000_000 and e_est is not None
     assert '(agent 3 left out)' in h.observer.progress(6.0, None)
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    log = read_bag(bag, cfg['n'], partial=True)
     assert log['t'][-1] == pytest.approx(DURATION_S)
     t = log['t']
     assert np.isnan(log['est_p'][t > 2.5, 2]).all() and log['flown'].all()
@@ -103,11 +131,11 @@ def test_estimator_death_is_detected_and_the_others_fly_on(domain_id, tmp_path):
     assert kept and est_err[late][:, kept].max() < 0.1, lost
 
 
-def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path):
-    """Slow: a 6 s formation flight of 19 processes."""
-    h, run, sent, cfg = _fly(tmp_path, domain_id, 'controller2')
-    (f,) = run.faults
-    assert f['node'] == 'controller2' and 0.0 <= f['wall_s'] - sent[0] <= 0.5
+def test_controller_death_leaves_its_vehicle_to_the_failsafe(two_deaths):
+    """Slow: a 6 s formation flight of 19 processes (shared with estimator 3's death)."""
+    h, run, sent, cfg, bag = two_deaths
+    f = _fault(run, 'controller2')
+    assert 0.0 <= f['wall_s'] - sent[0] <= 0.5
     assert _waited_for(h, '/quad2/odom') == [], h.log_text('clock')[-3000:]
     text = h.log_text('sim2')
     assert 'input mode: failsafe_hold' in text and 'no command for' not in text
@@ -115,7 +143,7 @@ def test_controller_death_leaves_its_vehicle_to_the_failsafe(domain_id, tmp_path
     assert 'clock done: sim %.3f s' % DURATION_S in h.log_text('clock')
     # its simulator says so on /diagnostics (failsafe), and the report gives when the vehicle
     # reached the ground
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    log = read_bag(bag, cfg['n'], partial=True)
     seen = transitions(log['diagnostics'])
     sim2 = [d for d in seen if d['node'] == '/quad2/sim_node']
     assert sim2 and sim2[0]['level'] == 'WARN' and 'failsafe' in sim2[0]['what'], seen

@@ -193,6 +193,8 @@ def test_free_running_flight_paces_by_wall_time_and_waits_for_nobody(domain_id, 
     Nobody waits, every vehicle's odometry reaches the end, the bag is whole and split as
     asked. How well the formation holds depends on the machine's speed: that is the
     free-running benchmark's (``scripts/benchmark.sh --free-running``), not a test's.
+
+    Slow: 3 s of sim time at a quarter of real time (12 s of wall time), 9 processes, the report.
     """
     run_dir = tmp_path / 'run'
     r, m = _fly_free_running(domain_id, run_dir, 0.25, 3.0, '--max-bag-duration', '1')
@@ -219,6 +221,8 @@ def test_free_running_graph_that_cannot_keep_up_says_so_as_a_fault(domain_id, tm
     Still nobody waits; the simulators count the periods flown on a late command, report
     ERROR on /diagnostics, and the flight lists them in ``metrics.json`` ``faults`` and the
     fault timeline, prints them, and exits 3 instead of a bare FAIL.
+
+    Slow: a 4 s free-running flight of 9 processes, the report.
     """
     run_dir = tmp_path / 'run'
     r, m = _fly_free_running(domain_id, run_dir, 6.0, 4.0)
@@ -267,6 +271,11 @@ class _Garbage(Observer):
 
 
 def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
+    """
+    Samples from a node that is not an in-neighbour never enter an estimate.
+
+    Slow: 3 s in real time of two estimators, the leader and a garbage publisher.
+    """
     cfg_path = _three_agent_config(tmp_path)
     cfg = formation_config(cfg_path)
     nodes = [NodeSpec('topology', 'quad_topology', 'topology_node', role='topology',

@@ -27,6 +27,11 @@ pytestmark = pytest.mark.integration
 
 
 def test_graph_flies_ten_seconds_in_lockstep(domain_id, tmp_path):
+    """
+    The Chapter 2 graph flies 10 s in lock-step, every period seen, equal to offline.
+
+    Slow: 10 s of sim time as fast as the graph goes, beside the offline run.
+    """
     obs, run, h, graph = fly_graph('chapter2', 10.0, 0.0, str(tmp_path), domain_id,
                                    progress=False)
     assert run.clock_status == 0, h.log_text('clock')

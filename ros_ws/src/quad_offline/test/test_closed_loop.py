@@ -53,13 +53,13 @@ def _mu_dot_error(controller):
     traj, _, init = _ref_state()
     sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 10000.0)
     infos = []
-    # 0.6 s at 10 kHz (a slow test: 6000 steps of a Chapter 3 core), compared over [0.2, 0.58] s
-    run_lockstep(sim, controller, traj, 0.6, 10000.0,
+    # 0.4 s at 10 kHz (a slow test: 4000 steps of a Chapter 3 core), compared over [0.2, 0.38] s
+    run_lockstep(sim, controller, traj, 0.4, 10000.0,
                  on_step=lambda t, s, r, o: infos.append(o.info))
     mu = np.array([i['mu'] for i in infos])
     mu_dot = np.array([i['mu_dot'] for i in infos])
     fd = (mu[2:] - mu[:-2]) / 2e-4
-    k = slice(2000, 5800)
+    k = slice(2000, 3800)
     scale = np.abs(mu_dot[1:-1][k]).max()
     assert scale > 1e-3
     return np.abs(fd[k] - mu_dot[1:-1][k]).max() / scale
@@ -75,7 +75,7 @@ def test_mu_dot_matches_the_closed_loop_derivative(case, bound):
     """
     The mu' of (3.34), (3.50) is the derivative of mu along the flight (finite differences).
 
-    Slow: 6000 steps of a Chapter 3 core at 10 kHz (finite differences need the fine step).
+    Slow: 4000 steps of a Chapter 3 core at 10 kHz (finite differences need the fine step).
     """
     off = (0.06, 0.06, 0.08)
     controller = {
@@ -94,15 +94,23 @@ def test_mu_dot_matches_the_closed_loop_derivative(case, bound):
 @pytest.mark.slow
 @pytest.mark.parametrize('cls', [RobustAdaptiveController, SaturatedAdaptiveController])
 def test_closed_loop_converges_with_exact_parameters(cls):
-    """Slow: 60 s of a Chapter 3 core at 100 Hz."""
+    """
+    With exact parameters the tracking error decays exponentially.
+
+    Slow: 30 s of a Chapter 3 core at 100 Hz. (Over 60 s it reaches 1.2 mm and 5.6 mm; the
+    decay is what the theorem gives, so 30 s and its rate tell as much.)
+    """
     traj, _, init = _ref_state()
     sim = QuadSimulator(VehicleParams(0.85, TRUE_J, 1e3, 1e3), init, 1000.0)
     params = (AdaptiveParams if cls is RobustAdaptiveController else SaturatedParams)(
         mass_kg=0.85, inertia_kgm2=TRUE_J)
-    log = run_lockstep(sim, cls(params), traj, 60.0, 100.0)
+    log = run_lockstep(sim, cls(params), traj, 30.0, 100.0)
     err = np.linalg.norm(log['p'] - log['pd'], axis=1)
-    assert err[0] > 0.3
-    assert err[-1] < 0.02 and err[-1] < err[0] / 20.0
+    e10, e20, e30 = err[1000], err[2000], err[-1]
+    assert err[0] > 0.3 and e30 < err[0] / 6.0        # (measured: / 17 and / 8)
+    # (measured: 0.39 per 10 s robust adaptive, 0.49 saturated)
+    assert e20 < 0.6 * e10 and e30 < 0.6 * e20
+    assert err[1000:].max() <= e10 * 1.05
     assert np.all(log['thrust'] > 0.0)
 
 

@@ -85,7 +85,10 @@ CLOCK_PARAMS = (
           'their inputs, so results do not change', lo=1, hi=50),
     Param('start_timeout_s', 60.0, 'longest wall wait for wait_for_topics (s)', lo=0.0),
     Param('start_delay_s', 1.0, 'wall time between finding those publishers and the first '
-          'tick, so that discovery settles (s)', lo=0.0),
+          'tick, so that discovery settles (s): the /clock writer has paired with its readers '
+          'by then, but a reader may pair with the writer later, and a volatile reader misses '
+          'what came before (0.2 s: an estimator behind a lossy link missed the first 10 '
+          'ticks and the lock-step start stalled)', lo=0.0),
     Param('duration_s', 0.0, 'sim time after which the clock stops and exits (0: never)',
           lo=0.0),
     Param('report_period_s', 5.0, 'sim time between real-time-factor reports (s)', lo=0.0),
