@@ -34,16 +34,21 @@ pytestmark = pytest.mark.integration
 
 DURATION_S = 6.0
 FAULT_AT_NS = 2_000_000_000
+#: the shared flight of two deaths: vehicle 2's motors stop 3 s after its last command and it
+#: falls about 1 m to the ground; the harness sends the kill when it sees 2 s on /clock, and on
+#: a loaded machine the graph may be half a second further by then (6 s missed the ground once)
+TWO_DEATHS_S = 7.5
 
 
-def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None):
+def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None,
+         duration_s=DURATION_S):
     """
     Fly with ``victim`` signalled at 2 s; return (harness, run, wall times of the signals).
 
     :param victim: a node name, or a tuple of names all signalled at once.
     """
     victims = (victim,) if isinstance(victim, str) else tuple(victim)
-    graph = formation_graph(None, DURATION_S, 0.0, bag_dir=str(tmp_path / 'bag'))
+    graph = formation_graph(None, duration_s, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
     sent = []
@@ -76,7 +81,8 @@ def two_deaths(tmp_path_factory, module_domain_id):
     :returns: (harness, run, sent, cfg, bag dir).
     """
     tmp = tmp_path_factory.mktemp('two_deaths')
-    h, run, sent, cfg = _fly(tmp, module_domain_id, ('estimator3', 'controller2'))
+    h, run, sent, cfg = _fly(tmp, module_domain_id, ('estimator3', 'controller2'),
+                             duration_s=TWO_DEATHS_S)
     return h, run, sent, cfg, str(tmp / 'bag')
 
 
@@ -117,7 +123,7 @@ def test_estimator_death_is_detected_and_the_others_fly_on(two_deaths):
     assert t_last >= 5_000_000_000 and e_est is not None
     assert '(agent 3 left out)' in h.observer.progress(6.0, None)
     log = read_bag(bag, cfg['n'], partial=True)
-    assert log['t'][-1] == pytest.approx(DURATION_S)
+    assert log['t'][-1] == pytest.approx(TWO_DEATHS_S)
     t = log['t']
     assert np.isnan(log['est_p'][t > 2.5, 2]).all() and log['flown'].all()
     late = t >= 4.0
@@ -125,7 +131,7 @@ def test_estimator_death_is_detected_and_the_others_fly_on(two_deaths):
     assert np.ptp(p3, axis=0).max() < 0.05, 'agent 3 should hover in place'
     # the agents that keep a path from the leader still estimate it; those cut off (their
     # only in-neighbour was 3 in some graph) are the ones the report lists
-    lost = cut_off_intervals(cfg['graphs'], cfg['period_s'], {3: f['t_s']}, DURATION_S)
+    lost = cut_off_intervals(cfg['graphs'], cfg['period_s'], {3: f['t_s']}, TWO_DEATHS_S)
     est_err = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
     kept = [i - 1 for i in (1, 2, 4, 5) if i not in lost]
     assert kept and est_err[late][:, kept].max() < 0.1, lost
@@ -139,8 +145,8 @@ def test_controller_death_leaves_its_vehicle_to_the_failsafe(two_deaths):
     assert _waited_for(h, '/quad2/odom') == [], h.log_text('clock')[-3000:]
     text = h.log_text('sim2')
     assert 'input mode: failsafe_hold' in text and 'no command for' not in text
-    assert 'final t=%.3f s' % DURATION_S in text       # vehicle 2 flew on to the end
-    assert 'clock done: sim %.3f s' % DURATION_S in h.log_text('clock')
+    assert 'final t=%.3f s' % TWO_DEATHS_S in text       # vehicle 2 flew on to the end
+    assert 'clock done: sim %.3f s' % TWO_DEATHS_S in h.log_text('clock')
     # its simulator says so on /diagnostics (failsafe), and the report gives when the vehicle
     # reached the ground
     log = read_bag(bag, cfg['n'], partial=True)
@@ -152,7 +158,7 @@ def test_controller_death_leaves_its_vehicle_to_the_failsafe(two_deaths):
     floor = ground_level(log, cfg['offsets'])
     assert -2.1 < floor < -1.9          # the path goes down to z = -1 m
     (hit,) = ground_hits(log, {2: f['t_s']}, floor).values()
-    assert hit['ground_hit_s'] is not None and f['t_s'] < hit['ground_hit_s'] <= DURATION_S, hit
+    assert hit['ground_hit_s'] is not None and f['t_s'] < hit['ground_hit_s'] <= TWO_DEATHS_S, hit
 
 
 def test_clock_death_ends_the_run_and_stops_everything(domain_id, tmp_path):
