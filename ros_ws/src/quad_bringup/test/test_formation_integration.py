@@ -37,7 +37,7 @@ from quad_core import names
 from quad_core.msgs import reference_from_msg
 from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
 from quad_offline.lockstep import run_estimators, run_formation
-from quad_recorder.bag import repair_bag
+from quad_recorder.bag import read_messages, repair_bag
 
 pytestmark = pytest.mark.integration
 
@@ -47,11 +47,9 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
     graph = formation_graph(None, 8.0, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
-    history = []
     killed_at = []
 
     def kill_recorder(h):
-        history.append((time.monotonic(), obs.t_ns or 0))
         if not killed_at and (obs.t_ns or 0) >= 6_000_000_000:
             h.signal('recorder', signal.SIGKILL)
             killed_at.append(time.monotonic())
@@ -60,16 +58,25 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
         run = h.run(timeout_s=240.0, on_spin=kill_recorder)
         assert run.clock_status == 0, h.log_text('clock')[-2000:]
     assert killed_at
-    # one MCAP file, cut by the kill (no summary); the readers make it whole; it lost at most
-    # the last second before the kill
+    # one MCAP file, cut by the kill (no summary); the readers make it whole; it lost nothing
+    # that the recorder had flushed: metadata.yaml, rewritten (atomically) after each flush,
+    # counts what the file held then, and every message it counts is read back. (How much
+    # came after the last flush depends on the machine: flushes are 0.5 s of wall time apart,
+    # and a loaded machine delays the recorder's timer.)
     # (a kill during the metadata rewrite leaves metadata.yaml.tmp beside the whole one: the
     # repair removes it)
+    meta = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())
+    flushed = {t['topic_metadata']['name']: t['message_count']
+               for t in meta['rosbag2_bagfile_information']['topics_with_message_count']}
+    assert sum(flushed.values()) > 0
     assert repair_bag(str(tmp_path / 'bag')) == ['bag_0.mcap']
     assert sorted(os.listdir(tmp_path / 'bag')) == ['bag_0.mcap', 'metadata.yaml']
+    read = {}
+    for topic, _, _ in read_messages(str(tmp_path / 'bag'), sorted(flushed)):
+        read[topic] = read.get(topic, 0) + 1
+    assert all(read.get(t, 0) >= c for t, c in flushed.items()), (flushed, read)
     log = read_bag(str(tmp_path / 'bag'), cfg['n'])
-    before = [t for w, t in history if w <= killed_at[0] - 1.0]
-    assert log['t'][-1] >= (max(before) if before else 0) * 1e-9
-    assert log['t'][-1] < 6.5
+    assert 1.0 < log['t'][-1] < 6.5
     # estimates converge, the graph switches, the graph equals the offline run
     t = log['t']
     est_err = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
@@ -106,7 +113,14 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
         if not nodes and (obs.t_ns or 0) > 1_000_000_000:
             nodes.update(ns.rstrip('/') + '/' + name
                          for name, ns in h.node.get_node_names_and_namespaces())
-            _join_late(h.node, late, obs.t_ns)
+            # the clock stopped (SIGSTOP) until the late joiners have paired with their
+            # publishers, so that each sees the flight go on whatever the machine's speed
+            # (lock-step: the graph just waits for the next tick)
+            h.signal('clock', signal.SIGSTOP)
+            subs = _join_late(h.node, late, obs.t_ns)
+            paired = h.spin_until(lambda: all(s.get_publisher_count() > 0 for s in subs), 30.0)
+            h.signal('clock', signal.SIGCONT)
+            assert paired, late
     with Harness(graph, str(tmp_path), domain_id, obs, progress=False, check_domain=False) as h:
         assert h.ready
         run = h.run(timeout_s=180.0, on_spin=watch)
@@ -144,7 +158,12 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
 
 
 def _join_late(node, late, t_ns):
-    """Subscribe to data topics mid-flight with the QoS ``ros2 topic echo`` picks."""
+    """
+    Subscribe to data topics mid-flight with the QoS ``ros2 topic echo`` picks.
+
+    :returns: the subscriptions.
+    """
+    subs = []
     for topic, cls in (('/quad1/odom', Odometry), ('/quad2/cmd_wrench', WrenchStamped),
                        ('/quad3/estimate', JointTrajectory), (names.LEADER_STATE,
                                                               JointTrajectory)):
@@ -160,8 +179,9 @@ def _join_late(node, late, t_ns):
 
         def lost(info, topic=topic):
             late[topic][2] += info.total_count_change
-        node.create_subscription(cls, topic, got, qos, event_callbacks=SubscriptionEventCallbacks(
-            message_lost=lost))
+        subs.append(node.create_subscription(
+            cls, topic, got, qos, event_callbacks=SubscriptionEventCallbacks(message_lost=lost)))
+    return subs
 
 
 def _fly_free_running(domain_id, run_dir, rtf, duration_s, *extra):
