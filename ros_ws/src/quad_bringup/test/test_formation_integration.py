@@ -115,10 +115,16 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
                          for name, ns in h.node.get_node_names_and_namespaces())
             # the clock stopped (SIGSTOP) until the late joiners have paired with their
             # publishers, so that each sees the flight go on whatever the machine's speed
-            # (lock-step: the graph just waits for the next tick)
+            # (lock-step: the graph just waits for the next tick). The reader's count shows
+            # its own side; the writer pairs with it when its participant has processed the
+            # reader's announcement, which an idle graph does at once: 1 s more, stopped
+            # (with one core kept busy, a flight resumed at the reader's pairing delivered
+            # nothing of /quad1/odom to it)
             h.signal('clock', signal.SIGSTOP)
             subs = _join_late(h.node, late, obs.t_ns)
             paired = h.spin_until(lambda: all(s.get_publisher_count() > 0 for s in subs), 30.0)
+            settle = time.monotonic() + 1.0
+            h.spin_until(lambda: time.monotonic() >= settle, 2.0)
             h.signal('clock', signal.SIGCONT)
             assert paired, late
     with Harness(graph, str(tmp_path), domain_id, obs, progress=False, check_domain=False) as h:
