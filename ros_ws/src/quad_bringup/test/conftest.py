@@ -22,6 +22,14 @@ _DOMAINS = itertools.count()
 os.environ['QUAD_AUTO_DOMAINS'] = '%d-%d' % (101 + 25 * _worker(), 125 + 25 * _worker())
 
 
+def _take_domain(mp):
+    """Take the next domain of this worker's block into ``mp``'s environment, localhost only."""
+    dom = _BLOCK + next(_DOMAINS) % 20
+    mp.setenv('ROS_DOMAIN_ID', str(dom))
+    mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    return dom
+
+
 @pytest.fixture
 def domain_id(monkeypatch):
     """
@@ -31,20 +39,14 @@ def domain_id(monkeypatch):
     graph already in the domain (``check_domain=False``, 3.5 s each); that check has tests of
     its own.
     """
-    dom = _BLOCK + next(_DOMAINS) % 20
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(dom))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    return dom
+    return _take_domain(monkeypatch)
 
 
 @pytest.fixture(scope='module')
 def module_domain_id():
     """Return a fresh ROS domain id like :func:`domain_id`, for a module's shared flight."""
     with pytest.MonkeyPatch.context() as mp:
-        dom = _BLOCK + next(_DOMAINS) % 20
-        mp.setenv('ROS_DOMAIN_ID', str(dom))
-        mp.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-        yield dom
+        yield _take_domain(mp)
 
 
 @pytest.fixture(scope='session', autouse=True)
