@@ -4,6 +4,7 @@ import itertools
 import os
 import shutil
 import subprocess
+import time
 
 import pytest
 
@@ -49,6 +50,44 @@ def module_domain_id():
         yield _take_domain(mp)
 
 
+def _in_use_shm():
+    """Return the /dev/shm paths some live process maps or holds open."""
+    used = set()
+    for pid in filter(str.isdigit, os.listdir('/proc')):
+        try:
+            with open('/proc/%s/maps' % pid) as f:
+                used.update(ln.split(None, 5)[5].strip() for ln in f
+                            if '/dev/shm/' in ln and len(ln.split(None, 5)) == 6)
+            fd_dir = '/proc/%s/fd' % pid
+            used.update(os.readlink(os.path.join(fd_dir, fd)) for fd in os.listdir(fd_dir))
+        except OSError:
+            continue
+    return used
+
+
+def _remove_dead_shm(min_age_s=60.0):
+    """
+    Remove Fast DDS shared-memory files that no live process uses.
+
+    ``fastdds shm clean`` removes the zombie ports only; a SIGKILLed node also leaves its
+    segments and semaphores (``fastrtps_*``, ``sem.fastrtps_*``). Files younger than
+    ``min_age_s`` are kept: another test session may be creating them right now.
+    """
+    if not os.path.isdir('/dev/shm'):
+        return
+    used = _in_use_shm()
+    now = time.time()
+    for name in os.listdir('/dev/shm'):
+        path = os.path.join('/dev/shm', name)
+        if not name.startswith(('fastrtps_', 'sem.fastrtps_')) or path in used:
+            continue
+        try:
+            if now - os.stat(path).st_mtime >= min_age_s:
+                os.unlink(path)
+        except OSError:
+            pass
+
+
 @pytest.fixture(scope='session', autouse=True)
 def clean_fast_dds_shared_memory():
     """Remove the shared memory that killed node processes leave, before and after the tests."""
@@ -57,6 +96,7 @@ def clean_fast_dds_shared_memory():
     def clean():
         if exe:
             subprocess.run([exe, 'shm', 'clean'], capture_output=True, timeout=60)
+        _remove_dead_shm()
     clean()
     yield
     clean()
