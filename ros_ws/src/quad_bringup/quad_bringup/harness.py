@@ -64,7 +64,7 @@ from std_msgs.msg import Empty, String
 from quad_core import names
 from quad_core.config import ConfigError
 from quad_core.liveness import encode_gone, full_name
-from quad_core.msgs import stamp_to_ns
+from quad_core.msgs import ns_to_stamp, stamp_to_ns
 from quad_core.node_utils import make_executor
 from quad_core.health import ERROR
 from quad_core.qos import CLOCK_QOS, LATCHED_QOS, STATUS_QOS
@@ -490,7 +490,7 @@ class Harness:
             self._clock_sub = self.node.create_subscription(
                 ClockMsg, names.CLOCK, self._on_clock, CLOCK_QOS)
             self._done_sub = self.node.create_subscription(
-                Empty, names.HARNESS_DONE, self._on_done, LATCHED_QOS)
+                ClockMsg, names.HARNESS_DONE, self._on_done, LATCHED_QOS)
             self._start_local()
             return True
         subs = self.observer.attach(self.node)
@@ -501,7 +501,8 @@ class Harness:
         self._gone_pub = self.node.create_publisher(String, names.GRAPH_GONE, LATCHED_QOS)
         if self.plan is not None:
             # made now, so that every host has matched it long before the end is announced
-            self._done_pub = self.node.create_publisher(Empty, names.HARNESS_DONE, LATCHED_QOS)
+            self._done_pub = self.node.create_publisher(ClockMsg, names.HARNESS_DONE,
+                                                        LATCHED_QOS)
         self._start_local()
         end = time.monotonic() + self.ready_timeout_s
         while time.monotonic() < end and not (all(s.get_publisher_count() > 0 for s in subs)
@@ -568,11 +569,12 @@ class Harness:
                       % (stamp_to_ns(msg.header.stamp) * 1e-9,
                          self._by_ros.get(st.name, st.name), text), flush=True)
 
-    def _on_done(self, _msg):
+    def _on_done(self, msg):
         self._done = True
+        self._clock_ns = max(self._clock_ns or 0, stamp_to_ns(msg.clock))
 
     def _on_clock(self, msg):
-        self._clock_ns = stamp_to_ns(msg.clock)
+        self._clock_ns = max(self._clock_ns or 0, stamp_to_ns(msg.clock))
 
     def run_host(self, on_spin=None):
         """
@@ -641,7 +643,11 @@ class Harness:
         if self._done_pub is not None and self.node is not None:
             # the other hosts stop their nodes (reliable, latched: a host cut off now gets it
             # when it joins again, or ends by itself once the clock has gone)
-            self._done_pub.publish(Empty())
+            # (with the flight's last time as this host saw it: behind a lossy link the last
+            # ticks of /clock can reach another host after this message)
+            end = ClockMsg()
+            ns_to_stamp(self.observer.t_ns or 0, end.clock)
+            self._done_pub.publish(end)
             self._done_pub.wait_for_all_acked(Duration(seconds=HOST_DONE_ACK_S))
             self._done_pub = None
         groups = self.graph.stop_groups()

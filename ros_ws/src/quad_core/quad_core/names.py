@@ -33,8 +33,8 @@ HARNESS_READY = '/harness/ready'
 #: samples make the Chapter 2 and 3 summaries, never falls so far behind that a writer's
 #: history drops samples before it takes them
 HARNESS_ACK = '/harness/ack'
-#: latched std_msgs/Empty from the harness of the clock's host when a flight has ended: the
-#: other hosts of a plan then stop their nodes
+#: latched rosgraph_msgs/Clock from the harness of the clock's host when a flight has ended,
+#: with the flight's last time: the other hosts of a plan then stop their nodes
 HARNESS_DONE = '/harness/done'
 #: the supervisor's list of nodes that are gone (std_msgs/String, latched): full node names,
 #: comma-separated (:mod:`quad_core.liveness`)

@@ -19,6 +19,9 @@ import time
 from .config import Param
 from .liveness import full_name
 
+#: a sample held longer than this (wall s) is logged, with what it waited for
+SLOW_WAIT_S = 0.5
+
 #: the parameters of a node that gates its samples (the estimators and the leader)
 RECEIVER_PARAMS = (
     Param('receiver_wait_s', 1.0, 'lock-step: longest wall wait for an estimator that is to '
@@ -62,7 +65,7 @@ class ReceiverGate:
         self.wait_s = wait_s
         self.gone = gone or (lambda: ())
         self.confirmed = set()
-        self.waiting_since = None
+        self.waiting_since = self.listed_at = None
         self.unconfirmed = 0
         self.waits = 0
         self.counted = False
@@ -100,8 +103,18 @@ class ReceiverGate:
                 return True
         if not missing and self.publisher.get_subscription_count() >= len(listed):
             self.confirmed |= need & present
+            held = now - self.waiting_since
+            if held > SLOW_WAIT_S:
+                self.node.get_logger().info(
+                    'a sample on %s waited %.2f s wall for %s (listed after %.2f s; then %d '
+                    'readers listed, %d paired)' % (
+                        self.topic, held, sorted(need), (self.listed_at or now) -
+                        self.waiting_since, len(listed),
+                        self.publisher.get_subscription_count()))
             self._done()
             return True
+        if not missing and self.listed_at is None:
+            self.listed_at = now
         if now - self.waiting_since < self.wait_s:
             return self._not_yet()
         if missing:
@@ -127,7 +140,7 @@ class ReceiverGate:
         return False
 
     def _done(self):
-        self.waiting_since = None
+        self.waiting_since = self.listed_at = None
         self.counted = False
 
 

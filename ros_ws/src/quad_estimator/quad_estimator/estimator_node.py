@@ -42,6 +42,7 @@ from quad_topology.graphs import graph_index, in_neighbours, out_neighbours, par
 
 from .params import ESTIMATOR_PARAMS, GAIN_NAMES
 from .smc import EstimatorGains, LeaderEstimator
+from .waits import NeighbourWaits
 
 
 class EstimatorNode(Node):
@@ -87,7 +88,7 @@ class EstimatorNode(Node):
         self.receiver_fmt = p['receiver_node_format']
         self.receiver_wait_s = p['receiver_wait_s']
         self.pending = False
-        self.fresh = set()      # neighbours subscribed that have not delivered since
+        self.waits = NeighbourWaits(self.wait_s, self.start_wait_s, self.receiver_wait_s)
         self.schedule = None
         self.schedule_text = None
         self.rejected_schedules = 0
@@ -155,15 +156,15 @@ class EstimatorNode(Node):
     def _topic(self, j):
         return names.LEADER_STATE if j == 0 else self.topic_fmt.format(j)
 
-    def _set_neighbours(self, wanted):
+    def _set_neighbours(self, wanted, t_ns):
         for j in [j for j in self.subs if j not in wanted]:
             self.destroy_subscription(self.subs.pop(j))
             self.samples.pop(j, None)
-            self.fresh.discard(j)
+            self.waits.dropped(j)
         for j in wanted:
             if j not in self.subs:
                 self.samples[j] = {}
-                self.fresh.add(j)
+                self.waits.subscribed(j, t_ns)
                 self.subs[j] = self.create_subscription(
                     JointTrajectory, self._topic(j), self._sample_cb(j), ESTIMATE_QOS)
 
@@ -180,7 +181,7 @@ class EstimatorNode(Node):
             self.subscribed_for = (g, g_next)
             self._set_neighbours(sorted({j for j, _ in in_neighbours(graphs[g], self.agent)} |
                                         {j for j, _ in in_neighbours(graphs[g_next],
-                                                                     self.agent)}))
+                                                                     self.agent)}), t_ns)
         return g
 
     def _sample_cb(self, j):
@@ -200,7 +201,7 @@ class EstimatorNode(Node):
                 return
             if j in self.samples:
                 self.samples[j][parsed[0]] = parsed[1]
-                self.fresh.discard(j)
+                self.waits.sample(j, parsed[0])
                 if j in self.silent:
                     self.silent.discard(j)
                     self.get_logger().info('neighbour %d delivers again (t=%.3f s)'
@@ -305,11 +306,9 @@ class EstimatorNode(Node):
                 now = time.monotonic()
                 if self.wait_started is None:
                     self.wait_started = now
-                limit = self.start_wait_s if self.t_ns == self.first_ns else self.wait_s
-                if self.receiver_wait_s > 0.0 and any(j in self.fresh for j in missing):
-                    # subscribed lately: the sender holds its sample until it sees this
-                    # subscription (ReceiverGate), up to receiver_wait_s
-                    limit = max(limit, self.receiver_wait_s + self.wait_s)
+                # (longer for a neighbour subscribed lately: its sender holds the sample
+                # until its writer has paired with this subscription, :mod:`.waits`)
+                limit = self.waits.limit_s(missing, self.t_ns == self.first_ns)
                 if now - self.wait_started < limit:
                     return
                 self.late += 1
