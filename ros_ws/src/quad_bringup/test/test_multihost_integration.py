@@ -105,10 +105,13 @@ def test_a_host_cut_off_for_2_s_is_marked_the_others_fly_on_and_it_rejoins(tmp_p
             for kv in st.values:
                 if kv.key == 'paused_s' and st.name.endswith('sim_node'):
                     paused[st.name] = float(kv.value)
+    # The gap ends when b's link is back, for every node of b at once: the first of b's nodes
+    # the harness finds again marks it (it finds each node's participant again at that
+    # participant's next announcement: one was found 1.3 s after the others, having paused
+    # as long as they had)
+    gap = min(in_s[n] for n in b) - max(out_s.values())
     for i in (3, 4, 5):
-        sim = 'sim%d' % i
-        gap = in_s[sim] - max(out_s.values())
         # (the harness looks for b every 0.25 s of wall time, so its 'back' may come that
         # much after the clock reached b again)
         assert paused.get('/quad%d/sim_node' % i, 0.0) >= max(gap - 0.3, 0.01), (
-            sim, paused, out_s, in_s)
+            'sim%d' % i, paused, out_s, in_s)
