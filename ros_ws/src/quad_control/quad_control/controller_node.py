@@ -48,7 +48,7 @@ from quad_core.trajectories import RefSample, make_trajectory
 
 from .base import diagnostics_labels, diagnostics_values
 from .factory import CONTROLLERS, NODE_PARAMS, build_controller
-from .feedforward import ReferenceDerivatives
+from .feedforward import make_reference_derivatives
 
 
 def make_core(node, kind):
@@ -85,17 +85,10 @@ class ControllerNode(Node):
         self.frame = v['body_frame_id']
         self.offset = np.array(v['formation_offset_m'])
         self.wait_ref = v['wait_for_reference']
-        if v['reference_derivatives'] == 'fit':
-            try:
-                self.derive = ReferenceDerivatives(v['reference_fit_window_n'],
-                                                   v['reference_fit_degree'], 1.0 / rate)
-            except ValueError as exc:
-                raise ConfigError(str(exc))
-        elif v['reference_derivatives'] == 'given':
-            self.derive = None
-        else:
-            raise ConfigError("parameter reference_derivatives must be 'given' or 'fit' "
-                              '(got %r)' % (v['reference_derivatives'],))
+        try:
+            self.derive = make_reference_derivatives(v, 1.0 / rate)
+        except ValueError as exc:
+            raise ConfigError(str(exc))
         if self.source == 'trajectory':
             try:
                 self.trajectory = make_trajectory(name)

@@ -99,12 +99,22 @@ NODE_PARAMS = (
     Param('wait_for_reference', True, 'topic reference: the command for state t waits for the '
           'reference stamped t (lock-step)'),
     Param('reference_derivatives', 'given', 'topic reference: given (use its acceleration, '
-          'jerk, snap) or fit (derive them from its velocity, docs/theory.md, Chapter 4)'),
+          'jerk, snap), or derived from its velocity and yaw rate by fit (a sliding '
+          'polynomial) or kalman (a steady-state Kalman filter), docs/theory.md, Chapter 4'),
     Param('reference_fit_window_n', 40,
           'reference_derivatives fit: samples (control periods) in the polynomial window',
           lo=2, hi=10000),
     Param('reference_fit_degree', 3, 'reference_derivatives fit: polynomial degree', lo=1,
           hi=4),
+    Param('reference_kalman_snap_rate_psd', 100.0, 'reference_derivatives kalman: spectral '
+          'density of the reference\'s snap rate, the white noise that drives the model '
+          '(m^2/s^9)', lo=1e-12),
+    Param('reference_kalman_velocity_noise_mps', 0.003, 'reference_derivatives kalman: '
+          'standard deviation of the noise on the reference\'s velocity (m/s)', lo=1e-12),
+    Param('reference_kalman_yaw_jerk_psd', 1e-4, 'reference_derivatives kalman: spectral '
+          'density of the reference\'s yaw jerk (rad^2/s^5)', lo=1e-12),
+    Param('reference_kalman_yaw_rate_noise_radps', 0.001, 'reference_derivatives kalman: '
+          'standard deviation of the noise on the reference\'s yaw rate (rad/s)', lo=1e-12),
 )
 
 

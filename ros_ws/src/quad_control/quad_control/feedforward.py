@@ -10,14 +10,25 @@ samples, differentiated at the newest sample (a Savitzky-Golay differentiator ev
 window's end: exact, without lag, for a polynomial signal of that degree; the chattering of the
 sign() estimator averages out over the window). Until the window has filled the derivatives
 are 0.
+
+Or (``reference_derivatives: kalman``, :class:`KalmanDerivatives`) a steady-state Kalman
+filter on a chain of integrators: causal, it weighs all past samples with a forgetting set by
+the ratio of the signal's snap rate to the measurement's noise; on deep digraphs its
+derivatives bring the formation closer to the leader than the fit's (docs/theory.md,
+Chapter 4).
 """
 
 import math
 from collections import deque
 
 import numpy as np
+from scipy.linalg import solve_discrete_are
 
 from quad_core.trajectories import RefSample
+
+#: the ways a follower obtains its reference's acceleration, jerk and snap
+#: (``reference_derivatives``): given with the reference, a polynomial fit, a Kalman filter
+DERIVATIVE_SOURCES = ('given', 'fit', 'kalman')
 
 
 class ReferenceDerivatives:
@@ -70,3 +81,124 @@ class ReferenceDerivatives:
             d[:self.degree] = (self.weights @ np.array(self.samples))[1:]
         return RefSample(ref.p, ref.v, d[0, :3], d[1, :3], d[2, :3], ref.psi, ref.psi_d1,
                          float(d[0, 3]))
+
+
+def _steady_gain(order, h, density, noise_var):
+    """
+    Return the transition and the steady-state Kalman gain of a chain of integrators.
+
+    State x = (f, f', ..., f^(order-1)), sampled every ``h``; f^(order) is white noise of
+    spectral density ``density`` (the discretised process noise is ``density * G G^T / h``
+    with G the exact input column of a held f^(order)); the measurement is f plus white noise
+    of variance ``noise_var``.
+
+    :returns: (F, K): (order, order) transition and (order,) gain.
+    """
+    F = np.array([[h ** (c - r) / math.factorial(c - r) if c >= r else 0.0
+                   for c in range(order)] for r in range(order)])
+    G = np.array([[h ** (order - r) / math.factorial(order - r)] for r in range(order)])
+    H = np.zeros((1, order))
+    H[0, 0] = 1.0
+    P = solve_discrete_are(F.T, H.T, density * (G @ G.T) / h, np.array([[noise_var]]))
+    return F, (P @ H.T).ravel() / float((H @ P @ H.T)[0, 0] + noise_var)
+
+
+class KalmanDerivatives:
+    """
+    Derivatives of a reference's velocity and yaw rate by a steady-state Kalman filter.
+
+    Per velocity component f = v_k: the state (f, f', f'', f''') = (v, a, j, s) of a chain of
+    four integrators driven by white snap rate of density ``snap_rate_psd``, measured with
+    white noise of standard deviation ``velocity_noise_mps``; per period a prediction
+    x <- F x, then the correction x <- x + K (f - x_0) with the steady-state gain K (discrete
+    algebraic Riccati equation). The yaw rate: (psi', psi'') of two integrators driven by
+    white yaw jerk of density ``yaw_jerk_psd``. Exact, without lag, once converged, for a
+    signal whose snap (yaw acceleration) is constant; only the ratio of density to noise
+    variance matters. A sample that does not follow the previous one by one period restarts
+    it at that sample, derivatives 0.
+
+    :param snap_rate_psd: spectral density of the snap rate (m^2/s^9), > 0.
+    :param velocity_noise_mps: standard deviation of the velocity's noise (m/s), > 0.
+    :param yaw_jerk_psd: spectral density of the yaw jerk (rad^2/s^5), > 0.
+    :param yaw_rate_noise_radps: standard deviation of the yaw rate's noise (rad/s), > 0.
+    :param period_s: sample period (s).
+
+    The defaults are the controller node's parameters (``reference_kalman_*``,
+    :data:`quad_control.factory.NODE_PARAMS`).
+    """
+
+    def __init__(self, snap_rate_psd, velocity_noise_mps, yaw_jerk_psd, yaw_rate_noise_radps,
+                 period_s):
+        for name, v in (('reference_kalman_snap_rate_psd', snap_rate_psd),
+                        ('reference_kalman_velocity_noise_mps', velocity_noise_mps),
+                        ('reference_kalman_yaw_jerk_psd', yaw_jerk_psd),
+                        ('reference_kalman_yaw_rate_noise_radps', yaw_rate_noise_radps),
+                        ('period', period_s)):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)
+                                           and v > 0.0):
+                raise ValueError('%s must be a number > 0 (got %r)' % (name, v))
+        self.period_s = float(period_s)
+        self.F, self.K = _steady_gain(4, self.period_s, float(snap_rate_psd),
+                                      float(velocity_noise_mps) ** 2)
+        self.Fy, self.Ky = _steady_gain(2, self.period_s, float(yaw_jerk_psd),
+                                        float(yaw_rate_noise_radps) ** 2)
+        self.reset()
+
+    def reset(self):
+        """Forget the state: the next sample starts it."""
+        self.t = None
+        self.x = None           # (4, 3): v, a, j, s per axis
+        self.y = None           # (2,): yaw rate, yaw acceleration
+
+    def update(self, t, ref):
+        """
+        Take the reference of time ``t``; return it with the derived feed-forward.
+
+        :param t: time (s).
+        :param ref: RefSample (its ``a``, ``j``, ``s`` and ``psi_d2`` are ignored).
+        :returns: RefSample with ``a``, ``j``, ``s`` and ``psi_d2`` from the filter.
+        """
+        f = np.asarray(ref.v, dtype=float)
+        fy = float(ref.psi_d1)
+        if self.t is not None and t != self.t and \
+                abs(t - self.t - self.period_s) > 1e-6 * self.period_s:
+            self.reset()
+        if self.t is None:
+            self.x = np.zeros((4, 3))
+            self.x[0] = f
+            self.y = np.array([fy, 0.0])
+            self.t = t
+        elif t != self.t:
+            self.x = self.F @ self.x
+            self.x += np.outer(self.K, f - self.x[0])
+            self.y = self.Fy @ self.y
+            self.y += self.Ky * (fy - self.y[0])
+            self.t = t
+        x = self.x
+        return RefSample(ref.p, ref.v, x[1].copy(), x[2].copy(), x[3].copy(), ref.psi,
+                         ref.psi_d1, float(self.y[1]))
+
+
+def make_reference_derivatives(params, period_s):
+    """
+    Return the follower's derivative filter its controller parameters ask for, or None.
+
+    :param params: controller_node parameters (``reference_derivatives`` and the
+        ``reference_fit_*`` or ``reference_kalman_*`` ones).
+    :param period_s: the control period (s): one reference sample per period.
+    :returns: :class:`ReferenceDerivatives`, :class:`KalmanDerivatives` or None (``given``).
+    :raises ValueError: for an unknown source or a bad parameter, naming it.
+    """
+    how = params['reference_derivatives']
+    if how == 'fit':
+        return ReferenceDerivatives(params['reference_fit_window_n'],
+                                    params['reference_fit_degree'], period_s)
+    if how == 'kalman':
+        return KalmanDerivatives(params['reference_kalman_snap_rate_psd'],
+                                 params['reference_kalman_velocity_noise_mps'],
+                                 params['reference_kalman_yaw_jerk_psd'],
+                                 params['reference_kalman_yaw_rate_noise_radps'], period_s)
+    if how == 'given':
+        return None
+    raise ValueError('parameter reference_derivatives must be one of %s (got %r)'
+                     % (', '.join(DERIVATIVE_SOURCES), how))

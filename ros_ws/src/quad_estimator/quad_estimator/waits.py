@@ -1,10 +1,14 @@
 """
 How long a lock-step estimator waits for an in-neighbour's sample (pure, no rclpy).
 
-A neighbour the estimator has just subscribed to (at a graph switch) gets the longer wait:
-its sender holds the sample of the switching instant until the writer has paired with the
-new subscription (:class:`quad_core.receivers.ReceiverGate`, up to ``receiver_wait_s``),
-which through a discovery server on a loaded machine took 2 s. The subscription stays new
+A neighbour the estimator has just subscribed to (at a graph switch) is waited for up to
+``receiver_wait_s`` if that is longer than ``lockstep_wait_s``: its sender holds the sample of
+the switching instant until the writer has paired with the new subscription
+(:class:`quad_core.receivers.ReceiverGate`, up to ``receiver_wait_s`` from when the sender,
+in lock-step with this estimator, reached the instant), which through a discovery server on a
+loaded machine took 2.02 s (three hosts: ``receiver_wait_s`` 3 s). (Not the sum of the two:
+the other nodes of the graph wait ``lockstep_wait_s`` for this one, and a longer wait put it
+a second behind the clock instead of reporting a hung neighbour silent.) The subscription stays new
 until a sample stamped at or after the instant it was made for arrives. An older sample
 does not end it: a reliable writer may hand a newly paired reader samples from its history
 that were written before the subscription (seen with Fast DDS), and those arrive at the
@@ -21,7 +25,7 @@ class NeighbourWaits:
     :param wait_s: wait for a neighbour that has delivered since its subscription (s).
     :param start_wait_s: wait at the first period (s).
     :param receiver_wait_s: the senders' longest hold for a new subscription (s; 0: samples
-        are not held, so a new subscription gets no longer wait).
+        are not held).
     """
 
     def __init__(self, wait_s, start_wait_s, receiver_wait_s):
@@ -75,6 +79,6 @@ class NeighbourWaits:
         :returns: float.
         """
         limit = self.start_wait_s if first else self.wait_s
-        if self.receiver_wait_s > 0.0 and any(j in self.new for j in missing):
-            limit = max(limit, self.receiver_wait_s + self.wait_s)
+        if any(j in self.new for j in missing):
+            limit = max(limit, self.receiver_wait_s)
         return limit

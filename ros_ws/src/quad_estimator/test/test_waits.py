@@ -6,7 +6,7 @@ S = 1_000_000_000
 
 
 def _waits():
-    return NeighbourWaits(wait_s=2.0, start_wait_s=10.0, receiver_wait_s=3.0)
+    return NeighbourWaits(wait_s=2.0, start_wait_s=10.0, receiver_wait_s=3.0)   # (3 hosts)
 
 
 def test_a_new_subscription_waits_for_the_senders_hold_too():
@@ -14,7 +14,7 @@ def test_a_new_subscription_waits_for_the_senders_hold_too():
     assert w.limit_s([2], first=False) == 2.0
     w.subscribed(2, 9 * S)
     assert w.is_new(2)
-    assert w.limit_s([2], first=False) == 5.0
+    assert w.limit_s([2], first=False) == 3.0
     assert w.limit_s([3], first=False) == 2.0       # (another neighbour: not new)
     assert w.limit_s([2], first=True) == 10.0       # (the start wait is longer still)
 
@@ -26,7 +26,7 @@ def test_a_sample_from_before_the_subscription_does_not_end_its_longer_wait():
     w.subscribed(2, 9 * S)
     w.sample(2, 8 * S + 120_000_000)
     w.sample(2, 9 * S - 10_000_000)
-    assert w.is_new(2) and w.limit_s([2], first=False) == 5.0
+    assert w.is_new(2) and w.limit_s([2], first=False) == 3.0
     w.sample(2, 9 * S)
     assert not w.is_new(2) and w.limit_s([2], first=False) == 2.0
 
@@ -42,7 +42,8 @@ def test_a_dropped_then_renewed_subscription_is_new_again():
     assert w.is_new(2)
 
 
-def test_without_held_samples_a_new_subscription_waits_no_longer():
-    w = NeighbourWaits(wait_s=2.0, start_wait_s=10.0, receiver_wait_s=0.0)
+def test_a_shorter_hold_than_the_wait_adds_nothing():
+    # (one host: receiver_wait_s 1 s; a hung new neighbour is reported silent after 2 s)
+    w = NeighbourWaits(wait_s=2.0, start_wait_s=10.0, receiver_wait_s=1.0)
     w.subscribed(2, 9 * S)
     assert w.limit_s([2], first=False) == 2.0

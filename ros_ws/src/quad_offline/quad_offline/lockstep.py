@@ -29,7 +29,7 @@ digraph, for the finite-time checks of docs/theory.md, Chapter 4).
 import numpy as np
 
 from quad_control.factory import NODE_PARAMS, build_from_dict
-from quad_control.feedforward import ReferenceDerivatives
+from quad_control.feedforward import make_reference_derivatives
 from quad_core.config import with_defaults
 from quad_core.msgs import state_to_wire, wire_to_state
 from quad_core.rotations import quat_yaw
@@ -128,14 +128,12 @@ def reference_filter(params):
     Return the follower's feed-forward filter its controller parameters ask for, or None.
 
     :param params: controller_node parameters (``reference_derivatives``,
-        ``reference_filter_tau_s``; table defaults for missing ones).
-    :returns: :class:`quad_control.feedforward.ReferenceDerivatives` or None (``given``).
+        ``reference_fit_*``, ``reference_kalman_*``; table defaults for missing ones).
+    :returns: :func:`quad_control.feedforward.make_reference_derivatives`'s filter, or None
+        (``given``).
     """
     p = with_defaults(NODE_PARAMS, params, 'controller_node parameters')
-    if p['reference_derivatives'] == 'fit':
-        return ReferenceDerivatives(p['reference_fit_window_n'], p['reference_fit_degree'],
-                                    1.0 / p['control_rate_hz'])
-    return None
+    return make_reference_derivatives(p, 1.0 / p['control_rate_hz'])
 
 
 def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,

@@ -70,17 +70,9 @@ vehicle:             # not given by the thesis for Chapter 4: the Chapter 3 vehi
   inertia_kgm2: [0.04856, 0.04856, 0.09801]
   max_thrust_n: 30.0
   max_torque_nm: 2.0
-controller:          # nominal parameters and LQR weights of every follower
-  mass_kg: 0.85
-  inertia_kgm2: [0.04856, 0.04856, 0.09801]
-  thrust_max_n: 30.0
-  thrust_min_n: 0.1
-  lqr:                 # the project's choice (the thesis prints no weights); stiffer than the
-    #                    Chapter 2 weights: position poles about -2.3 +- 2.2j,
-    q_pos: 100.0       # attitude about -7.3 +- 6.8j rad/s; nu bounded so that the large
-    q_att: 10000.0     # initial estimate errors do not saturate thrust and tilt
-    max_virtual_accel_mps2: 6.0
-  # with information: thesis, acceleration, jerk and snap of the estimated reference from a
-  # cubic least-squares fit of its last 40 velocity samples (0.4 s), docs/theory.md
-  reference_fit_window_n: 40
-  reference_fit_degree: 3
+# controller: optional, every follower's controller parameters (as the controller node's,
+# nested: lqr.q_pos -> lqr: {q_pos: ...}) over the formation defaults in code
+# (quad_topology/formation_config.py FOLLOWER_DEFAULTS: LQR weights stiffer than the Chapter 2
+# ones, nu bounded at 6 m/s^2; the nominal model is the vehicle above; with information:
+# thesis the acceleration, jerk and snap of the estimated reference come from a Kalman
+# filter on its velocity, docs/theory.md)

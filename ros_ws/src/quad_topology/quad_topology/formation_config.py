@@ -76,7 +76,8 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
         ``leader_trajectory``, ``bounds`` (name -> value), ``accel_bound``,
         ``yaw_accel_bound``, ``estimator_rate_hz``, ``substeps``, ``gains`` (name -> value),
         ``est_p0``, ``est_psi0``, ``p0``, ``psi0``, ``offsets``, ``vehicle``, ``controller``
-        (flat), ``information`` (``thesis`` or ``extended``), ``path``.
+        (flat; the optional section, {} without it), ``information`` (``thesis`` or
+        ``extended``), ``path``.
     :raises ConfigError: naming the file and the offending key.
     """
     raw = load_yaml(path)
@@ -116,7 +117,7 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
         'offsets': d.matrix('agents.offsets_m', n, 3),
         'vehicle': {k: d.get('vehicle.' + k) for k in (
             'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
-        'controller': flatten(d.get('controller')),
+        'controller': flatten(d.doc.get('controller') or {}),
         'information': d.doc['leader'].get('information', 'thesis'),
     }
     if cfg['information'] not in INFORMATION:
@@ -142,18 +143,36 @@ def gain_warnings(cfg):
             for name, bound in BOUND_FOR_GAIN.items() if name in g and not g[name] > b[bound]]
 
 
+#: what every follower's controller gets in formation flight unless the file's ``controller``
+#: section says otherwise (the controller's own defaults are the Chapter 2 weights, meant for
+#: one vehicle that starts on its path): stiffer LQR weights (position poles about
+#: -2.3 +- 2.2j, attitude about -7.3 +- 6.8j rad/s) and nu bounded so that initial estimate
+#: errors of metres do not saturate thrust and tilt (the project's choice; the thesis prints
+#: no weights)
+FOLLOWER_DEFAULTS = {'lqr.q_pos': 100.0, 'lqr.q_att': 10000.0,
+                     'lqr.max_virtual_accel_mps2': 6.0, 'thrust_min_n': 0.1}
+
+#: how a follower obtains its feed-forward, per ``leader.information``: with the thesis's
+#: information it derives acceleration, jerk and snap itself from its estimate's velocity
+#: and yaw rate (a Kalman filter, docs/theory.md, Chapter 4); with ``extended`` it takes the
+#: estimated ones
+DERIVATIVES_FOR_INFORMATION = {'thesis': 'kalman', 'extended': 'given'}
+
+
 def follower_controller_params(cfg):
     """
     Return the controller parameters every follower gets from the formation file.
 
-    The ``controller`` section, plus how the follower obtains its feed-forward: with the
-    thesis's information it derives acceleration, jerk and snap itself
-    (``reference_derivatives: fit``, docs/theory.md, Chapter 4); with ``extended`` it takes
-    the estimated ones.
+    :data:`FOLLOWER_DEFAULTS`, the file's vehicle as the nominal model (mass, inertia,
+    largest thrust) and the feed-forward source of :data:`DERIVATIVES_FOR_INFORMATION`, then
+    the file's optional ``controller`` section over them.
 
     :param cfg: result of :func:`load_formation`.
     :returns: flat dict of controller_node parameters.
     """
-    out = {'reference_derivatives': 'fit' if cfg['information'] == 'thesis' else 'given'}
+    v = cfg['vehicle']
+    out = dict(FOLLOWER_DEFAULTS, mass_kg=v['mass_kg'], inertia_kgm2=v['inertia_kgm2'],
+               thrust_max_n=v['max_thrust_n'],
+               reference_derivatives=DERIVATIVES_FOR_INFORMATION[cfg['information']])
     out.update(cfg['controller'])
     return out
