@@ -1,0 +1,1 @@
+"""Offline studies over generated scenarios (no rclpy)."""

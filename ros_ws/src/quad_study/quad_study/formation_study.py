@@ -1,0 +1,307 @@
+"""
+The thesis's information on formations nobody tuned: a seeded study, offline (no rclpy).
+
+``formation_study --count N --seed S`` (``scripts/study.sh``) draws N formation files with
+the keys of the default file and no ``controller`` section (the formation defaults in code):
+3-16 agents, offsets up to 2 m, initial estimate errors up to 5 m, two to four switching
+digraphs in which the leader reaches every agent (a random spanning tree plus extra edges;
+in a third of the formations the first digraph is a chain through all agents, so depth up to
+the number of agents). Each flies offline for 20 s three times: with the thesis's information
+(the follower derives its feed-forward with the Kalman filter, the default), with the
+thesis's information and the polynomial fit (the baseline), and with the extended
+information. It writes one row per formation, flight and agent (``study.csv``, ``study.json``
+with the summary), a figure of each agent's formation RMS over [10, 20] s against its depth
+(``formation_study.png``), the drawn files (``formations/NNN.yaml``), and checks the floors:
+
+* ``thesis_vs_extended``: no agent's thesis-information RMS above 2 times its
+  extended-information RMS plus 1 cm;
+* ``shallow_within_3cm``: of the formations whose digraphs are at most 5 hops deep, at
+  least 90 % have every agent within 3 cm RMS.
+"""
+
+import argparse
+import csv
+import json
+import multiprocessing
+import os
+import sys
+import tempfile
+
+import numpy as np
+import yaml
+
+from quad_bringup.metrics import formation_metrics
+from quad_bringup.plotting import plt
+from quad_bringup.scenario import share_file
+from quad_offline.lockstep import run_formation
+from quad_topology.formation_config import load_formation
+from quad_topology.graphs import depth, random_reaching_graph
+
+#: the flights of each formation: name -> (leader.information, controller section)
+FLIGHTS = {
+    'thesis': ('thesis', None),
+    'thesis_fit': ('thesis', {'reference_derivatives': 'fit'}),
+    'extended': ('extended', None),
+}
+#: the floors (see the module docstring)
+RATIO, PLUS_M = 2.0, 0.01
+SHALLOW_DEPTH, SHALLOW_RMS_M, SHALLOW_SHARE = 5, 0.03, 0.9
+
+
+def _chain(n, order):
+    a = np.zeros((n, n + 1))
+    prev = 0
+    for i in order:
+        a[i - 1, prev] = 1.0
+        prev = int(i)
+    return a
+
+
+def draw_formation(base, rng):
+    """
+    Return a random formation file (a dict with the keys of ``base``, no controller section).
+
+    :param base: the default formation file, as loaded YAML.
+    :param rng: numpy Generator.
+    :returns: dict.
+    """
+    doc = {k: v for k, v in base.items() if k != 'controller'}
+    doc = yaml.safe_load(yaml.safe_dump(doc))       # (a deep copy)
+    n = int(rng.integers(3, 17))
+    graphs = [random_reaching_graph(n, rng, extra_edge_p=float(rng.uniform(0.0, 0.15)))
+              for _ in range(int(rng.integers(2, 5)))]
+    if rng.random() < 1.0 / 3.0:
+        graphs[0] = _chain(n, rng.permutation(np.arange(1, n + 1)))
+    p0 = rng.uniform([-3.0, -3.0, 0.5], [3.0, 3.0, 2.0], (n, 3))
+    r, ang = rng.uniform(0.0, 2.0, n), rng.uniform(0.0, 2.0 * np.pi, n)
+    dz = rng.uniform(-0.5, 0.5, n)
+    scale = np.minimum(1.0, 2.0 / np.sqrt(r * r + dz * dz))
+    offsets = np.stack([r * np.cos(ang), r * np.sin(ang), dz], 1) * scale[:, None]
+    e = rng.normal(size=(n, 3))
+    e *= rng.uniform(0.0, 5.0, (n, 1)) / np.linalg.norm(e, axis=1)[:, None]
+    doc['n'] = n
+    doc['graphs'] = [g.astype(int).tolist() for g in graphs]
+    doc['agents'] = {'initial_position_m': p0.tolist(),
+                     'initial_yaw_rad': rng.uniform(-1.0, 1.0, n).tolist(),
+                     'offsets_m': offsets.tolist()}
+    doc['initial_estimates'] = {'position_m': (p0 + e).tolist(),
+                                'yaw_rad': rng.uniform(-1.0, 1.0, n).tolist()}
+    return doc
+
+
+def draw_formations(count, seed):
+    """
+    Return ``count`` formation files drawn from ``seed`` (the same for the same arguments).
+
+    :param count: number of formations.
+    :param seed: generator seed.
+    :returns: list of dicts.
+    """
+    base = yaml.safe_load(open(share_file('quad_topology', 'config', 'formation.yaml')))
+    rng = np.random.default_rng(seed)
+    return [draw_formation(base, rng) for _ in range(count)]
+
+
+def fly(doc, flight, duration_s=20.0):
+    """
+    Fly one formation file offline as ``flight``; return one row per agent.
+
+    :param doc: formation file (dict).
+    :param flight: a key of :data:`FLIGHTS`.
+    :param duration_s: sim seconds.
+    :returns: list of dicts (agent, depth, rms_m, ...).
+    """
+    information, controller = FLIGHTS[flight]
+    doc = dict(doc, leader=dict(doc['leader'], information=information))
+    if controller:
+        doc['controller'] = controller
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, 'formation.yaml')
+        with open(path, 'w') as f:
+            yaml.safe_dump(doc, f)
+        cfg = load_formation(path)
+    m = formation_metrics(run_formation(cfg, duration_s), cfg['offsets'])
+    hops = np.max([depth(g) for g in cfg['graphs']], axis=0)
+    return [{'flight': flight, 'n': cfg['n'], 'agent': i + 1, 'depth': int(hops[i]),
+             'formation_depth': int(hops.max()), 'rms_m': float(rms),
+             'estimate_error_after_3s_m': float(m['max_estimate_error_after_3s_m'])}
+            for i, rms in enumerate(m['formation_error_rms_10_20s_m'])]
+
+
+def _job(args):
+    k, doc, flight, duration_s = args
+    return [dict(row, formation=k) for row in fly(doc, flight, duration_s)]
+
+
+def run_study(count, seed, duration_s=20.0, processes=None, progress=True):
+    """
+    Fly every formation of the study with every flight of :data:`FLIGHTS`.
+
+    :param count: formations.
+    :param seed: generator seed.
+    :param duration_s: sim seconds per flight.
+    :param processes: worker processes (default: the machine's cores).
+    :param progress: print one line per flight.
+    :returns: list of row dicts, sorted by formation, flight and agent.
+    """
+    docs = draw_formations(count, seed)
+    jobs = [(k, d, f, duration_s) for k, d in enumerate(docs) for f in FLIGHTS]
+    rows = []
+    with multiprocessing.Pool(processes or os.cpu_count()) as pool:
+        for i, out in enumerate(pool.imap_unordered(_job, jobs), start=1):
+            rows.extend(out)
+            if progress:
+                print('\r[study] %d/%d flights' % (i, len(jobs)), end='', file=sys.stderr,
+                      flush=True)
+    if progress:
+        print(file=sys.stderr)
+    order = list(FLIGHTS)
+    return sorted(rows, key=lambda r: (r['formation'], order.index(r['flight']), r['agent']))
+
+
+def summarize(rows):
+    """
+    Return the study's floors and distributions.
+
+    :param rows: rows of :func:`run_study`.
+    :returns: dict.
+    """
+    by = {}
+    for r in rows:
+        by[(r['formation'], r['flight'], r['agent'])] = r
+    formations = sorted({r['formation'] for r in rows})
+    out = {'formations': len(formations), 'flights': {}}
+    for flight in FLIGHTS:
+        rms = np.array([r['rms_m'] for r in rows if r['flight'] == flight])
+        worst = {k: max(r['rms_m'] for r in rows if r['flight'] == flight
+                        and r['formation'] == k) for k in formations}
+        deep = {k: next(r['formation_depth'] for r in rows if r['formation'] == k)
+                for k in formations}
+        shallow = [k for k in formations if deep[k] <= SHALLOW_DEPTH]
+        within = [k for k in shallow if worst[k] <= SHALLOW_RMS_M]
+        s = {'agents': int(rms.size), 'rms_median_m': float(np.median(rms)),
+             'rms_p90_m': float(np.percentile(rms, 90)), 'rms_max_m': float(rms.max()),
+             'shallow_formations': len(shallow),
+             'shallow_within_3cm_share': len(within) / len(shallow) if shallow else None}
+        if flight != 'extended':
+            over = [(k, a) for (k, f, a), r in by.items() if f == flight and r['rms_m'] >
+                    RATIO * by[(k, 'extended', a)]['rms_m'] + PLUS_M]
+            s['agents_over_2x_extended_plus_1cm'] = len(over)
+            s['floors'] = {'thesis_vs_extended': not over,
+                           'shallow_within_3cm': bool(shallow) and
+                           len(within) >= SHALLOW_SHARE * len(shallow)}
+        out['flights'][flight] = s
+    return out
+
+
+def plot_study(rows, path):
+    """
+    Draw each agent's formation RMS against its depth, per flight.
+
+    :param rows: rows of :func:`run_study`.
+    :param path: PNG file.
+    """
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    shift = {'thesis': 0.0, 'thesis_fit': -0.22, 'extended': 0.22}
+    for flight, colour in zip(FLIGHTS, ('C0', 'C3', 'C2')):
+        d = np.array([r['depth'] for r in rows if r['flight'] == flight], dtype=float)
+        rms = np.array([r['rms_m'] for r in rows if r['flight'] == flight]) * 100.0
+        ax.scatter(d + shift[flight], rms, s=6, alpha=0.35, color=colour, label=flight)
+        depths = sorted(set(d))
+        ax.plot(np.array(depths) + shift[flight],
+                [np.median(rms[d == k]) for k in depths], '-', color=colour, lw=1.5)
+    ax.axhline(SHALLOW_RMS_M * 100.0, color='k', lw=0.6, ls=':')
+    ax.set_yscale('log')
+    ax.set_xlabel('agent depth: most hops from the leader over the digraphs')
+    ax.set_ylabel('formation RMS over [10, 20] s (cm)')
+    ax.set_title('%d random formations (dots: agents, lines: medians)'
+                 % len({r['formation'] for r in rows}))
+    ax.legend(loc='upper left')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_formations(docs, out_dir):
+    """
+    Write each drawn formation file as ``formations/NNN.yaml`` (NNN: the rows' ``formation``).
+
+    Any of them flies as the node graph with ``scripts/fly.sh --config FILE`` and offline with
+    ``scripts/offline.sh --scenario formation --config FILE``.
+
+    :param docs: :func:`draw_formations` result.
+    :param out_dir: the study's folder.
+    """
+    folder = os.path.join(out_dir, 'formations')
+    os.makedirs(folder, exist_ok=True)
+    for k, doc in enumerate(docs):
+        with open(os.path.join(folder, '%03d.yaml' % k), 'w') as f:
+            yaml.safe_dump(doc, f, default_flow_style=None, sort_keys=False)
+
+
+def write_study(rows, summary, out_dir):
+    """
+    Write ``study.csv``, ``study.json`` and ``formation_study.png`` to ``out_dir``.
+
+    :param rows: rows of :func:`run_study`.
+    :param summary: :func:`summarize` of them.
+    :param out_dir: folder (made if missing).
+    """
+    os.makedirs(out_dir, exist_ok=True)
+    with open(os.path.join(out_dir, 'study.csv'), 'w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    with open(os.path.join(out_dir, 'study.json'), 'w') as f:
+        json.dump({'summary': summary, 'rows': rows}, f, indent=1)
+    plot_study(rows, os.path.join(out_dir, 'formation_study.png'))
+
+
+def format_summary(summary):
+    """
+    Return the summary as lines of text.
+
+    :param summary: :func:`summarize` result.
+    :returns: str.
+    """
+    lines = ['%d formations' % summary['formations']]
+    for flight, s in summary['flights'].items():
+        text = ('%-10s agents %4d  RMS median %.2f cm, p90 %.2f cm, max %.2f cm; depth <= %d: '
+                '%s of %d formations all within 3 cm'
+                % (flight, s['agents'], 100 * s['rms_median_m'], 100 * s['rms_p90_m'],
+                   100 * s['rms_max_m'], SHALLOW_DEPTH,
+                   '-' if s['shallow_within_3cm_share'] is None
+                   else '%.0f %%' % (100 * s['shallow_within_3cm_share']),
+                   s['shallow_formations']))
+        if 'floors' in s:
+            text += '; agents over 2x extended + 1 cm: %d; floors %s' % (
+                s['agents_over_2x_extended_plus_1cm'],
+                ', '.join('%s %s' % (k, 'PASS' if v else 'FAIL')
+                          for k, v in s['floors'].items()))
+        lines.append(text)
+    return '\n'.join(lines)
+
+
+def main(argv=None):
+    """Entry point of ``ros2 run quad_study formation_study``."""
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
+    ap.add_argument('--count', type=int, default=100, help='formations (default 100)')
+    ap.add_argument('--seed', type=int, default=1, help='generator seed (default 1)')
+    ap.add_argument('--duration', type=float, default=20.0, help='sim seconds per flight')
+    ap.add_argument('--processes', type=int, default=None, help='worker processes')
+    ap.add_argument('--out', default='runs/formation_study', help='output folder')
+    a = ap.parse_args(argv)
+    if a.count < 1 or a.duration < 10.0:
+        ap.error('--count must be >= 1 and --duration >= 10 (the RMS window starts at 10 s)')
+    rows = run_study(a.count, a.seed, a.duration, a.processes)
+    summary = summarize(rows)
+    write_study(rows, summary, a.out)
+    write_formations(draw_formations(a.count, a.seed), a.out)
+    print(format_summary(summary))
+    print('written: %s' % ', '.join(os.path.join(a.out, f) for f in (
+        'study.csv', 'study.json', 'formation_study.png', 'formations/')))
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
