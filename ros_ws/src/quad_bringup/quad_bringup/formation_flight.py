@@ -28,7 +28,8 @@ from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments, free_domain
 from .html_report import write_report
-from .hosts import PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S, load_plan
+from .hosts import (PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S,
+                    load_plan)
 from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
 from .procs import isolated_env
@@ -339,8 +340,10 @@ def plan_estimator_params(plan_path):
     Return the estimator parameters a host plan needs (the same on every host).
 
     With a plan a sender holds a sample longer for a new receiver (``receiver_wait_s``, also
-    the leader's), and the estimators subscribe to the next graph's in-neighbours ahead of a
-    switch, so that the announcement of the subscription has that much longer to arrive.
+    the leader's), the estimators subscribe to the next graph's in-neighbours ahead of a
+    switch, so that the announcement of the subscription has that much longer to arrive, and
+    every lock-step wait is longer than that hold (``lockstep_wait_s``, also the simulators'
+    and the clock's).
 
     :param plan_path: host plan file or None.
     :returns: dict or None.
@@ -348,7 +351,8 @@ def plan_estimator_params(plan_path):
     if plan_path is None:
         return None
     return {'receiver_wait_s': PLAN_RECEIVER_WAIT_S,
-            'subscribe_ahead_s': PLAN_SUBSCRIBE_AHEAD_S}
+            'subscribe_ahead_s': PLAN_SUBSCRIBE_AHEAD_S,
+            'lockstep_wait_s': PLAN_LOCKSTEP_WAIT_S}
 
 
 def _graph_of(a, bag_dir):

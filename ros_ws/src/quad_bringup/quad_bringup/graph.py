@@ -435,7 +435,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param bag_dir: start a recorder writing this bag (None: no recorder).
     :param observed: the clock also waits for the harness observer.
     :param extra_estimator_params: extra parameters for every estimator (its
-        ``receiver_wait_s`` also the leader's).
+        ``receiver_wait_s`` also the leader's, its ``lockstep_wait_s`` also the simulators'
+        and the clock's).
     :param layout: one of :data:`LAYOUTS`.
     :param window_n: the clock's ``lockstep_window_n`` (ticks it may run ahead).
     :param markers: add the markers node (``/formation/markers`` for RViz and Foxglove); the
@@ -458,6 +459,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     rate = cfg['estimator_rate_hz']
     agents, wait = [], [names.LEADER_STATE, names.TOPOLOGY_GRAPHS]
     sims, ctrls, ests = [], [], []
+    waits = {k: float(v) for k, v in (extra_estimator_params or {}).items()
+             if k == 'lockstep_wait_s'}
     for i in range(1, n + 1):
         ns = names.namespace(i)
         wait += [names.agent_topic(i, t) for t in (names.ODOM, names.CMD_WRENCH,
@@ -471,7 +474,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                                  'max_torque_nm': float(v['max_torque_nm']),
                                  'initial_position_m': _floats(cfg['p0'][i - 1]),
                                  'initial_yaw_rad': float(cfg['psi0'][i - 1]),
-                                 'publish_rate_hz': rate, 'lockstep': bool(lockstep)}))
+                                 'publish_rate_hz': rate, 'lockstep': bool(lockstep),
+                                 **waits}))
         c = check_values(CONTROLLER_TABLE, follower_controller_params(cfg),
                          '%s [controller]' % cfg_path)
         c.update({'reference_source': 'topic', 'control_rate_hz': rate,
@@ -519,6 +523,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         wait.append(names.HARNESS_READY)
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
                         rate_hz=rate, window_n=window_n))
+    nodes[-1].params.update(waits)
     if lockstep:
         hold_first_samples(nodes, cfg['graphs'][0])
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,

@@ -39,9 +39,17 @@ PLAN_SUBSCRIBE_AHEAD_S = 0.9
 #: through a discovery server, or when the network lost it (repaired at a later discovery
 #: heartbeat; seen with 1 % loss on a link): how long a sender holds a sample for a new
 #: receiver's subscription (``receiver_wait_s`` of the estimators and the leader; 1 s
-#: otherwise). Not longer: every agent waits meanwhile (10 s made a host that rejoined after
-#: a partition stall the others)
-PLAN_RECEIVER_WAIT_S = 3.0
+#: otherwise). Through a discovery server with the machine's cores busy the new subscription
+#: of an estimator reached the sender 2.0 s, and once 4.2 s, after it was made (3 s then let
+#: the sample go out before the pairing). Not much longer: every agent waits meanwhile (10 s
+#: made a host that rejoined after a partition stall the others)
+PLAN_RECEIVER_WAIT_S = 5.0
+#: with a host plan, every lock-step wait of the graph (``lockstep_wait_s`` of the simulators,
+#: the estimators and the clock; 2 s otherwise): longer than the senders' hold above, or a
+#: simulator steps on without the command of a switching instant while its estimator's
+#: neighbour is still held for a new subscription, and the graph no longer equals the
+#: offline run (seen: late commands at the switch where the hold took 3.1 s)
+PLAN_LOCKSTEP_WAIT_S = 6.0
 #: Fast DDS Discovery Server's default port
 DISCOVERY_SERVER_PORT = 11811
 #: the GUID prefix of ``fast-discovery-server -i 0`` (printed by it at start)
