@@ -39,9 +39,10 @@ PLAN_SUBSCRIBE_AHEAD_S = 0.9
 #: through a discovery server, or when the network lost it (repaired at a later discovery
 #: heartbeat; seen with 1 % loss on a link): how long a sender holds a sample for a new
 #: receiver's subscription (``receiver_wait_s`` of the estimators and the leader; 1 s
-#: otherwise). Through a discovery server with the machine's cores busy the new subscription
-#: of an estimator reached the sender 2.0 s, and once 4.2 s, after it was made (3 s then let
-#: the sample go out before the pairing). Not much longer: every agent waits meanwhile (10 s
+#: otherwise). Through a discovery server with the machine's cores busy the writer paired
+#: with an estimator's new subscription 2.0 s after it was made, and once the subscription
+#: was still not listed with its node 4.2 s after (3 s then let the sample go out without
+#: it). Not much longer: every agent waits meanwhile (10 s
 #: made a host that rejoined after a partition stall the others)
 PLAN_RECEIVER_WAIT_S = 5.0
 #: with a host plan, every lock-step wait of the graph (``lockstep_wait_s`` of the simulators,
