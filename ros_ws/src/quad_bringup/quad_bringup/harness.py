@@ -48,6 +48,7 @@ started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled th
 
 import argparse
 import collections
+import faulthandler
 import os
 import shutil
 import signal
@@ -91,6 +92,12 @@ INTERRUPTED_STOP_WAITS_S = (1.3, 0.3, 0.3)
 #: harness left (wall s), should the clock's host never say that it ended
 HOST_CLOCK_GONE_S = 10.0
 
+#: longest wall time (s) the observer's own teardown (executor, node, context) may take: once
+#: (1 of 16 test-suite runs, a busy core) rclpy's ``Publisher.destroy`` never returned, inside
+#: Fast DDS, and the suite hung for good; past this the process writes every thread's
+#: traceback to stderr and exits with status 1, which a test runner reports as a crash
+TEARDOWN_HANG_S = 60.0
+
 #: how long the clock's host waits for the other hosts to acknowledge the end (wall s)
 HOST_DONE_ACK_S = 2.0
 
@@ -102,6 +109,11 @@ HOST_LOOK_PERIOD_S = 0.5
 #: on a loaded 2-core machine: a participant whose first announcements were not heard is
 #: found at its next periodic one, every 3 s in Fast DDS)
 DOMAIN_CHECK_S = 3.5
+
+#: environment variable: how long that check listens instead (wall s; 0: no check), for a
+#: caller that gives every flight a domain nobody else uses (the test suite, whose
+#: ``domain_id`` fixture hands out a fresh one per test; the check has tests of its own)
+DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
 
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
 #: a graph runs there
@@ -168,6 +180,26 @@ def graph_users(node, wait_s=0.5):
 #: (default 1-101): on a machine shared with other graphs (or a test session running two at
 #: once), each user can keep to a range of its own
 AUTO_DOMAINS_ENV = 'QUAD_AUTO_DOMAINS'
+
+
+def domain_check_s():
+    """
+    Return how long a flight listens for another graph in its domain (:data:`DOMAIN_CHECK_S`).
+
+    :returns: float (s; 0: no check).
+    :raises ConfigError: for a malformed :data:`DOMAIN_CHECK_ENV`.
+    """
+    text = os.environ.get(DOMAIN_CHECK_ENV, '')
+    if not text:
+        return DOMAIN_CHECK_S
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value < 60.0:
+        raise ConfigError('%s must be a number of seconds in [0, 60) (got %r)'
+                          % (DOMAIN_CHECK_ENV, text))
+    return value
 
 
 def auto_domains():
@@ -468,8 +500,9 @@ class Harness:
         self.context = domain_context(self.domain_id, discovery)
         self.node = rclpy.create_node('harness' if self.has_clock else 'harness_' + self.host,
                                       context=self.context)
-        if self.check_domain and self.has_clock:
-            busy = graph_users(self.node, DOMAIN_CHECK_S)
+        check_s = domain_check_s() if self.check_domain and self.has_clock else 0.0
+        if check_s > 0.0:
+            busy = graph_users(self.node, check_s)
             if self.plan is not None:   # the other hosts' nodes may be up already
                 busy = [b for b in busy if b.startswith('/clock publisher')]
             if busy:
@@ -669,17 +702,21 @@ class Harness:
         # the executor first: it holds the node and the context, and an executor left alive
         # kept the harness's DDS participant (and its threads) after the run, so that a later
         # harness in the same process and domain saw '/harness' as a graph already running
-        if self.executor is not None:
+        faulthandler.dump_traceback_later(TEARDOWN_HANG_S, exit=True)
+        try:
+            if self.executor is not None:
+                if self.node is not None:
+                    self.executor.remove_node(self.node)
+                self.executor.shutdown()
+                self.executor = None
             if self.node is not None:
-                self.executor.remove_node(self.node)
-            self.executor.shutdown()
-            self.executor = None
-        if self.node is not None:
-            self.node.destroy_node()
-            self.node = None
-        if self.context is not None:
-            rclpy.try_shutdown(context=self.context)
-            self.context = None
+                self.node.destroy_node()
+                self.node = None
+            if self.context is not None:
+                rclpy.try_shutdown(context=self.context)
+                self.context = None
+        finally:
+            faulthandler.cancel_dump_traceback_later()
         return status
 
     # -- running -------------------------------------------------------------------------------

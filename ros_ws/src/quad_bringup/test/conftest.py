@@ -21,6 +21,10 @@ def _worker():
 _BLOCK = 1 + 20 * _worker()
 _DOMAINS = itertools.count()
 os.environ['QUAD_AUTO_DOMAINS'] = '%d-%d' % (101 + 25 * _worker(), 125 + 25 * _worker())
+# and every flight tool started by a test skips the check for a graph already in its domain
+# (3.5 s each): no other test uses the domain (quad_bringup.harness.DOMAIN_CHECK_ENV); the
+# tests of that check, and of the README's main job, set it back
+os.environ['QUAD_DOMAIN_CHECK_S'] = '0'
 
 
 def _take_domain(mp):

@@ -17,6 +17,7 @@ import subprocess
 
 import pytest
 
+from quad_bringup.harness import DOMAIN_CHECK_ENV
 from quad_bringup.procs import isolated_env
 
 pytestmark = pytest.mark.integration
@@ -34,8 +35,10 @@ def test_fly_sh_as_the_readme_runs_it_leaves_every_artefact(domain_id):
     Slow by design: 20 s of sim time at real time (the default), 19 processes, the report.
     """
     assert os.path.isfile(os.path.join(ROOT, 'scripts', 'fly.sh')), ROOT
-    r = subprocess.run(['./scripts/fly.sh'], cwd=ROOT, env=isolated_env(domain_id),
-                       capture_output=True, text=True, timeout=400)
+    env = isolated_env(domain_id)
+    env.pop(DOMAIN_CHECK_ENV)                   # the check as a user has it (conftest.py)
+    r = subprocess.run(['./scripts/fly.sh'], cwd=ROOT, env=env, capture_output=True,
+                       text=True, timeout=400)
     found = re.findall(r'^run folder: (\S+)$', r.stdout, re.M)
     run_dir = os.path.join(ROOT, found[-1]) if found else None
     try:

@@ -47,6 +47,14 @@ class ReceiverGate:
     subscription is still listed) the sample waits up to ``wait_s``, then goes out with a
     warning, counted in ``unconfirmed``.
 
+    A receiver that has been announced gone (killed) is confirmed again only by a subscription
+    of its new life: the graph keeps listing the dead process's endpoints, under the same node
+    name, until their lease expires (Fast DDS: 20 s), and the writer stays paired with them,
+    so the old rule confirmed a respawned estimator by its ghost and the sample of the switch
+    went out before the new subscription had paired (seen: the respawned estimator then left
+    its new neighbour out for ten periods). The gate remembers the endpoint ids (GIDs) it saw
+    for each receiver, and after a death takes only ids it has not seen.
+
     :param node: the rclpy node that publishes.
     :param publisher: its publisher.
     :param wait_s: longest wall wait for a receiver (s).
@@ -65,6 +73,8 @@ class ReceiverGate:
         self.wait_s = wait_s
         self.gone = gone or (lambda: ())
         self.confirmed = set()
+        self.seen = {}          # receiver -> GIDs of its subscriptions listed so far
+        self.died = set()       # receivers announced gone since their last confirmation
         self.waiting_since = self.listed_at = None
         self.unconfirmed = 0
         self.waits = 0
@@ -81,8 +91,11 @@ class ReceiverGate:
         :returns: bool; False means: try again shortly.
         """
         want = set(receivers)
+        gone = set(self.gone())
+        self.died |= (want | self.confirmed) & gone
         self.confirmed &= want
-        need = want - self.confirmed - set(self.gone())
+        self.confirmed -= gone
+        need = want - self.confirmed - gone
         if not need:
             self._done()
             return True
@@ -90,7 +103,16 @@ class ReceiverGate:
         if self.waiting_since is None:
             self.waiting_since = now
         listed = self.node.get_subscriptions_info_by_topic(self.topic)
-        present = {full_name(i.node_namespace, i.node_name) for i in listed}
+        present, gids = set(), {}
+        for info in listed:
+            name = full_name(info.node_namespace, info.node_name)
+            gid = tuple(getattr(info, 'endpoint_gid', None) or ())
+            if name in self.died and gid in self.seen.get(name, ()):
+                continue            # its previous life's, listed until the lease expires
+            present.add(name)
+            gids.setdefault(name, set()).add(gid)
+            if name not in self.died:
+                self.seen.setdefault(name, set()).add(gid)
         missing = need - present
         if missing and not self.wait_absent:
             # a receiver that is not in the graph at all (not started in this run) is not
@@ -102,7 +124,7 @@ class ReceiverGate:
                 self._done()
                 return True
         if not missing and self.publisher.get_subscription_count() >= len(listed):
-            self.confirmed |= need & present
+            self._confirm(need & present, gids)
             held = now - self.waiting_since
             if held > SLOW_WAIT_S:
                 self.node.get_logger().info(
@@ -129,9 +151,15 @@ class ReceiverGate:
                 '(a reader with incompatible QoS?): published, %s may miss it (%d so far)'
                 % (self.topic, self.publisher.get_subscription_count(), len(listed),
                    self.wait_s, sorted(need), self.unconfirmed))
-        self.confirmed |= need
+        self._confirm(need, gids)
         self._done()
         return True
+
+    def _confirm(self, receivers, gids):
+        self.confirmed |= receivers
+        for r in receivers:
+            self.seen.setdefault(r, set()).update(gids.get(r, ()))
+            self.died.discard(r)
 
     def _not_yet(self):
         if not self.counted:

@@ -18,14 +18,16 @@ class _Graph:
     """What the gate asks a node and a publisher: listed subscriptions, nodes, matched."""
 
     def __init__(self):
-        self.subs = []          # (namespace, name) listed on the topic
+        self.subs = []          # (namespace, name[, gid]) listed on the topic
         self.nodes = set()      # (namespace, name)
         self.matched = 0
         self.log = _Logger()
 
     def get_subscriptions_info_by_topic(self, topic):
         assert topic == '/quad2/estimate'
-        return [SimpleNamespace(node_namespace=ns, node_name=n) for ns, n in self.subs]
+        return [SimpleNamespace(node_namespace=s[0], node_name=s[1],
+                                endpoint_gid=list(s[2] if len(s) > 2 else (1, 2, 3)))
+                for s in self.subs]
 
     def get_node_names_and_namespaces(self):
         return [(n, ns) for ns, n in self.nodes]
@@ -106,6 +108,30 @@ def test_a_receiver_that_stops_being_one_is_confirmed_again_when_it_returns():
     g.subs, g.matched = [], 0                               # and it dropped its subscription
     assert not gate.ready(['/quad5/estimator_node'])        # back: its new one is awaited
     assert gate.waits == 1                                # (the first took no wait)
+
+
+def test_a_respawned_receiver_is_confirmed_by_its_new_subscription_not_its_ghost():
+    gone = set()
+    g = _Graph()
+    g.topic_name = '/quad2/estimate'
+    gate = ReceiverGate(g, g, 0.05, gone=lambda: gone)
+    g.nodes = {('/quad3', 'estimator_node')}
+    g.subs, g.matched = [('/quad3', 'estimator_node', (7,))], 1
+    assert gate.ready(['/quad3/estimator_node'])
+    gone.add('/quad3/estimator_node')                       # killed: its endpoints linger
+    assert gate.ready(['/quad3/estimator_node'])            # gone: not waited for
+    assert gate.ready([])
+    gone.clear()                                            # respawned and back
+    assert not gate.ready(['/quad3/estimator_node'])        # the ghost does not count
+    g.subs.append(('/quad3', 'estimator_node', (8,)))
+    assert not gate.ready(['/quad3/estimator_node'])        # its new one, not paired yet
+    g.matched = 2
+    assert gate.ready(['/quad3/estimator_node'])
+    assert gate.unconfirmed == 0
+    assert gate.ready([])
+    g.subs.pop()                                            # it drops it and makes another
+    g.subs.append(('/quad3', 'estimator_node', (9,)))
+    assert gate.ready(['/quad3/estimator_node'])            # alive: no ghost rule
 
 
 def test_wait_absent_waits_for_a_receiver_discovery_has_not_found_yet():
