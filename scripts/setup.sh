@@ -29,8 +29,9 @@ fi
 _want=$(cat "$_req" "$QUAD_ROOT/requirements-common.txt" | sha256sum | cut -d' ' -f1)
 if [ "$(cat "$QUAD_VENV/.requirements.sha256" 2>/dev/null)" != "$_want" ]; then
   echo "[setup] installing pinned packages from $(basename "$_req")" >&2
-  # (--no-compile: bytecode is written as modules are imported, 12 s less on a fresh clone)
-  "$QUAD_VENV/bin/python" -m pip install --disable-pip-version-check -q --no-compile -r "$_req"
+  # (byte-compiled at install: with PYTHONDONTWRITEBYTECODE set, as on our CI machines, a
+  # --no-compile install made every node compile its imports at every start, 40 % slower)
+  "$QUAD_VENV/bin/python" -m pip install --disable-pip-version-check -q -r "$_req"
   echo "$_want" > "$QUAD_VENV/.requirements.sha256"
 fi
 # shellcheck disable=SC1091
