@@ -11,8 +11,14 @@ pytest markers of the whole workspace, registered in one place.
 Under pytest-xdist (``scripts/test.sh`` runs two workers) every integration test is in one
 group, :data:`GRAPH_GROUP`, so one worker runs them one after the other (one graph of processes
 on the machine at a time, as its timing assumes, and the network-namespace tests never overlap)
-while the other runs the pure tests beside it.
+while the other runs the pure tests beside it. There a pure test runs at niceness
+:data:`PURE_NICE` (when the session may lower it again: root), an integration test at 0: the
+graph's processes, started by the worker, inherit 0 and the pure tests take the CPU the graph
+leaves (the graph is the suite's critical path; at equal priority the pure tests' flights took
+a quarter of its CPU share). (The pure tests assert nothing a scheduler delay can change.)
 """
+
+import os
 
 import pytest
 
@@ -57,8 +63,23 @@ def _why(item):
     return None
 
 
+#: niceness of a pure test under pytest-xdist (an integration test runs at 0)
+PURE_NICE = 10
+
+
+def _priority(item):
+    """Set this worker's niceness for ``item`` (pure: :data:`PURE_NICE`; graphs: 0)."""
+    if not os.environ.get('PYTEST_XDIST_WORKER') or os.geteuid() != 0:
+        return                  # (without root a niceness once raised cannot come down)
+    want = 0 if item.get_closest_marker('integration') else PURE_NICE
+    if os.getpriority(os.PRIO_PROCESS, 0) != want:
+        os.setpriority(os.PRIO_PROCESS, 0, want)
+
+
+@pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item):
     """Carry the test's reason for its cost in its reports (also across pytest-xdist)."""
+    _priority(item)
     why = _why(item)
     if why:
         item.user_properties.append(('why_slow', why))

@@ -60,7 +60,7 @@ def test_a_sample_waits_until_its_receiver_is_listed_and_matched():
 
 
 def test_a_listed_receiver_waits_until_the_writer_paired_with_every_listed_reader():
-    g, gate = _gate(wait_s=0.2)
+    g, gate = _gate(wait_s=2.0)
     g.nodes = {('/quad5', 'estimator_node')}
     g.subs, g.matched = [('/', 'recorder')], 1
     assert not gate.ready(['/quad5/estimator_node'])
@@ -135,7 +135,7 @@ def test_a_respawned_receiver_is_confirmed_by_its_new_subscription_not_its_ghost
 
 
 def test_wait_absent_waits_for_a_receiver_discovery_has_not_found_yet():
-    g, gate = _gate(wait_s=0.2)
+    g, gate = _gate(wait_s=2.0)
     # not a node of the graph yet: an ordinary gate does not wait for it, the start's does
     assert gate.ready(['/quad5/estimator_node'])
     gate.wait_absent = True
