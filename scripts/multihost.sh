@@ -8,4 +8,4 @@
 set -eo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$QUAD_ROOT"
-quad_exec quad_bringup multihost "$@"
+quad_exec quad_netlab multihost "$@"

@@ -76,7 +76,7 @@ def test_the_pure_list_is_not_empty():
 
 def test_lower_packages_do_not_import_higher_ones():
     order = ['quad_core', 'quad_sim', 'quad_control', 'quad_topology', 'quad_estimator',
-             'quad_recorder', 'quad_offline', 'quad_bringup', 'quad_study']
+             'quad_recorder', 'quad_offline', 'quad_bringup', 'quad_netlab', 'quad_study']
     level = {p: i for i, p in enumerate(order)}
     allowed = {'quad_core': set(), 'quad_sim': {'quad_core'}, 'quad_control': {'quad_core'},
                'quad_topology': {'quad_core'}, 'quad_estimator': {'quad_core', 'quad_topology'},

@@ -32,8 +32,6 @@ setup(
         'bench_agent_relay = quad_bringup.relay:main',
         'formation_flight = quad_bringup.formation_flight:main',
         'fault_matrix = quad_bringup.fault_matrix:main',
-        'multihost = quad_bringup.multihost:main',
-        'linkem = quad_bringup.linkem:main',
         'live_view = quad_bringup.live_view:main',
         'report = quad_bringup.formation_report:main',
         'chapter3 = quad_bringup.chapter3:main',

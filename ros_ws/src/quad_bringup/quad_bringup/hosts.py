@@ -30,6 +30,12 @@ DISCOVERY_MODES = ('multicast', 'server', 'localhost')
 #: the built-in plan of ``scripts/run_ground.sh`` and ``scripts/run_agent.sh N``: one
 #: terminal per agent and one for the rest, on this machine
 TERMINALS = 'terminals'
+
+#: the three-host plan of the network lab (:mod:`quad_netlab.multihost`): the ground station
+#: runs the clock, the leader, the topology manager and the recorder; host a agents 1-2, host
+#: b agents 3-5
+THREE_HOSTS = {'ground': ['clock', 'leader', 'topology', 'recorder'], 'a': ['agent 1..2'],
+               'b': ['agent 3..5']}
 #: with a host plan estimators subscribe to the next graph's in-neighbours this long before
 #: the switch (sim s): with a discovery server a subscription made at the switch was matched
 #: only after the 2 s lock-step wait (endpoint discovery goes through the server)

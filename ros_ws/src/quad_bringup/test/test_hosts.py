@@ -1,4 +1,4 @@
-"""Unit tests of host plans (quad_bringup.hosts) and the userspace link (quad_bringup.linkem)."""
+"""Unit tests of host plans (quad_bringup.hosts)."""
 
 import glob
 import os
@@ -6,9 +6,7 @@ import os
 import pytest
 
 from quad_bringup.graph import formation_graph
-from quad_bringup.hosts import load_plan, plan_from_dict
-from quad_bringup.linkem import Link
-from quad_bringup.multihost import PLAN, parse_netem
+from quad_bringup.hosts import THREE_HOSTS, load_plan, plan_from_dict
 from quad_core.config import ConfigError
 
 pytestmark = pytest.mark.unit
@@ -20,13 +18,14 @@ def graph():
 
 
 def test_agent_ranges_place_every_process_of_those_agents(graph):
-    plan = plan_from_dict({'hosts': PLAN}, graph)
+    plan = plan_from_dict({'hosts': THREE_HOSTS}, graph)
     assert plan.hosts['a'] == ['sim1', 'controller1', 'estimator1',
                                'sim2', 'controller2', 'estimator2']
     assert plan.host_of('estimator5') == 'b' and plan.report_host == 'ground'
     assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
     grouped = formation_graph(None, 2.0, 0.0, bag_dir='/tmp/unused-bag', layout='per-agent')
-    assert plan_from_dict({'hosts': PLAN}, grouped).hosts['b'] == ['agent3', 'agent4', 'agent5']
+    assert plan_from_dict({'hosts': THREE_HOSTS}, grouped).hosts['b'] == ['agent3', 'agent4',
+                                                                          'agent5']
 
 
 @pytest.mark.parametrize('hosts, words', [
@@ -46,10 +45,10 @@ def test_a_bad_plan_names_the_node_at_fault(graph, hosts, words):
 
 def test_server_discovery_needs_an_address_and_gives_the_clients_it(graph):
     with pytest.raises(ConfigError, match='discovery_server.address'):
-        plan_from_dict({'hosts': PLAN, 'discovery': 'server'}, graph)
+        plan_from_dict({'hosts': THREE_HOSTS, 'discovery': 'server'}, graph)
     with pytest.raises(ConfigError, match='discovery must be one of'):
-        plan_from_dict({'hosts': PLAN, 'discovery': 'dns'}, graph)
-    plan = plan_from_dict({'hosts': PLAN, 'discovery': 'server',
+        plan_from_dict({'hosts': THREE_HOSTS, 'discovery': 'dns'}, graph)
+    plan = plan_from_dict({'hosts': THREE_HOSTS, 'discovery': 'server',
                            'discovery_server': {'address': '10.0.0.1', 'port': 11888}}, graph)
     assert plan.server == ('ground', '10.0.0.1', 11888)
     xml = plan.participant_xml()
@@ -58,25 +57,6 @@ def test_server_discovery_needs_an_address_and_gives_the_clients_it(graph):
     assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
     with pytest.raises(ConfigError, match="no host 'c'"):
         plan.check_host('c')
-
-
-def test_netem_text_is_parsed_as_tc_writes_it():
-    assert parse_netem('delay 5ms loss 1%') == (pytest.approx(0.005), pytest.approx(0.01))
-    assert parse_netem('delay 50ms') == (pytest.approx(0.05), 0.0)
-    with pytest.raises(ValueError, match='only delay and loss'):
-        parse_netem('rate 1mbit')
-
-
-def test_the_link_delays_every_frame_and_drops_the_given_share():
-    link = Link(delay_s=0.005, loss=0.0)
-    link.push(b'a', 1.0)
-    link.push(b'b', 1.001)
-    assert link.due(1.0049) == [] and link.next_due() == pytest.approx(1.005)
-    assert link.due(1.0051) == [b'a'] and link.due(2.0) == [b'b']
-    lossy = Link(delay_s=0.0, loss=0.01, seed=3)
-    for k in range(20000):
-        lossy.push(b'x', 0.0)
-    assert 150 < lossy.dropped < 250 and len(lossy.due(0.0)) == 20000 - lossy.dropped
 
 
 def test_every_shipped_host_plan_places_the_default_formation(graph):

@@ -5,18 +5,19 @@ The formation split over three hosts on one machine: network namespaces, veth, a
 [--partition-b AT_S:FOR_S] [formation_flight options]`` creates the namespaces ``<p>-ground``,
 ``<p>-a`` and ``<p>-b`` (``<p>`` unique per run), each with one interface ``eth0`` joined to a
 bridge in a fourth namespace ``<p>-sw``, with addresses (10.77.0.1-3/24) that exist only
-inside them; writes the host plan (:data:`PLAN`: ground runs the clock, leader, topology
-manager and recorder, a agents 1-2, b agents 3-5); and runs ``formation_flight --plan ...
---host NAME`` in each namespace with ``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``, so that shared
-memory (which namespaces share) cannot carry what the network does not. The ground host prints
-the usual summary with the host of every node. Whatever happens (failure, Ctrl-C, SIGTERM),
+inside them; writes the host plan (:data:`quad_bringup.hosts.THREE_HOSTS`: ground runs the
+clock, leader, topology manager and recorder, a agents 1-2, b agents 3-5); and runs
+``formation_flight --plan ... --host NAME`` in each namespace with
+``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``, so that shared memory (which namespaces share) cannot
+carry what the network does not. The ground host prints the usual summary with the host of
+every node. Whatever happens (failure, Ctrl-C, SIGTERM),
 the processes in the namespaces are killed and the namespaces and links removed, and the tool
 checks that none is left.
 
 Impairments of host b's link: ``--netem`` takes ``delay D[ms]`` and ``loss P%`` as
 ``tc netem`` does. Where the kernel has the netem queueing discipline it is used on b's
 interface; where it has not (this project's CI machines: ``Specified qdisc kind is unknown``),
-b's link is made of two TAP devices and :mod:`quad_bringup.linkem` forwards the frames between
+b's link is made of two TAP devices and :mod:`quad_netlab.linkem` forwards the frames between
 them with that delay and loss. ``--partition-b AT:FOR`` cuts b's link off for FOR wall seconds,
 AT wall seconds after the ground's clock started (the link goes down, then up).
 
@@ -36,14 +37,13 @@ import time
 
 import yaml
 
-from .procs import executable_path
+from quad_bringup.hosts import THREE_HOSTS
+from quad_bringup.procs import executable_path
 
 SUBNET = '10.77.0.'
 HOSTS = ('ground', 'a', 'b')
 ADDRESS = {'ground': SUBNET + '1', 'a': SUBNET + '2', 'b': SUBNET + '3'}
 #: the plan every multihost run uses (the ground host reports)
-PLAN = {'ground': ['clock', 'leader', 'topology', 'recorder'], 'a': ['agent 1..2'],
-        'b': ['agent 3..5']}
 CANNOT_EXIT = 4
 
 
@@ -123,7 +123,7 @@ class Namespaces:
         Make the namespaces, the bridge, and one link per host.
 
         :param userspace_b: (delay s, loss) to give b a TAP link forwarded by
-            :mod:`quad_bringup.linkem` instead of a veth, or None.
+            :mod:`quad_netlab.linkem` instead of a veth, or None.
         """
         for ns in [self.sw] + list(self.ns.values()):
             sh(['ip', 'netns', 'add', ns])
@@ -151,7 +151,7 @@ class Namespaces:
 
     def _tap_link(self, host, outer, inner, impairment):
         delay, loss = impairment
-        cmd = [sys.executable, '-m', 'quad_bringup.linkem', '--tap', outer, '--tap', inner,
+        cmd = [sys.executable, '-m', 'quad_netlab.linkem', '--tap', outer, '--tap', inner,
                '--delay-s', repr(delay), '--loss', repr(loss)]
         self.linkem = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                        text=True, start_new_session=True)
@@ -223,7 +223,7 @@ def can_make_namespaces():
 
 def write_plan(path, discovery):
     """Write the run's host plan; return its text."""
-    plan = {'discovery': discovery, 'start_timeout_s': 90, 'hosts': PLAN}
+    plan = {'discovery': discovery, 'start_timeout_s': 90, 'hosts': THREE_HOSTS}
     if discovery == 'server':
         plan['discovery_server'] = {'host': 'ground', 'address': ADDRESS['ground'],
                                     'port': 11811}
@@ -280,7 +280,7 @@ def main(argv=None):
         if impairment is not None:
             use_tc = kernel_has_netem(nets.ns['b'])
             if not use_tc:
-                # no netem qdisc in this kernel: b gets a userspace link (quad_bringup.linkem)
+                # no netem qdisc in this kernel: b gets a userspace link (quad_netlab.linkem)
                 nets.remove()
                 nets = Namespaces(nets.prefix)
                 nets.create(userspace_b=impairment)

@@ -1,7 +1,7 @@
 """
 A userspace network link with delay and loss, for kernels without ``tc netem``.
 
-``python -m quad_bringup.linkem --tap X --tap Y --delay-s 0.005 --loss 0.01`` creates two TAP
+``python -m quad_netlab.linkem --tap X --tap Y --delay-s 0.005 --loss 0.01`` creates two TAP
 devices X and Y (they may then be moved into other network namespaces: the file descriptors
 stay with this process) and forwards every Ethernet frame from one to the other after
 ``delay_s``, dropping each with probability ``loss`` (seeded, so a run is repeatable). It

@@ -11,8 +11,8 @@ import subprocess
 
 import pytest
 
-from quad_bringup.multihost import can_make_namespaces
 from quad_bringup.procs import executable_path
+from quad_netlab.multihost import can_make_namespaces
 from quad_recorder.bag import read_messages
 
 REASON = can_make_namespaces()
@@ -34,7 +34,7 @@ def _links():
 
 def _multihost(tmp_path, *args):
     before = (_namespaces(), _links())
-    r = subprocess.run([executable_path('quad_bringup', 'multihost'), '--rtf', '0',
+    r = subprocess.run([executable_path('quad_netlab', 'multihost'), '--rtf', '0',
                         '--run-dir', str(tmp_path / 'run')] + list(args),
                        capture_output=True, text=True, timeout=400)
     # whatever happened, nothing it made is left

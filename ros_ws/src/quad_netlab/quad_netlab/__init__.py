@@ -1,0 +1,1 @@
+"""The network lab: several hosts on one machine (namespaces, veth, link delay and loss)."""
