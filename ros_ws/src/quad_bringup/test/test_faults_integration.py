@@ -437,14 +437,15 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
     # estimate's error, which starts from its initial value too and settles within a second
     # (beta1): from then on the error falls at alpha1 / 2 or faster until it is within
     # 5 cm (12.3 m at 7.4 s back to 2 cm at 11.65 s seen: 2.8 m/s), and the estimate has
-    # come back once the flight is long enough for that
+    # come back once the flight is long enough for that. (From the first estimate in the
+    # bag: the recorder may miss a new writer's first samples, 1.2 s of them seen.)
     rate, settle_s, tol = cfg['gains']['alpha1'] / 2.0, 1.0, 0.05
     err = estimate_errors(log)[:, 2]
     after = (log['t'] >= back - 1e-9) & np.isfinite(err)
     t, e = log['t'][after], err[after]
-    bound = np.maximum(tol, r['error_at_back_m'] - rate * np.maximum(t - back - settle_s, 0.0))
+    bound = np.maximum(tol, e[0] - rate * np.maximum(t - t[0] - settle_s, 0.0))
     over = np.nonzero(e > bound + tol)[0]
     assert not len(over), (r, t[over[:5]], e[over[:5]])
-    if t[-1] >= back + settle_s + r['error_at_back_m'] / rate + 0.5:
+    if t[-1] >= t[0] + settle_s + e[0] / rate + 0.5:
         assert r['reconverged_s'] is not None, r
     assert not np.isnan(log['est_p'][-1, 2]).any()

@@ -407,7 +407,12 @@ def test_markers_show_the_formation_at_10_hz_and_switch_with_the_graph(domain_id
     assert counts['graph'] in edges
     shown = [a for a in arrays if any(m.ns == 'graph' for m in a.markers)]
     assert len(shown) >= len(arrays) - 3
-    assert {sum(m.ns == 'graph' for m in a.markers) for a in shown} == edges
+    # (an arrow needs both ends: an array made before every vehicle and the leader were known
+    # has fewer, seen: 2 of 6)
+    whole = [a for a in shown if sum(m.ns == 'vehicles' for m in a.markers) == n
+             and any(m.ns == 'leader' for m in a.markers)]
+    assert len(whole) >= len(arrays) - 4
+    assert {sum(m.ns == 'graph' for m in a.markers) for a in whole} == edges
     # /tf in the bag: world -> quadN/base_link at every odometry sample, world -> leader
     tf, odom = {}, {}
     for topic, _, m in read_messages(str(tmp_path / 'bag'), [names.TF, '/quad1/odom']):
