@@ -300,21 +300,6 @@ def terminals_plan(graph):
                           graph, TERMINALS)
 
 
-def peek_discovery(path):
-    """
-    Return the discovery mode a plan file asks for (before the graph exists), or None.
-
-    :param path: YAML file.
-    :returns: str or None (unreadable: :func:`load_plan` says why).
-    """
-    try:
-        with open(path) as f:
-            raw = yaml.safe_load(f)
-    except (OSError, yaml.YAMLError):
-        return None
-    return raw.get('discovery', 'multicast') if isinstance(raw, dict) else None
-
-
 def missing_nodes(graph, plan, seen):
     """
     Return the graph's ROS nodes not seen yet, with their hosts.

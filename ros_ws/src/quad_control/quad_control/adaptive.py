@@ -52,7 +52,7 @@ to ``M_f`` (the ``thrust_max`` limit, which the condition keeps inactive).
 """
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -343,21 +343,6 @@ class SaturatedParams(AdaptiveParams):
                 '8): needs '
                 'm1 + m2 < (M_f/m_max - g)/sqrt(3) - D1 - Mp = %.4g'
                 % (self.m1 + self.m2, self.thrust_max_n, limit))
-
-
-def params_from_dict(cls, values):
-    """
-    Build a parameter dataclass from a dict, ignoring unknown keys.
-
-    :param cls: AdaptiveParams or SaturatedParams.
-    :param values: dict of field values.
-    :returns: instance (not validated).
-    """
-    names = {f.name for f in fields(cls)}
-    kw = {k: v for k, v in values.items() if k in names}
-    if 'inertia_kgm2' in kw:
-        kw['inertia_kgm2'] = tuple(kw['inertia_kgm2'])
-    return cls(**kw)
 
 
 def _first_order(j):

@@ -262,7 +262,7 @@ def spin_then_drain(node, stopped):
 
 
 def main(args=None):
-    """Entry point of ``ros2 run quad_bringup recorder``."""
+    """Entry point of ``ros2 run quad_recorder recorder``."""
     return run_node(RecorderNode, args, spin=spin_then_drain)
 
 

@@ -33,8 +33,7 @@ if os.environ.get('QUAD_PURE_PYTHON'):
     _rk4_c = None
 
 __all__ = ['GRAVITY', 'QuadState', 'QuadSimulator', 'VehicleParams', 'FailsafeParams',
-           'DisturbanceParams', 'DISTURBANCE_PROFILES', 'CommandStats', 'derivative',
-           'rk4_step']
+           'DisturbanceParams', 'DISTURBANCE_PROFILES', 'CommandStats', 'rk4_step']
 
 #: the disturbance profiles (:class:`DisturbanceParams`)
 DISTURBANCE_PROFILES = ('white', 'constant', 'sinusoid', 'step')
@@ -135,25 +134,6 @@ class CommandStats:
     clamped_negative_thrust: int = 0
     clamped_limit: int = 0
     ignored_old: int = 0
-
-
-def derivative(x, thrust, tau, mass, inertia, d1, d2):
-    """
-    Return the time derivative of the 13-vector state.
-
-    :param x: state ``[p, v, q, w]``.
-    :param thrust: collective thrust along body z (N).
-    :param tau: body torque (N m), 3-vector.
-    :param mass: mass (kg).
-    :param inertia: diagonal inertia (kg m^2), 3-vector.
-    :param d1: force disturbance per unit mass (m/s^2), 3-vector.
-    :param d2: torque disturbance (N m), 3-vector.
-    :returns: numpy array of 13.
-    """
-    return np.array(_derivative_floats(
-        [float(c) for c in x], float(thrust), float(tau[0]), float(tau[1]), float(tau[2]),
-        float(mass), (float(inertia[0]), float(inertia[1]), float(inertia[2])),
-        (float(d1[0]), float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]), float(d2[2]))))
 
 
 def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2, steps=1):
