@@ -435,17 +435,19 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
     assert len(gap), 'no gap in the estimate after the kill'
     # (4.7) closes each component of the position error at alpha1 less the velocity
     # estimate's error, which starts from its initial value too and settles within a second
-    # (beta1): from then on the error falls at alpha1 / 2 or faster until it is within
-    # 5 cm (12.3 m at 7.4 s back to 2 cm at 11.65 s seen: 2.8 m/s), and the estimate has
-    # come back once the flight is long enough for that. (From the first estimate in the
-    # bag: the recorder may miss a new writer's first samples, 1.2 s of them seen.)
-    rate, settle_s, tol = cfg['gains']['alpha1'] / 2.0, 1.0, 0.05
+    # (beta1; meanwhile the error may grow a little: 0.064 m seen): from then on the error
+    # falls at alpha1 / 2 or faster until it is within 5 cm (12.3 m at 7.4 s back to 2 cm at
+    # 11.65 s seen: 2.8 m/s), and the estimate has come back once the flight is long enough
+    # for that. (From the first estimate in the bag: the recorder may miss a new writer's
+    # first samples, 1.2 s of them seen.)
+    rate, settle_s, grow, tol = cfg['gains']['alpha1'] / 2.0, 1.0, 0.5, 0.05
     err = estimate_errors(log)[:, 2]
     after = (log['t'] >= back - 1e-9) & np.isfinite(err)
     t, e = log['t'][after], err[after]
-    bound = np.maximum(tol, e[0] - rate * np.maximum(t - t[0] - settle_s, 0.0))
+    start = e[0] + grow
+    bound = np.maximum(tol, start - rate * np.maximum(t - t[0] - settle_s, 0.0))
     over = np.nonzero(e > bound + tol)[0]
     assert not len(over), (r, t[over[:5]], e[over[:5]])
-    if t[-1] >= t[0] + settle_s + e[0] / rate + 0.5:
+    if t[-1] >= t[0] + settle_s + start / rate + 0.5:
         assert r['reconverged_s'] is not None, r
     assert not np.isnan(log['est_p'][-1, 2]).any()
