@@ -360,8 +360,10 @@ def _detected(inj, metrics, row):
             and f['wall_s'] >= inj.wall - 0.05]
     if mine:
         return '%.2f' % max(0.0, mine[0]['wall_s'] - inj.wall)
+    # (a report stamped at the injection's own instant counts: its counters may already hold
+    # the garbage of that period, seen: every WARN at t = 5.0 s, injected at t = 5.0 s)
     seen = [d['t_s'] for d in metrics['diagnostics'] if d['level'] != 'OK'
-            and d['t_s'] > inj.t_ns * 1e-9]
+            and d['t_s'] >= inj.t_ns * 1e-9]
     return '%.2f sim' % (min(seen) - inj.t_ns * 1e-9) if seen else None
 
 
