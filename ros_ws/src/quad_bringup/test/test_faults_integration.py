@@ -24,12 +24,14 @@ from quad_bringup.formation_report import ground_hits, ground_level, read_bag, r
 from quad_bringup.graph import formation_graph
 from quad_bringup.harness import (DOMAIN_CHECK_ENV, Harness, domain_context, free_domain,
                                   graph_users)
-from quad_bringup.metrics import estimate_errors
 from quad_bringup.observers import FormationObserver
 from quad_bringup.procs import executable_path, isolated_env
 from quad_core import names
+from quad_core.msgs import reference_from_msg, stamp_to_ns
 from quad_core.health import transitions
 from quad_core.qos import CLOCK_QOS
+from quad_estimator.smc import network_bound
+from quad_recorder.bag import read_messages
 from quad_topology.graphs import cut_off_intervals
 
 pytestmark = pytest.mark.integration
@@ -388,6 +390,99 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
     assert ticks and clock
 
 
+def _velocity_error(bag, agent):
+    """
+    Return an agent's velocity estimate less the leader's velocity, at the stamps of both.
+
+    :returns: (t (s), error (samples, 3) m/s).
+    """
+    est, lead = {}, {}
+    topic = names.agent_topic(agent, names.ESTIMATE)
+    for name, _, m in read_messages(bag, [topic, names.LEADER_STATE]):
+        parsed = reference_from_msg(m)
+        if parsed:
+            (est if name == topic else lead)[parsed[0]] = parsed[1].v
+    stamps = sorted(set(est) & set(lead))
+    return (np.array(stamps) * 1e-9,
+            np.array([np.asarray(est[s]) - np.asarray(lead[s]) for s in stamps]))
+
+
+def _left_out(bag):
+    """
+    Return the estimators' left-out neighbour periods, summed, at each diagnostics stamp.
+
+    :returns: (stamps (s), totals), ascending.
+    """
+    newest, out = {}, []
+    for _, _, m in read_messages(bag, [names.DIAGNOSTICS]):
+        for st in m.status:
+            values = {kv.key: kv.value for kv in st.values}
+            if 'estimator' in st.name and 'left_out_periods' in values:
+                newest[st.name] = int(values['left_out_periods'])
+                out.append((stamp_to_ns(m.header.stamp) * 1e-9, sum(newest.values())))
+    out.sort()
+    return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+
+def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
+    """
+    Assert that the estimates, agent 3's respawned at ``back`` (s), came back as (4.7) allows.
+
+    The bound is :func:`quad_estimator.smc.network_bound`'s argument, per component: the
+    largest velocity error over the agents ``V`` falls at ``beta1`` less the leader's
+    acceleration bound or faster until it is gone, the largest position error grows at most at
+    ``V`` meanwhile and then falls at ``alpha1`` until it is within the chattering. The
+    respawned estimate pulls its out-neighbours' estimates off the leader too (metres, seen),
+    so the bound is the network's, not agent 3's alone. It holds for the periods in which
+    every estimator heard its neighbours: a period in which one was left out (a new
+    subscription that had not paired yet, 79 periods seen) counts as lost. It starts at the
+    first diagnostics instant after which the bag holds agent 3's estimate (the recorder may
+    miss a new writer's first samples: 1.2 s seen); the estimate must have come back when the
+    flight is long enough for that bound.
+
+    :param r: agent 3's :func:`reconvergence` entry.
+    """
+    g, tol, tol_v = cfg['gains'], 0.05, 0.15
+    h, xi = 1.0 / cfg['estimator_rate_hz'], cfg['bounds']['accel_bound_mps2']
+    alpha, fall_v = g['alpha1'], g['beta1'] - xi
+    n = cfg['n']
+    t_diag, lost = _left_out(bag)
+    t3 = log['t'][(log['t'] >= back - 1e-9) & np.isfinite(log['est_p'][:, 2, 0])][0]
+    k_s = np.searchsorted(t_diag, t3 - 1e-9)
+    assert k_s < len(t_diag), 'no diagnostics after %.2f s' % t3
+    t_s = t_diag[k_s]
+    k1 = np.searchsorted(log['t'], t_s - 1e-9)
+    t = log['t'][k1:]
+    ep = np.abs(log['est_p'][k1:] - log['p0'][k1:, None, :])         # (t, agent, component)
+    ev = []
+    for i in range(1, n + 1):
+        tv, e = _velocity_error(bag, i)
+        j = np.searchsorted(tv, t[0] - 1e-9)
+        assert j < len(tv) and abs(tv[j] - t[0]) < 1e-6, (i, t[0])
+        ev.append(np.abs(e[j]))
+    x0, v0 = np.nanmax(ep[0], axis=0), np.max(ev, axis=0)            # per component
+    # periods lost by t: all those the next diagnostics counted (they may come early)
+    after = lost[np.minimum(np.searchsorted(t_diag, t - 1e-9), len(lost) - 1)] - lost[k_s]
+    tau = np.maximum(t - t[0] - h * after, 0.0)[:, None]
+    tv1 = v0 / fall_v                                                   # rates exact by then
+    grown = x0 + v0 * np.minimum(tau, tv1) - 0.5 * fall_v * np.minimum(tau, tv1) ** 2
+    grown += v0 * h * after[:, None]            # (a lost period: V at most, for a period)
+    x_bound = np.maximum(tol, grown - alpha * np.maximum(tau - tv1, 0.0))
+    over = np.argwhere(ep > x_bound[:, None, :] + tol)
+    assert not len(over), (r, x0, v0, [(t[k], i + 1, ep[k, i]) for k, i, _ in over[:5]])
+    t_exact = t[0] + h * (lost[-1] - lost[k_s]) + network_bound(
+        ep[0][np.isfinite(ep[0][:, 0])], np.array(ev), alpha, g['beta1'], xi)
+    if t_exact + 1.0 <= t[-1]:
+        assert r['reconverged_s'] is not None, (r, t_exact)
+    for i in range(1, n + 1):
+        tv, e = _velocity_error(bag, i)
+        late = tv >= t[0] - 1e-9
+        v_bound = np.maximum(v0 - fall_v * np.interp(tv[late], t, tau[:, 0])[:, None], 0.0)
+        v_bound += xi * h * np.interp(tv[late], t, after)[:, None] + tol_v
+        over_v = np.argwhere(np.abs(e[late]) > v_bound)
+        assert not len(over_v), (i, v0, [(tv[late][k], e[late][k]) for k, _ in over_v[:5]])
+
+
 def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(domain_id,
                                                                               tmp_path):
     """
@@ -433,21 +528,5 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
     missing = np.isnan(e3).any(axis=1)
     gap = np.nonzero(missing & (log['t'] > FAULT_AT_NS * 1e-9))[0]
     assert len(gap), 'no gap in the estimate after the kill'
-    # (4.7) closes each component of the position error at alpha1 less the velocity
-    # estimate's error, which starts from its initial value too and settles within a second
-    # (beta1; meanwhile the error may grow a little: 0.064 m seen): from then on the error
-    # falls at alpha1 / 2 or faster until it is within 5 cm (12.3 m at 7.4 s back to 2 cm at
-    # 11.65 s seen: 2.8 m/s), and the estimate has come back once the flight is long enough
-    # for that. (From the first estimate in the bag: the recorder may miss a new writer's
-    # first samples, 1.2 s of them seen.)
-    rate, settle_s, grow, tol = cfg['gains']['alpha1'] / 2.0, 1.0, 0.5, 0.05
-    err = estimate_errors(log)[:, 2]
-    after = (log['t'] >= back - 1e-9) & np.isfinite(err)
-    t, e = log['t'][after], err[after]
-    start = e[0] + grow
-    bound = np.maximum(tol, start - rate * np.maximum(t - t[0] - settle_s, 0.0))
-    over = np.nonzero(e > bound + tol)[0]
-    assert not len(over), (r, t[over[:5]], e[over[:5]])
-    if t[-1] >= t[0] + settle_s + start / rate + 0.5:
-        assert r['reconverged_s'] is not None, r
+    _assert_4_7_brings_it_back(str(tmp_path / 'bag'), cfg, log, back, r)
     assert not np.isnan(log['est_p'][-1, 2]).any()
