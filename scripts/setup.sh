@@ -42,6 +42,9 @@ _src=$(cd "$QUAD_WS" && find src -type f ! -name '*.pyc' ! -path '*/__pycache__/
 if [ "$(cat "$QUAD_WS/install/.sources.sha256" 2>/dev/null)" != "$_src" ]; then
   echo "[setup] colcon build in $QUAD_WS" >&2
   (cd "$QUAD_WS" && colcon build --event-handlers console_direct- console_stderr- >&2)
+  # byte-compiled once here: with PYTHONDONTWRITEBYTECODE set no node writes its .pyc, and
+  # each of a graph's 19 processes compiled our modules at every start (0.05-0.1 s of CPU)
+  "$QUAD_VENV/bin/python" -m compileall -q "$QUAD_WS/install" >/dev/null
   echo "$_src" > "$QUAD_WS/install/.sources.sha256"
 fi
 # shellcheck disable=SC1091
