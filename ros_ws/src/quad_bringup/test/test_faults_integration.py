@@ -390,21 +390,24 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
     assert ticks and clock
 
 
-def _velocity_error(bag, agent):
+def _velocity_errors(bag, n):
     """
-    Return an agent's velocity estimate less the leader's velocity, at the stamps of both.
+    Return each agent's velocity estimate less the leader's velocity, at the stamps of both.
 
-    :returns: (t (s), error (samples, 3) m/s).
+    :returns: agent (1-based) -> (t (s), error (samples, 3) m/s).
     """
-    est, lead = {}, {}
-    topic = names.agent_topic(agent, names.ESTIMATE)
-    for name, _, m in read_messages(bag, [topic, names.LEADER_STATE]):
+    topics = {names.agent_topic(i, names.ESTIMATE): i for i in range(1, n + 1)}
+    est, lead = {i: {} for i in topics.values()}, {}
+    for name, _, m in read_messages(bag, list(topics) + [names.LEADER_STATE]):
         parsed = reference_from_msg(m)
         if parsed:
-            (est if name == topic else lead)[parsed[0]] = parsed[1].v
-    stamps = sorted(set(est) & set(lead))
-    return (np.array(stamps) * 1e-9,
-            np.array([np.asarray(est[s]) - np.asarray(lead[s]) for s in stamps]))
+            (est[topics[name]] if name in topics else lead)[parsed[0]] = parsed[1].v
+    out = {}
+    for i, e in est.items():
+        stamps = sorted(set(e) & set(lead))
+        out[i] = (np.array(stamps) * 1e-9,
+                  np.array([np.asarray(e[s]) - np.asarray(lead[s]) for s in stamps]))
+    return out
 
 
 def _left_out(bag):
@@ -454,9 +457,9 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
     k1 = np.searchsorted(log['t'], t_s - 1e-9)
     t = log['t'][k1:]
     ep = np.abs(log['est_p'][k1:] - log['p0'][k1:, None, :])         # (t, agent, component)
-    ev = []
+    ev, errors = [], _velocity_errors(bag, n)
     for i in range(1, n + 1):
-        tv, e = _velocity_error(bag, i)
+        tv, e = errors[i]
         j = np.searchsorted(tv, t[0] - 1e-9)
         assert j < len(tv) and abs(tv[j] - t[0]) < 1e-6, (i, t[0])
         ev.append(np.abs(e[j]))
@@ -475,7 +478,7 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
     if t_exact + 1.0 <= t[-1]:
         assert r['reconverged_s'] is not None, (r, t_exact)
     for i in range(1, n + 1):
-        tv, e = _velocity_error(bag, i)
+        tv, e = errors[i]
         late = tv >= t[0] - 1e-9
         v_bound = np.maximum(v0 - fall_v * np.interp(tv[late], t, tau[:, 0])[:, None], 0.0)
         v_bound += xi * h * np.interp(tv[late], t, after)[:, None] + tol_v

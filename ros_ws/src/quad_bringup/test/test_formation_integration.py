@@ -43,8 +43,14 @@ pytestmark = pytest.mark.integration
 
 
 def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id, tmp_path):
-    """Slow: an 8 s formation flight of 19 processes, and the report tool on its bag."""
-    graph = formation_graph(None, 8.0, 0.0, bag_dir=str(tmp_path / 'bag'))
+    """
+    Slow: an 8 s formation flight of 9 processes, and the report tool on its bag.
+
+    (The per-agent layout: the recorder is its own process in both, and half the processes
+    start in half the time; the per-node layout's flights are the README's main job's, the
+    faults', the three hosts'.)
+    """
+    graph = formation_graph(None, 8.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent')
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
     killed_at = []
@@ -96,7 +102,7 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
     assert rep['graph']['max_estimate_error_after_3s_m'] < 0.05
     # each estimator subscribed only to its in-neighbours
     for i in range(1, 6):
-        text = h.log_text('estimator%d' % i)
+        text = h.log_text('agent%d' % i)
         assert 'in-neighbours' in text and 'rejected samples 0' in text
 
 
