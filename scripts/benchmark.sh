@@ -4,4 +4,4 @@
 set -eo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$QUAD_ROOT"
-quad_exec quad_bringup benchmark "$@"
+quad_exec quad_bench benchmark "$@"

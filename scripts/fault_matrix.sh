@@ -6,4 +6,4 @@
 set -eo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 cd "$QUAD_ROOT"
-quad_exec quad_bringup fault_matrix "$@"
+quad_exec quad_bench fault_matrix "$@"

@@ -2,12 +2,12 @@
 Style, per package as ament packages lint it: flake8 at 99 columns, pep257, no rclpy in cores.
 
 The algorithm modules that must not import rclpy are found by glob: every module of every
-package except the nodes and the ROS glue; in quad_bringup the descriptions, scenario files,
-metrics, reports and process helpers.
+package except the nodes and the ROS glue; in quad_bringup and quad_bench those of :data:`PURE`.
 """
 
 import ast
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -16,18 +16,18 @@ import pytest
 SRC = pathlib.Path(__file__).resolve().parent
 PACKAGES = sorted(p.parent.name for p in SRC.glob('*/package.xml'))
 ROS_GLUE = ('*_node.py', 'node_utils.py', 'qos.py', 'diagnostics.py')
-BRINGUP_PURE = ('graph.py', 'scenario.py', 'metrics.py', 'procs.py', '*_report.py', 'sweep.py',
-                'plotting.py',
-                'maps.py',
-                'offline_cli.py')
+#: the packages that hold nodes or ROS tools beside pure modules: their pure modules
+PURE = {'quad_bringup': ('graph.py', 'scenario.py', 'procs.py', 'sweep.py', 'maps.py',
+                         'offline_cli.py', 'reports.py', 'chapter3_scenario.py'),
+        'quad_bench': ('scaling.py', 'free_running.py')}
 
 
 def _pure_modules():
     out = []
     for pkg in PACKAGES:
         mods = sorted((SRC / pkg / pkg).glob('*.py'))
-        if pkg == 'quad_bringup':
-            mods = [m for m in mods if any(m.match(g) for g in BRINGUP_PURE)]
+        if pkg in PURE:
+            mods = [m for m in mods if any(m.match(g) for g in PURE[pkg])]
         else:
             mods = [m for m in mods if not any(m.match(g) for g in ROS_GLUE)]
         out += mods
@@ -76,7 +76,8 @@ def test_the_pure_list_is_not_empty():
 
 def test_lower_packages_do_not_import_higher_ones():
     order = ['quad_core', 'quad_sim', 'quad_control', 'quad_topology', 'quad_estimator',
-             'quad_recorder', 'quad_offline', 'quad_bringup', 'quad_netlab', 'quad_study']
+             'quad_recorder', 'quad_offline', 'quad_analysis', 'quad_bringup', 'quad_bench',
+             'quad_netlab', 'quad_study']
     level = {p: i for i, p in enumerate(order)}
     allowed = {'quad_core': set(), 'quad_sim': {'quad_core'}, 'quad_control': {'quad_core'},
                'quad_topology': {'quad_core'}, 'quad_estimator': {'quad_core', 'quad_topology'},
@@ -93,3 +94,38 @@ def test_lower_packages_do_not_import_higher_ones():
             if pkg in allowed:
                 assert used <= allowed[pkg], (f, used - allowed[pkg])
             assert all(level[u] < level[pkg] for u in used), (f, used)
+
+
+#: rosdep key of each third-party module a package imports; a module not listed is a ROS
+#: package of the same name (rclpy, geometry_msgs, ...). PyPI-only libraries take rosdep's
+#: ``python3-<name>-pip`` form (requirements-common.txt installs them where rosdep does not).
+ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
+               'matplotlib': 'python3-matplotlib', 'pytest': 'python3-pytest',
+               'websockets': 'python3-websockets', 'rosbags': 'python3-rosbags-pip',
+               'mcap': 'python3-mcap-pip', 'mcap_ros2': 'python3-mcap-ros2-support-pip',
+               'foxglove': 'python3-foxglove-sdk-pip'}
+
+
+def _imported(files):
+    mods = set()
+    for f in files:
+        for n in ast.walk(ast.parse(f.read_text())):
+            if isinstance(n, ast.Import):
+                mods |= {a.name.split('.')[0] for a in n.names}
+            elif isinstance(n, ast.ImportFrom) and not n.level:
+                mods.add((n.module or '').split('.')[0])
+    return {m for m in mods if m and m not in sys.stdlib_module_names}
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_every_import_is_declared_in_package_xml(package):
+    """A package's modules' imports are its exec dependencies, its tests' its test ones."""
+    xml = (SRC / package / 'package.xml').read_text()
+    exec_deps = set(re.findall(r'<(?:exec_)?depend>([^<]+)</', xml))
+    test_deps = exec_deps | set(re.findall(r'<test_depend>([^<]+)</', xml))
+    code = _imported((SRC / package / package).glob('*.py')) - {package}
+    tests = _imported((SRC / package / 'test').glob('*.py')) - {package} - code
+    missing = sorted(ROSDEP_KEYS.get(m, m) for m in code if ROSDEP_KEYS.get(m, m) not in exec_deps)
+    missing += sorted('%s (test)' % ROSDEP_KEYS.get(m, m) for m in tests
+                      if ROSDEP_KEYS.get(m, m) not in test_deps)
+    assert not missing, '%s/package.xml does not declare %s' % (package, ', '.join(missing))

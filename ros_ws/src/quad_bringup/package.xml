@@ -3,7 +3,7 @@
 <package format="3">
   <name>quad_bringup</name>
   <version>0.1.0</version>
-  <description>Scenario configs, the offline lock-step runner, the flight orchestrator, reports and benchmarks.</description>
+  <description>Scenario configs, graph descriptions, the harness that runs them, the flights and their report commands.</description>
   <maintainer email="maintainers@quadrotor-tracking.org">Quadrotor tracking maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,6 +13,7 @@
   <exec_depend>quad_estimator</exec_depend>
   <exec_depend>quad_topology</exec_depend>
   <exec_depend>quad_offline</exec_depend>
+  <exec_depend>quad_analysis</exec_depend>
   <exec_depend>quad_recorder</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
@@ -27,6 +28,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
 
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
+  <test_depend>python3-websockets</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

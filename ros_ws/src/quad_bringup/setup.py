@@ -20,21 +20,17 @@ setup(
     maintainer='Quadrotor tracking maintainers',
     maintainer_email='maintainers@quadrotor-tracking.org',
     description=(
-        'Scenario configs, graph descriptions, the harness that runs them, the flights, '
-        'reports and benchmarks.'),
+        'Scenario configs, graph descriptions, the harness that runs them, the flights and '
+        'their report commands.'),
     license='Apache-2.0',
     entry_points={'console_scripts': [
-        'flight = quad_bringup.chapter2:main',
+        'chapter2 = quad_bringup.chapter2:main',
         'offline = quad_bringup.offline_cli:main',
-        'benchmark = quad_bringup.benchmark:main',
-        'bench_relay = quad_bringup.benchmark:relay_main',
         'node_group = quad_bringup.group:main',
-        'bench_agent_relay = quad_bringup.relay:main',
         'formation_flight = quad_bringup.formation_flight:main',
-        'fault_matrix = quad_bringup.fault_matrix:main',
         'live_view = quad_bringup.live_view:main',
-        'report = quad_bringup.formation_report:main',
+        'report = quad_bringup.reports:main',
         'chapter3 = quad_bringup.chapter3:main',
-        'chapter3_report = quad_bringup.chapter3_report:report_main',
+        'chapter3_report = quad_bringup.reports:chapter3_main',
     ]},
 )

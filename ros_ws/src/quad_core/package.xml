@@ -17,6 +17,8 @@
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
+  <exec_depend>python3-yaml</exec_depend>
+  <test_depend>python3-scipy</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

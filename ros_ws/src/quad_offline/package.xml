@@ -14,6 +14,7 @@
   <exec_depend>quad_estimator</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
+  <test_depend>python3-yaml</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

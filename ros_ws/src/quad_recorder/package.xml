@@ -13,6 +13,9 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <test_depend>python3-mcap-ros2-support-pip</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

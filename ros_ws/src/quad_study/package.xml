@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>quad_offline</exec_depend>
+  <exec_depend>quad_analysis</exec_depend>
   <exec_depend>quad_topology</exec_depend>
   <exec_depend>quad_bringup</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

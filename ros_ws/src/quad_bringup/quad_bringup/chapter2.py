@@ -17,10 +17,12 @@ import time
 
 import numpy as np
 
-from . import chapter2_report as ch2
+from quad_analysis import chapter2_report as ch2
+from quad_analysis.metrics import flight_summary, format_summary, sample_at
+from quad_core.errors import DomainInUse
+
 from .graph import single_vehicle_graph
-from .harness import DomainInUse, add_run_arguments
-from .metrics import flight_summary, format_summary, sample_at
+from .harness import add_run_arguments
 from .single import fly_graph, fly_offline
 
 FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,

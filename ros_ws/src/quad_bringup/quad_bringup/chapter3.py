@@ -4,7 +4,7 @@ Chapter 3 flights: Theorem 3.1 and 3.2 controllers offline and as a node graph.
 ``chapter3 --controller robust_adaptive`` (or ``saturated_robust_adaptive``) flies the chapter3
 scenario (``quad_bringup/config/chapter3.yaml``) as a node graph (clock, simulator, controller
 and recorder processes, lock-step, through the harness), then offline from the same files, and
-prints for both the summary of :func:`quad_bringup.chapter3_report.summary`; figures like
+prints for both the summary of :func:`quad_analysis.chapter3_report.summary`; figures like
 thesis Figures 3.1-3.4 (Theorem 3.1) or 3.5-3.8 (Theorem 3.2) are drawn from the bag, the
 offline run dashed beside it. ``--offline-only`` skips the graph.
 
@@ -30,13 +30,16 @@ import time
 
 import numpy as np
 
-from .chapter3_report import (ADAPTIVE, SCENARIO, STARTS, arrays_from_offline, files_for,
-                              floors_for, floors_pass, format_summary, lyapunov, plot,
-                              plot_lyapunov, plot_quaternion_errors, read_bag, summary, truth)
+from quad_analysis.chapter3_report import (ADAPTIVE, arrays_from_offline, format_summary, plot,
+                                           plot_lyapunov, plot_quaternion_errors, read_bag)
+from quad_analysis.metrics import sample_at
+from quad_core.errors import DomainInUse
+
 from . import maps
+from .chapter3_scenario import (SCENARIO, STARTS, files_for, floors_for, floors_pass, lyapunov,
+                                scenario_summary, truth)
 from .graph import single_vehicle_graph
-from .harness import DomainInUse, add_run_arguments
-from .metrics import sample_at
+from .harness import add_run_arguments
 from .single import fly_graph, fly_offline
 
 OFF_NOMINAL = {'mass': 1.0 / 1.2, 'inertia': 1.0 / 1.3}
@@ -259,7 +262,6 @@ def main(argv=None):
     run_dir = a.run_dir or os.path.join('runs', '%s-%s-%s-%s' % (
         SCENARIO, a.controller, a.start, time.strftime('%Y%m%d-%H%M%S')))
     os.makedirs(run_dir, exist_ok=True)
-    m, J = truth()
     result = {'controller': a.controller, 'start': a.start, 'duration_s': a.duration}
     graph = None
     if not a.offline_only:
@@ -271,10 +273,10 @@ def main(argv=None):
         except DomainInUse as exc:
             print('error: %s' % exc, file=sys.stderr)
             return 2
-        result['graph'] = dict(summary(graph, m, J), real_time_factor=rtf)
+        result['graph'] = dict(scenario_summary(graph), real_time_factor=rtf)
         print(format_summary('node graph', result['graph']))
     offline, _, wall = run_offline(a.controller, a.duration, start=a.start)
-    result['offline'] = dict(summary(offline, m, J), real_time_factor=a.duration / wall)
+    result['offline'] = dict(scenario_summary(offline), real_time_factor=a.duration / wall)
     print(format_summary('offline lock-step', result['offline']))
     passed, checks = floors_pass(a.controller, result['offline'], a.start)
     if graph is not None:
@@ -288,7 +290,8 @@ def main(argv=None):
         checks = {'offline': checks, 'graph': checks_g}
     result['floors'] = checks
     result['passed'] = passed
-    result['figures'] = plot(graph, offline, a.controller, run_dir)
+    result['figures'] = plot(graph, offline, a.controller, run_dir,
+                             floors_for(a.controller, a.start))
     V = lyapunov(offline, a.controller, files_for(a.start))
     result['offline']['lyapunov_at_5_60_120s'] = [
         float(V[min(int(round(tc * 100)), len(V) - 1)].sum()) for tc in (5.0, 60.0, 120.0)]

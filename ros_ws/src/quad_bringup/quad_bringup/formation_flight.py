@@ -6,7 +6,7 @@ topology manager, the virtual leader, per agent a simulator, a controller in for
 and an estimator, plus the recorder) through the harness, shows progress (sim time,
 real-time factor, worst estimation and formation error, current graph), ends by itself after
 the duration, stops every process, and leaves in the run folder the bag, ``metrics.json``,
-the figures and the process logs (:mod:`quad_bringup.formation_report` makes the report,
+the figures and the process logs (:mod:`quad_bringup.reports` makes the report,
 with the offline run beside the graph's). ``--print-graph`` prints the ``ros2 run`` command
 line of every node instead.
 """
@@ -20,19 +20,21 @@ import sys
 import tempfile
 import time
 
+from quad_analysis.formation_report import format_metrics
+from quad_analysis.html_report import write_report
+from quad_analysis.metrics import formation_floors, formation_floors_pass
 from quad_core.config import ConfigError
+from quad_core.errors import StartTimeout
 from quad_topology.formation_config import gain_warnings
 from quad_topology.graphs import cut_off_intervals
 
-from .formation_report import format_metrics, make_report
 from .graph import LAYOUTS, formation_graph
 from .harness import Harness, add_run_arguments, free_domain
-from .html_report import write_report
 from .hosts import (PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S,
                     load_plan)
-from .metrics import formation_floors, formation_floors_pass
 from .observers import FormationObserver
 from .procs import isolated_env
+from .reports import formation_report
 from .scenario import share_file
 
 
@@ -105,11 +107,11 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
               % run.sim_s, flush=True)
     # (free-running, a graph that cannot keep up may leave an agent without a command at any
     # instant: the report covers what each agent has, as after a fault)
-    metrics = make_report(os.path.join(run_dir, 'bag'), run_dir, cfg,
-                          partial=bool(run.faults) or run.interrupted or not lockstep,
-                          faults=run.faults,
-                          fell=vehicles_left(run.faults, graph),
-                          back=estimators_back(run.faults, graph))
+    metrics = formation_report(os.path.join(run_dir, 'bag'), run_dir, cfg,
+                               partial=bool(run.faults) or run.interrupted or not lockstep,
+                               faults=run.faults,
+                               fell=vehicles_left(run.faults, graph),
+                               back=estimators_back(run.faults, graph))
     by_ros = {r: s.name for s in graph.nodes for r in s.ros_names()}
     for d in metrics['diagnostics']:
         d['ros_node'], d['node'] = d['node'], by_ros.get(d['node'], d['node'])
@@ -223,7 +225,7 @@ def main(argv=None):
                                                host=a.host, markers=a.markers,
                                                view_port=a.port if a.view else None,
                                                bag_limits=_bag_limits(a), rtf_auto=auto)
-    except ConfigError as exc:
+    except (ConfigError, StartTimeout) as exc:   # a bad input, or a plan's hosts never came
         print('error: %s' % exc, file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -466,7 +468,7 @@ def load_faults(metrics, graph):
     A failsafe that took over (no fresh command within ``command_timeout_s``) and a vehicle
     that reached the ground without a known death (:func:`vehicles_left` covers those).
 
-    :param metrics: :func:`quad_bringup.formation_report.make_report`'s result (``load``,
+    :param metrics: :func:`quad_bringup.reports.formation_report`'s result (``load``,
         ``diagnostics`` with process names).
     :param graph: the graph description.
     :returns: list of fault dicts (``source`` ``load``).

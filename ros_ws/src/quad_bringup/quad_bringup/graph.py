@@ -379,21 +379,6 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
                      [ns], {'files': files, 'overrides': overrides})
 
 
-def formation_topics(n):
-    """
-    Return the topics the recorder keeps for ``n`` agents.
-
-    :param n: number of agents.
-    :returns: list of str.
-    """
-    out = [names.LEADER_STATE, names.LEADER_BOUNDS, names.TOPOLOGY_GRAPHS,
-           names.TOPOLOGY_CURRENT, names.DIAGNOSTICS]
-    for i in range(1, n + 1):
-        out += [names.agent_topic(i, t) for t in (names.ODOM, names.CMD_WRENCH, names.ESTIMATE,
-                                                  names.ATTITUDE_ERROR)]
-    return out
-
-
 def _floats(v):
     if isinstance(v, (list, tuple)) or hasattr(v, 'tolist'):
         return [float(x) for x in v]
@@ -506,7 +491,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                                           k: v for k, v in (extra_estimator_params or {}).items()
                                           if k == 'receiver_wait_s'})))
     markers = markers or view_port is not None
-    shown = formation_topics(n) + ([names.MARKERS, names.FORMATION_ERRORS] if markers else [])
+    shown = names.formation_topics(n) + (
+        [names.MARKERS, names.FORMATION_ERRORS] if markers else [])
     if markers:
         nodes.append(NodeSpec('markers', 'quad_topology', 'markers_node', role='other',
                               params={'config_file': cfg_path}))

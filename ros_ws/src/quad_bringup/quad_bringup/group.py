@@ -29,7 +29,7 @@ NODE_CLASSES = {
     'estimator_node': 'quad_estimator.estimator_node:EstimatorNode',
     'leader_node': 'quad_topology.leader_node:LeaderNode',
     'topology_node': 'quad_topology.topology_node:TopologyNode',
-    'bench_agent_relay': 'quad_bringup.relay:AgentRelay',
+    'bench_agent_relay': 'quad_bench.relay:AgentRelay',     # (the scaling benchmark's stand-in)
 }
 
 

@@ -34,7 +34,8 @@ the duration. A process found stopped (SIGSTOP) and continued again is recorded 
 peers treat it as silent after one ``lockstep_wait_s``). The clock is the exception: without
 it nothing can go on, so its death (a signal, an error status, or an exit before the
 duration) is recorded and the run ends, every process is stopped and the report made of what
-was flown. ``strict=True`` raises :class:`GraphError` instead, for tools that must not go on.
+was flown. ``strict=True`` raises :class:`quad_core.errors.ProcessDied` instead, for tools
+that must not go on.
 ``respawn=True`` starts a dead process again with the same command line (every role but the
 clock and the recorder, whose bag folder exists): recorded as ``respawned``, and once its
 nodes publish again (a publisher endpoint that was not there at the death) as ``back``, when
@@ -64,6 +65,7 @@ from std_msgs.msg import Empty, String
 
 from quad_core import names
 from quad_core.config import ConfigError
+from quad_core.errors import DomainInUse, ProcessDied, StartTimeout
 from quad_core.liveness import encode_gone, full_name
 from quad_core.msgs import ns_to_stamp, stamp_to_ns
 from quad_core.node_utils import make_executor
@@ -119,10 +121,6 @@ DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
 #: a graph runs there
 GRAPH_NODE_NAMES = ('sim_clock', 'recorder', 'sim_node', 'controller_node', 'estimator_node',
                     'leader_node', 'topology_node', 'harness')
-
-
-class DomainInUse(ConfigError):
-    """The ROS domain already has a graph running (a bad input: nothing was started)."""
 
 
 def domain_context(domain_id, discovery=None):
@@ -244,14 +242,6 @@ def free_domain(exclude=(), wait_s=0.5):
         if not busy:
             return d
     raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
-
-
-class StartTimeout(ConfigError):
-    """Nodes of a host plan never appeared (a bad input: the plan, or the network)."""
-
-
-class GraphError(RuntimeError):
-    """A process of the graph died while the run went on (``strict`` harness)."""
 
 
 def describe_exit(status):
@@ -382,8 +372,8 @@ class Harness:
     :param observer: an :class:`Observer`, or None for a bare one.
     :param progress: print progress lines.
     :param ready_timeout_s: longest wait for the observer's subscriptions to match.
-    :param strict: raise :class:`GraphError` when a process other than the clock exits
-        unasked, instead of the fault policy.
+    :param strict: raise :class:`quad_core.errors.ProcessDied` when a process other than the
+        clock exits unasked, instead of the fault policy.
     :param check_domain: before starting anything, refuse (:class:`DomainInUse`) a domain in
         which a graph already runs; ``domain_id='auto'`` picks a free one.
     """
@@ -587,7 +577,7 @@ class Harness:
         """
         Print a node's ERROR on ``/diagnostics`` as it happens, once per episode.
 
-        The report's faults come from the bag (:func:`quad_bringup.formation_report.make_report`);
+        The report's faults come from the bag (:func:`quad_analysis.formation_report.make_report`);
         this only says it while the graph flies (a graph that cannot keep up, a motors-off
         failsafe).
         """
@@ -787,7 +777,7 @@ class Harness:
         ``/graph/gone``.
 
         :param tail_chars: how much of the dead process's log a strict harness includes.
-        :raises GraphError: (``strict`` only) naming an unasked dead process, with its log's
+        :raises ProcessDied: (``strict`` only) naming an unasked dead process, with its log's
             end.
         """
         dead = [n for n, p in self.procs.items()
@@ -796,8 +786,8 @@ class Harness:
             return
         unasked = [n for n in dead if n not in self.signalled]
         if self.strict and unasked:
-            raise GraphError('process %s exited early:\n%s'
-                             % (unasked, self.procs[unasked[0]].log_text()[-tail_chars:]))
+            raise ProcessDied('process %s exited early:\n%s'
+                              % (unasked, self.procs[unasked[0]].log_text()[-tail_chars:]))
         for n in dead:
             self._seen_exit.add(n)
             self.fault(n, describe_exit(self.procs[n].poll()))

@@ -32,8 +32,9 @@ import quad_core
 import quad_offline
 import quad_sim
 
-from .chapter3_report import files_for
-from .plotting import matplotlib, plt
+from quad_analysis.plotting import matplotlib, plt
+
+from .chapter3_scenario import files_for
 from .single import fly_offline
 
 

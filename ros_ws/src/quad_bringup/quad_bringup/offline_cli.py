@@ -15,9 +15,11 @@ import time
 from quad_core.config import ConfigError
 from quad_offline.lockstep import run_formation
 
-from . import chapter3_report as ch3
-from .formation_report import format_metrics
-from .metrics import flight_summary, format_summary, formation_metrics
+from quad_analysis import chapter3_report as ch3
+from quad_analysis.formation_report import format_metrics
+from quad_analysis.metrics import flight_summary, format_summary, formation_metrics
+
+from .chapter3_scenario import scenario_summary
 from .scenario import SCENARIOS, formation_config, scenario_files
 from .single import fly_offline
 from .sweep import sweep_main
@@ -61,8 +63,7 @@ def main(argv=None):
         print('error: %s' % exc, file=sys.stderr)
         return 2
     if a.scenario == 'chapter3':
-        m, J = ch3.truth()
-        s = ch3.summary(ch3.arrays_from_offline(log), m, J)
+        s = scenario_summary(ch3.arrays_from_offline(log))
         s['real_time_factor'] = duration / wall
         print(ch3.format_summary('offline lock-step', s))
         return 0

@@ -17,11 +17,10 @@ import time
 
 import numpy as np
 
+from quad_analysis.metrics import formation_metrics
+from quad_analysis.plotting import plt
 from quad_offline.lockstep import run_formation
 from quad_topology.graphs import depth, random_reaching_graph
-
-from .metrics import formation_metrics
-from .plotting import plt
 
 
 def sweep_pairs(n, count, seed):

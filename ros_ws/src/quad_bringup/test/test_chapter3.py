@@ -5,8 +5,8 @@ import pytest
 
 from quad_bringup import maps
 from quad_bringup.chapter3 import fly_offline_many, run_graph, run_offline
-from quad_bringup.chapter3_report import (arrays_from_offline, floors_pass, lyapunov, plot,
-                                          plot_lyapunov, read_bag, summary, truth)
+from quad_analysis.chapter3_report import arrays_from_offline, plot, plot_lyapunov, read_bag
+from quad_bringup.chapter3_scenario import floors_pass, lyapunov, scenario_summary, truth
 
 KINDS = ('robust_adaptive', 'saturated_robust_adaptive')
 #: the tests that read the flights run on one pytest-xdist worker, so they are flown once,
@@ -38,7 +38,7 @@ def test_theorem_3_1_flight_converges_with_the_mass_unknown(flights):
     """
     a = arrays_from_offline(flights['robust_adaptive', 'flying'])
     m, J = truth()
-    s = summary(a, m, J)
+    s = scenario_summary(a)
     ok, checks = floors_pass('robust_adaptive', s)
     assert ok, checks
     assert s['position_error_after_120s_m'] < 0.05
@@ -55,7 +55,7 @@ def test_theorem_3_2_flight_converges_with_its_limits_held_at_every_step(flights
     a = arrays_from_offline(flights['saturated_robust_adaptive', 'flying'])
     # the scenario's PASS is the theorem's promise: tracking converges (below 5 cm by 120 s,
     # q~ within the thesis's 0.05 after 10 s) with the limits held, not only the limits
-    ok, checks = floors_pass('saturated_robust_adaptive', summary(a, *truth()))
+    ok, checks = floors_pass('saturated_robust_adaptive', scenario_summary(a))
     assert ok and set(checks) >= {'position_error_after_120s_m', 'q_err_vector_max_after_10s'}, \
         checks
     assert np.all(a['thrust'] > 0.0) and np.all(a['thrust'] <= 12.0)
@@ -83,11 +83,11 @@ def test_from_rest_theorem_3_1_converges_and_theorem_3_2_closes_in_within_its_li
     every step: within 1 m by 120 s, and falling.
     """
     m, J = truth()
-    s1 = summary(arrays_from_offline(flights['robust_adaptive', 'rest']), m, J)
+    s1 = scenario_summary(arrays_from_offline(flights['robust_adaptive', 'rest']))
     assert floors_pass('robust_adaptive', s1, 'rest')[0]
     assert s1['position_error_after_120s_m'] < 0.05
     a2 = arrays_from_offline(flights['saturated_robust_adaptive', 'rest'])
-    s2 = summary(a2, m, J)
+    s2 = scenario_summary(a2)
     ok, checks = floors_pass('saturated_robust_adaptive', s2, 'rest')
     assert ok, checks
     assert np.all(a2['thrust'] > 0.0) and np.all(a2['thrust'] <= 12.0)

@@ -87,3 +87,24 @@ def test_offline_simulator_uses_the_table_defaults():
     assert sim.vehicle.mass_kg == d['mass_kg'] and sim.dt_ns == 1_000_000
     with pytest.raises(ConfigError, match='motor_cutoff_s'):
         simulator_from_params({'command_timeout_s': 2.0, 'motor_cutoff_s': 1.0})
+
+
+#: the packages' own parameter files: they restate the code's defaults (so that a user sees
+#: every parameter in one file), and must restate them exactly; the scenario files
+#: (chapter2.yaml, ...) hold what differs
+DEFAULT_FILES = ('sim.yaml', 'lqr.yaml', 'adaptive.yaml')
+
+
+@pytest.mark.parametrize('name', DEFAULT_FILES)
+def test_a_package_defaults_file_restates_the_code_defaults_exactly(name):
+    (path,) = [f for f in PARAM_FILES if os.path.basename(f) == name]
+    differ = []
+    for key, params in param_sections(path).items():
+        table = {p.name: p for p in TABLES[key.strip('/').split('/')[-1]]}
+        for k, v in params.items():
+            default = table[k].default
+            same = (list(v) == list(default)) if isinstance(v, (list, tuple)) else v == default
+            if not same:
+                differ.append('%s %s: %r (code: %r)' % (key, k, v, default))
+    assert not differ, '%s restates defaults that differ from the code:\n%s' % (
+        name, '\n'.join(differ))

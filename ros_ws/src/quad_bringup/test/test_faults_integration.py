@@ -20,7 +20,7 @@ import pytest
 import rclpy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from quad_bringup.formation_report import ground_hits, ground_level, read_bag, reconvergence
+from quad_analysis.formation_report import ground_hits, ground_level, read_bag, reconvergence
 from quad_bringup.graph import formation_graph
 from quad_bringup.harness import (DOMAIN_CHECK_ENV, Harness, domain_context, free_domain,
                                   graph_users)
@@ -340,7 +340,7 @@ def test_a_second_graph_in_a_live_domain_is_refused(domain_id, tmp_path):
         node = rclpy.create_node('sim_clock', context=context)
         node.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)
         env = isolated_env(domain_id)
-        env.pop(DOMAIN_CHECK_ENV)               # the check as a user has it (conftest.py)
+        env.pop(DOMAIN_CHECK_ENV)               # as a user has the check (src/conftest.py)
         r = subprocess.run([executable_path('quad_bringup', 'formation_flight'),
                             '--duration', '1', '--run-dir', str(tmp_path / 'run'),
                             '--domain-id', str(domain_id)],
@@ -354,40 +354,6 @@ def test_a_second_graph_in_a_live_domain_is_refused(domain_id, tmp_path):
     assert 'ROS domain %d already has a graph running' % domain_id in r.stderr
     assert '--domain-id auto' in r.stderr and 'Traceback' not in r.stderr
     assert not (tmp_path / 'run' / 'logs').exists()
-
-
-def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
-    """
-    The fault matrix's garbage and second-clock rows: nothing crashes, nothing is lost.
-
-    Slow: two 7 s formation flights (19 processes each), garbage and a second clock, each
-    reported.
-    """
-    out = tmp_path / 'matrix'
-    r = subprocess.run([executable_path('quad_bringup', 'fault_matrix'), '--rows',
-                        'garbage,second clock', '--duration', '7', '--out', str(out)],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode in (0, 1), r.stdout[-3000:] + r.stderr[-3000:]
-    assert '| garbage |' in r.stdout and '| second clock |' in r.stdout
-    lines = json.loads((out / 'fault_matrix.json').read_text())
-    for ln in lines:
-        # nobody crashed or hung, every message was rejected and counted, none lost
-        assert ln['completed'] and ln['faults'] == [], ln['faults']
-        assert ln['rejected'] > 0 and ln['bag_lost'] == {}
-        assert ln['detected_after'] is not None and ln['detected_after'].endswith('sim')
-        # every agent the fault did not hit (the garbage row's own agent 3 is: README,
-        # "Failure behaviour") is in formation at the end
-        hit = {3} if ln['fault'] == 'garbage' else set()
-        assert set(ln['in_formation_at_end']) >= {1, 2, 3, 4, 5} - hit, ln['in_formation_at_end']
-    # another clock's ticks are rejected by every node stepped by /clock: the flight is the
-    # offline run's (garbage on /leader/state can delay the leader's samples to a reader made
-    # at a switch, a lock-step wait that changes the flight: README, "Failure behaviour")
-    assert lines[1]['graph_vs_offline_m'] == 0.0
-    garbage = {d['node'] for d in lines[0]['diagnostics'] if d['level'] == 'WARN'}
-    assert {'sim3', 'controller3', 'estimator1'} <= garbage, garbage
-    ticks = [d for d in lines[1]['diagnostics'] if 'rejected_ticks' in d['what']]
-    clock = [d for d in lines[1]['diagnostics'] if 'other /clock publisher' in d['what']]
-    assert ticks and clock
 
 
 def _velocity_errors(bag, n):

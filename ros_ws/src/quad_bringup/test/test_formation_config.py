@@ -1,4 +1,4 @@
-"""Formation config validation and the offline formation floors (issue 3)."""
+"""Formation config validation and the offline formation floors."""
 
 import os
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from quad_bringup.metrics import formation_metrics
+from quad_analysis.metrics import formation_metrics
 from quad_bringup.scenario import formation_config as load_formation
 from quad_bringup.sweep import plot_sweep, run_sweep, summarize
 from quad_core.config import ConfigError

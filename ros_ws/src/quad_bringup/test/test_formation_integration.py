@@ -27,7 +27,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from quad_bringup.formation_report import read_bag
+from quad_analysis.formation_report import read_bag
 from quad_bringup.graph import GraphSpec, NodeSpec, estimator_params, formation_graph
 from quad_bringup.harness import Harness, Observer
 from quad_bringup.observers import FormationObserver
@@ -142,7 +142,7 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
         # delays the recorder and this observer): the monitor sees them once they come
         h.spin_until(lambda: (watch(h) or lines[-1][0] or 0) >= 3_000_000_000, 10.0)
     # late joiners as `ros2 topic echo` makes them (the publishers' durability, reliable,
-    # keep last 10) got no replay of old samples and lost nothing (issue 12)
+    # keep last 10) got no replay of old samples and lost nothing
     for topic, (joined, first, lost) in late.items():
         assert first is not None and first >= joined - 100_000_000, (topic, joined, first)
         assert lost == 0, topic

@@ -70,7 +70,7 @@ def test_every_shipped_host_plan_places_the_default_formation(graph):
 def test_the_html_report_holds_every_figure_inline_and_the_verdict(tmp_path):
     import base64
     from html.parser import HTMLParser
-    from quad_bringup.html_report import write_report
+    from quad_analysis.html_report import write_report
     png = base64.b64decode('iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR4nGNgYGD4'
                            'DwABBAEAwS2OUAAAAABJRU5ErkJggg==')
     for name in ('a.png', 'b.png'):

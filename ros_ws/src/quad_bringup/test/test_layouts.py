@@ -1,17 +1,13 @@
-"""Process layouts, the clock's start protocol, scaling configs and large-graph discovery."""
+"""Process layouts, the clock's start protocol and large-graph discovery."""
 
 from xml.etree import ElementTree
 
-import numpy as np
 import pytest
 
 from quad_bringup.graph import clock_subscriptions, formation_graph, single_vehicle_graph
 from quad_bringup.group import NODE_CLASSES, split_groups
 from quad_bringup.procs import LOCALHOST_PARTICIPANTS_MAX, isolated_env
-from quad_bringup.scaling import scaling_config
-from quad_bringup.scenario import formation_config
 from quad_core.config import ConfigError
-from quad_topology.graphs import depth, unreachable_agents
 
 pytestmark = pytest.mark.unit
 
@@ -85,18 +81,6 @@ def test_layout_and_group_arguments_are_checked():
     with pytest.raises(ConfigError, match='at least one'):
         split_groups([])
     assert set(NODE_CLASSES) >= {'sim_node', 'controller_node', 'estimator_node'}
-
-
-@pytest.mark.parametrize('n', [1, 2, 5, 8, 12, 16])
-def test_scaling_configs_load_and_the_leader_reaches_everyone(tmp_path, n):
-    path = scaling_config(n, str(tmp_path / 'f.yaml'))
-    cfg = formation_config(path)          # the one formation parser: every key checked
-    assert cfg['n'] == n and len(cfg['graphs']) == 2
-    for a in cfg['graphs']:
-        assert unreachable_agents(a) == []
-        assert depth(a).max() <= n.bit_length()   # trees: about log2(n) hops from the leader
-    radii = np.linalg.norm(np.asarray(cfg['offsets'])[:, :2], axis=1)
-    assert np.allclose(radii, 1.5, atol=1e-3)
 
 
 def test_large_graphs_get_the_wider_localhost_profile(tmp_path):

@@ -36,7 +36,7 @@ def test_fly_sh_as_the_readme_runs_it_leaves_every_artefact(domain_id):
     """
     assert os.path.isfile(os.path.join(ROOT, 'scripts', 'fly.sh')), ROOT
     env = isolated_env(domain_id)
-    env.pop(DOMAIN_CHECK_ENV)                   # the check as a user has it (conftest.py)
+    env.pop(DOMAIN_CHECK_ENV)                   # as a user has the check (src/conftest.py)
     r = subprocess.run(['./scripts/fly.sh'], cwd=ROOT, env=env, capture_output=True,
                        text=True, timeout=400)
     found = re.findall(r'^run folder: (\S+)$', r.stdout, re.M)

@@ -1,12 +1,12 @@
-"""The Chapter 2 scenario offline meets its floors (issue 2, item 6a)."""
+"""The Chapter 2 scenario offline meets its floors."""
 
 import os
 
 import numpy as np
 import pytest
 
-from quad_bringup import chapter2_report as ch2
-from quad_bringup.metrics import flight_summary
+from quad_analysis import chapter2_report as ch2
+from quad_analysis.metrics import flight_summary
 from quad_bringup.single import fly_offline
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config')

@@ -1,8 +1,9 @@
 """
-Configuration without ROS: the one error type, parameter tables, and parameter files.
+Configuration without ROS: parameter tables and parameter files.
 
-* :class:`ConfigError`: every malformed parameter or configuration file, in a node or offline,
-  raises it with a message naming the file and the key.
+* :class:`quad_core.errors.ConfigError` (imported here too): every malformed parameter or
+  configuration file, in a node or offline, raises it with a message naming the file and
+  the key.
 * :class:`Param` and :func:`check_values`: a node's parameters as a table (name, default,
   description with units, range). The node declares exactly these with descriptors
   (:func:`quad_core.node_utils.declare_table`); the offline runner and the YAML check read the
@@ -18,9 +19,7 @@ from dataclasses import dataclass
 
 import yaml
 
-
-class ConfigError(ValueError):
-    """A parameter or configuration file is malformed; the message names the key."""
+from .errors import ConfigError
 
 
 @dataclass(frozen=True)

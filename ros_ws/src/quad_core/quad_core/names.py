@@ -183,3 +183,16 @@ def snapshot_topic(topic):
     :returns: e.g. ``/recorder/snapshot/quad1/odom``.
     """
     return SNAPSHOT_PREFIX + topic
+
+
+def formation_topics(n):
+    """
+    Return the topics the recorder keeps for ``n`` agents.
+
+    :param n: number of agents.
+    :returns: list of str.
+    """
+    out = [LEADER_STATE, LEADER_BOUNDS, TOPOLOGY_GRAPHS, TOPOLOGY_CURRENT, DIAGNOSTICS]
+    for i in range(1, n + 1):
+        out += [agent_topic(i, t) for t in (ODOM, CMD_WRENCH, ESTIMATE, ATTITUDE_ERROR)]
+    return out

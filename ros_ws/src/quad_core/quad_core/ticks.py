@@ -19,6 +19,12 @@ info at all, so the ticks' own order is what tells the clocks apart.)
 
 from .config import Param
 
+#: the lock-step waits every node of a lock-step graph shares (wall s), one default each: the
+#: longest wait for what a period needs (a command, a neighbour's sample, the
+#: acknowledgements), and for the first period (start-up discovery of a large graph)
+LOCKSTEP_WAIT_S = 2.0
+START_WAIT_S = 30.0
+
 #: the parameter of every node stepped by /clock
 MAX_TICK_JUMP_PARAM = Param('max_tick_jump_s', 1.0,
                             'a /clock tick more than this far ahead of the newest (sim s), or '

@@ -11,7 +11,8 @@ from dataclasses import fields
 
 from quad_core.config import ConfigError, Param
 from quad_core.receivers import RECEIVER_PARAMS, START_PARAMS
-from quad_core.ticks import MAX_TICK_JUMP_PARAM
+from quad_core.names import WORLD_FRAME
+from quad_core.ticks import LOCKSTEP_WAIT_S, MAX_TICK_JUMP_PARAM, START_WAIT_S
 
 from .smc import EstimatorGains
 
@@ -29,9 +30,10 @@ ESTIMATOR_PARAMS = (
 ) + tuple(Param(k, getattr(_G, k), 'estimator gain %s (see docs/theory.md, Chapter 4)' % k,
                 lo=1e-12) for k in GAIN_NAMES) + (
     Param('lockstep', True, "wait for every in-neighbour's sample of each period"),
-    Param('lockstep_wait_s', 2.0, 'longest wall wait for a neighbour sample (s)', lo=0.0),
+    Param('lockstep_wait_s', LOCKSTEP_WAIT_S, 'longest wall wait for a neighbour sample (s)',
+          lo=0.0),
     MAX_TICK_JUMP_PARAM,
-    Param('start_wait_s', 30.0, 'longest wall wait for the first period (s): start-up '
+    Param('start_wait_s', START_WAIT_S, 'longest wall wait for the first period (s): start-up '
           'discovery of a large graph can take seconds', lo=0.0),
     Param('neighbour_timeout_s', 0.5,
           'sample age (sim s) after which a neighbour counts as silent', lo=0.0),
@@ -41,7 +43,7 @@ ESTIMATOR_PARAMS = (
           lo=0.0),
     Param('estimate_topic_format', '/quad{}/estimate',
           'topic of agent j estimate, {} replaced by j'),
-    Param('world_frame_id', 'world', 'world frame (ENU)'),
+    Param('world_frame_id', WORLD_FRAME, 'world frame (ENU)'),
     Param('information', 'thesis', 'what is exchanged: thesis (position, velocity, yaw, yaw '
           'rate) or extended (also the feed-forward channels)'),
     Param('neighbour_rate_tau_s', -1.0, 'thesis: low-pass time constant of each neighbour\'s '

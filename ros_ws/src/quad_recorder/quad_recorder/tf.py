@@ -9,6 +9,8 @@ Serialized with rosbags' Jazzy typestore, so MCAP viewers show moving frames on 
 
 import math
 
+from quad_core import names
+
 TF_TYPE = 'tf2_msgs/msg/TFMessage'
 #: the leader's frame
 LEADER_FRAME = 'leader'
@@ -22,7 +24,7 @@ class TfMaker:
     :param world: the fixed frame of the leader's transform.
     """
 
-    def __init__(self, typestore, world='world'):
+    def __init__(self, typestore, world=names.WORLD_FRAME):
         self.ts = typestore
         self.world = world
         t = typestore.types

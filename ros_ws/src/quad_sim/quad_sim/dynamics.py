@@ -33,10 +33,14 @@ if os.environ.get('QUAD_PURE_PYTHON'):
     _rk4_c = None
 
 __all__ = ['GRAVITY', 'QuadState', 'QuadSimulator', 'VehicleParams', 'FailsafeParams',
-           'DisturbanceParams', 'DISTURBANCE_PROFILES', 'CommandStats', 'rk4_step']
+           'DisturbanceParams', 'DISTURBANCE_PROFILES', 'PHYSICS_RATE_HZ', 'CommandStats',
+           'rk4_step']
 
 #: the disturbance profiles (:class:`DisturbanceParams`)
 DISTURBANCE_PROFILES = ('white', 'constant', 'sinusoid', 'step')
+
+#: the RK4 rate of the simulator (Hz), its ``physics_rate_hz`` default
+PHYSICS_RATE_HZ = 1000.0
 
 
 @dataclass
@@ -242,8 +246,8 @@ class QuadSimulator:
     :param disturbance: :class:`DisturbanceParams` (default: white noise).
     """
 
-    def __init__(self, vehicle, initial, physics_rate_hz=1000.0, d1_bound=0.0, d2_bound=0.0,
-                 seed=0, failsafe=None, disturbance=None):
+    def __init__(self, vehicle, initial, physics_rate_hz=PHYSICS_RATE_HZ, d1_bound=0.0,
+                 d2_bound=0.0, seed=0, failsafe=None, disturbance=None):
         self.vehicle = vehicle
         self.failsafe = failsafe or FailsafeParams()
         self.disturbance = disturbance or DisturbanceParams()

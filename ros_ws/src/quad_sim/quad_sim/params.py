@@ -13,10 +13,11 @@ from quad_core.config import ConfigError, Param, with_defaults
 from quad_core.rotations import euler_to_rot, rot_to_quat, yaw_quat
 from quad_core.state import QuadState
 from quad_core.receivers import START_PARAMS
-from quad_core.ticks import MAX_TICK_JUMP_PARAM
+from quad_core.names import WORLD_FRAME
+from quad_core.ticks import LOCKSTEP_WAIT_S, MAX_TICK_JUMP_PARAM, START_WAIT_S
 
-from .dynamics import (DISTURBANCE_PROFILES, DisturbanceParams, FailsafeParams, QuadSimulator,
-                       VehicleParams)
+from .dynamics import (DISTURBANCE_PROFILES, PHYSICS_RATE_HZ, DisturbanceParams, FailsafeParams,
+                       QuadSimulator, VehicleParams)
 
 # the vehicle, failsafe and disturbance defaults live in the core's dataclasses
 _V, _F, _D = VehicleParams(), FailsafeParams(), DisturbanceParams()
@@ -32,7 +33,7 @@ SIM_PARAMS = (
     Param('initial_yaw_rad', 0.0, 'initial yaw (rad)'),
     Param('initial_roll_pitch_rad', [0.0, 0.0], 'initial roll and pitch (rad; Z-Y-X angles '
           'with initial_yaw_rad)', length=2),
-    Param('physics_rate_hz', 1000.0, 'RK4 integration rate (Hz)', lo=1.0, hi=1e6),
+    Param('physics_rate_hz', PHYSICS_RATE_HZ, 'RK4 integration rate (Hz)', lo=1.0, hi=1e6),
     Param('publish_rate_hz', 100.0, 'odometry rate in sim time (Hz)', lo=0.1, hi=1e5),
     Param('d1_bound_mps2', 0.0,
           'bound D1 of the uniform force disturbance per unit mass (m/s^2)', lo=0.0),
@@ -52,11 +53,12 @@ SIM_PARAMS = (
     Param('failsafe_rate_damping', _F.rate_damping, 'failsafe body-rate damping gain (1/s)',
           lo=0.0),
     Param('lockstep', True, 'wait for the command of each published state before stepping'),
-    Param('lockstep_wait_s', 2.0, 'longest wall time to wait for a command (s)', lo=0.0),
+    Param('lockstep_wait_s', LOCKSTEP_WAIT_S, 'longest wall time to wait for a command (s)',
+          lo=0.0),
     MAX_TICK_JUMP_PARAM,
-    Param('start_wait_s', 30.0, 'longest wall wait for the first command (s): start-up '
+    Param('start_wait_s', START_WAIT_S, 'longest wall wait for the first command (s): start-up '
           'discovery of a large graph can take seconds', lo=0.0),
-    Param('world_frame_id', 'world', 'world frame (ENU)'),
+    Param('world_frame_id', WORLD_FRAME, 'world frame (ENU)'),
     Param('late_command_s', 0.02, 'a period flown on a command older than this (sim s) is '
           'late: the control loop did not close within it (late_periods)', lo=0.0),
     Param('overload_fraction', 0.25, 'free-running: more late periods than this share of a '
@@ -79,7 +81,8 @@ CLOCK_PARAMS = (
     Param('clock_subscriptions_n', 0, '/clock subscriptions that must match before the first '
           'tick (each node with use_sim_time has one, a node stepped by /clock one more)',
           lo=0),
-    Param('lockstep_wait_s', 2.0, 'longest wall wait for acknowledgements (s)', lo=0.0),
+    Param('lockstep_wait_s', LOCKSTEP_WAIT_S, 'longest wall wait for acknowledgements (s)',
+          lo=0.0),
     Param('lockstep_window_n', 1, 'ticks the clock may run ahead of the slowest '
           'acknowledgement (1: wait for each tick); the nodes keep their own lock-step on '
           'their inputs, so results do not change', lo=1, hi=50),

@@ -30,8 +30,8 @@ import tempfile
 import numpy as np
 import yaml
 
-from quad_bringup.metrics import formation_metrics
-from quad_bringup.plotting import plt
+from quad_analysis.metrics import formation_metrics
+from quad_analysis.plotting import plt
 from quad_bringup.scenario import share_file
 from quad_offline.lockstep import run_formation
 from quad_topology.formation_config import load_formation

@@ -14,8 +14,9 @@ import numpy as np
 from quad_core.config import ConfigError, flatten, load_yaml
 from quad_core.names import BOUND_FOR_GAIN, LEADER_BOUND_NAMES
 from quad_core.trajectories import INFORMATION, make_trajectory
+from quad_core.errors import TopologyError
 
-from .graphs import GraphError, check_graphs
+from .graphs import check_graphs
 
 
 class _Doc:
@@ -87,7 +88,7 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
     n = d.integer('n', 1)
     try:
         graphs, problems = check_graphs(d.get('graphs'), n, allow_unreachable)
-    except GraphError as exc:
+    except TopologyError as exc:
         raise d.error('graphs: %s' % exc)
     est = d.get('estimator')
     if not isinstance(est, dict):

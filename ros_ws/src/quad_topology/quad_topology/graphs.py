@@ -12,10 +12,7 @@ import math
 import numpy as np
 
 from quad_core import names
-
-
-class GraphError(ValueError):
-    """A graph is malformed or leaves agents unreachable from the leader."""
+from quad_core.errors import TopologyError
 
 
 def as_adjacency(matrix, n, name='graph'):
@@ -26,21 +23,21 @@ def as_adjacency(matrix, n, name='graph'):
     :param n: number of agents.
     :param name: name used in error messages.
     :returns: numpy array (n, n + 1).
-    :raises GraphError: naming the problem.
+    :raises TopologyError: naming the problem.
     """
     try:
         a = np.array(matrix, dtype=float)
     except (TypeError, ValueError):
-        raise GraphError('%s: not a numeric matrix' % name)
+        raise TopologyError('%s: not a numeric matrix' % name)
     if a.shape != (n, n + 1):
-        raise GraphError('%s: adjacency must be %d x %d (agents x [leader, agents]), got %s'
-                         % (name, n, n + 1, 'x'.join(str(s) for s in a.shape)))
+        raise TopologyError('%s: adjacency must be %d x %d (agents x [leader, agents]), got %s'
+                            % (name, n, n + 1, 'x'.join(str(s) for s in a.shape)))
     if not np.all(np.isfinite(a)):
-        raise GraphError('%s: adjacency has NaN or inf' % name)
+        raise TopologyError('%s: adjacency has NaN or inf' % name)
     if np.any(a < 0.0):
-        raise GraphError('%s: adjacency entries must be >= 0' % name)
+        raise TopologyError('%s: adjacency entries must be >= 0' % name)
     if any(a[i, i + 1] != 0.0 for i in range(n)):
-        raise GraphError('%s: an agent cannot be its own neighbour (diagonal must be 0)' % name)
+        raise TopologyError('%s: an agent cannot be its own neighbour (diagonal must be 0)' % name)
     return a
 
 
@@ -71,10 +68,10 @@ def check_graphs(graphs, n, allow_unreachable=False):
     :param n: number of agents.
     :param allow_unreachable: return the problems instead of raising on unreachable agents.
     :returns: (list of arrays, dict graph index (1-based) -> unreachable agents).
-    :raises GraphError: naming the graph and the agents cut off.
+    :raises TopologyError: naming the graph and the agents cut off.
     """
     if not graphs:
-        raise GraphError('no graphs given')
+        raise TopologyError('no graphs given')
     out, problems = [], {}
     for k, g in enumerate(graphs, start=1):
         a = as_adjacency(g, n, 'graph %d' % k)
@@ -82,8 +79,8 @@ def check_graphs(graphs, n, allow_unreachable=False):
         if cut:
             problems[k] = cut
             if not allow_unreachable:
-                raise GraphError('graph %d: the leader does not reach agent(s) %s'
-                                 % (k, ', '.join(str(i) for i in cut)))
+                raise TopologyError('graph %d: the leader does not reach agent(s) %s'
+                                    % (k, ', '.join(str(i) for i in cut)))
         out.append(a)
     return out, problems
 
@@ -94,7 +91,7 @@ def parse_schedule(text):
 
     :param text: its JSON text (:func:`quad_core.names.encode_schedule`).
     :returns: tuple (float, list of adjacency arrays).
-    :raises ValueError: when malformed (:class:`GraphError` is one).
+    :raises ValueError: when malformed (:class:`TopologyError` is one).
     """
     try:
         n, period, raw = names.decode_schedule(text)

@@ -32,9 +32,10 @@ from quad_core.node_utils import declare_table, run_node, take_tick
 from quad_core.qos import CLOCK_QOS, LATCHED_QOS, VIEW_QOS
 from quad_core.rotations import quat_to_rot
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
+from quad_core.errors import TopologyError
 
 from .formation_config import load_formation
-from .graphs import GraphError, as_adjacency
+from .graphs import as_adjacency
 from .markers import FormationScene
 from .topology_node import default_config_file
 
@@ -112,7 +113,7 @@ class MarkersNode(Node):
         try:
             names.decode_current(msg.data)
             self.scene.graph(as_adjacency(json.loads(msg.data)['adjacency'], self.scene.n))
-        except (ValueError, TypeError, KeyError, GraphError):
+        except (ValueError, TypeError, KeyError, TopologyError):
             self._reject('malformed current graph')
 
     def on_clock(self, msg):

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from quad_topology.graphs import (GraphError, check_graphs, cut_off_intervals, depth,
+from quad_core.errors import TopologyError
+from quad_topology.graphs import (check_graphs, cut_off_intervals, depth,
                                   graph_index, random_reaching_graph, unreachable_agents)
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config', 'formation.yaml')
@@ -31,7 +32,7 @@ def test_unreachable_agent_is_rejected_by_name():
     g[1, 3] = 1.0      # 2 <- 3
     g[2, 2] = 1.0      # 3 <- 2 : {2, 3} form a cycle the leader never reaches
     assert unreachable_agents(g) == [2, 3]
-    with pytest.raises(GraphError, match=r'graph 1: the leader does not reach agent\(s\) 2, 3'):
+    with pytest.raises(TopologyError, match=r'graph 1: the leader does not reach agent\(s\) 2, 3'):
         check_graphs([g], 3)
     _, problems = check_graphs([g], 3, allow_unreachable=True)
     assert problems == {1: [2, 3]}
@@ -44,7 +45,7 @@ def test_unreachable_agent_is_rejected_by_name():
     ([[1, 0, -1], [1, 0, 0]], '>= 0'),
 ])
 def test_malformed_graphs(bad, msg):
-    with pytest.raises(GraphError, match=msg):
+    with pytest.raises(TopologyError, match=msg):
         check_graphs([bad], 2)
 
 

@@ -24,11 +24,11 @@ import time
 
 import numpy as np
 
-from .formation_flight import probe_rtf, run_formation_flight
-from .graph import LAYOUTS
-from .harness import free_domain
+from quad_bringup.formation_flight import probe_rtf, run_formation_flight
+from quad_bringup.graph import LAYOUTS
+from quad_bringup.harness import free_domain
 
-#: the benchmark's floors per run (issue 19): every agent's RMS, and the worst estimate error
+#: the benchmark's floors per run: every agent's RMS, and the worst estimate error
 FLOORS = {'formation_rms_m': 0.05, 'estimate_error_after_3s_m': 0.20}
 
 

@@ -8,7 +8,7 @@ everyone in each) and, for each process layout, flies:
 
 * the formation graph (lock-step, clock at full speed, recorder on);
 * the same graph with every simulator, controller and estimator replaced by a relay
-  (:mod:`quad_bringup.relay`): same topics, types, rates and lock-step waits, no computation,
+  (:mod:`quad_bench.relay`): same topics, types, rates and lock-step waits, no computation,
   i.e. the transport's own limit on this machine;
 
 and the offline lock-step runner on the same file. Per run: real-time factor, CPU per node
@@ -27,15 +27,14 @@ import time
 import numpy as np
 import yaml
 
+from quad_analysis.formation_report import read_bag
 from quad_core import names
 from quad_offline.lockstep import run_formation
 from quad_recorder.bag import bag_topics
-
-from .formation_report import read_bag
-from .graph import LAYOUTS, NodeSpec, formation_graph
-from .harness import Harness
-from .observers import FormationObserver
-from .scenario import default_formation_file, formation_config
+from quad_bringup.graph import LAYOUTS, NodeSpec, formation_graph
+from quad_bringup.harness import Harness
+from quad_bringup.observers import FormationObserver
+from quad_bringup.scenario import default_formation_file, formation_config
 
 DEFAULT_AGENTS = (1, 2, 5, 8, 12, 16)
 
@@ -108,7 +107,7 @@ def relay_graph(graph):
         if mode == 'estimator':
             i = spec.agent
             params['neighbours'] = [j for j in range(cfg['n'] + 1) if first[i - 1][j] > 0]
-        return NodeSpec(spec.name, 'quad_bringup', 'bench_agent_relay', role=spec.role,
+        return NodeSpec(spec.name, 'quad_bench', 'bench_agent_relay', role=spec.role,
                         namespace=spec.namespace, agent=spec.agent, params=params,
                         remaps=dict(spec.remaps))
     for spec in graph.nodes:
@@ -244,7 +243,7 @@ def plot(rows, path):
     :param rows: result rows.
     :param path: PNG path.
     """
-    from .plotting import plt
+    from quad_analysis.plotting import plt
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     keys = sorted({(r['kind'], r['layout']) for r in rows})
     for n, (kind, layout) in enumerate(keys):

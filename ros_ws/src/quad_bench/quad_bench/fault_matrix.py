@@ -37,16 +37,15 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from quad_analysis.metrics import formation_errors
 from quad_core import names
 from quad_core.msgs import (ns_to_stamp, odometry_to_state, reference_from_msg, stamp_to_ns,
                             wrench_to_command)
 from quad_core.qos import (CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS)
 from quad_recorder.bag import read_messages
-
-from .formation_flight import exit_status, run_formation_flight
-from .harness import free_domain
-from .metrics import formation_errors
-from .procs import executable_path, isolated_env
+from quad_bringup.formation_flight import exit_status, run_formation_flight
+from quad_bringup.harness import free_domain
+from quad_bringup.procs import executable_path, isolated_env
 
 FAULT_AT_NS = 5_000_000_000
 #: the agent whose nodes the per-agent faults hit
@@ -54,29 +53,159 @@ AGENT = 3
 #: how long a stopped estimator stays stopped (wall s)
 STOP_S = 3.0
 
-#: row name -> (what is done at 5 s, expected exit status)
-ROWS = {
-    'kill clock': ('SIGKILL of sim_clock', 3),
-    'kill sim': ('SIGKILL of sim%d' % AGENT, 3),
-    'kill controller': ('SIGKILL of controller%d' % AGENT, 3),
-    'kill estimator': ('SIGKILL of estimator%d' % AGENT, 3),
-    'kill leader': ('SIGKILL of the leader', 3),
-    'kill topology': ('SIGKILL of the topology manager', 3),
-    'kill recorder': ('SIGKILL of the recorder', 3),
-    'stop estimator': ('SIGSTOP of estimator%d for %.0f s, then SIGCONT' % (AGENT, STOP_S), 3),
-    'silent estimate': ('SIGSTOP of estimator%d to the end: its estimate goes silent'
-                        % AGENT, 3),
-    'second clock': ('a second /clock publisher: ticks 100 s ahead and at 0, 20 Hz for 2 s',
-                     0),
-    'second graph': ('a second formation_flight started into the same domain', 0),
-    'garbage': ('NaN, malformed and far-future messages on every input topic of agent %d, '
-                'the leader and the topology, at 100 Hz for 1 s' % AGENT, 0),
-}
+
+class Fault:
+    """
+    One row of the matrix: what is done to the flight at 5 s, and the exit status it expects.
+
+    The injector calls :meth:`start` once, :meth:`again` after every harness spin while the
+    fault lasts (``inj.until``, wall s), :meth:`end` when it is over, :meth:`finish` after the
+    flight.
+
+    :param what: the row's description.
+    :param expected_exit: the flight's expected exit status.
+    """
+
+    def __init__(self, what, expected_exit):
+        self.what, self.expected_exit = what, expected_exit
+
+    def start(self, h, inj):
+        """Inject the fault (the harness ``h`` at the injection, ``inj`` its state)."""
+
+    def again(self, h, inj):
+        """Go on with a lasting fault."""
+
+    def end(self, h, inj):
+        """End a lasting fault."""
+
+    def finish(self, inj):
+        """Wait for what the fault left running once the flight has ended."""
+
+
+class Kill(Fault):
+    """SIGKILL of one node's process."""
+
+    def __init__(self, node, what):
+        super().__init__('SIGKILL of %s' % what, 3)
+        self.node = node
+
+    def start(self, h, inj):
+        h.signal(self.node, signal.SIGKILL)
+
+
+class StopEstimator(Fault):
+    """SIGSTOP of agent :data:`AGENT`'s estimator, for ``stop_s`` or to the end (None)."""
+
+    def __init__(self, stop_s):
+        super().__init__(
+            'SIGSTOP of estimator%d for %.0f s, then SIGCONT' % (AGENT, stop_s) if stop_s else
+            'SIGSTOP of estimator%d to the end: its estimate goes silent' % AGENT, 3)
+        self.stop_s = stop_s
+
+    def start(self, h, inj):
+        h.signal('estimator%d' % AGENT, signal.SIGSTOP)
+        if self.stop_s:
+            inj.until = inj.wall + self.stop_s
+
+    def end(self, h, inj):
+        h.signal('estimator%d' % AGENT, signal.SIGCONT)
+
+
+class SecondClock(Fault):
+    """A second /clock publisher: ticks 100 s ahead and at 0, 20 Hz for 2 s."""
+
+    def __init__(self):
+        super().__init__('a second /clock publisher: ticks 100 s ahead and at 0, 20 Hz for 2 s',
+                         0)
+
+    def start(self, h, inj):
+        inj.pubs = [h.node.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)]
+        inj.until = inj.wall + 2.0
+
+    def again(self, h, inj):
+        # at 20 Hz, fixed stamps (the harness's own idea of the time follows /clock too)
+        if h.wall_s() < inj.next_wall:
+            return
+        inj.next_wall = h.wall_s() + 0.05
+        for stamp in (inj.t_ns + 100_000_000_000, 0):
+            msg = ClockMsg()
+            ns_to_stamp(stamp, msg.clock)
+            inj.pubs[0].publish(msg)
+
+
+class Garbage(Fault):
+    """NaN, malformed and far-future messages on agent :data:`AGENT`'s inputs for 1 s."""
+
+    def __init__(self):
+        super().__init__('NaN, malformed and far-future messages on every input topic of agent '
+                         '%d, the leader and the topology, at 100 Hz for 1 s' % AGENT, 0)
+
+    def start(self, h, inj):
+        inj.pubs = _garbage_publishers(h.node)
+        inj.until = inj.wall + 1.0
+
+    def again(self, h, inj):
+        # at the topics' own rate: published at every spin of the harness it was a flood
+        # that pushed real samples out of the readers' keep-last histories
+        if h.wall_s() < inj.next_wall:
+            return
+        inj.next_wall = h.wall_s() + GARBAGE_PERIOD_S
+        t = h.observer.t_ns or inj.t_ns
+        for pub, make in inj.pubs:
+            pub.publish(make(t))
+
+
+class SecondGraph(Fault):
+    """A second formation_flight started into the same domain (it must be refused)."""
+
+    def __init__(self):
+        super().__init__('a second formation_flight started into the same domain', 0)
+
+    def start(self, h, inj):
+        inj.proc = subprocess.Popen(
+            [executable_path('quad_bringup', 'formation_flight'), '--duration', '2',
+             '--rtf', '0', '--domain-id', str(inj.domain_id), '--run-dir',
+             os.path.join(inj.work, 'second')], env=isolated_env(inj.domain_id),
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        inj.until = inj.wall + 60.0
+
+    def again(self, h, inj):
+        if inj.proc.poll() is None:
+            if h.wall_s() < inj.until:
+                return
+            inj.proc.kill()
+        err = inj.proc.communicate()[1]
+        inj.second = (inj.proc.returncode, round(h.wall_s() - inj.wall, 2),
+                      (err.strip().splitlines() or [''])[-1])
+        inj.until = None
+
+    def finish(self, inj):
+        if inj.proc is not None and inj.second is None:
+            try:
+                err = inj.proc.communicate(timeout=60)[1]
+            except subprocess.TimeoutExpired:
+                inj.proc.kill()
+                err = inj.proc.communicate()[1]
+            inj.second = (inj.proc.returncode, None, (err.strip().splitlines() or [''])[-1])
+
+
 #: wall seconds between two rounds of garbage (the formation's topics run at 100 Hz)
 GARBAGE_PERIOD_S = 0.01
-KILLED = {'kill clock': 'clock', 'kill sim': 'sim%d' % AGENT,
-          'kill controller': 'controller%d' % AGENT, 'kill estimator': 'estimator%d' % AGENT,
-          'kill leader': 'leader', 'kill topology': 'topology', 'kill recorder': 'recorder'}
+#: the rows, in the matrix's order: name -> :class:`Fault`
+ROWS = {
+    'kill clock': Kill('clock', 'sim_clock'),
+    'kill sim': Kill('sim%d' % AGENT, 'sim%d' % AGENT),
+    'kill controller': Kill('controller%d' % AGENT, 'controller%d' % AGENT),
+    'kill estimator': Kill('estimator%d' % AGENT, 'estimator%d' % AGENT),
+    'kill leader': Kill('leader', 'the leader'),
+    'kill topology': Kill('topology', 'the topology manager'),
+    'kill recorder': Kill('recorder', 'the recorder'),
+    'stop estimator': StopEstimator(STOP_S),
+    'silent estimate': StopEstimator(None),
+    'second clock': SecondClock(),
+    'second graph': SecondGraph(),
+    'garbage': Garbage(),
+}
 #: the publishers whose counts the bag is checked against: (node, counter, topic)
 PUBLISHED = [('/leader_node', 'samples', names.LEADER_STATE)]
 
@@ -92,9 +221,10 @@ class Injector:
 
     def __init__(self, row, domain_id, work):
         self.row, self.domain_id, self.work = row, domain_id, work
+        self.fault = ROWS[row]
         self.wall = None            # wall s (harness) and sim ns of the injection
         self.t_ns = None
-        self.until = None
+        self.until = None           # wall s at which a lasting fault ends
         self.pubs = None
         self.second = None          # (exit status, wall s, last line) of a second flight
         self.proc = None
@@ -106,77 +236,19 @@ class Injector:
         if self.wall is None:
             if t >= FAULT_AT_NS:
                 self.wall, self.t_ns = h.wall_s(), t
-                self._start(h)
+                self.fault.start(h, self)
             return
-        if self.row == 'second graph' and self.until is not None:
-            self._poll_second(h)
-        elif self.until is not None and h.wall_s() < self.until:
-            self._again(h)
-        elif self.until is not None:
+        if self.until is None:
+            return
+        if h.wall_s() < self.until or isinstance(self.fault, SecondGraph):
+            self.fault.again(h, self)
+        else:
             self.until = None
-            if self.row == 'stop estimator':
-                h.signal('estimator%d' % AGENT, signal.SIGCONT)
-
-    def _start(self, h):
-        if self.row in KILLED:
-            h.signal(KILLED[self.row], signal.SIGKILL)
-        elif self.row in ('stop estimator', 'silent estimate'):
-            h.signal('estimator%d' % AGENT, signal.SIGSTOP)
-            if self.row == 'stop estimator':
-                self.until = self.wall + STOP_S
-        elif self.row == 'second clock':
-            self.pubs = [h.node.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)]
-            self.until = self.wall + 2.0
-        elif self.row == 'garbage':
-            self.pubs = _garbage_publishers(h.node)
-            self.until = self.wall + 1.0
-        elif self.row == 'second graph':
-            self.proc = subprocess.Popen(
-                [executable_path('quad_bringup', 'formation_flight'), '--duration', '2',
-                 '--rtf', '0', '--domain-id', str(self.domain_id), '--run-dir',
-                 os.path.join(self.work, 'second')], env=isolated_env(self.domain_id),
-                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-            self.until = self.wall + 60.0
+            self.fault.end(h, self)
 
     def finish(self):
-        """Wait for a second flight that is still being refused when the first one ended."""
-        if self.proc is not None and self.second is None:
-            try:
-                err = self.proc.communicate(timeout=60)[1]
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                err = self.proc.communicate()[1]
-            self.second = (self.proc.returncode, None, (err.strip().splitlines() or [''])[-1])
-
-    def _poll_second(self, h):
-        if self.proc.poll() is None:
-            if h.wall_s() < self.until:
-                return
-            self.proc.kill()
-        err = self.proc.communicate()[1]
-        self.second = (self.proc.returncode, round(h.wall_s() - self.wall, 2),
-                       (err.strip().splitlines() or [''])[-1])
-        self.until = None
-
-    def _again(self, h):
-        t = h.observer.t_ns or self.t_ns
-        if self.row == 'second clock':
-            # at 20 Hz, fixed stamps (the harness's own idea of the time follows /clock too)
-            if h.wall_s() < self.next_wall:
-                return
-            self.next_wall = h.wall_s() + 0.05
-            for stamp in (self.t_ns + 100_000_000_000, 0):
-                msg = ClockMsg()
-                ns_to_stamp(stamp, msg.clock)
-                self.pubs[0].publish(msg)
-        elif self.row == 'garbage':
-            # at the topics' own rate: published at every spin of the harness it was a flood
-            # that pushed real samples out of the readers' keep-last histories
-            if h.wall_s() < self.next_wall:
-                return
-            self.next_wall = h.wall_s() + GARBAGE_PERIOD_S
-            for pub, make in self.pubs:
-                pub.publish(make(t))
+        """Wait for what the fault left running (a second flight still being refused)."""
+        self.fault.finish(self)
 
 
 def _garbage_publishers(node):
@@ -330,7 +402,7 @@ def fly_row(row, duration_s, out_dir):
     status = exit_status(passed, metrics['faults'])
     n = len(metrics['graph']['formation_error_rms_10_20s_m'] or []) or 5
     reports, stamps, end_ns = bag_counts(os.path.join(run_dir, 'bag'), n)
-    line = {'fault': row, 'what': ROWS[row][0], 'expected_exit': ROWS[row][1],
+    line = {'fault': row, 'what': ROWS[row].what, 'expected_exit': ROWS[row].expected_exit,
             'exit': status, 'wall_s': round(time.monotonic() - t0, 1),
             't_end_s': metrics['graph']['t_end_s'],
             'completed': metrics['completed'],
@@ -368,8 +440,8 @@ def _detected(inj, metrics, row):
 
 
 def _formation(run_dir, metrics, n, duration_s, row):
-    from .formation_report import read_bag
-    from .scenario import formation_config
+    from quad_analysis.formation_report import read_bag
+    from quad_bringup.scenario import formation_config
     cfg = formation_config(os.path.join(run_dir, 'formation.yaml'))
     log = read_bag(os.path.join(run_dir, 'bag'), n, partial=True)
     err = formation_errors(log, cfg['offsets'])
@@ -435,7 +507,7 @@ def main(argv=None):
     os.makedirs(out, exist_ok=True)
     lines = []
     for row in rows:
-        print('--- %s: %s' % (row, ROWS[row][0]), flush=True)
+        print('--- %s: %s' % (row, ROWS[row].what), flush=True)
         lines.append(fly_row(row, a.duration, out))
         with open(os.path.join(out, 'fault_matrix.json'), 'w') as f:
             json.dump(lines, f, indent=2)

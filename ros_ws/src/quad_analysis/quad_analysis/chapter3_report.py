@@ -6,9 +6,7 @@ or 3.5-3.8 (Theorem 3.2) from any bag of the topics ``/quadN/odom``, ``/quadN/cm
 ``/quadN/adaptive_diagnostics``.
 """
 
-import argparse
 import os
-import sys
 
 import numpy as np
 
@@ -17,65 +15,16 @@ from quad_control.lyapunov import v3, v5
 from quad_core import names
 from quad_core.msgs import labelled_values, odometry_to_state, wrench_to_command
 from quad_core.trajectories import make_trajectory
-from quad_offline.lockstep import controller_from_params
 from quad_recorder.bag import read_messages
 
 from . import metrics
 from .metrics import sample_at
 from .plotting import plt
-from .scenario import node_params, scenario_files, share_file, single_params
 
 
 CHECK_TIMES = (20.0, 60.0, 120.0)
 FIGURES = {'robust_adaptive': (1, 2, 3, 4), 'saturated_robust_adaptive': (5, 6, 7, 8)}
 ADAPTIVE = tuple(FIGURES)
-SCENARIO = 'chapter3'
-STARTS = ('flying', 'rest')
-FLOORS = {'robust_adaptive': {'position_error_after_120s_m': 0.05},
-          'saturated_robust_adaptive': {'thrust_max_n': 12.0, 'max_abs_torque_nm': 0.05,
-                                        'position_error_after_120s_m': 0.05,
-                                        'q_err_vector_max_after_10s': 0.05}}
-#: from rest Theorem 3.2 holds its limits and closes in to within 1 m by 120 s (it does not
-#: converge by then: its torque is saturated for most of the climb)
-REST_FLOORS = {'robust_adaptive': FLOORS['robust_adaptive'],
-               'saturated_robust_adaptive': {'thrust_max_n': 12.0, 'max_abs_torque_nm': 0.05,
-                                             'position_error_after_120s_m': 1.0}}
-
-
-def floors_for(kind, start='flying'):
-    """
-    Return the floors of a Chapter 3 flight.
-
-    :param kind: controller kind.
-    :param start: ``flying`` or ``rest``.
-    :returns: dict name -> bound.
-    """
-    return (REST_FLOORS if start == 'rest' else FLOORS).get(kind, {})
-
-
-def files_for(start='flying'):
-    """
-    Return the parameter files of the Chapter 3 scenario with the given start.
-
-    :param start: ``flying`` (chapter3.yaml) or ``rest`` (then chapter3_rest.yaml).
-    :returns: list of paths.
-    """
-    if start not in STARTS:
-        raise ValueError('start must be one of %s (got %r)' % (STARTS, start))
-    files = scenario_files(SCENARIO)
-    if start == 'rest':
-        files.append(share_file('quad_bringup', 'config', 'chapter3_rest.yaml'))
-    return files
-
-
-def truth():
-    """
-    Return the simulator's true mass and inertia of the chapter3 scenario.
-
-    :returns: (mass_kg, inertia_kgm2 array).
-    """
-    sp = node_params(scenario_files(SCENARIO), 'sim_node')
-    return float(sp['mass_kg']), np.asarray(sp['inertia_kgm2'], dtype=float)
 
 
 def arrays_from_offline(log):
@@ -103,23 +52,39 @@ def arrays_from_offline(log):
     }
 
 
-def lyapunov(log, kind, files=None):
+def lyapunov_parts(log, kind, params, mass_kg, inertia_kgm2):
     """
     Return V3 (Theorem 3.1) or V5 (Theorem 3.2) at every step of an offline flight.
 
     :param log: dict from :func:`quad_offline.lockstep.run_lockstep` (its ``info``).
     :param kind: ``robust_adaptive`` or ``saturated_robust_adaptive``.
-    :param files: the flight's parameter files (default: the flying start's).
+    :param params: the controller's parameters (its ``params`` dataclass).
+    :param mass_kg: the simulator's mass.
+    :param inertia_kgm2: the simulator's inertia diagonal.
     :returns: numpy array (steps, 2): the tracking part (V1 + 2(1 - eta~) + the body-rate
         term, with the mass estimate's) and the inertia estimates' part; V is their sum.
     """
-    sp, cp = single_params(files or files_for('flying'),
-                           {'controller_node': {'controller': kind}})
-    params = controller_from_params(cp).params
-    m, J = float(sp['mass_kg']), np.asarray(sp['inertia_kgm2'], dtype=float)
+    J = np.asarray(inertia_kgm2, dtype=float)
     fn = v3 if kind == 'robust_adaptive' else v5
-    return np.array([fn(i['e_p'], i['e_v'], i, params, m, J, parts=True)
+    return np.array([fn(i['e_p'], i['e_v'], i, params, float(mass_kg), J, parts=True)
                      for i in log['info']])
+
+
+def meets_floors(s, floors):
+    """
+    Return whether a summary meets floors (and its thrust stayed positive).
+
+    :param s: summary dict (:func:`summary`).
+    :param floors: dict name -> upper bound.
+    :returns: (bool, dict of checked values).
+    """
+    checks = {}
+    ok = s['thrust_min_n'] > 0.0
+    for key, bound in floors.items():
+        v = s.get(key)
+        checks[key] = v
+        ok = ok and v is not None and v <= bound
+    return ok, checks
 
 
 def plot_lyapunov(t, V, kind, out_dir):
@@ -127,7 +92,7 @@ def plot_lyapunov(t, V, kind, out_dir):
     Draw V3 or V5 along a flight (log scale) as ``lyapunov_<V>.png``.
 
     :param t: times.
-    :param V: values from :func:`lyapunov`.
+    :param V: values from :func:`lyapunov_parts`.
     :param kind: controller kind.
     :param out_dir: folder.
     :returns: file name.
@@ -174,16 +139,7 @@ def plot_quaternion_errors(a, out_dir):
     return name
 
 
-def sim_torque_limit():
-    """
-    Return the simulator's torque limit per axis in the chapter3 scenario (N m).
-
-    :returns: float.
-    """
-    return float(node_params(scenario_files(SCENARIO), 'sim_node')['max_torque_nm'])
-
-
-def summary(a, true_mass, true_inertia, torque_limit_nm=None):
+def summary(a, true_mass, true_inertia, torque_limit_nm):
     """
     Return the Chapter 3 figures of one flight.
 
@@ -191,9 +147,10 @@ def summary(a, true_mass, true_inertia, torque_limit_nm=None):
         and ``limits`` (name -> bool array).
     :param true_mass: simulator's mass (kg).
     :param true_inertia: simulator's inertia diagonal.
-    :param torque_limit_nm: the simulator's torque clamp per axis (default: the scenario's,
-        :func:`sim_torque_limit`): ``simulator_torque_clamped_steps`` counts the steps whose
-        commanded torque it cut (the controller's ``max_abs_torque_nm`` is what was asked).
+    :param torque_limit_nm: the simulator's torque clamp per axis
+        (:func:`quad_bringup.chapter3_scenario.sim_torque_limit`):
+        ``simulator_torque_clamped_steps`` counts the steps whose commanded torque it cut (the
+        controller's ``max_abs_torque_nm`` is what was asked).
     :returns: dict.
     """
     t = np.asarray(a['t'])
@@ -213,7 +170,7 @@ def summary(a, true_mass, true_inertia, torque_limit_nm=None):
     out['thrust_min_n'] = float(np.min(a['thrust']))
     out['thrust_max_n'] = float(np.max(a['thrust']))
     out['max_abs_torque_nm'] = float(np.max(np.abs(a['torque'])))
-    limit = sim_torque_limit() if torque_limit_nm is None else torque_limit_nm
+    limit = float(torque_limit_nm)
     out['simulator_torque_limit_nm'] = limit
     out['simulator_torque_clamped_steps'] = int((np.abs(a['torque']) > limit).any(axis=1).sum())
     out['final_mass_estimate_kg'] = float(1.0 / a['inv_mass_est'][-1])
@@ -223,24 +180,6 @@ def summary(a, true_mass, true_inertia, torque_limit_nm=None):
     out['limit_active_s'] = {name: float(flags.sum() * period_s)
                              for name, flags in a['limits'].items() if flags.any()}
     return out
-
-
-def floors_pass(kind, s, start='flying'):
-    """
-    Return whether a summary meets the floors of its controller.
-
-    :param kind: controller kind.
-    :param s: summary dict.
-    :param start: ``flying`` or ``rest``.
-    :returns: (bool, dict of checked values).
-    """
-    checks = {}
-    ok = s['thrust_min_n'] > 0.0
-    for key, bound in floors_for(kind, start).items():
-        v = s.get(key)
-        checks[key] = v
-        ok = ok and v is not None and v <= bound
-    return ok, checks
 
 
 def read_bag(bag_dir, namespace='/quad1', trajectory='chapter3'):
@@ -290,7 +229,7 @@ def read_bag(bag_dir, namespace='/quad1', trajectory='chapter3'):
     }
 
 
-def plot(graph, offline, kind, out_dir):
+def plot(graph, offline, kind, out_dir, bounds=None):
     """
     Draw the figures of thesis Figures 3.1-3.4 (or 3.5-3.8) as PNG files.
 
@@ -298,9 +237,12 @@ def plot(graph, offline, kind, out_dir):
     :param offline: arrays of the offline run (dashed), or None.
     :param kind: controller kind (picks the figure numbers).
     :param out_dir: output folder.
+    :param bounds: the limits the flight was held to, drawn (``thrust_max_n``: M_f,
+        ``max_abs_torque_nm``), e.g. its floors; None: none drawn.
     :returns: list of file names.
     """
     nums = FIGURES.get(kind, (1, 2, 3, 4))
+    bounds = bounds or {}
     runs = [(r, style) for r, style in ((graph, '-'), (offline, '--')) if r is not None]
     names = []
 
@@ -335,7 +277,6 @@ def plot(graph, offline, kind, out_dir):
     for r, style in runs:
         ax.plot(r['t'], r['thrust'], style, color='C0')
     ax.set_xlabel('t (s)')
-    bounds = FLOORS.get(kind, {})
     if 'thrust_max_n' in bounds:
         ax.axhline(bounds['thrust_max_n'], color='k', lw=0.8, ls=':', label='M_f')
         ax.legend()
@@ -367,29 +308,3 @@ def format_summary(title, s):
     :returns: str.
     """
     return metrics.format_summary(title, s, 32)
-
-
-def report_main(argv=None):
-    """Entry point of ``chapter3_report``: figures and summary of a Chapter 3 bag."""
-    ap = argparse.ArgumentParser(description='Report of a Chapter 3 bag.')
-    ap.add_argument('bag', help='bag directory (metadata.yaml inside)')
-    ap.add_argument('--controller', default='robust_adaptive', choices=ADAPTIVE,
-                    help='picks the thesis figure numbers')
-    ap.add_argument('--out', default=None, help='output folder (default: the bag\'s parent)')
-    a = ap.parse_args(argv)
-    out = a.out or os.path.dirname(os.path.abspath(a.bag.rstrip('/')))
-    os.makedirs(out, exist_ok=True)
-    try:
-        arr = read_bag(a.bag)
-    except ValueError as exc:
-        print('error: %s' % exc, file=sys.stderr)
-        return 2
-    m, J = truth()
-    s = summary(arr, m, J)
-    print(format_summary('bag %s' % a.bag, s))
-    print('figures: %s' % ', '.join(plot(arr, None, a.controller, out)))
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(report_main())

@@ -3,7 +3,7 @@ Relay stand-ins for an agent's nodes: the formation's message pattern without it
 
 ``ros2 run quad_bringup bench_agent_relay --ros-args -r __ns:=/quad1 -p mode:=sim ...``
 
-The scaling benchmark (:mod:`quad_bringup.scaling`) replaces every simulator, controller and
+The scaling benchmark (:mod:`quad_bench.scaling`) replaces every simulator, controller and
 estimator of the formation graph by one of these, keeping the real clock, leader, topology
 manager and recorder, so the same topics carry the same message types at the same rates with
 the same lock-step dependencies, and no node computes anything. What that graph reaches is the

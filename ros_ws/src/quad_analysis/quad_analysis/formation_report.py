@@ -8,26 +8,19 @@ messages' header stamps (sim time). The offline lock-step run of the same config
 drawn beside the graph's (dashed) and its metrics reported.
 """
 
-import argparse
-import json
 import os
-import sys
 
 import numpy as np
 
 from quad_core import names
-from quad_core.config import ConfigError
 from quad_core.health import transitions
 from quad_core.msgs import odometry_to_state, reference_from_msg, stamp_to_ns, wrench_to_command
 from quad_core.rotations import quat_yaw
-from quad_offline.lockstep import run_formation
 from quad_recorder.bag import read_messages
 
-from .graph import formation_topics
 from .metrics import (estimate_errors, format_value, formation_errors, formation_metrics,
                       nanmax)
 from .plotting import plt
-from .scenario import default_formation_file, formation_config
 
 
 def read_bag(bag_dir, n, partial=False):
@@ -47,7 +40,7 @@ def read_bag(bag_dir, n, partial=False):
     cmd = [dict() for _ in range(n)]
     att = [dict() for _ in range(n)]
     leader, switches, diagnostics, counters = {}, [], [], {}
-    for topic, _, m in read_messages(bag_dir, formation_topics(n)):
+    for topic, _, m in read_messages(bag_dir, names.formation_topics(n)):
         if topic == names.DIAGNOSTICS:
             diagnostics += diagnostic_reports(m)
             for st in m.status:         # each node's newest counters
@@ -370,17 +363,15 @@ def plot_report(graph, offline, offsets, out_dir):
     return out
 
 
-def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), fell=None,
-                back=None):
+def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None):
     """
-    Read a bag, compute the metrics of it and of the offline run, draw the figures.
+    Compute the metrics of a run and of its offline reference, draw the figures.
 
-    :param bag_dir: bag directory.
+    :param g: the run's arrays (:func:`read_bag`).
     :param out_dir: folder for the figures.
-    :param cfg: formation config (from :func:`quad_bringup.scenario.formation_config`).
-    :param offline: also run and draw the offline reference.
-    :param partial: a run with faults (:func:`read_bag`): agents' metrics over the samples
-        each has.
+    :param cfg: formation config (from :func:`quad_offline.scenario.formation_config`).
+    :param off: the offline run of the same configuration
+        (:func:`quad_offline.lockstep.run_formation`), drawn and compared, or None.
     :param faults: the harness's faults (drawn on the timeline).
     :param fell: agent -> time (s) its controller or simulator died: ``ground_hit`` says
         when it reached the ground (``ground_z_m``, :func:`ground_level`).
@@ -390,8 +381,6 @@ def make_report(bag_dir, out_dir, cfg, offline=True, partial=False, faults=(), f
         node's ``/diagnostics`` level or message changed), ``figures`` (file names relative
         to ``out_dir``, so the folder can be moved or given as a relative path), ``run_dir``.
     """
-    g = read_bag(bag_dir, cfg['n'], partial)
-    off = run_formation(cfg, float(g['t'][-1])) if offline else None
     res = {'run_dir': out_dir, 'graph': formation_metrics(g, cfg['offsets']),
            'samples': int(len(g['t'])),
            'offline': formation_metrics(off, cfg['offsets']) if off else None}
@@ -444,34 +433,3 @@ def format_metrics(res):
     if res.get('figures'):
         lines.append('figures: %s' % ', '.join(os.path.basename(f) for f in res['figures']))
     return '\n'.join(lines)
-
-
-def main(argv=None):
-    """Entry point of ``report``: turn a formation bag into metrics and figures."""
-    ap = argparse.ArgumentParser(description='Report of a formation bag.')
-    ap.add_argument('bag', help='bag directory (metadata.yaml inside)')
-    ap.add_argument('--config', default=None,
-                    help='formation YAML (default: formation.yaml next to the bag, else the '
-                         'installed one)')
-    ap.add_argument('--out', default=None, help='output folder (default: the bag\'s parent)')
-    ap.add_argument('--no-offline', action='store_true', help='skip the offline reference')
-    a = ap.parse_args(argv)
-    bag = os.path.abspath(a.bag)
-    beside = os.path.join(os.path.dirname(bag), 'formation.yaml')
-    cfg_path = a.config or (beside if os.path.exists(beside) else default_formation_file())
-    out = a.out or os.path.dirname(bag)
-    os.makedirs(out, exist_ok=True)
-    try:
-        cfg = formation_config(cfg_path)
-    except ConfigError as exc:
-        print('error: %s' % exc, file=sys.stderr)
-        return 2
-    res = make_report(bag, out, cfg, offline=not a.no_offline)
-    with open(os.path.join(out, 'report.json'), 'w') as f:
-        json.dump(res, f, indent=2)
-    print(format_metrics(res))
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -30,15 +30,14 @@ from quad_core import names
 from quad_core.msgs import fill_odometry
 from quad_core.node_utils import run_node
 from quad_core.qos import COMMAND_QOS, STATE_QOS
-from quad_core.state import QuadState
+from quad_core.state import GRAVITY, QuadState
 from quad_core.trajectories import make_trajectory
 from quad_offline.lockstep import controller_from_params, run_lockstep, simulator_from_params
-
-from .graph import GraphSpec, NodeSpec, single_vehicle_graph
-from .harness import Harness
-from .observers import VehicleObserver
-from .scenario import scenario_files, single_params
-from .single import fly_offline
+from quad_bringup.graph import GraphSpec, NodeSpec, single_vehicle_graph
+from quad_bringup.harness import Harness
+from quad_bringup.observers import VehicleObserver
+from quad_bringup.scenario import scenario_files, single_params
+from quad_bringup.single import fly_offline
 
 
 def bench_offline(seconds=10.0):
@@ -49,7 +48,7 @@ def bench_offline(seconds=10.0):
     :returns: tuple of floats.
     """
     sim = simulator_from_params({})
-    sim.set_command(3.5 * 9.81, np.zeros(3), 0)
+    sim.set_command(sim.mass * GRAVITY, np.zeros(3), 0)            # hover
     n = int(seconds * 1000)
     t0 = time.perf_counter()
     for _ in range(n):
@@ -104,7 +103,7 @@ def bench_relay(domain_id, run_dir, n=2000):
     :param n: messages.
     :returns: numpy array.
     """
-    relay = NodeSpec('relay', 'quad_bringup', 'bench_relay', use_sim_time=False)
+    relay = NodeSpec('relay', 'quad_bench', 'bench_relay', use_sim_time=False)
     graph = GraphSpec('relay', [relay], 0.0, 0.0, False, [], ['/bench'])
     obs = _RelayObserver('/bench')
     with Harness(graph, run_dir, domain_id, obs, progress=False) as h:

@@ -135,7 +135,7 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
     Return the Chapter 4 figures of a run (offline or node graph).
 
     :param log: arrays as returned by :func:`quad_offline.lockstep.run_formation` (or read
-        from a bag by :func:`quad_bringup.formation_report.read_bag`).
+        from a bag by :func:`quad_analysis.formation_report.read_bag`).
     :param offsets: d_i0, (n, 3).
     :param est_deadline_s: time by which estimates should be within 5 cm.
     :param window: interval of the formation-error RMS.
@@ -201,7 +201,7 @@ def formation_floors_pass(metrics, lockstep=True):
     """
     Return whether the Chapter 4 floors hold in a report's metrics.
 
-    :param metrics: from :func:`quad_bringup.formation_report.make_report`.
+    :param metrics: from :func:`quad_analysis.formation_report.make_report`.
     :param lockstep: the flight was lock-step (else only :data:`FREE_RUNNING_FLOORS`).
     :returns: bool.
     """

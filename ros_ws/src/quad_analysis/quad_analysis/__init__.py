@@ -1,0 +1,1 @@
+"""Analysis of runs: bags read into arrays, metrics, figures and reports (no rclpy)."""

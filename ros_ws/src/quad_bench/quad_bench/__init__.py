@@ -1,0 +1,1 @@
+"""Benchmarks and the fault matrix: what the graph costs, how fast it goes, what it survives."""
