@@ -122,12 +122,12 @@ def _worker():
 # Each pytest-xdist worker (gw0, gw1, ...; without xdist: the one session) has domains of its
 # own, so two tests running at once never share one: 20 for the domain_id fixture
 # (1-20, 21-40, ...) and 25 that the tools' `--domain-id auto` may take (101-125, 126-150, ...;
-# quad_bringup.harness.AUTO_DOMAINS_ENV).
+# quad_bringup.domains.AUTO_DOMAINS_ENV).
 _BLOCK = 1 + 20 * _worker()
 _DOMAINS = itertools.count()
 os.environ['QUAD_AUTO_DOMAINS'] = '%d-%d' % (101 + 25 * _worker(), 125 + 25 * _worker())
 # and every flight tool started by a test skips the check for a graph already in its domain
-# (3.5 s each): no other test uses the domain (quad_bringup.harness.DOMAIN_CHECK_ENV); the
+# (3.5 s each): no other test uses the domain (quad_bringup.domains.DOMAIN_CHECK_ENV); the
 # tests of that check, and of the README's main job, set it back
 os.environ['QUAD_DOMAIN_CHECK_S'] = '0'
 

@@ -44,7 +44,7 @@ from quad_core.msgs import (ns_to_stamp, odometry_to_state, reference_from_msg, 
 from quad_core.qos import (CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS)
 from quad_recorder.bag import read_messages
 from quad_bringup.formation_flight import exit_status, run_formation_flight
-from quad_bringup.harness import free_domain
+from quad_bringup.domains import free_domain
 from quad_bringup.procs import executable_path, isolated_env
 
 FAULT_AT_NS = 5_000_000_000

@@ -26,7 +26,7 @@ import numpy as np
 
 from quad_bringup.formation_flight import probe_rtf, run_formation_flight
 from quad_bringup.graph import LAYOUTS
-from quad_bringup.harness import free_domain
+from quad_bringup.domains import free_domain
 
 #: the benchmark's floors per run: every agent's RMS, and the worst estimate error
 FLOORS = {'formation_rms_m': 0.05, 'estimate_error_after_3s_m': 0.20}

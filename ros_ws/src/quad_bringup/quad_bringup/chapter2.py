@@ -22,7 +22,7 @@ from quad_analysis.metrics import flight_summary, format_summary, sample_at
 from quad_core.errors import DomainInUse
 
 from .graph import single_vehicle_graph
-from .harness import add_run_arguments
+from .cli import add_run_arguments
 from .single import fly_graph, fly_offline
 
 FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,

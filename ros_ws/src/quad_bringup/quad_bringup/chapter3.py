@@ -39,7 +39,7 @@ from . import maps
 from .chapter3_scenario import (SCENARIO, STARTS, files_for, floors_for, floors_pass, lyapunov,
                                 scenario_summary, truth)
 from .graph import single_vehicle_graph
-from .harness import add_run_arguments
+from .cli import add_run_arguments
 from .single import fly_graph, fly_offline
 
 OFF_NOMINAL = {'mass': 1.0 / 1.2, 'inertia': 1.0 / 1.3}

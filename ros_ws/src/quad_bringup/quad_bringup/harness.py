@@ -47,12 +47,12 @@ started in :meth:`Harness.start`, watched in :meth:`Harness.check`, signalled th
 :meth:`Harness.stop`.
 """
 
-import argparse
 import collections
 import faulthandler
 import os
 import shutil
 import signal
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -72,18 +72,10 @@ from quad_core.node_utils import make_executor
 from quad_core.health import ERROR
 from quad_core.qos import CLOCK_QOS, LATCHED_QOS, STATUS_QOS
 
+from .cli import format_rtf
+from .domains import domain_check_s, domain_context, free_domain, graph_users
 from .graph import published_topics
 from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
-
-
-def format_rtf(rtf):
-    """
-    Return a real-time factor for a progress line (``n/a`` when there is none yet).
-
-    :param rtf: float or None.
-    :returns: str.
-    """
-    return 'n/a' if rtf is None else '%.2f' % rtf
 
 
 #: waits (s) after SIGINT, SIGTERM and SIGKILL when a run is interrupted (README, "Failure
@@ -105,143 +97,6 @@ HOST_DONE_ACK_S = 2.0
 
 #: how often a host without the clock looks for the clock host's harness node (wall s)
 HOST_LOOK_PERIOD_S = 0.5
-
-#: how long a flight listens for another graph in its domain before it starts anything (wall
-#: s; 0.5 s, 1.5 s and 2.5 s each missed a graph's /clock publisher once in a full test suite
-#: on a loaded 2-core machine: a participant whose first announcements were not heard is
-#: found at its next periodic one, every 3 s in Fast DDS)
-DOMAIN_CHECK_S = 3.5
-
-#: environment variable: how long that check listens instead (wall s; 0: no check), for a
-#: caller that gives every flight a domain nobody else uses (the test suite, whose
-#: ``domain_id`` fixture hands out a fresh one per test; the check has tests of its own)
-DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
-
-#: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
-#: a graph runs there
-GRAPH_NODE_NAMES = ('sim_clock', 'recorder', 'sim_node', 'controller_node', 'estimator_node',
-                    'leader_node', 'topology_node', 'harness')
-
-
-def domain_context(domain_id, discovery=None):
-    """
-    Return an initialised rclpy context in ``domain_id``, discovery on this host.
-
-    :param domain_id: ROS domain.
-    :param discovery: environment variables that set the discovery instead (a host plan's,
-        :meth:`quad_bringup.hosts.HostPlan.ros_env`); default: this host only.
-    :returns: rclpy Context.
-    """
-    context = rclpy.context.Context()
-    # rcl and Fast DDS read these at init; the harness's own participant is created before
-    # the graph's and so gets a low participant id, which every process announces itself to
-    wanted = discovery or {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    before = {k: os.environ.get(k) for k in wanted}
-    os.environ.update(wanted)
-    try:
-        rclpy.init(context=context, domain_id=domain_id)
-    finally:
-        for k, v in before.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-    return context
-
-
-def graph_users(node, wait_s=0.5):
-    """
-    Return the signs that a graph already runs in ``node``'s domain.
-
-    Nodes of this workspace's graphs and /clock publishers, as full names; DDS discovery
-    fills the graph in the background, and on one host it answers within milliseconds.
-
-    :param node: an rclpy node in the domain (itself not counted).
-    :param wait_s: how long to listen.
-    :returns: sorted list of str.
-    """
-    own = full_name(node.get_namespace(), node.get_name())
-    end = time.monotonic() + wait_s
-    while True:
-        found = [full_name(ns, n) for n, ns in node.get_node_names_and_namespaces()
-                 if n in GRAPH_NODE_NAMES]
-        if own in found:
-            found.remove(own)           # once: another harness has the same name
-        found += ['/clock publisher ' + full_name(i.node_namespace, i.node_name)
-                  for i in node.get_publishers_info_by_topic(names.CLOCK)]
-        if found or time.monotonic() >= end:
-            return sorted(set(found))
-        time.sleep(0.05)
-
-
-#: environment variable naming the domains ``--domain-id auto`` may take, ``FIRST-LAST``
-#: (default 1-101): on a machine shared with other graphs (or a test session running two at
-#: once), each user can keep to a range of its own
-AUTO_DOMAINS_ENV = 'QUAD_AUTO_DOMAINS'
-
-
-def domain_check_s():
-    """
-    Return how long a flight listens for another graph in its domain (:data:`DOMAIN_CHECK_S`).
-
-    :returns: float (s; 0: no check).
-    :raises ConfigError: for a malformed :data:`DOMAIN_CHECK_ENV`.
-    """
-    text = os.environ.get(DOMAIN_CHECK_ENV, '')
-    if not text:
-        return DOMAIN_CHECK_S
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not 0.0 <= value < 60.0:
-        raise ConfigError('%s must be a number of seconds in [0, 60) (got %r)'
-                          % (DOMAIN_CHECK_ENV, text))
-    return value
-
-
-def auto_domains():
-    """
-    Return the domain ids ``--domain-id auto`` may take (:data:`AUTO_DOMAINS_ENV`).
-
-    :returns: range.
-    :raises ConfigError: for a malformed value.
-    """
-    text = os.environ.get(AUTO_DOMAINS_ENV, '1-101')
-    try:
-        lo, hi = (int(x) for x in text.split('-'))
-    except ValueError:
-        raise ConfigError('%s must be FIRST-LAST (got %r)' % (AUTO_DOMAINS_ENV, text))
-    if not 0 <= lo <= hi <= 232:
-        raise ConfigError('%s must lie in 0-232 (got %r)' % (AUTO_DOMAINS_ENV, text))
-    return range(lo, hi + 1)
-
-
-def free_domain(exclude=(), wait_s=0.5):
-    """
-    Return a ROS domain id in which no graph runs, probing :func:`auto_domains` in turn.
-
-    :param exclude: ids not to take.
-    :param wait_s: listening time per probe.
-    :returns: int.
-    :raises DomainInUse: when every domain is taken.
-    """
-    ids = auto_domains()
-    start = os.getpid() % len(ids)
-    for k in range(len(ids)):
-        d = ids[(start + k) % len(ids)]
-        if d in exclude:
-            continue
-        context = domain_context(d)
-        try:
-            node = rclpy.create_node('harness_probe', context=context)
-            busy = graph_users(node, wait_s)
-            node.destroy_node()
-        finally:
-            rclpy.try_shutdown(context=context)
-        if not busy:
-            return d
-    raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
 
 
 def describe_exit(status):
@@ -376,12 +231,18 @@ class Harness:
         clock exits unasked, instead of the fault policy.
     :param check_domain: before starting anything, refuse (:class:`DomainInUse`) a domain in
         which a graph already runs; ``domain_id='auto'`` picks a free one.
+    :param release: after the processes, tear down the observer's executor, node and context
+        too. False for a process that ends right after its flight (a command line, which then
+        leaves its DDS participant to the operating system, :func:`exit_now`): that teardown
+        is only needed in a process that goes on, and it can hang inside Fast DDS (2 of about
+        30 test suites: ``Publisher.destroy`` never returned).
     """
 
     def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
                  ready_timeout_s=60.0, strict=False, check_domain=True, respawn=False,
-                 plan=None, host=None):
+                 plan=None, host=None, release=True):
         self.graph = graph
+        self.release = release
         self.plan, self.host = plan, host
         if plan is not None:
             plan.check_host(host)
@@ -689,6 +550,8 @@ class Harness:
         if self.discovery_server is not None:
             stop_all([self.discovery_server], waits)
             self.discovery_server = None
+        if not self.release:
+            return status
         # the executor first: it holds the node and the context, and an executor left alive
         # kept the harness's DDS participant (and its threads) after the run, so that a later
         # harness in the same process and domain saw '/harness' as a graph already running
@@ -992,44 +855,15 @@ class Harness:
         return self.procs[name].log_text()
 
 
-def _or_auto(cast, what):
-    """Return an argparse type: ``auto``, or the text as ``cast`` (an error naming ``what``)."""
-    def parse(text):
-        if text == 'auto':
-            return text
-        try:
-            return cast(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError('%s or auto (got %r)' % (what, text))
-    return parse
-
-
-_domain_arg = _or_auto(int, 'a ROS domain id')
-_rtf_auto_arg = _or_auto(float, 'a real-time factor')
-
-
-def add_run_arguments(parser, duration_s, rtf, rtf_auto=False):
+def exit_now(status):
     """
-    Add the options every flight tool shares to an argparse parser.
+    End this process now with ``status``: the standard streams flushed, DDS left to the OS.
 
-    ``--duration``, ``--rtf``, ``--run-dir``, ``--domain-id`` and ``--print-graph``.
+    For a command line whose harness ran with ``release=False``: Python's own exit would tear
+    its rclpy context down again (and can hang there as in :meth:`Harness.stop`).
 
-    :param parser: argparse.ArgumentParser.
-    :param duration_s: default sim seconds.
-    :param rtf: default real-time factor of the clock.
-    :param rtf_auto: ``--rtf`` also takes ``auto`` (the tool measures what the machine
-        sustains).
-    :returns: the parser.
+    :param status: exit status.
     """
-    parser.add_argument('--duration', type=float, default=duration_s, help='sim seconds')
-    parser.add_argument('--rtf', type=_rtf_auto_arg if rtf_auto else float, default=rtf,
-                        help='real-time factor of the clock (0: as fast as possible%s)' % (
-                            '; auto: what a short lock-step probe of the graph on this '
-                            'machine sustains, with a margin' if rtf_auto else ''))
-    parser.add_argument('--run-dir', default=None, help='run folder (default runs/<name>)')
-    parser.add_argument('--domain-id', type=_domain_arg, default=None,
-                        help='ROS_DOMAIN_ID of the graph, or auto (a free one; default: the '
-                        'environment\'s, or 0); a domain with a graph running is refused')
-    parser.add_argument('--print-graph', action='store_true',
-                        help='print the ros2 run command line of every node and exit')
-    return parser
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)

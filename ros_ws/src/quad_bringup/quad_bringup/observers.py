@@ -23,7 +23,8 @@ from quad_core.msgs import (header_stamp_ns, ns_to_stamp, odometry_to_state,
 from quad_core.qos import CLOCK_QOS, COMMAND_QOS, LATCHED_QOS, STATE_QOS, STATUS_QOS
 from quad_core.rotations import quat_yaw
 
-from .harness import Observer, format_rtf
+from .cli import format_rtf
+from .harness import Observer
 
 
 class VehicleObserver(Observer):

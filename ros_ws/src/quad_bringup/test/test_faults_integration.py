@@ -22,8 +22,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_analysis.formation_report import ground_hits, ground_level, read_bag, reconvergence
 from quad_bringup.graph import formation_graph
-from quad_bringup.harness import (DOMAIN_CHECK_ENV, Harness, domain_context, free_domain,
-                                  graph_users)
+from quad_bringup.domains import DOMAIN_CHECK_ENV, domain_context, free_domain, graph_users
+from quad_bringup.harness import Harness
 from quad_bringup.observers import FormationObserver
 from quad_bringup.procs import executable_path, isolated_env
 from quad_core import names

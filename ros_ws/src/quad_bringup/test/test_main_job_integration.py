@@ -17,7 +17,7 @@ import subprocess
 
 import pytest
 
-from quad_bringup.harness import DOMAIN_CHECK_ENV
+from quad_bringup.domains import DOMAIN_CHECK_ENV
 from quad_bringup.procs import isolated_env
 
 pytestmark = pytest.mark.integration

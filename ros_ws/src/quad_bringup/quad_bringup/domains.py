@@ -1,0 +1,154 @@
+"""
+The ROS domains of the graphs (no process started here).
+
+An rclpy context in one, discovery kept to the machine; whether a graph already runs in a
+domain; a free domain for ``--domain-id auto``.
+"""
+
+import os
+import time
+
+import rclpy
+
+from quad_core import names
+from quad_core.config import ConfigError
+from quad_core.errors import DomainInUse
+from quad_core.liveness import full_name
+
+
+#: how long a flight listens for another graph in its domain before it starts anything (wall
+#: s; 0.5 s, 1.5 s and 2.5 s each missed a graph's /clock publisher once in a full test suite
+#: on a loaded 2-core machine: a participant whose first announcements were not heard is
+#: found at its next periodic one, every 3 s in Fast DDS)
+DOMAIN_CHECK_S = 3.5
+
+#: environment variable: how long that check listens instead (wall s; 0: no check), for a
+#: caller that gives every flight a domain nobody else uses (the test suite, whose
+#: ``domain_id`` fixture hands out a fresh one per test; the check has tests of its own)
+DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
+
+#: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
+#: a graph runs there
+GRAPH_NODE_NAMES = ('sim_clock', 'recorder', 'sim_node', 'controller_node', 'estimator_node',
+                    'leader_node', 'topology_node', 'harness')
+
+
+def domain_context(domain_id, discovery=None):
+    """
+    Return an initialised rclpy context in ``domain_id``, discovery on this host.
+
+    :param domain_id: ROS domain.
+    :param discovery: environment variables that set the discovery instead (a host plan's,
+        :meth:`quad_bringup.hosts.HostPlan.ros_env`); default: this host only.
+    :returns: rclpy Context.
+    """
+    context = rclpy.context.Context()
+    # rcl and Fast DDS read these at init; the harness's own participant is created before
+    # the graph's and so gets a low participant id, which every process announces itself to
+    wanted = discovery or {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    before = {k: os.environ.get(k) for k in wanted}
+    os.environ.update(wanted)
+    try:
+        rclpy.init(context=context, domain_id=domain_id)
+    finally:
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return context
+
+
+def graph_users(node, wait_s=0.5):
+    """
+    Return the signs that a graph already runs in ``node``'s domain.
+
+    Nodes of this workspace's graphs and /clock publishers, as full names; DDS discovery
+    fills the graph in the background, and on one host it answers within milliseconds.
+
+    :param node: an rclpy node in the domain (itself not counted).
+    :param wait_s: how long to listen.
+    :returns: sorted list of str.
+    """
+    own = full_name(node.get_namespace(), node.get_name())
+    end = time.monotonic() + wait_s
+    while True:
+        found = [full_name(ns, n) for n, ns in node.get_node_names_and_namespaces()
+                 if n in GRAPH_NODE_NAMES]
+        if own in found:
+            found.remove(own)           # once: another harness has the same name
+        found += ['/clock publisher ' + full_name(i.node_namespace, i.node_name)
+                  for i in node.get_publishers_info_by_topic(names.CLOCK)]
+        if found or time.monotonic() >= end:
+            return sorted(set(found))
+        time.sleep(0.05)
+
+
+#: environment variable naming the domains ``--domain-id auto`` may take, ``FIRST-LAST``
+#: (default 1-101): on a machine shared with other graphs (or a test session running two at
+#: once), each user can keep to a range of its own
+AUTO_DOMAINS_ENV = 'QUAD_AUTO_DOMAINS'
+
+
+def domain_check_s():
+    """
+    Return how long a flight listens for another graph in its domain (:data:`DOMAIN_CHECK_S`).
+
+    :returns: float (s; 0: no check).
+    :raises ConfigError: for a malformed :data:`DOMAIN_CHECK_ENV`.
+    """
+    text = os.environ.get(DOMAIN_CHECK_ENV, '')
+    if not text:
+        return DOMAIN_CHECK_S
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value < 60.0:
+        raise ConfigError('%s must be a number of seconds in [0, 60) (got %r)'
+                          % (DOMAIN_CHECK_ENV, text))
+    return value
+
+
+def auto_domains():
+    """
+    Return the domain ids ``--domain-id auto`` may take (:data:`AUTO_DOMAINS_ENV`).
+
+    :returns: range.
+    :raises ConfigError: for a malformed value.
+    """
+    text = os.environ.get(AUTO_DOMAINS_ENV, '1-101')
+    try:
+        lo, hi = (int(x) for x in text.split('-'))
+    except ValueError:
+        raise ConfigError('%s must be FIRST-LAST (got %r)' % (AUTO_DOMAINS_ENV, text))
+    if not 0 <= lo <= hi <= 232:
+        raise ConfigError('%s must lie in 0-232 (got %r)' % (AUTO_DOMAINS_ENV, text))
+    return range(lo, hi + 1)
+
+
+def free_domain(exclude=(), wait_s=0.5):
+    """
+    Return a ROS domain id in which no graph runs, probing :func:`auto_domains` in turn.
+
+    :param exclude: ids not to take.
+    :param wait_s: listening time per probe.
+    :returns: int.
+    :raises DomainInUse: when every domain is taken.
+    """
+    ids = auto_domains()
+    start = os.getpid() % len(ids)
+    for k in range(len(ids)):
+        d = ids[(start + k) % len(ids)]
+        if d in exclude:
+            continue
+        context = domain_context(d)
+        try:
+            node = rclpy.create_node('harness_probe', context=context)
+            busy = graph_users(node, wait_s)
+            node.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=context)
+        if not busy:
+            return d
+    raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
