@@ -65,7 +65,7 @@ from std_msgs.msg import Empty, String
 
 from quad_core import names
 from quad_core.config import ConfigError
-from quad_core.errors import DomainInUse, ProcessDied, StartTimeout
+from quad_core.errors import DomainInUse, StartTimeout
 from quad_core.liveness import encode_gone, full_name
 from quad_core.msgs import ns_to_stamp, stamp_to_ns
 from quad_core.node_utils import make_executor
@@ -76,6 +76,7 @@ from .cli import format_rtf
 from .domains import domain_check_s, domain_context, free_domain, graph_users
 from .graph import published_topics
 from .procs import Process, cpu_seconds_by_group, isolated_env, stop_all
+from .supervision import Supervisor
 
 
 #: waits (s) after SIGINT, SIGTERM and SIGKILL when a run is interrupted (README, "Failure
@@ -97,21 +98,6 @@ HOST_DONE_ACK_S = 2.0
 
 #: how often a host without the clock looks for the clock host's harness node (wall s)
 HOST_LOOK_PERIOD_S = 0.5
-
-
-def describe_exit(status):
-    """
-    Return how a process ended, in words.
-
-    :param status: exit status (negative: the signal that ended it).
-    :returns: str.
-    """
-    if status < 0:
-        try:
-            return 'killed by %s' % signal.Signals(-status).name
-        except ValueError:
-            return 'killed by signal %d' % -status
-    return 'exited with status %d' % status
 
 
 class Observer:
@@ -256,7 +242,7 @@ class Harness:
         self.has_clock = 'clock' in self.local
         self.discovery_server = None
         self._clock_seen, self._clock_ns, self._done = False, None, False
-        self._remote_seen, self._remote_left, self._next_remote = set(), set(), 0.0
+        self._next_remote = 0.0
         self.run_dir = run_dir
         self.log_dir = os.path.join(run_dir, 'logs')
         if domain_id is None:
@@ -271,14 +257,8 @@ class Harness:
         self.progress_enabled = progress
         self.ready_timeout_s = ready_timeout_s
         self.procs = {}
-        self.signalled = {}
-        self.strict = strict
-        self.respawn = respawn
-        self.respawning = {}        # name -> publisher endpoints of its nodes at the death
-        self.faults = []
-        self.gone = set()
-        self.stopped = set()
-        self._seen_exit = set()
+        #: the fault policy (:mod:`quad_bringup.supervision`): it decides, the harness acts
+        self.sup = Supervisor(graph, self.observer, self.wall_s, strict, respawn)
         self._gone_pub = self._done_pub = None
         self._run_start = None
         self.interrupted = False
@@ -605,7 +585,7 @@ class Harness:
         :param name: process name.
         :param sig: signal number.
         """
-        self.signalled[name] = sig
+        self.sup.signal_sent(name, sig)
         self.procs[name].signal(sig)
 
     def wall_s(self):
@@ -616,50 +596,36 @@ class Harness:
         """
         return None if self._run_start is None else time.monotonic() - self._run_start
 
-    def fault(self, name, what):
-        """
-        Record and print a fault.
+    @property
+    def faults(self):
+        """Return the run's faults so far (:class:`quad_bringup.supervision.Supervisor`)."""
+        return self.sup.faults
 
-        :param name: process name.
-        :param what: what happened.
-        """
-        t_ns = self.observer.t_ns
-        f = {'t_s': None if t_ns is None else round(t_ns * 1e-9, 3),
-             'wall_s': (None if self._run_start is None
-                        else round(time.monotonic() - self._run_start, 3)),
-             'node': name, 'nodes': self.graph.node(name).ros_names(), 'what': what}
-        self.faults.append(f)
-        print('FAULT at t=%s s: %s %s' % ('-' if f['t_s'] is None else '%.2f' % f['t_s'],
-                                          name, what), flush=True)
+    @property
+    def gone(self):
+        """Return the full names of the nodes gone now."""
+        return self.sup.gone
 
     def check(self, tail_chars=3000):
         """
         Apply the fault policy to processes that exited (the clock's exit is the run's end).
 
         Each such process is recorded once as a fault and its nodes are announced on
-        ``/graph/gone``.
+        ``/graph/gone``; with ``respawn`` it is started again.
 
         :param tail_chars: how much of the dead process's log a strict harness includes.
         :raises ProcessDied: (``strict`` only) naming an unasked dead process, with its log's
             end.
         """
-        dead = [n for n, p in self.procs.items()
-                if p.poll() is not None and n != 'clock' and n not in self._seen_exit]
+        statuses = {n: p.poll() for n, p in self.procs.items()}
+        dead = self.sup.new_exits(statuses)
         if not dead:
             return
-        unasked = [n for n in dead if n not in self.signalled]
-        if self.strict and unasked:
-            raise ProcessDied('process %s exited early:\n%s'
-                              % (unasked, self.procs[unasked[0]].log_text()[-tail_chars:]))
-        for n in dead:
-            self._seen_exit.add(n)
-            self.fault(n, describe_exit(self.procs[n].poll()))
-            self.gone.update(self.graph.node(n).ros_names())
-            self.observer.node_gone(self.graph.node(n))
+        again = self.sup.exited(dead, statuses,
+                                lambda n: self.procs[n].log_text()[-tail_chars:])
         self._announce_gone()
-        for n in dead:
-            if self.respawn and self.graph.node(n).role not in ('clock', 'recorder'):
-                self._respawn(n)
+        for n in again:
+            self._respawn(n)
 
     def _announce_gone(self):
         """Publish the nodes that are gone now on ``/graph/gone`` (the clock's host only)."""
@@ -684,76 +650,38 @@ class Harness:
     def _respawn(self, name):
         old = self.procs[name]
         old.close()
-        self.respawning[name] = self._endpoints(name)
+        before = self._endpoints(name)
         self.procs[name] = Process(old.argv, self.env, old.log_path, append=True)
-        self._seen_exit.discard(name)
-        self.signalled.pop(name, None)
-        self.fault(name, 'respawned (pid %d)' % self.procs[name].pid)
+        self.sup.respawned(name, self.procs[name].pid, before)
 
     def _check_respawned(self):
-        for name, before in list(self.respawning.items()):
-            if self.procs[name].poll() is not None:
-                del self.respawning[name]       # died again: check() records it
-                continue
-            if self._endpoints(name) - before:
-                del self.respawning[name]
-                self.gone.difference_update(self.graph.node(name).ros_names())
+        for name in list(self.sup.respawning):
+            running = self.procs[name].poll() is None
+            if self.sup.publishing(name, running, self._endpoints(name) if running else set()):
                 self._announce_gone()
-                self.observer.node_back(self.graph.node(name))
-                self.fault(name, 'back (its nodes publish again)')
 
     def _check_remote(self):
         """
-        Record the processes of other hosts whose nodes left the graph, and came back.
+        Look for the processes of other hosts: whose nodes left the graph, and came back.
 
-        A host that dies or is cut off stops announcing its participants; after their lease
-        (:data:`quad_bringup.hosts.LEASE_S`) their publishers leave the graph, and the fault
-        policy applies to them as to a local death (announced on ``/graph/gone``, nobody
-        waits for them); when their publishers are back, so are they. (Publishers, not node
-        names: a participant found again does not always send its node names again.)
+        (Their publishers, not node names: a participant found again does not always send its
+        node names again; the lease after which they leave: :data:`quad_bringup.hosts.LEASE_S`.)
         """
         changed = False
         for spec in self.graph.nodes:
-            if spec.name in self.local:
-                continue
-            here = all(self.node.count_publishers(t) > 0 for t in published_topics(spec))
-            host = self.plan.host_of(spec.name)
-            if here and spec.name not in self._remote_seen:
-                self._remote_seen.add(spec.name)
-            elif not here and spec.name in self._remote_seen and \
-                    spec.name not in self._remote_left:
-                self._remote_left.add(spec.name)
-                self.fault(spec.name, 'left the graph (host %s unreachable or dead)' % host)
-                self.gone.update(spec.ros_names())
-                self.observer.node_gone(spec)
-                changed = True
-            elif here and spec.name in self._remote_left:
-                self._remote_left.discard(spec.name)
-                self.fault(spec.name, 'back in the graph (host %s)' % host)
-                self.gone.difference_update(spec.ros_names())
-                self.observer.node_back(spec)
-                changed = True
+            if spec.name not in self.local:
+                here = all(self.node.count_publishers(t) > 0 for t in published_topics(spec))
+                changed = self.sup.remote(spec, here, self.plan.host_of(spec.name)) or changed
         if changed:
             self._announce_gone()
 
     def _check_stopped(self, stopped_groups):
         for name, p in self.procs.items():
-            if p.poll() is not None:
-                continue
-            stopped = p.pid in stopped_groups
-            if stopped and name not in self.stopped:
-                self.stopped.add(name)
-                self.fault(name, 'stopped (SIGSTOP): hung')
-            elif not stopped and name in self.stopped:
-                self.stopped.discard(name)
-                self.fault(name, 'continued (SIGCONT)')
+            if p.poll() is None:
+                self.sup.stop_state(name, p.pid in stopped_groups)
 
     def _check_clock(self, sim_end_ns):
-        status = self.procs['clock'].poll()
-        t_ns = self.observer.t_ns
-        if status != 0 or t_ns is None or t_ns < sim_end_ns:
-            self.fault('clock', describe_exit(status) + (
-                '' if status != 0 else ' before the end of the run') + ': the run ends')
+        self.sup.clock_ended(self.procs['clock'].poll(), self.observer.t_ns, sim_end_ns)
 
     def clock_running(self):
         """Return whether the clock process is still running."""
@@ -807,7 +735,7 @@ class Harness:
                 if not self.clock_running():
                     break
                 self.check()
-                if self.respawning:
+                if self.sup.respawning:
                     self._check_respawned()
                 if self.plan is not None and now >= self._next_remote:
                     self._next_remote = now + 0.25
