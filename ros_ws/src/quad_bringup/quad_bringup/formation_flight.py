@@ -31,7 +31,7 @@ from quad_topology.graphs import cut_off_intervals
 from .graph import LAYOUTS, formation_graph
 from .cli import add_run_arguments
 from .domains import free_domain
-from .harness import Harness, exit_now
+from .harness import Harness
 from .hosts import (PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S,
                     load_plan)
 from .observers import FormationObserver
@@ -49,8 +49,7 @@ def default_run_dir(host=None):
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True, layout='per-node', lockstep=True,
                          on_spin=None, respawn=False, plan_path=None, host=None,
-                         markers=False, view_port=None, bag_limits=None, rtf_auto=None,
-                         release=True):
+                         markers=False, view_port=None, bag_limits=None, rtf_auto=None):
     """
     Fly the formation as a node graph, then report.
 
@@ -69,8 +68,6 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param plan_path: a host plan (:mod:`quad_bringup.hosts`): start only ``host``'s nodes.
     :param markers: run the markers node (``/formation/markers``, recorded).
     :param view_port: serve the live view (Foxglove WebSocket) on this port, or None.
-    :param release: tear the harness's own rclpy context down after the flight (False: the
-        process ends right after, :func:`quad_bringup.harness.exit_now`).
     :param bag_limits: ``max_bag_duration_s`` / ``max_bag_size_mb`` of the bag's MCAP files
         (default: one file).
     :param rtf_auto: what :func:`probe_rtf` measured when ``rtf`` came from it (kept in the
@@ -99,14 +96,13 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     if plan is not None:
         plan.check_host(host)
         if host != plan.report_host:
-            return run_host_share(graph, plan, host, run_dir, domain_id, respawn,
-                                  release), True
+            return run_host_share(graph, plan, host, run_dir, domain_id, respawn), True
     for w in gain_warnings(cfg):
         print('WARNING: ' + w, flush=True)
     os.makedirs(run_dir, exist_ok=True)
     shutil.copy(graph.config['path'], os.path.join(run_dir, 'formation.yaml'))
     with Harness(graph, run_dir, domain_id, FormationObserver(cfg['n'], cfg['offsets']),
-                 progress, respawn=respawn, plan=plan, host=host, release=release) as h:
+                 progress, respawn=respawn, plan=plan, host=host) as h:
         run = h.run(on_spin=on_spin)
     if run.interrupted:
         print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
@@ -158,11 +154,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
 
 
 def main(argv=None):
-    """Entry point of ``formation_flight``: the flight, then an exit that leaves DDS to the OS."""
-    exit_now(_main(argv))
-
-
-def _main(argv):
+    """Entry point of ``formation_flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 4 formation as a node graph.')
     ap.add_argument('--config', default=None, help='formation YAML')
     ap.add_argument('--no-lockstep', action='store_true',
@@ -234,8 +226,7 @@ def _main(argv):
                                                respawn=a.respawn, plan_path=a.plan,
                                                host=a.host, markers=a.markers,
                                                view_port=a.port if a.view else None,
-                                               bag_limits=_bag_limits(a), rtf_auto=auto,
-                                               release=False)
+                                               bag_limits=_bag_limits(a), rtf_auto=auto)
     except (ConfigError, StartTimeout) as exc:   # a bad input, or a plan's hosts never came
         print('error: %s' % exc, file=sys.stderr)
         return 2
@@ -401,7 +392,7 @@ def _exec_with_discovery(a):
     os.execve(sys.executable, [sys.executable] + sys.argv, env)
 
 
-def run_host_share(graph, plan, host, run_dir, domain_id, respawn=False, release=True):
+def run_host_share(graph, plan, host, run_dir, domain_id, respawn=False):
     """
     Run one host's share of a host plan until the flight ends (the clock's host reports).
 
@@ -411,7 +402,6 @@ def run_host_share(graph, plan, host, run_dir, domain_id, respawn=False, release
     :param run_dir: this host's folder (``logs/``).
     :param domain_id: ROS domain.
     :param respawn: start a dead node of this host again.
-    :param release: tear the harness's rclpy context down after (see :func:`run_formation_flight`).
     :returns: dict ``host``, ``nodes``, ``faults``, ``interrupted``, ``clock_end_s``.
     """
     os.makedirs(run_dir, exist_ok=True)
@@ -419,7 +409,7 @@ def run_host_share(graph, plan, host, run_dir, domain_id, respawn=False, release
     print('host %s: starting %s; the clock runs on host %s'
           % (host, ', '.join(mine) or 'nothing', plan.report_host), flush=True)
     with Harness(graph, run_dir, domain_id, progress=False, respawn=respawn, plan=plan,
-                 host=host, release=release) as h:
+                 host=host) as h:
         run = h.run_host()
     return {'host': host, 'nodes': mine, 'faults': run.faults, 'interrupted': run.interrupted,
             'clock_end_s': round(run.sim_s, 3), 'run_dir': run_dir}

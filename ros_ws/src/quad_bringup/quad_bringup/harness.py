@@ -52,7 +52,6 @@ import faulthandler
 import os
 import shutil
 import signal
-import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -217,18 +216,12 @@ class Harness:
         clock exits unasked, instead of the fault policy.
     :param check_domain: before starting anything, refuse (:class:`DomainInUse`) a domain in
         which a graph already runs; ``domain_id='auto'`` picks a free one.
-    :param release: after the processes, tear down the observer's executor, node and context
-        too. False for a process that ends right after its flight (a command line, which then
-        leaves its DDS participant to the operating system, :func:`exit_now`): that teardown
-        is only needed in a process that goes on, and it can hang inside Fast DDS (2 of about
-        30 test suites: ``Publisher.destroy`` never returned).
     """
 
     def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
                  ready_timeout_s=60.0, strict=False, check_domain=True, respawn=False,
-                 plan=None, host=None, release=True):
+                 plan=None, host=None):
         self.graph = graph
-        self.release = release
         self.plan, self.host = plan, host
         if plan is not None:
             plan.check_host(host)
@@ -530,8 +523,6 @@ class Harness:
         if self.discovery_server is not None:
             stop_all([self.discovery_server], waits)
             self.discovery_server = None
-        if not self.release:
-            return status
         # the executor first: it holds the node and the context, and an executor left alive
         # kept the harness's DDS participant (and its threads) after the run, so that a later
         # harness in the same process and domain saw '/harness' as a graph already running
@@ -781,17 +772,3 @@ class Harness:
         :returns: str.
         """
         return self.procs[name].log_text()
-
-
-def exit_now(status):
-    """
-    End this process now with ``status``: the standard streams flushed, DDS left to the OS.
-
-    For a command line whose harness ran with ``release=False``: Python's own exit would tear
-    its rclpy context down again (and can hang there as in :meth:`Harness.stop`).
-
-    :param status: exit status.
-    """
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(status)
