@@ -130,6 +130,30 @@ def formation_errors(log, offsets):
     return np.linalg.norm(log['p'] - log['p0'][:, None, :] - np.asarray(offsets)[None], axis=2)
 
 
+def agents_in_formation(t, err, window_s=1.0, tol_m=0.05):
+    """
+    Return the agents (1-based) whose formation error stayed within ``tol_m`` at the end.
+
+    Over the last ``window_s`` of ``t``, judged on the samples each agent has: a stamp at which
+    an agent (or the leader) has no sample (NaN, a partial bag's) says nothing about it; an
+    agent with no sample in the window is not in formation.
+
+    :param t: stamps (s).
+    :param err: (stamps, agents) formation errors (:func:`formation_errors`), NaN where none.
+    :param window_s: the end's length (s).
+    :param tol_m: the bound (m).
+    :returns: list of int.
+    """
+    last = np.asarray(t) >= t[-1] - window_s
+    out = []
+    for i in range(err.shape[1]):
+        e = err[last, i]
+        e = e[np.isfinite(e)]
+        if len(e) and np.all(e <= tol_m):
+            out.append(i + 1)
+    return out
+
+
 def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
     """
     Return the Chapter 4 figures of a run (offline or node graph).

@@ -37,7 +37,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from quad_analysis.metrics import formation_errors
+from quad_analysis.metrics import agents_in_formation, formation_errors
 from quad_core import names
 from quad_core.msgs import (ns_to_stamp, odometry_to_state, reference_from_msg, stamp_to_ns,
                             wrench_to_command)
@@ -444,9 +444,9 @@ def _formation(run_dir, metrics, n, duration_s, row):
     from quad_bringup.scenario import formation_config
     cfg = formation_config(os.path.join(run_dir, 'formation.yaml'))
     log = read_bag(os.path.join(run_dir, 'bag'), n, partial=True)
-    err = formation_errors(log, cfg['offsets'])
-    last = log['t'] >= log['t'][-1] - 1.0
-    in_formation = ([i + 1 for i in range(n) if np.all(err[last, i] <= 0.05)]
+    # (r20: the bag's last two stamps had no leader sample, NaN errors for every agent, and
+    # every agent was counted out of formation at 0.9-1.6 cm: each is judged on its samples)
+    in_formation = (agents_in_formation(log['t'], formation_errors(log, cfg['offsets']))
                     if log['t'][-1] >= duration_s - 0.1 else None)    # the bag ends early
     hit = set(int(a) for a in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}))
     if row == 'garbage':
