@@ -369,7 +369,7 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None):
 
     :param g: the run's arrays (:func:`read_bag`).
     :param out_dir: folder for the figures.
-    :param cfg: formation config (from :func:`quad_offline.scenario.formation_config`).
+    :param cfg: formation config (from :func:`quad_bringup.scenario.formation_config`).
     :param off: the offline run of the same configuration
         (:func:`quad_offline.lockstep.run_formation`), drawn and compared, or None.
     :param faults: the harness's faults (drawn on the timeline).

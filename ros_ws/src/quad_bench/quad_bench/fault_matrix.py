@@ -66,6 +66,9 @@ class Fault:
     :param expected_exit: the flight's expected exit status.
     """
 
+    #: :meth:`again` decides itself when the fault is over (it clears ``inj.until``)
+    ends_itself = False
+
     def __init__(self, what, expected_exit):
         self.what, self.expected_exit = what, expected_exit
 
@@ -158,6 +161,8 @@ class Garbage(Fault):
 class SecondGraph(Fault):
     """A second formation_flight started into the same domain (it must be refused)."""
 
+    ends_itself = True
+
     def __init__(self):
         super().__init__('a second formation_flight started into the same domain', 0)
 
@@ -240,7 +245,7 @@ class Injector:
             return
         if self.until is None:
             return
-        if h.wall_s() < self.until or isinstance(self.fault, SecondGraph):
+        if h.wall_s() < self.until or self.fault.ends_itself:
             self.fault.again(h, self)
         else:
             self.until = None
