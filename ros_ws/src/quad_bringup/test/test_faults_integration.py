@@ -378,19 +378,43 @@ def _velocity_errors(bag, n):
 
 def _left_out(bag):
     """
-    Return the estimators' left-out neighbour periods, summed, at each diagnostics stamp.
+    Return each estimator's left-out neighbour periods as it reported them on /diagnostics.
 
-    :returns: (stamps (s), totals), ascending.
+    :returns: list of (stamps (s), counts), ascending, one per estimator; a count is
+        cumulative, so a report covers every period lost up to its stamp.
     """
-    newest, out = {}, []
+    by = {}
     for _, _, m in read_messages(bag, [names.DIAGNOSTICS]):
         for st in m.status:
             values = {kv.key: kv.value for kv in st.values}
             if 'estimator' in st.name and 'left_out_periods' in values:
-                newest[st.name] = int(values['left_out_periods'])
-                out.append((stamp_to_ns(m.header.stamp) * 1e-9, sum(newest.values())))
-    out.sort()
-    return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+                by.setdefault(st.name, []).append((stamp_to_ns(m.header.stamp) * 1e-9,
+                                                   int(values['left_out_periods'])))
+    return [(np.array([s for s, _ in sorted(r)]), np.array([c for _, c in sorted(r)]))
+            for r in by.values()]
+
+
+def _lost_between(reports, t0, t):
+    """
+    Return the periods the estimators lost (summed) from ``t0`` to each of the times ``t``.
+
+    At most: each estimator's count at its first report at or after ``t`` (its last one past
+    its last report) less its count at its last report at or before ``t0``. (One estimator's
+    periods show only in its own next report, which can come up to a second later than
+    another's: the total at another estimator's report says nothing of them yet.)
+
+    :param reports: :func:`_left_out`.
+    :param t0: start of the window (s).
+    :param t: times (s), array.
+    :returns: array like ``t``.
+    """
+    out = np.zeros(len(t))
+    for stamps, counts in reports:
+        k0 = np.searchsorted(stamps, t0 + 1e-9) - 1
+        base = counts[k0] if k0 >= 0 else 0
+        k = np.minimum(np.searchsorted(stamps, np.asarray(t) - 1e-9), len(counts) - 1)
+        out += counts[k] - base
+    return out
 
 
 def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
@@ -415,7 +439,8 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
     h, xi = 1.0 / cfg['estimator_rate_hz'], cfg['bounds']['accel_bound_mps2']
     alpha, fall_v = g['alpha1'], g['beta1'] - xi
     n = cfg['n']
-    t_diag, lost = _left_out(bag)
+    reports = _left_out(bag)
+    t_diag = np.unique(np.concatenate([stamps for stamps, _ in reports]))
     t3 = log['t'][(log['t'] >= back - 1e-9) & np.isfinite(log['est_p'][:, 2, 0])][0]
     k_s = np.searchsorted(t_diag, t3 - 1e-9)
     assert k_s < len(t_diag), 'no diagnostics after %.2f s' % t3
@@ -430,8 +455,8 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
         assert j < len(tv) and abs(tv[j] - t[0]) < 1e-6, (i, t[0])
         ev.append(np.abs(e[j]))
     x0, v0 = np.nanmax(ep[0], axis=0), np.max(ev, axis=0)            # per component
-    # periods lost by t: all those the next diagnostics counted (they may come early)
-    after = lost[np.minimum(np.searchsorted(t_diag, t - 1e-9), len(lost) - 1)] - lost[k_s]
+    # periods lost by t: all those each estimator's next report counted (they may come early)
+    after = _lost_between(reports, t_s, t)
     tau = np.maximum(t - t[0] - h * after, 0.0)[:, None]
     tv1 = v0 / fall_v                                                   # rates exact by then
     grown = x0 + v0 * np.minimum(tau, tv1) - 0.5 * fall_v * np.minimum(tau, tv1) ** 2
@@ -439,7 +464,7 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
     x_bound = np.maximum(tol, grown - alpha * np.maximum(tau - tv1, 0.0))
     over = np.argwhere(ep > x_bound[:, None, :] + tol)
     assert not len(over), (r, x0, v0, [(t[k], i + 1, ep[k, i]) for k, i, _ in over[:5]])
-    t_exact = t[0] + h * (lost[-1] - lost[k_s]) + network_bound(
+    t_exact = t[0] + h * after[-1] + network_bound(
         ep[0][np.isfinite(ep[0][:, 0])], np.array(ev), alpha, g['beta1'], xi)
     if t_exact + 1.0 <= t[-1]:
         assert r['reconverged_s'] is not None, (r, t_exact)
