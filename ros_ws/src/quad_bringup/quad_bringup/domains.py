@@ -1,10 +1,11 @@
 """
 The ROS domains of the graphs (no process started here).
 
-An rclpy context in one, discovery kept to the machine; whether a graph already runs in a
-domain; a free domain for ``--domain-id auto``.
+An rclpy context in one, discovery kept to the machine, and its teardown; whether a graph
+already runs in a domain; a free domain for ``--domain-id auto``; a node's publishers.
 """
 
+import faulthandler
 import os
 import time
 
@@ -26,6 +27,12 @@ DOMAIN_CHECK_S = 3.5
 #: caller that gives every flight a domain nobody else uses (the test suite, whose
 #: ``domain_id`` fixture hands out a fresh one per test; the check has tests of its own)
 DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
+
+#: longest wall time (s) a context's teardown (executor, node, context) may take: once
+#: (1 of 16 test-suite runs, a busy core) rclpy's ``Publisher.destroy`` never returned, inside
+#: Fast DDS, and the suite hung for good; past this the process writes every thread's
+#: traceback to stderr and exits with status 1, which a test runner reports as a crash
+TEARDOWN_HANG_S = 60.0
 
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
 #: a graph runs there
@@ -152,3 +159,97 @@ def free_domain(exclude=(), wait_s=0.5):
         if not busy:
             return d
     raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
+
+
+def close_context(executor, node, context):
+    """
+    Shut down an executor, destroy its node and shut the context down, within a deadline.
+
+    The executor first: it holds the node and the context, and an executor left alive kept
+    the node's DDS participant (and its threads) after a run, so that a later harness in the
+    same process and domain saw '/harness' as a graph already running. Past
+    :data:`TEARDOWN_HANG_S` the process exits (see there).
+
+    :param executor: rclpy executor or None.
+    :param node: rclpy node or None.
+    :param context: rclpy Context or None.
+    """
+    faulthandler.dump_traceback_later(TEARDOWN_HANG_S, exit=True)
+    try:
+        if executor is not None:
+            if node is not None:
+                executor.remove_node(node)
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        if context is not None:
+            rclpy.try_shutdown(context=context)
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+
+
+def refuse_busy_domain(node, domain_id, plan=None):
+    """
+    Raise :class:`DomainInUse` when a graph already runs in ``node``'s domain.
+
+    Listens :func:`domain_check_s` (0: no check). With a host plan only another ``/clock``
+    publisher counts (the other hosts' nodes may be up already).
+
+    :param node: an rclpy node in the domain.
+    :param domain_id: its domain (for the message).
+    :param plan: a HostPlan or None.
+    :raises DomainInUse: naming what runs there and a free domain.
+    """
+    check_s = domain_check_s()
+    busy = graph_users(node, check_s) if check_s > 0.0 else []
+    if plan is not None:
+        busy = [b for b in busy if b.startswith('/clock publisher')]
+    if busy:
+        raise DomainInUse(
+            'ROS domain %d already has a graph running (%s): nothing was started; '
+            'use --domain-id %d (free now) or --domain-id auto'
+            % (domain_id, ', '.join(busy[:6]) + (' ...' if len(busy) > 6 else ''),
+               free_domain(exclude=(domain_id,))))
+
+
+def publisher_endpoints(node, ros_names):
+    """
+    Return the publisher endpoint ids of the ROS nodes ``ros_names``, as ``node`` sees them.
+
+    :param node: an rclpy node in the domain.
+    :param ros_names: full names of the nodes (a node not in the graph has none).
+    :returns: set of bytes.
+    """
+    out = set()
+    for full in ros_names:
+        ns, _, name = full.rpartition('/')
+        try:
+            topics = node.get_publisher_names_and_types_by_node(name, ns or '/')
+        except Exception:   # the node is not (or no longer) in the graph
+            continue
+        for topic, _ in topics:
+            out.update(bytes(i.endpoint_gid) for i in node.get_publishers_info_by_topic(topic)
+                       if full_name(i.node_namespace, i.node_name) == full)
+    return out
+
+
+def resolve_domain(domain_id, plan=None):
+    """
+    Return the ROS domain a harness runs in.
+
+    :param domain_id: an int, None (the environment's ``ROS_DOMAIN_ID``, or 0) or ``'auto'``
+        (a free one, :func:`free_domain`, printed).
+    :param plan: a HostPlan or None: every host of a plan must use the same domain, so
+        ``'auto'`` is refused with one.
+    :returns: int.
+    :raises ConfigError: for ``'auto'`` with a host plan.
+    """
+    if domain_id == 'auto' and plan is not None:
+        raise ConfigError('--domain-id auto cannot be used with a host plan (every host must '
+                          'use the same domain): give a number')
+    if domain_id is None:
+        return int(os.environ.get('ROS_DOMAIN_ID', '0'))
+    if domain_id == 'auto':
+        domain_id = free_domain()
+        print('ROS domain %d (free)' % domain_id, flush=True)
+    return domain_id

@@ -75,7 +75,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     :param host: this host's name in the plan; on the host without the clock this only runs
         its nodes until the flight ends (:func:`run_host_share`), and returns (None, True).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
-        fault policy recorded (:class:`quad_bringup.harness.RunResult`).
+        fault policy recorded (:class:`quad_bringup.run_loop.RunResult`).
     :raises ConfigError: for a malformed formation file or a run folder that already holds a
         bag (before anything starts).
     """
@@ -424,7 +424,7 @@ def fault_effects(faults, graph, cfg, t_end_s):
     (:func:`quad_topology.graphs.cut_off_intervals`); ``unanchored_from_s``: when the leader
     died (the estimates follow their neighbours only from then on), or None.
 
-    :param faults: the run's faults (:class:`quad_bringup.harness.RunResult`).
+    :param faults: the run's faults (:class:`quad_bringup.run_loop.RunResult`).
     :param graph: the graph description.
     :param cfg: formation config.
     :param t_end_s: end of the report (s).

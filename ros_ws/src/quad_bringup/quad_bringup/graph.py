@@ -178,15 +178,21 @@ class GraphSpec:
         """Process names in start order."""
         return [n.name for n in self.nodes]
 
-    def stop_groups(self):
+    def stop_groups(self, at_once=False):
         """
         Return the process names grouped by role, in the order the harness stops them.
 
+        :param at_once: one group instead, the clock first in line (after a Ctrl-C the user
+            is waiting: nothing advances once the clock has stopped, the recorder writes what
+            it holds as it stops; 19 processes tearing down on 2 cores took 2.1-2.5 s when
+            each role waited for the one before).
         :returns: list of lists of str (:data:`STOP_ORDER`).
         """
         groups = [[n.name for n in self.nodes if n.role == r] for r in STOP_ORDER]
         known = set(STOP_ORDER)
         groups.insert(-1, [n.name for n in self.nodes if n.role not in known])
+        if at_once:
+            return [sorted((n for g in groups for n in g), key=lambda n: n != 'clock')]
         return [g for g in groups if g]
 
     def command_lines(self):

@@ -305,9 +305,9 @@ def missing_nodes(graph, plan, seen):
     Return the graph's ROS nodes not seen yet, with their hosts.
 
     :param graph: GraphSpec.
-    :param plan: HostPlan.
+    :param plan: HostPlan, or None (every node on this host: ``'local'``).
     :param seen: set of full ROS node names seen in the domain.
     :returns: list of (full name, host), in start order.
     """
-    return [(r, plan.host_of(s.name)) for s in graph.nodes for r in s.ros_names()
-            if r not in seen]
+    return [(r, plan.host_of(s.name) if plan else 'local') for s in graph.nodes
+            for r in s.ros_names() if r not in seen]

@@ -1,5 +1,5 @@
 """
-Observers of a running graph (:class:`quad_bringup.harness.Observer`): progress and samples.
+Observers of a running graph (:class:`quad_bringup.run_loop.Observer`): progress and samples.
 
 * :class:`VehicleObserver`: one vehicle's odometry and commands, by stamp (Chapter 2 and 3
   flights, the benchmark's latency, the integration tests);
@@ -24,7 +24,7 @@ from quad_core.qos import CLOCK_QOS, COMMAND_QOS, LATCHED_QOS, STATE_QOS, STATUS
 from quad_core.rotations import quat_yaw
 
 from .cli import format_rtf
-from .harness import Observer
+from .run_loop import Observer
 
 
 class VehicleObserver(Observer):

@@ -310,3 +310,20 @@ def stop_all(procs, timeout_s=5.0):
             out[p.pid] = None
         p.close()
     return out
+
+
+def stop_by_group(procs, groups, timeout_s=5.0):
+    """
+    Stop processes group by group (:func:`stop_all` on each group in turn).
+
+    :param procs: dict name -> :class:`Process` (a name not in it is skipped).
+    :param groups: list of lists of names.
+    :param timeout_s: as for :func:`stop_all`.
+    :returns: dict name -> exit status.
+    """
+    status = {}
+    for group in groups:
+        some = {n: procs[n] for n in group if n in procs}
+        by_pid = stop_all(some.values(), timeout_s)
+        status.update({n: by_pid[p.pid] for n, p in some.items()})
+    return status

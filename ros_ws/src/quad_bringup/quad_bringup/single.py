@@ -49,7 +49,7 @@ def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, overrides=None
     :param lockstep: lock-step stepping.
     :param files: parameter files (default: the scenario's).
     :returns: (:class:`~quad_bringup.observers.VehicleObserver`,
-        :class:`~quad_bringup.harness.RunResult`, the harness (stopped), the graph).
+        :class:`~quad_bringup.run_loop.RunResult`, the harness (stopped), the graph).
     """
     graph = single_vehicle_graph(scenario, duration_s, rtf, lockstep, bag_dir, overrides,
                                  files=files)
