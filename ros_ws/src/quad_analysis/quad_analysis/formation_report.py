@@ -20,7 +20,7 @@ from quad_recorder.bag import read_messages
 
 from .metrics import (estimate_errors, format_value, formation_errors, formation_metrics,
                       nanmax)
-from .plotting import plt
+from .plotting import agent_colors, agent_label, agent_legend, plt
 
 
 def read_bag(bag_dir, n, partial=False):
@@ -242,12 +242,12 @@ def plot_timeline(g, offsets, events, path):
         harness's own faults).
     :param path: PNG to write.
     """
-    colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
     err = formation_errors(g, offsets)
+    colors = agent_colors(err.shape[1])
     fig, ax = plt.subplots(figsize=(10, 5))
     for i in range(err.shape[1]):
-        ax.semilogy(g['t'], np.maximum(err[:, i], 1e-4), color=colors[i % len(colors)], lw=1,
-                    label='agent %d' % (i + 1))
+        ax.semilogy(g['t'], np.maximum(err[:, i], 1e-4), color=colors[i], lw=1,
+                    label=agent_label(i, None, err.shape[1]))
     style = {None: ('r', '-'), 'ERROR': ('tab:orange', '-'), 'WARN': ('goldenrod', ':'),
              'OK': ('tab:green', ':'), 'STALE': ('0.5', ':')}
     shown = set()
@@ -265,7 +265,7 @@ def plot_timeline(g, offsets, events, path):
     ax.set_ylabel('|p_i - p_0 - d_i0| (m)')
     ax.set_title('Formation error with faults (red) and diagnostics (ERROR orange, WARN '
                  'dotted)')
-    ax.legend(fontsize=7, ncol=4, loc='lower right')
+    agent_legend(ax, err.shape[1], ncol=4, loc='lower right')
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -282,7 +282,7 @@ def plot_report(graph, offline, offsets, out_dir):
     :returns: list of written paths.
     """
     n = graph['p'].shape[1]
-    colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    colors = agent_colors(n)
     out = []
 
     def save(fig, name):
@@ -299,10 +299,10 @@ def plot_report(graph, offline, offsets, out_dir):
         for log, ls, lw, name in runs:
             for i in range(n):
                 ax.plot(log['t'], log['est_p'][:, i, ax_i], ls, lw=lw, color=colors[i],
-                        label='agent %d (%s)' % (i + 1, name))
+                        label=agent_label(i, name, n, log is graph))
         ax.set_ylabel('%s (m)' % 'xyz'[ax_i])
     axes[0].set_title('Figure 4.3: position estimates of the virtual leader')
-    axes[0].legend(fontsize=7, ncol=3)
+    agent_legend(axes[0], n)
     axes[-1].set_xlabel('t (s)')
     save(fig, 'fig4_3_position_estimates.png')
 
@@ -311,11 +311,11 @@ def plot_report(graph, offline, offsets, out_dir):
     for log, ls, lw, name in runs:
         for i in range(n):
             ax.plot(log['t'], log['est_psi'][:, i], ls, lw=lw, color=colors[i],
-                    label='agent %d (%s)' % (i + 1, name))
+                    label=agent_label(i, name, n, log is graph))
     ax.set_title('Figure 4.4: yaw estimates of the virtual leader')
     ax.set_xlabel('t (s)')
     ax.set_ylabel('yaw (rad)')
-    ax.legend(fontsize=7, ncol=3)
+    agent_legend(ax, n)
     save(fig, 'fig4_4_yaw_estimates.png')
 
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
@@ -324,10 +324,10 @@ def plot_report(graph, offline, offsets, out_dir):
             err = log['p'] - log['est_p'] - offsets[None]
             for i in range(n):
                 ax.plot(log['t'], err[:, i, ax_i], ls, lw=lw, color=colors[i],
-                        label='agent %d (%s)' % (i + 1, name))
+                        label=agent_label(i, name, n, log is graph))
         ax.set_ylabel('e_%s (m)' % 'xyz'[ax_i])
     axes[0].set_title('Figure 4.5: position tracking errors p_i - p^_i - d_i0')
-    axes[0].legend(fontsize=7, ncol=3)
+    agent_legend(axes[0], n)
     axes[-1].set_xlabel('t (s)')
     save(fig, 'fig4_5_position_tracking_errors.png')
 
@@ -336,10 +336,10 @@ def plot_report(graph, offline, offsets, out_dir):
         for log, ls, lw, name in runs:
             for i in range(n):
                 ax.plot(log['t'], log['att_err'][:, i, ax_i], ls, lw=lw, color=colors[i],
-                        label='agent %d (%s)' % (i + 1, name))
+                        label=agent_label(i, name, n, log is graph))
         ax.set_ylabel('%s error (rad)' % ('roll', 'pitch', 'yaw')[ax_i])
     axes[0].set_title('Figure 4.6: attitude tracking errors Theta - Theta_d')
-    axes[0].legend(fontsize=7, ncol=3)
+    agent_legend(axes[0], n)
     axes[-1].set_xlabel('t (s)')
     save(fig, 'fig4_6_attitude_tracking_errors.png')
 
@@ -347,7 +347,7 @@ def plot_report(graph, offline, offsets, out_dir):
     ax.plot(graph['p0'][:, 0], graph['p0'][:, 1], 'k', lw=2, label='leader')
     for i in range(n):
         ax.plot(graph['p'][:, i, 0], graph['p'][:, i, 1], color=colors[i], lw=1,
-                label='agent %d' % (i + 1))
+                label=agent_label(i, None, n))
     t = graph['t']
     for tk in np.arange(0.0, t[-1] + 1e-9, 2.0):
         k = int(np.argmin(np.abs(t - tk)))
@@ -358,7 +358,7 @@ def plot_report(graph, offline, offsets, out_dir):
     ax.set_xlabel('x (m)')
     ax.set_ylabel('y (m)')
     ax.set_title('Top view: formation every 2 s (dotted) around the leader')
-    ax.legend(fontsize=7)
+    agent_legend(ax, n, ncol=1)
     save(fig, 'top_view.png')
     return out
 
