@@ -15,6 +15,8 @@ from quad_core.config import ConfigError
 from quad_core.errors import DomainInUse
 from quad_core.liveness import full_name
 
+from .procs import PROFILES_ENV, harness_profile_path
+
 
 #: how long a flight listens for another graph in its domain before it starts anything (wall
 #: s; 0.5 s, 1.5 s and 2.5 s each missed a graph's /clock publisher once in a full test suite
@@ -37,6 +39,12 @@ def domain_context(domain_id, discovery=None):
     """
     Return an initialised rclpy context in ``domain_id``, discovery on this host.
 
+    Discovery on this host (the default, or a host plan's ``localhost``) goes over UDP on
+    127.0.0.1 alone: :data:`quad_bringup.procs.HARNESS_PROFILE`, no shared memory (why: there),
+    unless the caller's environment names a Fast DDS profile of its own. (Fast DDS reads its
+    default profile once per process, at the first participant: the profile holds for every
+    context of the process.)
+
     :param domain_id: ROS domain.
     :param discovery: environment variables that set the discovery instead (a host plan's,
         :meth:`quad_bringup.hosts.HostPlan.ros_env`); default: this host only.
@@ -46,6 +54,11 @@ def domain_context(domain_id, discovery=None):
     # rcl and Fast DDS read these at init; the harness's own participant is created before
     # the graph's and so gets a low participant id, which every process announces itself to
     wanted = discovery or {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    if wanted.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST' and not os.environ.get(
+            PROFILES_ENV):
+        # (SYSTEM_DEFAULT: rmw_fastrtps takes the profile's transports as they are)
+        wanted = dict(wanted, ROS_AUTOMATIC_DISCOVERY_RANGE='SYSTEM_DEFAULT',
+                      **{PROFILES_ENV: harness_profile_path()})
     before = {k: os.environ.get(k) for k in wanted}
     os.environ.update(wanted)
     try:

@@ -102,6 +102,9 @@ def format_param(v):
 #: :data:`LOCALHOST_PROFILE` instead.
 LOCALHOST_PARTICIPANTS_MAX = 28
 
+#: the environment variable naming a process's Fast DDS profile file (Fast DDS 2.x)
+PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'
+
 #: every graph's data writers: a reliable writer repairs a sample a reader missed at its next
 #: heartbeat, 3 s apart by default, far beyond ``lockstep_wait_s``; 50 ms here
 WRITER_PROFILE = """  <data_writer profile_name="quad_writers" is_default_profile="true">
@@ -164,6 +167,34 @@ LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 """
 
 
+#: the harness's own participant (the flight's or the test's process): the discovery of
+#: :data:`LOCALHOST_PROFILE` (127.0.0.1 only, 120 participant ports) over UDP alone, without
+#: shared memory. A process killed while its shared-memory listener holds its port's mutex
+#: (a boost interprocess mutex, not robust) leaves that port locked for good, and every later
+#: send to it blocks: deleting an endpoint sends its disposal to every participant of the
+#: domain, and so the harness's teardown hung in ``Publisher.destroy`` (3 of about 35 test
+#: suites, each time after a graph process had been killed). Over UDP a send to a dead
+#: process cannot block. The graph's processes keep shared memory among themselves.
+HARNESS_PROFILE = LOCALHOST_PROFILE.replace(
+    '    <transport_descriptor>\n      <transport_id>quad_shm</transport_id>\n'
+    '      <type>SHM</type>\n    </transport_descriptor>\n', '').replace(
+    '        <transport_id>quad_shm</transport_id>\n', '')
+
+
+def harness_profile_path():
+    """
+    Return the path of :data:`HARNESS_PROFILE`, written (whole) in the temporary folder.
+
+    :returns: str.
+    """
+    path = os.path.join(tempfile.gettempdir(), 'quad_harness_fastdds.xml')
+    tmp = '%s.%d' % (path, os.getpid())
+    with open(tmp, 'w') as f:
+        f.write(HARNESS_PROFILE)
+    os.replace(tmp, path)
+    return path
+
+
 def isolated_env(domain_id, base=None, participants=0, profile_dir=None,
                  participant_xml=None):
     """
@@ -200,7 +231,7 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None,
     with open(tmp, 'w') as f:
         f.write(text)
     os.replace(tmp, path)           # whole, also while another run reads it
-    env['FASTRTPS_DEFAULT_PROFILES_FILE'] = os.path.abspath(path)
+    env[PROFILES_ENV] = os.path.abspath(path)
     env['PYTHONUNBUFFERED'] = '1'
 
     env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')

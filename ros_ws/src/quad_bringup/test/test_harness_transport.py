@@ -1,0 +1,48 @@
+"""
+The harness's own participant talks UDP on 127.0.0.1 only, never shared memory.
+
+(quad_bringup.procs.HARNESS_PROFILE says why: a graph process killed while its shared-memory
+listener held its port's mutex leaves that port locked for good, and the harness's teardown,
+which sends to every participant, hung on it.) Each check runs in a fresh process: Fast DDS
+takes its default profile once per process, at the first participant.
+"""
+
+import subprocess
+import sys
+
+import pytest
+
+from quad_bringup.procs import GRAPH_PROFILE, PROFILES_ENV, isolated_env
+
+pytestmark = pytest.mark.integration
+
+PROBE = """
+import rclpy
+from quad_bringup.domains import domain_context
+context = domain_context(%d)
+node = rclpy.create_node('harness_probe', context=context)
+maps = open('/proc/self/maps').read()
+print('shm' if '/dev/shm/fastrtps' in maps else 'no-shm')
+node.destroy_node()
+rclpy.try_shutdown(context=context)
+"""
+
+
+def _probe(domain_id, env):
+    r = subprocess.run([sys.executable, '-c', PROBE % domain_id], env=env, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split()[-1]
+
+
+def test_the_harness_participant_maps_no_shared_memory(domain_id, tmp_path):
+    env = isolated_env(domain_id, profile_dir=str(tmp_path))
+    env.pop(PROFILES_ENV)                       # as the flight's own process has it
+    assert _probe(domain_id, env) == 'no-shm'
+
+
+def test_a_graph_process_profile_does_map_it(domain_id, tmp_path):
+    # (the check above can fail: a participant with the graph's profile, shared memory on)
+    env = isolated_env(domain_id, profile_dir=str(tmp_path))
+    assert open(env[PROFILES_ENV]).read() == GRAPH_PROFILE
+    assert _probe(domain_id, env) == 'shm'
