@@ -52,8 +52,9 @@ def agent_label(i, run, n, first_run=True):
 
 def agent_legend(ax, n, **kw):
     """
-    Draw ``ax``'s legend for ``n`` agents: in the axes up to :data:`AGENTS_IN_FULL`, beside
-    them in columns of 16 past it.
+    Draw ``ax``'s legend for ``n`` agents.
+
+    In the axes up to :data:`AGENTS_IN_FULL` agents, beside them in columns of 16 past it.
 
     :param ax: matplotlib Axes.
     :param n: number of agents.

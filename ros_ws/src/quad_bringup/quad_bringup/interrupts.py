@@ -1,6 +1,4 @@
-"""
-Ctrl-C and SIGTERM while a graph runs: noted, then raised where the harness can act on them.
-"""
+"""Ctrl-C and SIGTERM while a graph runs: noted, then raised where the harness can act."""
 
 import signal
 import threading
