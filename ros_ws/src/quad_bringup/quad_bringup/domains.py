@@ -16,7 +16,7 @@ from quad_core.config import ConfigError
 from quad_core.errors import DomainInUse
 from quad_core.liveness import full_name
 
-from .procs import PROFILES_ENV, harness_profile_path
+from .procs import HARNESS_PROFILE_PATH, PROFILES_ENV, harness_profile_path
 
 
 #: how long a flight listens for another graph in its domain before it starts anything (wall
@@ -61,11 +61,14 @@ def domain_context(domain_id, discovery=None):
     # rcl and Fast DDS read these at init; the harness's own participant is created before
     # the graph's and so gets a low participant id, which every process announces itself to
     wanted = discovery or {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    if wanted.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST' and not os.environ.get(
-            PROFILES_ENV):
-        # (SYSTEM_DEFAULT: rmw_fastrtps takes the profile's transports as they are)
-        wanted = dict(wanted, ROS_AUTOMATIC_DISCOVERY_RANGE='SYSTEM_DEFAULT',
-                      **{PROFILES_ENV: harness_profile_path()})
+    if wanted.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST' and os.environ.get(
+            PROFILES_ENV, '') in ('', HARNESS_PROFILE_PATH):
+        # kept in this process's environment: Fast DDS reads it at the process's first
+        # participant, which rmw_fastrtps makes with the first node, after init (a graph's
+        # processes get their own, quad_bringup.procs.isolated_env); SYSTEM_DEFAULT:
+        # rmw_fastrtps takes the profile's transports as they are
+        os.environ[PROFILES_ENV] = harness_profile_path()
+        wanted = dict(wanted, ROS_AUTOMATIC_DISCOVERY_RANGE='SYSTEM_DEFAULT')
     before = {k: os.environ.get(k) for k in wanted}
     os.environ.update(wanted)
     try:

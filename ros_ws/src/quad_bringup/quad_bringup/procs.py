@@ -181,13 +181,17 @@ HARNESS_PROFILE = LOCALHOST_PROFILE.replace(
     '        <transport_id>quad_shm</transport_id>\n', '')
 
 
+#: where :func:`harness_profile_path` writes :data:`HARNESS_PROFILE`
+HARNESS_PROFILE_PATH = os.path.join(tempfile.gettempdir(), 'quad_harness_fastdds.xml')
+
+
 def harness_profile_path():
     """
-    Return the path of :data:`HARNESS_PROFILE`, written (whole) in the temporary folder.
+    Return the path of :data:`HARNESS_PROFILE`, written (whole): :data:`HARNESS_PROFILE_PATH`.
 
     :returns: str.
     """
-    path = os.path.join(tempfile.gettempdir(), 'quad_harness_fastdds.xml')
+    path = HARNESS_PROFILE_PATH
     tmp = '%s.%d' % (path, os.getpid())
     with open(tmp, 'w') as f:
         f.write(HARNESS_PROFILE)
