@@ -169,12 +169,13 @@ LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 
 #: the harness's own participant (the flight's or the test's process): the discovery of
 #: :data:`LOCALHOST_PROFILE` (127.0.0.1 only, 120 participant ports) over UDP alone, without
-#: shared memory. A process killed while its shared-memory listener holds its port's mutex
-#: (a boost interprocess mutex, not robust) leaves that port locked for good, and every later
-#: send to it blocks: deleting an endpoint sends its disposal to every participant of the
-#: domain, and so the harness's teardown hung in ``Publisher.destroy`` (3 of about 35 test
-#: suites, each time after a graph process had been killed). Over UDP a send to a dead
-#: process cannot block. The graph's processes keep shared memory among themselves.
+#: shared memory. The harness's teardown hung in ``Publisher.destroy`` in 3 of about 35 test
+#: suites, each time after a graph process had been killed; the likely cause (Fast DDS
+#: 2.14.5's source): a shared-memory send takes the receiving port's mutex (a boost
+#: interprocess mutex, not robust), which its listener holds while it wakes, so a process
+#: killed then leaves the port locked for good and every later send to it blocks, the
+#: disposal of a deleted endpoint to every participant of the domain among them. Over UDP a
+#: send to a dead process cannot block. The graph's processes keep shared memory.
 HARNESS_PROFILE = LOCALHOST_PROFILE.replace(
     '    <transport_descriptor>\n      <transport_id>quad_shm</transport_id>\n'
     '      <type>SHM</type>\n    </transport_descriptor>\n', '').replace(
