@@ -1,10 +1,10 @@
 """
 The harness's own participant talks UDP on 127.0.0.1 only, never shared memory.
 
-(quad_bringup.procs.HARNESS_PROFILE says why: a graph process killed while its shared-memory
-listener held its port's mutex leaves that port locked for good, and the harness's teardown,
-which sends to every participant, hung on it.) Each check runs in a fresh process: Fast DDS
-takes its default profile once per process, at the first participant.
+(quad_bringup.procs.HARNESS_PROFILE says why: the harness's teardown hung in 3 of about 35
+suites after a graph process was killed, most likely on a shared-memory port that the killed
+process left locked.) Each check runs in a fresh process: Fast DDS takes its default profile
+once per process, at the first participant.
 """
 
 import subprocess
