@@ -16,7 +16,7 @@ from quad_core.config import ConfigError
 from quad_core.errors import DomainInUse
 from quad_core.liveness import full_name
 
-from .procs import HARNESS_PROFILE_PATH, PROFILES_ENV, harness_profile_path
+from .procs import OWN_PROFILE_NAMES, PROFILES_ENV, harness_profile_path
 
 
 #: how long a flight listens for another graph in its domain before it starts anything (wall
@@ -48,7 +48,8 @@ def domain_context(domain_id, discovery=None):
 
     Discovery on this host (the default, or a host plan's ``localhost``) goes over UDP on
     127.0.0.1 alone: :data:`quad_bringup.procs.HARNESS_PROFILE`, no shared memory (why: there),
-    unless the caller's environment names a Fast DDS profile of its own. (Fast DDS reads its
+    unless the caller's environment names a Fast DDS profile of its own (one of this
+    workspace's graph profiles does not count: :data:`quad_bringup.procs.OWN_PROFILE_NAMES`). (Fast DDS reads its
     default profile once per process, at the first participant: the profile holds for every
     context of the process.)
 
@@ -61,8 +62,8 @@ def domain_context(domain_id, discovery=None):
     # rcl and Fast DDS read these at init; the harness's own participant is created before
     # the graph's and so gets a low participant id, which every process announces itself to
     wanted = discovery or {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    if wanted.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST' and os.environ.get(
-            PROFILES_ENV, '') in ('', HARNESS_PROFILE_PATH):
+    own = os.path.basename(os.environ.get(PROFILES_ENV, '')) in ('',) + OWN_PROFILE_NAMES
+    if wanted.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST' and own:
         # kept in this process's environment: Fast DDS reads it at the process's first
         # participant, which rmw_fastrtps makes with the first node, after init (a graph's
         # processes get their own, quad_bringup.procs.isolated_env); SYSTEM_DEFAULT:

@@ -185,6 +185,15 @@ HARNESS_PROFILE = LOCALHOST_PROFILE.replace(
 #: where :func:`harness_profile_path` writes :data:`HARNESS_PROFILE`
 HARNESS_PROFILE_PATH = os.path.join(tempfile.gettempdir(), 'quad_harness_fastdds.xml')
 
+#: the file names of the profiles :func:`isolated_env` writes for a graph's processes
+GRAPH_PROFILE_NAME, LOCALHOST_PROFILE_NAME = 'fastdds_graph.xml', 'fastdds_localhost.xml'
+
+#: profiles of this workspace's own, with discovery on this host: a harness whose process
+#: started with one of them (a flight tool started by a test or by another harness) takes
+#: :data:`HARNESS_PROFILE` instead (:func:`quad_bringup.domains.domain_context`)
+OWN_PROFILE_NAMES = (GRAPH_PROFILE_NAME, LOCALHOST_PROFILE_NAME,
+                     os.path.basename(HARNESS_PROFILE_PATH))
+
 
 def harness_profile_path():
     """
@@ -227,7 +236,7 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None,
         env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'
     profile_dir = profile_dir or tempfile.gettempdir()
     os.makedirs(profile_dir, exist_ok=True)
-    name = 'fastdds_localhost.xml' if large else 'fastdds_graph.xml'
+    name = LOCALHOST_PROFILE_NAME if large else GRAPH_PROFILE_NAME
     text = LOCALHOST_PROFILE if large else GRAPH_PROFILE
     if participant_xml:
         name, text = 'fastdds_graph_discovery_server.xml', graph_profile(participant_xml)

@@ -37,12 +37,18 @@ def _probe(domain_id, env):
 
 def test_the_harness_participant_maps_no_shared_memory(domain_id, tmp_path):
     env = isolated_env(domain_id, profile_dir=str(tmp_path))
-    env.pop(PROFILES_ENV)                       # as the flight's own process has it
+    # a flight tool started by a test or another harness: the graph's profile in its
+    # environment (the terminals and fault tests start them so)
+    assert _probe(domain_id, env) == 'no-shm'
+    env.pop(PROFILES_ENV)                       # as the flight's own process has it from a shell
     assert _probe(domain_id, env) == 'no-shm'
 
 
-def test_a_graph_process_profile_does_map_it(domain_id, tmp_path):
-    # (the check above can fail: a participant with the graph's profile, shared memory on)
+def test_a_profile_of_the_callers_own_is_kept_and_maps_it(domain_id, tmp_path):
+    # (the check above can fail: the graph's profile under a name of the user's, shared
+    # memory on as rmw_fastrtps's LOCALHOST set-up has it)
     env = isolated_env(domain_id, profile_dir=str(tmp_path))
-    assert open(env[PROFILES_ENV]).read() == GRAPH_PROFILE
+    mine = tmp_path / 'my_profile.xml'
+    mine.write_text(GRAPH_PROFILE)
+    env[PROFILES_ENV] = str(mine)
     assert _probe(domain_id, env) == 'shm'
