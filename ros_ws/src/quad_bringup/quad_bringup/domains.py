@@ -49,9 +49,9 @@ def domain_context(domain_id, discovery=None):
     Discovery on this host (the default, or a host plan's ``localhost``) goes over UDP on
     127.0.0.1 alone: :data:`quad_bringup.procs.HARNESS_PROFILE`, no shared memory (why: there),
     unless the caller's environment names a Fast DDS profile of its own (one of this
-    workspace's graph profiles does not count: :data:`quad_bringup.procs.OWN_PROFILE_NAMES`). (Fast DDS reads its
-    default profile once per process, at the first participant: the profile holds for every
-    context of the process.)
+    workspace's graph profiles does not count: :data:`quad_bringup.procs.OWN_PROFILE_NAMES`).
+    (Fast DDS reads its default profile once per process, at the first participant: the
+    profile holds for every context of the process.)
 
     :param domain_id: ROS domain.
     :param discovery: environment variables that set the discovery instead (a host plan's,
