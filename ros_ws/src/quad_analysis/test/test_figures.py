@@ -23,7 +23,9 @@ def _log(n, samples=201):
 @pytest.mark.parametrize('n', [1, 5, 12, 64])
 def test_every_figure_is_drawn_for_any_number_of_agents(n, tmp_path):
     log, off = _log(n)
-    paths = plot_report(log, log, off, str(tmp_path))
+    # (the offline run's lines too where they are listed: up to 10 agents; past that only
+    # the graph's, which is what a legend beside the axes has to hold)
+    paths = plot_report(log, log if n <= AGENTS_IN_FULL else None, off, str(tmp_path))
     assert len(paths) == 5
     plot_timeline(log, off, [{'t_s': 1.0, 'node': 'estimator3', 'what': 'killed'}],
                   str(tmp_path / 'timeline.png'))

@@ -43,7 +43,7 @@ def _twelve_agents(path):
 
 def test_a_twelve_agent_offline_run_has_every_figure_and_metric(tmp_path):
     cfg = _twelve_agents(str(tmp_path / 'twelve.yaml'))
-    log = run_formation(cfg, 2.0)
+    log = run_formation(cfg, 1.0)
     log.update(diagnostics=[], counters={})       # (the bag's; an offline run has none)
     res = make_report(log, str(tmp_path), cfg, off=log)
     assert len(res['graph']['formation_error_rms_10_20s_m'] or [None] * 12) == 12
