@@ -30,10 +30,11 @@ DOMAIN_CHECK_S = 3.5
 #: ``domain_id`` fixture hands out a fresh one per test; the check has tests of its own)
 DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
 
-#: longest wall time (s) a context's teardown (executor, node, context) may take: once
-#: (1 of 16 test-suite runs, a busy core) rclpy's ``Publisher.destroy`` never returned, inside
-#: Fast DDS, and the suite hung for good; past this the process writes every thread's
-#: traceback to stderr and exits with status 1, which a test runner reports as a crash
+#: longest wall time (s) a context's teardown (executor, node, context) may take: in 3 of
+#: about 35 test-suite runs rclpy's ``Publisher.destroy`` never returned, inside Fast DDS
+#: (the likely cause and what avoids it: quad_bringup.procs.HARNESS_PROFILE); should it happen
+#: all the same, past this the process writes every thread's traceback to stderr and exits
+#: with status 1, which a test runner reports as a crash
 TEARDOWN_HANG_S = 60.0
 
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means

@@ -201,10 +201,20 @@ def harness_profile_path():
 
     :returns: str.
     """
-    path = HARNESS_PROFILE_PATH
+    return write_whole(HARNESS_PROFILE_PATH, HARNESS_PROFILE)
+
+
+def write_whole(path, text):
+    """
+    Write ``text`` to ``path`` atomically: a process reading it meanwhile sees it whole.
+
+    :param path: file path.
+    :param text: str.
+    :returns: ``path``.
+    """
     tmp = '%s.%d' % (path, os.getpid())
     with open(tmp, 'w') as f:
-        f.write(HARNESS_PROFILE)
+        f.write(text)
     os.replace(tmp, path)
     return path
 
@@ -240,11 +250,7 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None,
     text = LOCALHOST_PROFILE if large else GRAPH_PROFILE
     if participant_xml:
         name, text = 'fastdds_graph_discovery_server.xml', graph_profile(participant_xml)
-    path = os.path.join(profile_dir, name)
-    tmp = '%s.%d' % (path, os.getpid())
-    with open(tmp, 'w') as f:
-        f.write(text)
-    os.replace(tmp, path)           # whole, also while another run reads it
+    path = write_whole(os.path.join(profile_dir, name), text)   # another run may read it
     env[PROFILES_ENV] = os.path.abspath(path)
     env['PYTHONUNBUFFERED'] = '1'
 
