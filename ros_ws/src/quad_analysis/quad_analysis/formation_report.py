@@ -363,7 +363,7 @@ def plot_report(graph, offline, offsets, out_dir):
     return out
 
 
-def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None):
+def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figures=True):
     """
     Compute the metrics of a run and of its offline reference, draw the figures.
 
@@ -377,6 +377,8 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None):
         when it reached the ground (``ground_z_m``, :func:`ground_level`).
     :param back: agent -> time (s) its respawned estimator published again: ``reconverged``
         says when its estimate was back within 5 cm (:func:`reconvergence`).
+    :param figures: draw the figures (False: the metrics only, ``figures`` empty; a batch
+        of flights, such as the fault matrix's, is read from its table).
     :returns: dict with ``graph`` and ``offline`` metrics, ``diagnostics`` (the moments a
         node's ``/diagnostics`` level or message changed), ``figures`` (file names relative
         to ``out_dir``, so the folder can be moved or given as a relative path), ``run_dir``.
@@ -398,6 +400,9 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None):
     res['load'] = load_summary(g, res['diagnostics'], res['ground_z_m'])
     if back:
         res['reconverged'] = reconvergence(g, back)
+    res['figures'] = []
+    if not figures:
+        return res
     res['figures'] = plot_report(g, off, cfg['offsets'], out_dir)
     timeline = os.path.join(out_dir, 'fault_timeline.png')
     plot_timeline(g, cfg['offsets'], sorted(list(faults) + res['diagnostics'],

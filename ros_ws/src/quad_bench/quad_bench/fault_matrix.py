@@ -388,13 +388,14 @@ def rejected_total(reports):
     return total
 
 
-def fly_row(row, duration_s, out_dir):
+def fly_row(row, duration_s, out_dir, figures=False):
     """
     Fly one row and return its line of the matrix.
 
     :param row: a key of :data:`ROWS`.
     :param duration_s: sim seconds.
     :param out_dir: the matrix's folder (the row's run folder is made inside).
+    :param figures: draw the row's report figures too (its metrics and page are always made).
     :returns: dict.
     """
     run_dir = os.path.join(out_dir, row.replace(' ', '_'))
@@ -402,7 +403,7 @@ def fly_row(row, duration_s, out_dir):
     inj = Injector(row, domain, run_dir)
     t0 = time.monotonic()
     metrics, passed = run_formation_flight(None, duration_s, 0.0, run_dir, domain,
-                                           progress=False, on_spin=inj)
+                                           progress=False, on_spin=inj, figures=figures)
     inj.finish()
     status = exit_status(passed, metrics['faults'])
     n = len(metrics['graph']['formation_error_rms_10_20s_m'] or []) or 5
@@ -501,6 +502,9 @@ def main(argv=None):
                     help='comma-separated rows (default: all): %s' % ', '.join(ROWS))
     ap.add_argument('--duration', type=float, default=20.0, help='sim seconds per flight')
     ap.add_argument('--out', default=None, help='folder (default runs/fault-matrix-<time>)')
+    ap.add_argument('--figures', action='store_true',
+                    help='draw each row\'s report figures (3 s a row; default: metrics, page '
+                         'and table only)')
     a = ap.parse_args(argv)
     rows = [r.strip() for r in a.rows.split(',') if r.strip()]
     unknown = [r for r in rows if r not in ROWS]
@@ -513,7 +517,7 @@ def main(argv=None):
     lines = []
     for row in rows:
         print('--- %s: %s' % (row, ROWS[row].what), flush=True)
-        lines.append(fly_row(row, a.duration, out))
+        lines.append(fly_row(row, a.duration, out, a.figures))
         with open(os.path.join(out, 'fault_matrix.json'), 'w') as f:
             json.dump(lines, f, indent=2)
     table = format_table(lines)

@@ -49,7 +49,8 @@ def default_run_dir(host=None):
 def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                          domain_id=None, progress=True, layout='per-node', lockstep=True,
                          on_spin=None, respawn=False, plan_path=None, host=None,
-                         markers=False, view_port=None, bag_limits=None, rtf_auto=None):
+                         markers=False, view_port=None, bag_limits=None, rtf_auto=None,
+                         figures=True):
     """
     Fly the formation as a node graph, then report.
 
@@ -72,6 +73,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         (default: one file).
     :param rtf_auto: what :func:`probe_rtf` measured when ``rtf`` came from it (kept in the
         metrics), or None.
+    :param figures: draw the report's figures (False: metrics and the page without them).
     :param host: this host's name in the plan; on the host without the clock this only runs
         its nodes until the flight ends (:func:`run_host_share`), and returns (None, True).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
@@ -113,7 +115,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
                                partial=bool(run.faults) or run.interrupted or not lockstep,
                                faults=run.faults,
                                fell=vehicles_left(run.faults, graph),
-                               back=estimators_back(run.faults, graph))
+                               back=estimators_back(run.faults, graph), figures=figures)
     by_ros = {r: s.name for s in graph.nodes for r in s.ros_names()}
     for d in metrics['diagnostics']:
         d['ros_node'], d['node'] = d['node'], by_ros.get(d['node'], d['node'])

@@ -148,6 +148,7 @@ class FormationObserver(Observer):
         self.no_odom = set()        # agents (0-based) whose odometry stopped (a node died)
         self.no_est = set()         # ... whose estimate stopped
         self.no_cmd = set()         # ... whose commands stopped
+        self.no_leader = False      # the leader's node died
 
     def _topic(self, topic):
         return names.snapshot_topic(topic) if self.snapshots else topic
@@ -227,6 +228,8 @@ class FormationObserver(Observer):
 
         :param spec: the dead process's NodeSpec.
         """
+        if spec.role == 'leader':
+            self.no_leader = True
         for left_out in self._streams_of(spec):
             left_out.add(spec.agent - 1)
 
@@ -245,17 +248,31 @@ class FormationObserver(Observer):
 
         :param spec: the respawned process's NodeSpec.
         """
+        if spec.role == 'leader':
+            self.no_leader = False
         for left_out in self._streams_of(spec):
             left_out.discard(spec.agent - 1)
 
     def complete(self, end_ns):
-        """Return whether every vehicle's last state and command up to ``end_ns`` arrived."""
+        """
+        Return whether the last sample up to ``end_ns`` of every stream the bag joins arrived.
+
+        The leader's sample and every agent's odometry, estimate and command (a stream whose
+        node died is left out): the bag's reader keeps only the stamps that have all of them,
+        so the drain after the clock's exit waits for each (the last command of a stamp does
+        not imply the recorder already has that stamp's leader sample and estimates).
+        """
         period = int(round(self.progress_period_s * 1e9)) if self.snapshots else 1
         last = end_ns - end_ns % period
-        return all(t is not None and t >= last for i, t in enumerate(self.odom_ns)
-                   if i not in self.no_odom) and all(
-            t is not None and t >= last for i, t in enumerate(self.cmd_ns)
-            if i not in self.no_cmd)
+
+        def newest(store):
+            return max(store) if store else None
+
+        streams = [(self.odom_ns, self.no_odom), (self.cmd_ns, self.no_cmd),
+                   ([newest(e) for e in self.est_raw], self.no_est)]
+        leader = self.no_leader or (newest(self.leader_raw) or -1) >= last
+        return leader and all(t is not None and t >= last for stamps, gone in streams
+                              for i, t in enumerate(stamps) if i not in gone)
 
     def errors(self):
         """

@@ -30,7 +30,7 @@ def formation_report(bag_dir, out_dir, cfg, offline=True, partial=False, **kwarg
     :param cfg: formation config (:func:`quad_bringup.scenario.formation_config`).
     :param offline: also fly, compare and draw the offline run.
     :param partial: a run with faults (:func:`quad_analysis.formation_report.read_bag`).
-    :param kwargs: ``faults``, ``fell``, ``back`` of
+    :param kwargs: ``faults``, ``fell``, ``back``, ``figures`` of
         :func:`quad_analysis.formation_report.make_report`.
     :returns: its result.
     """

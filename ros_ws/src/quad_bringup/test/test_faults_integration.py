@@ -32,7 +32,7 @@ from quad_core.health import transitions
 from quad_core.qos import CLOCK_QOS
 from quad_estimator.smc import network_bound
 from quad_recorder.bag import read_messages
-from quad_topology.graphs import cut_off_intervals
+from quad_topology.graphs import cut_off_intervals, depth
 
 pytestmark = pytest.mark.integration
 
@@ -433,12 +433,22 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
     miss a new writer's first samples: 1.2 s seen); the estimate must have come back when the
     flight is long enough for that bound.
 
+    The argument is continuous-time; at 100 Hz each receiver acts on its in-neighbour's sample
+    of the period before, carried forward by the rate it estimates from that neighbour's
+    samples, so an estimate k hops below the largest error may trail it by up to k steps of
+    alpha1 h in the direction that error last moved, and overshoot it that much when a graph
+    switch turns it round (seen: agents 4 and 5, two and three hops below the respawned
+    agent 3, 6 cm past it for 0.1 s after the switch at 8 s, while it closed in at exactly
+    alpha1). The position bound allows alpha1 h per hop of the deepest digraph beyond ``tol``.
+
     :param r: agent 3's :func:`reconvergence` entry.
     """
     g, tol, tol_v = cfg['gains'], 0.05, 0.15
     h, xi = 1.0 / cfg['estimator_rate_hz'], cfg['bounds']['accel_bound_mps2']
     alpha, fall_v = g['alpha1'], g['beta1'] - xi
     n = cfg['n']
+    hops = max(float(np.max(depth(np.asarray(a)))) for a in cfg['graphs'])
+    tol_x = tol + alpha * h * hops
     reports = _left_out(bag)
     t_diag = np.unique(np.concatenate([stamps for stamps, _ in reports]))
     t3 = log['t'][(log['t'] >= back - 1e-9) & np.isfinite(log['est_p'][:, 2, 0])][0]
@@ -462,7 +472,7 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
     grown = x0 + v0 * np.minimum(tau, tv1) - 0.5 * fall_v * np.minimum(tau, tv1) ** 2
     grown += v0 * h * after[:, None]            # (a lost period: V at most, for a period)
     x_bound = np.maximum(tol, grown - alpha * np.maximum(tau - tv1, 0.0))
-    over = np.argwhere(ep > x_bound[:, None, :] + tol)
+    over = np.argwhere(ep > x_bound[:, None, :] + tol_x)
     assert not len(over), (r, x0, v0, [(t[k], i + 1, ep[k, i]) for k, i, _ in over[:5]])
     t_exact = t[0] + h * after[-1] + network_bound(
         ep[0][np.isfinite(ep[0][:, 0])], np.array(ev), alpha, g['beta1'], xi)

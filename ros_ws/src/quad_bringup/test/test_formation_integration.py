@@ -106,9 +106,19 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
         assert 'in-neighbours' in text and 'rejected samples 0' in text
 
 
-def test_per_agent_layout_equals_offline(domain_id, tmp_path):
-    """Slow: a 3 s formation flight (9 processes) checked sample by sample."""
-    graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent')
+@pytest.fixture(scope='module')
+def per_agent_with_markers(tmp_path_factory, module_domain_id):
+    """
+    Fly 3 s in the per-agent layout with the markers node, late joiners watching.
+
+    Slow: a 3 s formation flight (10 processes), shared by the layout's test and the markers'.
+
+    :returns: dict: graph, run, the observer's lines, the ROS nodes seen, the late joiners'
+        records, the run folder.
+    """
+    tmp_path = tmp_path_factory.mktemp('per_agent')
+    graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent',
+                            markers=True)
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg['n'], cfg['offsets'])
     lines, nodes = [], set()
@@ -133,14 +143,25 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
             h.spin_until(lambda: time.monotonic() >= settle, 2.0)
             h.signal('clock', signal.SIGCONT)
             assert paired, late
-    with Harness(graph, str(tmp_path), domain_id, obs, progress=False, check_domain=False) as h:
+    with Harness(graph, str(tmp_path), module_domain_id, obs, progress=False,
+                 check_domain=False) as h:
         assert h.ready
         run = h.run(timeout_s=180.0, on_spin=watch)
-        assert run.clock_status == 0, h.log_text('clock')[-2000:]
-        assert set(run.cpu_s) == set(graph.names)
         # the snapshots of the last whole seconds may still be on their way (a loaded machine
         # delays the recorder and this observer): the monitor sees them once they come
         h.spin_until(lambda: (watch(h) or lines[-1][0] or 0) >= 3_000_000_000, 10.0)
+        markers_log = h.log_text('markers')
+    return {'graph': graph, 'run': run, 'lines': lines, 'nodes': nodes, 'late': late,
+            'dir': tmp_path, 'markers_log': markers_log}
+
+
+def test_per_agent_layout_equals_offline(per_agent_with_markers):
+    """Slow: reads the shared 3 s per-agent flight, checked sample by sample."""
+    f = per_agent_with_markers
+    graph, run, lines, nodes, late = f['graph'], f['run'], f['lines'], f['nodes'], f['late']
+    tmp_path, cfg = f['dir'], graph.config['cfg']
+    assert run.clock_status == 0, run.faults
+    assert set(run.cpu_s) == set(graph.names)
     # late joiners as `ros2 topic echo` makes them (the publishers' durability, reliable,
     # keep last 10) got no replay of old samples and lost nothing
     for topic, (joined, first, lost) in late.items():
@@ -150,14 +171,15 @@ def test_per_agent_layout_equals_offline(domain_id, tmp_path):
     for i in range(1, cfg['n'] + 1):
         for node in ('sim_node', 'controller_node', 'estimator_node'):
             assert '/quad%d/%s' % (i, node) in nodes, sorted(nodes)
-    assert len(graph.nodes) == cfg['n'] + 4
+    assert len(graph.nodes) == cfg['n'] + 5          # + clock, leader, topology, recorder, markers
     stamps = {t for t, _, _ in lines if t is not None}
     assert stamps and all(t % 1_000_000_000 == 0 for t in stamps)   # snapshots only
     assert max(stamps) == 3_000_000_000
     log = read_bag(str(tmp_path / 'bag'), cfg['n'])
     assert log['t'][-1] == pytest.approx(3.0)
     # every node reported its health on /diagnostics once per sim second, all OK
-    expected = {r for s in graph.nodes for r in s.ros_names()}
+    # (but the markers node: a viewer's helper, it reports no health)
+    expected = {r for s in graph.nodes if s.name != 'markers' for r in s.ros_names()}
     for k in (1, 2):      # (the polling nodes stamp theirs a little after the whole second)
         at = {name: (level, msg) for ts, name, level, msg in log['diagnostics']
               if ts // 1_000_000_000 == k}
@@ -386,17 +408,11 @@ def test_bad_formation_file_stops_topology_manager(domain_id, tmp_path, mutate, 
     assert msg in r.stderr and 'Traceback' not in r.stderr, r.stderr
 
 
-def test_markers_show_the_formation_at_10_hz_and_switch_with_the_graph(domain_id, tmp_path):
-    """Slow: a 3 s formation flight with the markers node."""
-    from quad_recorder.bag import read_messages
-    graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent',
-                            markers=True)
-    cfg = graph.config['cfg']
-    with Harness(graph, str(tmp_path), domain_id,
-                 FormationObserver(cfg['n'], cfg['offsets']), progress=False) as h:
-        assert h.ready
-        run = h.run(timeout_s=180.0)
-        assert run.clock_status == 0 and run.faults == [], h.log_text('markers')[-2000:]
+def test_markers_show_the_formation_at_10_hz_and_switch_with_the_graph(per_agent_with_markers):
+    """Slow: reads the shared 3 s per-agent flight, which ran the markers node."""
+    f = per_agent_with_markers
+    run, cfg, tmp_path = f['run'], f['graph'].config['cfg'], f['dir']
+    assert run.clock_status == 0 and run.faults == [], f['markers_log'][-2000:]
     arrays = [m for _, _, m in read_messages(str(tmp_path / 'bag'), [names.MARKERS])]
     assert 25 <= len(arrays) <= 31, len(arrays)             # 10 Hz of sim time over 3 s
     last = arrays[-1].markers

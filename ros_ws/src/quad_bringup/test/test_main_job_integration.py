@@ -18,7 +18,10 @@ import subprocess
 import pytest
 
 from quad_bringup.domains import DOMAIN_CHECK_ENV
+from quad_bringup.graph import formation_snapshot_topics
 from quad_bringup.procs import isolated_env
+from quad_core.msgs import stamp_to_ns
+from quad_recorder.bag import read_messages
 
 pytestmark = pytest.mark.integration
 
@@ -26,6 +29,14 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..',
 FIGURES = ['fig4_3_position_estimates.png', 'fig4_4_yaw_estimates.png',
            'fig4_5_position_tracking_errors.png', 'fig4_6_attitude_tracking_errors.png',
            'top_view.png', 'fault_timeline.png']
+
+
+def _last_stamps(bag_dir):
+    """Return topic -> the newest header stamp (s) of each stream the bag's reader joins."""
+    last = {}
+    for topic, _, msg in read_messages(bag_dir, formation_snapshot_topics(5)):
+        last[topic] = max(last.get(topic, 0.0), stamp_to_ns(msg.header.stamp) * 1e-9)
+    return last
 
 
 def test_fly_sh_as_the_readme_runs_it_leaves_every_artefact(domain_id):
@@ -50,7 +61,9 @@ def test_fly_sh_as_the_readme_runs_it_leaves_every_artefact(domain_id):
         with open(os.path.join(run_dir, 'metrics.json')) as f:
             m = json.load(f)
         assert m['passed'] and m['faults'] == [] and m['completed']
-        assert m['graph']['t_end_s'] == pytest.approx(20.0)
+        # (which stream ended early, if one did)
+        assert m['graph']['t_end_s'] == pytest.approx(20.0), _last_stamps(
+            os.path.join(run_dir, 'bag'))
         assert m['max_graph_vs_offline_position_m'] == 0.0
         assert sorted(m['figures']) == sorted(FIGURES)
         with open(os.path.join(run_dir, 'report.html')) as f:

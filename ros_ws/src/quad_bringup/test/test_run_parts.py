@@ -3,12 +3,14 @@ The harness's helpers that decide or measure, from facts: no graph, no ROS traff
 
 When a host without the clock ends (quad_bringup.host_share.HostWatch), the progress line's
 real-time factor (quad_bringup.progress.ProgressWindow), the stop order after a Ctrl-C
-(GraphSpec.stop_groups), and Ctrl-C / SIGTERM turned into a KeyboardInterrupt at a safe point
+(GraphSpec.stop_groups), when the drain after the clock's exit has every stream's last sample
+(FormationObserver.complete), and Ctrl-C / SIGTERM turned into a KeyboardInterrupt at a safe point
 (quad_bringup.interrupts.StopSignals).
 """
 
 import os
 import signal
+import struct
 import threading
 
 import pytest
@@ -16,6 +18,8 @@ import pytest
 from quad_bringup.graph import STOP_ORDER, formation_graph
 from quad_bringup.host_share import HostWatch
 from quad_bringup.interrupts import StopSignals
+from quad_bringup.graph import NodeSpec
+from quad_bringup.observers import FormationObserver
 from quad_bringup.progress import ProgressWindow
 
 pytestmark = pytest.mark.unit
@@ -78,3 +82,36 @@ def test_sigterm_becomes_a_keyboard_interrupt_once_and_handlers_come_back():
     finally:
         s.restore()
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def _stamped(t_ns):
+    """CDR bytes that open with a std_msgs/Header stamped ``t_ns`` (what the observer reads)."""
+    return b'\x00\x01\x00\x00' + struct.pack('<iI', t_ns // 10 ** 9, t_ns % 10 ** 9)
+
+
+def test_the_drain_waits_for_the_last_leader_sample_and_estimate_too():
+    end = 20 * 10 ** 9
+    obs = FormationObserver(2, [[0.0, 0.0, 0.0]] * 2)
+    streams = [obs.on_leader] + [f(i) for i in range(2) for f in (obs._odom, obs._est, obs._cmd)]
+    for cb in streams:
+        cb(_stamped(end - 10 ** 9))
+    assert not obs.complete(end)
+    for cb in streams[1:]:                       # every vehicle's state, estimate and command
+        cb(_stamped(end))
+    assert not obs.complete(end)                 # ... but not the leader's sample of t = 20 s
+    obs.on_leader(_stamped(end))
+    assert obs.complete(end)
+    obs._est(1)(_stamped(end + 10 ** 7))         # an estimate ahead of the clock counts
+    assert obs.complete(end)
+    late = FormationObserver(1, [[0.0, 0.0, 0.0]])
+    for cb in (late.on_leader, late._odom(0), late._cmd(0)):
+        cb(_stamped(end))
+    assert not late.complete(end)                # agent 1's estimate of t = 20 s is missing
+    late.node_gone(NodeSpec('estimator1', 'quad_estimator', 'estimator_node',
+                            role='estimator', agent=1))
+    assert late.complete(end)                    # unless its node died
+    gone = FormationObserver(1, [[0.0, 0.0, 0.0]])
+    for cb in (gone._odom(0), gone._est(0), gone._cmd(0)):
+        cb(_stamped(end))
+    gone.node_gone(NodeSpec('leader', 'quad_topology', 'leader_node', role='leader'))
+    assert gone.complete(end)

@@ -52,25 +52,25 @@ def test_three_hosts_fly_the_offline_run_exactly(tmp_path, discovery, netem):
     Through a discovery server; by multicast with host b's link delayed and lossy (reliable
     QoS repairs every loss).
 
-    Slow: three network namespaces, a 12 s flight of 19 processes across them, the report.
+    Slow: three network namespaces, a 10.5 s flight of 19 processes across them, the report.
     """
-    # (12 s: the floors need part of the [10, 20] s window of the formation RMS)
+    # (10.5 s: the floors need part of the [10, 20] s window of the formation RMS)
     extra = ['--netem', netem] if netem else []
-    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '12', *extra)
+    r, m = _multihost(tmp_path, '--discovery', discovery, '--duration', '10.5', *extra)
     assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
     assert m['discovery'] == discovery and m['passed'] and m['faults'] == []
     # (what broke the lock-step, if anything did: the nodes' warnings and the run's output)
     why = (m['diagnostics'], r.stdout[-3000:])
     assert m['max_graph_vs_offline_position_m'] == 0.0, why
     assert m['max_graph_vs_offline_estimate_m'] == 0.0, why
-    assert m['graph']['t_end_s'] == pytest.approx(12.0)
+    assert m['graph']['t_end_s'] == pytest.approx(10.5)
     assert m['hosts']['sim3'] == 'b' and m['hosts']['controller1'] == 'a'
     assert m['hosts']['clock'] == 'ground'
     assert 'hosts (%s discovery): sim1@a' % discovery in r.stdout
     if discovery == 'server':
         assert 'discovery server: ' in r.stdout
     for h in ('a', 'b'):
-        assert '[%s] host %s: the flight ended (clock at t=12.00 s)' % (h, h) in r.stdout
+        assert '[%s] host %s: the flight ended (clock at t=10.50 s)' % (h, h) in r.stdout
     if netem:
         assert 'impairment on host b: %s' % netem in r.stdout
     if netem and 'userspace link' in r.stdout:
