@@ -19,16 +19,18 @@ a quarter of its CPU share). (The pure tests assert nothing a scheduler delay ca
 
 The fixtures of the integration tests of every package are here too: each test gets its own
 ROS domain kept to this machine (``domain_id``, ``module_domain_id``), and the Fast DDS shared
-memory that killed node processes leave is removed before and after the session.
+memory that killed node processes leave is removed before and after the session; at the end
+of the run none of it may be left (:func:`pytest_sessionfinish`).
 """
 
 import itertools
 import os
 import shutil
 import subprocess
-import time
 
 import pytest
+
+from quad_bringup import shm
 
 MARKERS = {
     'unit': 'fast test of a pure core or helper (given to every test not marked otherwise)',
@@ -159,53 +161,47 @@ def module_domain_id():
         yield _take_domain(mp)
 
 
-def _in_use_shm():
-    """Return the /dev/shm paths some live process maps or holds open."""
-    used = set()
-    for pid in filter(str.isdigit, os.listdir('/proc')):
-        try:
-            with open('/proc/%s/maps' % pid) as f:
-                used.update(ln.split(None, 5)[5].strip() for ln in f
-                            if '/dev/shm/' in ln and len(ln.split(None, 5)) == 6)
-            fd_dir = '/proc/%s/fd' % pid
-            used.update(os.readlink(os.path.join(fd_dir, fd)) for fd in os.listdir(fd_dir))
-        except OSError:
-            continue
-    return used
-
-
-def _remove_dead_shm(min_age_s=60.0):
-    """
-    Remove Fast DDS shared-memory files that no live process uses.
-
-    ``fastdds shm clean`` removes the zombie ports only; a SIGKILLed node also leaves its
-    segments and semaphores (``fastrtps_*``, ``sem.fastrtps_*``). Files younger than
-    ``min_age_s`` are kept: another test session may be creating them right now.
-    """
-    if not os.path.isdir('/dev/shm'):
-        return
-    used = _in_use_shm()
-    now = time.time()
-    for name in os.listdir('/dev/shm'):
-        path = os.path.join('/dev/shm', name)
-        if not name.startswith(('fastrtps_', 'sem.fastrtps_')) or path in used:
-            continue
-        try:
-            if now - os.stat(path).st_mtime >= min_age_s:
-                os.unlink(path)
-        except OSError:
-            pass
+def _fastdds_shm_clean():
+    """Run ``fastdds shm clean``; return its output ('' without the tool)."""
+    exe = shutil.which('fastdds')
+    if not exe:
+        return ''
+    return subprocess.run([exe, 'shm', 'clean'], capture_output=True, text=True,
+                          timeout=60).stdout
 
 
 @pytest.fixture(scope='session', autouse=True)
 def clean_fast_dds_shared_memory():
     """Remove the shared memory that killed node processes leave, before and after the tests."""
-    exe = shutil.which('fastdds')
-
     def clean():
-        if exe:
-            subprocess.run([exe, 'shm', 'clean'], capture_output=True, timeout=60)
-        _remove_dead_shm()
+        _fastdds_shm_clean()
+        shm.remove_stale()
     clean()
     yield
     clean()
+
+
+#: at the end of the run, files of processes dead at least this long (s) must be gone
+END_MIN_AGE_S = 5.0
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """
+    At the end of the run (the controller, after every worker): no Fast DDS file of the dead.
+
+    The suite SIGKILLs nodes; what they leave is removed with the product's own cleaner
+    (:func:`quad_bringup.shm.remove_stale`, which a harness runs before every graph), then
+    ``fastdds shm clean``, Fast DDS's own check by lock file, must find no zombie left: else
+    the run fails, naming them.
+    """
+    if os.environ.get('PYTEST_XDIST_WORKER'):
+        return
+    shm.remove_stale(min_age_s=END_MIN_AGE_S)
+    out = _fastdds_shm_clean()
+    zombies = [ln for ln in out.splitlines() if 'zombie' in ln and not ln.startswith('0 ')]
+    left = shm.stale(min_age_s=END_MIN_AGE_S)
+    if zombies or left:
+        session.config.get_terminal_writer().line(
+            'Fast DDS shared memory of dead processes left after the run: %s %s'
+            % (zombies, left), red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED

@@ -179,20 +179,23 @@ def free_domain(exclude=(), wait_s=0.5):
     raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
 
 
-def close_context(executor, node, context):
+def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S):
     """
     Shut down an executor, destroy its node and shut the context down, within a deadline.
 
     The executor first: it holds the node and the context, and an executor left alive kept
     the node's DDS participant (and its threads) after a run, so that a later harness in the
-    same process and domain saw '/harness' as a graph already running. Past
-    :data:`TEARDOWN_HANG_S` the process exits (see there).
+    same process and domain saw '/harness' as a graph already running. Past ``deadline_s``
+    the process writes every thread's traceback to stderr and exits with status 1 (a C
+    thread of ``faulthandler``'s: it acts whatever the blocked call holds; see
+    :data:`TEARDOWN_HANG_S`).
 
     :param executor: rclpy executor or None.
     :param node: rclpy node or None.
     :param context: rclpy Context or None.
+    :param deadline_s: longest wall time (s).
     """
-    faulthandler.dump_traceback_later(TEARDOWN_HANG_S, exit=True)
+    faulthandler.dump_traceback_later(max(deadline_s, 0.1), exit=True)
     try:
         if executor is not None:
             if node is not None:

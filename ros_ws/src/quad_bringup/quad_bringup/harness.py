@@ -10,6 +10,8 @@ Every flight, the benchmark and every integration test run their graph through
 
 What it does, in this order:
 
+0. Fast DDS shared memory that processes gone left in ``/dev/shm`` is removed
+   (:mod:`quad_bringup.shm`; the count is printed);
 1. its own rclpy context in the graph's ROS domain, discovery kept to the machine
    (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the caller's environment says
    otherwise); a domain in which a graph already runs is refused (:class:`DomainInUse`,
@@ -24,7 +26,8 @@ What it does, in this order:
    process at 20 Hz (the fault policy below), prints the observer's progress line, then
    drains the last samples;
 6. ordered stop (:data:`quad_bringup.graph.STOP_ORDER`: clock first, recorder last; SIGINT,
-   then SIGTERM, then SIGKILL), observer node destroyed, context shut down.
+   then SIGTERM, then SIGKILL), observer node destroyed, context shut down; after a Ctrl-C,
+   a SIGTERM or a failed start all of it within :data:`SHUTDOWN_S` of it.
 
 Fault policy: a node process that exits before the end (crash, SIGKILL) does not end the run.
 The harness records a fault (:attr:`Harness.faults`: sim time, process, what happened), and
@@ -62,10 +65,11 @@ from quad_core.liveness import encode_gone, full_name
 from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS, STATUS_QOS
 
-from .domains import (close_context, domain_context, publisher_endpoints, refuse_busy_domain,
-                      resolve_domain)
+from .domains import (TEARDOWN_HANG_S, close_context, domain_context, publisher_endpoints,
+                      refuse_busy_domain, resolve_domain)
 from .host_share import HostShare, announce_end, remote_presence, start_discovery_server
 from .hosts import missing_nodes
+from . import shm
 from .interrupts import StopSignals
 from .procs import Process, isolated_env, stop_all, stop_by_group
 from .progress import DiagnosticsEcho
@@ -77,6 +81,10 @@ __all__ = ['Harness', 'Observer', 'RunResult', 'INTERRUPTED_STOP_WAITS_S']
 #: waits (s) after SIGINT, SIGTERM and SIGKILL when a run is interrupted (README, "Failure
 #: behaviour": every node stopped within 2 s of a Ctrl-C)
 INTERRUPTED_STOP_WAITS_S = (1.3, 0.3, 0.3)
+#: after a Ctrl-C or SIGTERM, or a start that failed: every process stopped and the harness's
+#: own context closed within this many seconds of it, whatever state rclpy or DDS is in
+#: (past it :func:`quad_bringup.domains.close_context` ends the process)
+SHUTDOWN_S = 10.0
 
 
 class Harness:
@@ -120,7 +128,7 @@ class Harness:
         self._gone_pub = self._done_pub = self._share = None
         self._run_start, self._next_remote = None, 0.0
         self.interrupted = self.ready = False
-        self.context = self.node = self.executor = None
+        self.context = self.node = self.executor = self.shm_removed = None
         self.signals = StopSignals()
 
     # -- lifecycle -----------------------------------------------------------------------------
@@ -129,12 +137,14 @@ class Harness:
         Start the graph; from now on SIGINT and SIGTERM stop it as a Ctrl-C does.
 
         (:class:`quad_bringup.interrupts.StopSignals`: the processes are stopped instead of
-        being left running.)
+        being left running; after a signal during the start, or a start that failed, as
+        after a Ctrl-C, within :data:`SHUTDOWN_S`.)
         """
         self.signals.install()
         try:
             self.start()
         except BaseException:
+            self.interrupted = self.signals.note_failure()
             self.__exit__()
             raise
         return self
@@ -158,6 +168,7 @@ class Harness:
         :raises StartTimeout: (a host plan) a node of the plan never appeared.
         """
         plan = self.plan
+        self.shm_removed = shm.remove_stale(say=True)   # Fast DDS files dead processes left
         if plan is not None and plan.discovery == 'server' and plan.server[0] == self.host:
             # (the harness's own participant takes its profile from the environment the
             # process started with: quad_bringup.formation_flight._exec_with_discovery)
@@ -220,8 +231,8 @@ class Harness:
         Stop every process, role by role in :data:`quad_bringup.graph.STOP_ORDER`.
 
         The processes of one role are signalled together (after a Ctrl-C: the clock, then
-        every other process at once, so that all are stopped within 2 s); then the
-        observer node is destroyed and the context shut down.
+        every other process at once, all stopped within 2 s); then the observer node is
+        destroyed and the context shut down (after a Ctrl-C within :data:`SHUTDOWN_S`).
 
         :param timeout_s: wait per signal stage.
         :returns: dict name -> exit status.
@@ -231,12 +242,12 @@ class Harness:
             self._done_pub = None
         # (after a Ctrl-C the user is waiting, 2 s at most: one deadline for all)
         waits = INTERRUPTED_STOP_WAITS_S if self.interrupted else timeout_s
-        status = stop_by_group(self.procs, self.graph.stop_groups(at_once=self.interrupted),
-                               waits)
+        status = stop_by_group(self.procs, self.graph.stop_groups(self.interrupted), waits)
         if self.discovery_server is not None:
             stop_all([self.discovery_server], waits)
             self.discovery_server = None
-        close_context(self.executor, self.node, self.context)
+        close_context(self.executor, self.node, self.context,
+                      self.signals.left(SHUTDOWN_S) if self.interrupted else TEARDOWN_HANG_S)
         self.executor = self.node = self.context = None
         return status
 

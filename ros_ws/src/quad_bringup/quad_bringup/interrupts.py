@@ -2,6 +2,7 @@
 
 import signal
 import threading
+import time
 
 
 class StopSignals:
@@ -16,6 +17,9 @@ class StopSignals:
 
     def __init__(self):
         self.pending = None
+        #: monotonic time of the first SIGINT or SIGTERM (None before one came; the harness
+        #: sets it at a failed start too)
+        self.first_at = None
         self._old = None
 
     def install(self):
@@ -26,6 +30,28 @@ class StopSignals:
 
     def _note(self, signum, _frame):
         self.pending = signum
+        if self.first_at is None:
+            self.first_at = time.monotonic()
+
+    def note_failure(self):
+        """
+        Count a failed start as a signal (the deadline of :meth:`left` runs from now).
+
+        :returns: True.
+        """
+        self.first_at = self.first_at or time.monotonic()
+        return True
+
+    def left(self, budget_s):
+        """
+        Return what is left of ``budget_s`` since the first signal (all of it before one).
+
+        :param budget_s: seconds.
+        :returns: float, at least 0.
+        """
+        if self.first_at is None:
+            return budget_s
+        return max(0.0, budget_s - (time.monotonic() - self.first_at))
 
     def raise_pending(self):
         """

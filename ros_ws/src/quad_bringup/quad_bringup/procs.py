@@ -187,11 +187,13 @@ HARNESS_PROFILE_PATH = os.path.join(tempfile.gettempdir(), 'quad_harness_fastdds
 
 #: the file names of the profiles :func:`isolated_env` writes for a graph's processes
 GRAPH_PROFILE_NAME, LOCALHOST_PROFILE_NAME = 'fastdds_graph.xml', 'fastdds_localhost.xml'
+#: ... and for a host plan's processes (its discovery and lease added)
+PLAN_PROFILE_NAME = 'fastdds_graph_discovery_server.xml'
 
 #: profiles of this workspace's own, with discovery on this host: a harness whose process
 #: started with one of them (a flight tool started by a test or by another harness) takes
 #: :data:`HARNESS_PROFILE` instead (:func:`quad_bringup.domains.domain_context`)
-OWN_PROFILE_NAMES = (GRAPH_PROFILE_NAME, LOCALHOST_PROFILE_NAME,
+OWN_PROFILE_NAMES = (GRAPH_PROFILE_NAME, LOCALHOST_PROFILE_NAME, PLAN_PROFILE_NAME,
                      os.path.basename(HARNESS_PROFILE_PATH))
 
 
@@ -249,7 +251,7 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None,
     name = LOCALHOST_PROFILE_NAME if large else GRAPH_PROFILE_NAME
     text = LOCALHOST_PROFILE if large else GRAPH_PROFILE
     if participant_xml:
-        name, text = 'fastdds_graph_discovery_server.xml', graph_profile(participant_xml)
+        name, text = PLAN_PROFILE_NAME, graph_profile(participant_xml)
     path = write_whole(os.path.join(profile_dir, name), text)   # another run may read it
     env[PROFILES_ENV] = os.path.abspath(path)
     env['PYTHONUNBUFFERED'] = '1'

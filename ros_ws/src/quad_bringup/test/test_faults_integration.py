@@ -12,6 +12,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -31,7 +32,7 @@ from quad_core.msgs import reference_from_msg, stamp_to_ns
 from quad_core.health import transitions
 from quad_core.qos import CLOCK_QOS
 from quad_estimator.smc import network_bound
-from quad_recorder.bag import read_messages
+from quad_recorder.bag import read_messages, repair_bag
 from quad_topology.graphs import cut_off_intervals, depth
 
 pytestmark = pytest.mark.integration
@@ -332,6 +333,128 @@ def test_ctrl_c_stops_every_node_reports_what_flew_and_exits_130(domain_id, tmp_
     assert (run_dir / 'fig4_3_position_estimates.png').stat().st_size > 10000
     page = (run_dir / 'report.html').read_text()
     assert page.count('<img alt=') == len(metrics['figures']) >= 6
+
+
+def _sigterm_once(proc, timeout_s, cond):
+    """
+    Send SIGTERM to ``proc`` once ``cond()`` holds (it must still run then); wait for its end.
+
+    :returns: (stdout, stderr, wall seconds from the signal to the end).
+    """
+    try:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and proc.poll() is None and not cond():
+            time.sleep(0.1)
+        assert proc.poll() is None, proc.communicate()
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60.0)
+        return out, err, time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+#: a host plan whose second host never comes: the ground's harness waits for it (120 s)
+NEVER_COMING_PLAN = """
+discovery: localhost
+start_timeout_s: 120
+hosts:
+  ground: [clock, leader, topology, recorder, agent 1..2]
+  vehicles: [agent 3..5]
+"""
+
+
+def test_sigterm_during_a_start_that_cannot_complete_ends_it_within_10_s(domain_id, tmp_path):
+    """
+    SIGTERM while the start waits for a host that never comes: all stopped, exit 130, in 10 s.
+
+    The harness (SHUTDOWN_S) stops every process and closes its own context within 10 s of
+    the signal whatever state rclpy or DDS is in; the recorder closes its bag.
+
+    Slow: the ground's share of a host plan (10 processes) starts, then is stopped.
+    """
+    plan = tmp_path / 'plan.yaml'
+    plan.write_text(NEVER_COMING_PLAN)
+    run_dir = tmp_path / 'run'
+    proc = subprocess.Popen([executable_path('quad_bringup', 'formation_flight'), '--plan',
+                             str(plan), '--host', 'ground', '--duration', '5', '--rtf', '0',
+                             '--run-dir', str(run_dir), '--domain-id', str(domain_id)],
+                            env=isolated_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    logs = run_dir / 'logs'
+    # every node of the ground's share is up (each has logged; 10 processes and the
+    # harness's), the clock waits
+    up = ['sim1', 'controller2', 'estimator1', 'leader', 'topology', 'recorder']
+    out, err, took = _sigterm_once(proc, 90.0, lambda: all(
+        (logs / (n + '.log')).is_file() and (logs / (n + '.log')).stat().st_size
+        for n in up) and len(_pids_of(domain_id)) >= 11)
+    assert proc.returncode == 130, (out[-2000:], err[-2000:])
+    assert 'interrupted: every node stopped, no report' in err, err[-2000:]
+    assert took <= 10.0, took
+    assert not _pids_of(domain_id), 'node processes left running'
+    # the recorder closed its bag (no flight: nothing in it, but whole)
+    assert repair_bag(str(run_dir / 'bag')) == []
+    assert (run_dir / 'bag' / 'metadata.yaml').is_file()
+    assert 'bag closed' in (logs / 'recorder.log').read_text()
+
+
+#: a harness whose one process ignores SIGINT and SIGTERM and whose observer waits for a
+#: topic nobody publishes: a start that cannot complete, with a process that must be killed
+STUCK_START = """
+import signal, sys
+from std_msgs.msg import Empty
+from quad_bringup.graph import GraphSpec, NodeSpec
+from quad_bringup.harness import Harness, Observer
+
+class Deaf(NodeSpec):
+    def argv(self, use_ros2=None):
+        return [sys.executable, '-c', 'import signal, time; '
+                'signal.signal(signal.SIGINT, signal.SIG_IGN); '
+                'signal.signal(signal.SIGTERM, signal.SIG_IGN); '
+                'print("deaf up", flush=True); time.sleep(600)']
+
+class Waits(Observer):
+    def attach(self, node):
+        return [node.create_subscription(Empty, '/never_published', lambda m: None, 10)]
+
+graph = GraphSpec('stuck', [Deaf('clock', 'quad_sim', 'sim_clock', role='clock')], 5.0, 0.0,
+                  True, [], [])
+try:
+    with Harness(graph, sys.argv[1], int(sys.argv[2]), Waits(), progress=False,
+                 ready_timeout_s=300.0, check_domain=False):
+        pass
+except KeyboardInterrupt:
+    print('interrupted', flush=True)
+    sys.exit(130)
+"""
+
+
+def test_sigterm_to_a_stuck_start_with_a_deaf_process_ends_it_within_10_s(domain_id, tmp_path):
+    """
+    SIGTERM while a harness waits for a start that cannot complete, one process deaf to it.
+
+    The process ignores SIGINT and SIGTERM: the harness's stop goes on to SIGKILL without
+    waiting its full per-signal timeouts (5 s each), and everything ends within SHUTDOWN_S.
+    """
+    proc = subprocess.Popen([sys.executable, '-c', STUCK_START, str(tmp_path), str(domain_id)],
+                            env=isolated_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    log = tmp_path / 'logs' / 'clock.log'
+    out, err, took = _sigterm_once(proc, 60.0,
+                                   lambda: log.is_file() and 'deaf up' in log.read_text())
+    assert proc.returncode == 130 and 'interrupted' in out, (out, err[-2000:])
+    assert took <= 10.0, took
+    alive = []
+    for pid in filter(str.isdigit, os.listdir('/proc')):
+        try:
+            with open('/proc/%s/cmdline' % pid, 'rb') as f:
+                if b'deaf up' in f.read():
+                    alive.append(pid)
+        except OSError:
+            continue
+    assert not alive, 'the deaf process is left: %s' % alive
 
 
 def test_a_second_graph_in_a_live_domain_is_refused(domain_id, tmp_path):

@@ -12,6 +12,7 @@ import sys
 
 import pytest
 
+from quad_bringup.hosts import HostPlan
 from quad_bringup.procs import GRAPH_PROFILE, PROFILES_ENV, isolated_env
 
 pytestmark = pytest.mark.integration
@@ -19,7 +20,7 @@ pytestmark = pytest.mark.integration
 PROBE = """
 import rclpy
 from quad_bringup.domains import domain_context
-context = domain_context(%d)
+context = domain_context(%d, %r)
 node = rclpy.create_node('harness_probe', context=context)
 maps = open('/proc/self/maps').read()
 print('shm' if '/dev/shm/fastrtps' in maps else 'no-shm')
@@ -28,9 +29,9 @@ rclpy.try_shutdown(context=context)
 """
 
 
-def _probe(domain_id, env):
-    r = subprocess.run([sys.executable, '-c', PROBE % domain_id], env=env, capture_output=True,
-                       text=True, timeout=60)
+def _probe(domain_id, env, discovery=None):
+    r = subprocess.run([sys.executable, '-c', PROBE % (domain_id, discovery)], env=env,
+                       capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     return r.stdout.split()[-1]
 
@@ -42,6 +43,17 @@ def test_the_harness_participant_maps_no_shared_memory(domain_id, tmp_path):
     assert _probe(domain_id, env) == 'no-shm'
     env.pop(PROFILES_ENV)                       # as the flight's own process has it from a shell
     assert _probe(domain_id, env) == 'no-shm'
+
+
+def test_a_hosts_harness_of_a_localhost_plan_maps_no_shared_memory(domain_id, tmp_path):
+    # (one host of a plan on this machine: the flight tool starts itself again with the plan's
+    # profile, quad_bringup.formation_flight._exec_with_discovery; a terminals test's host
+    # harness hung in its teardown with it, in Publisher.destroy)
+    plan = HostPlan({'ground': ['clock'], 'a': ['sim1']}, discovery='localhost')
+    env = isolated_env(domain_id, profile_dir=str(tmp_path),
+                       participant_xml=plan.participant_xml())
+    env.update(plan.ros_env())
+    assert _probe(domain_id, env, plan.ros_env()) == 'no-shm'
 
 
 def test_a_profile_of_the_callers_own_is_kept_and_maps_it(domain_id, tmp_path):
