@@ -136,26 +136,32 @@ def reference_filter(params):
     return make_reference_derivatives(p, 1.0 / p['control_rate_hz'])
 
 
-def run_formation(cfg, duration_s, control_rate_hz=100.0, sim_params=None,
+def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
                   controller_params=None):
     """
     Fly the formation offline; return the logged arrays.
 
     :param cfg: result of :func:`quad_topology.formation_config.load_formation`.
     :param duration_s: simulated seconds.
-    :param control_rate_hz: control and exchange rate (must equal the estimator rate).
+    :param control_rate_hz: control and exchange rate (default, and it must be: the file's
+        estimator rate, as in the graph, :func:`quad_bringup.graph.formation_graph`).
     :param sim_params: extra simulator parameters (dict, as the node's).
     :param controller_params: extra controller parameters (dict, as the node's).
     :returns: dict of arrays: ``t``; ``p``, ``psi``, ``thrust``, ``att_err`` per agent;
         ``est_p``, ``est_psi``; ``p0``, ``psi0``; ``graph``; and ``limit_active_s``, per agent
         a dict limit name -> seconds it was active.
     """
+    if control_rate_hz is None:
+        control_rate_hz = cfg['estimator_rate_hz']
     if abs(control_rate_hz - cfg['estimator_rate_hz']) > 1e-9:
         raise ValueError('control rate must equal the estimator rate in lock-step')
     n = cfg['n']
     leader = make_trajectory(cfg['leader_trajectory'])
     sims, ctrls, filters = [], [], []
-    cp = dict(follower_controller_params(cfg), **(controller_params or {}))
+    # (the controllers at the exchange rate, as the graph starts them: their feed-forward
+    # filter is built for that period)
+    cp = dict(follower_controller_params(cfg), control_rate_hz=float(control_rate_hz),
+              **(controller_params or {}))
     for i in range(n):
         sp = dict(cfg['vehicle'], initial_position_m=list(cfg['p0'][i]),
                   initial_yaw_rad=float(cfg['psi0'][i]), **(sim_params or {}))

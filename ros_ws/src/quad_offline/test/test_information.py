@@ -37,3 +37,23 @@ def test_thesis_followers_ignore_what_the_leader_offers_beyond_the_thesis(monkey
         assert np.array_equal(honest[k], leaky[k]), k
     used = lockstep.run_formation(dict(cfg, information='extended'), 2.0)
     assert not np.array_equal(honest['est_p'], used['est_p'])
+
+
+def test_a_formation_at_another_exchange_rate_flies_with_its_feed_forward_at_that_rate():
+    """
+    At ``estimator.rate_hz: 200`` the twin's controllers and their filters run at 200 Hz.
+
+    As the graph starts them (``control_rate_hz`` = the exchange rate). Before, the twin built
+    each follower's feed-forward filter for the controller's default 100 Hz, restarted it at
+    every 5 ms sample, and the thesis-information formation diverged (2.6 m RMS over
+    [10, 20] s, seen; at 100 Hz 1.1-1.3 cm).
+
+    Slow: an 11 s flight of the default formation at 200 Hz.
+    """
+    cfg = dict(load_formation(CONFIG, gain_names=GAIN_NAMES), estimator_rate_hz=200.0)
+    log = lockstep.run_formation(cfg, 11.0)
+    assert np.allclose(np.diff(log['t']), 0.005)
+    late = log['t'] >= 10.0
+    offsets = np.asarray(cfg['offsets'])
+    err = np.linalg.norm(log['p'][late] - log['p0'][late][:, None, :] - offsets, axis=2)
+    assert err.max() < 0.05, err.max(axis=0)
