@@ -11,7 +11,9 @@ the number of agents). Each flies offline for 20 s three times: with the thesis'
 thesis's information and the polynomial fit (the baseline), and with the extended
 information. It writes one row per formation, flight and agent (``study.csv``, ``study.json``
 with the summary), a figure of each agent's formation RMS over [10, 20] s against its depth
-(``formation_study.png``), the drawn files (``formations/NNN.yaml``), and checks the floors:
+(``formation_study.png``), the drawn files (``formations/NNN.yaml``), and checks the floors.
+``--rate HZ`` flies every file at that exchange (and control) rate instead of the default
+file's (``estimator.rate_hz``); ``--flights`` flies a subset of :data:`FLIGHTS`. The floors:
 
 * ``thesis_vs_extended``: no agent's thesis-information RMS above 2 times its
   extended-information RMS plus 1 cm;
@@ -22,6 +24,7 @@ with the summary), a figure of each agent's formation RMS over [10, 20] s agains
 import argparse
 import csv
 import json
+import math
 import multiprocessing
 import os
 import sys
@@ -102,17 +105,20 @@ def draw_formations(count, seed):
     return [draw_formation(base, rng) for _ in range(count)]
 
 
-def fly(doc, flight, duration_s=20.0):
+def fly(doc, flight, duration_s=20.0, rate_hz=None):
     """
     Fly one formation file offline as ``flight``; return one row per agent.
 
     :param doc: formation file (dict).
     :param flight: a key of :data:`FLIGHTS`.
     :param duration_s: sim seconds.
+    :param rate_hz: exchange and control rate (default: the file's ``estimator.rate_hz``).
     :returns: list of dicts (agent, depth, rms_m, ...).
     """
     information, controller = FLIGHTS[flight]
     doc = dict(doc, leader=dict(doc['leader'], information=information))
+    if rate_hz is not None:
+        doc['estimator'] = dict(doc.get('estimator') or {}, rate_hz=float(rate_hz))
     if controller:
         doc['controller'] = controller
     with tempfile.TemporaryDirectory() as tmp:
@@ -122,18 +128,20 @@ def fly(doc, flight, duration_s=20.0):
         cfg = load_formation(path)
     m = formation_metrics(run_formation(cfg, duration_s), cfg['offsets'])
     hops = np.max([depth(g) for g in cfg['graphs']], axis=0)
-    return [{'flight': flight, 'n': cfg['n'], 'agent': i + 1, 'depth': int(hops[i]),
+    return [{'flight': flight, 'n': cfg['n'], 'rate_hz': float(cfg['estimator_rate_hz']),
+             'agent': i + 1, 'depth': int(hops[i]),
              'formation_depth': int(hops.max()), 'rms_m': float(rms),
              'estimate_error_after_3s_m': float(m['max_estimate_error_after_3s_m'])}
             for i, rms in enumerate(m['formation_error_rms_10_20s_m'])]
 
 
 def _job(args):
-    k, doc, flight, duration_s = args
-    return [dict(row, formation=k) for row in fly(doc, flight, duration_s)]
+    k, doc, flight, duration_s, rate_hz = args
+    return [dict(row, formation=k) for row in fly(doc, flight, duration_s, rate_hz)]
 
 
-def run_study(count, seed, duration_s=20.0, processes=None, progress=True):
+def run_study(count, seed, duration_s=20.0, processes=None, progress=True, rate_hz=None,
+              flights=None):
     """
     Fly every formation of the study with every flight of :data:`FLIGHTS`.
 
@@ -142,10 +150,13 @@ def run_study(count, seed, duration_s=20.0, processes=None, progress=True):
     :param duration_s: sim seconds per flight.
     :param processes: worker processes (default: the machine's cores).
     :param progress: print one line per flight.
+    :param rate_hz: exchange and control rate (default: each file's).
+    :param flights: the keys of :data:`FLIGHTS` to fly (default: all).
     :returns: list of row dicts, sorted by formation, flight and agent.
     """
     docs = draw_formations(count, seed)
-    jobs = [(k, d, f, duration_s) for k, d in enumerate(docs) for f in FLIGHTS]
+    flights = list(flights or FLIGHTS)
+    jobs = [(k, d, f, duration_s, rate_hz) for k, d in enumerate(docs) for f in flights]
     rows = []
     with multiprocessing.Pool(processes or os.cpu_count()) as pool:
         for i, out in enumerate(pool.imap_unordered(_job, jobs), start=1):
@@ -170,8 +181,9 @@ def summarize(rows):
     for r in rows:
         by[(r['formation'], r['flight'], r['agent'])] = r
     formations = sorted({r['formation'] for r in rows})
+    flown = [f for f in FLIGHTS if any(r['flight'] == f for r in rows)]
     out = {'formations': len(formations), 'flights': {}}
-    for flight in FLIGHTS:
+    for flight in flown:
         rms = np.array([r['rms_m'] for r in rows if r['flight'] == flight])
         worst = {k: max(r['rms_m'] for r in rows if r['flight'] == flight
                         and r['formation'] == k) for k in formations}
@@ -184,12 +196,13 @@ def summarize(rows):
              'shallow_formations': len(shallow),
              'shallow_within_3cm_share': len(within) / len(shallow) if shallow else None}
         if flight != 'extended':
-            over = [(k, a) for (k, f, a), r in by.items() if f == flight and r['rms_m'] >
-                    RATIO * by[(k, 'extended', a)]['rms_m'] + PLUS_M]
-            s['agents_over_2x_extended_plus_1cm'] = len(over)
-            s['floors'] = {'thesis_vs_extended': not over,
-                           'shallow_within_3cm': bool(shallow) and
+            s['floors'] = {'shallow_within_3cm': bool(shallow) and
                            len(within) >= SHALLOW_SHARE * len(shallow)}
+            if 'extended' in flown:     # (the first floor needs the extended flight)
+                over = [(k, a) for (k, f, a), r in by.items() if f == flight and r['rms_m'] >
+                        RATIO * by[(k, 'extended', a)]['rms_m'] + PLUS_M]
+                s['agents_over_2x_extended_plus_1cm'] = len(over)
+                s['floors'] = dict(thesis_vs_extended=not over, **s['floors'])
         out['flights'][flight] = s
     return out
 
@@ -204,6 +217,8 @@ def plot_study(rows, path):
     fig, ax = plt.subplots(figsize=(8, 4.5))
     shift = {'thesis': 0.0, 'thesis_fit': -0.22, 'extended': 0.22}
     for flight, colour in zip(FLIGHTS, ('C0', 'C3', 'C2')):
+        if not any(r['flight'] == flight for r in rows):
+            continue
         d = np.array([r['depth'] for r in rows if r['flight'] == flight], dtype=float)
         rms = np.array([r['rms_m'] for r in rows if r['flight'] == flight]) * 100.0
         ax.scatter(d + shift[flight], rms, s=6, alpha=0.35, color=colour, label=flight)
@@ -274,8 +289,10 @@ def format_summary(summary):
                    else '%.0f %%' % (100 * s['shallow_within_3cm_share']),
                    s['shallow_formations']))
         if 'floors' in s:
-            text += '; agents over 2x extended + 1 cm: %d; floors %s' % (
-                s['agents_over_2x_extended_plus_1cm'],
+            if 'agents_over_2x_extended_plus_1cm' in s:
+                text += '; agents over 2x extended + 1 cm: %d' % (
+                    s['agents_over_2x_extended_plus_1cm'])
+            text += '; floors %s' % (
                 ', '.join('%s %s' % (k, 'PASS' if v else 'FAIL')
                           for k, v in s['floors'].items()))
         lines.append(text)
@@ -289,14 +306,30 @@ def main(argv=None):
     ap.add_argument('--seed', type=int, default=1, help='generator seed (default 1)')
     ap.add_argument('--duration', type=float, default=20.0, help='sim seconds per flight')
     ap.add_argument('--processes', type=int, default=None, help='worker processes')
+    ap.add_argument('--rate', type=float, default=None, metavar='HZ',
+                    help="exchange and control rate (default: the files' estimator.rate_hz)")
+    ap.add_argument('--flights', default=','.join(FLIGHTS),
+                    help='comma-separated subset of %s' % ', '.join(FLIGHTS))
     ap.add_argument('--out', default='runs/formation_study', help='output folder')
     a = ap.parse_args(argv)
     if a.count < 1 or a.duration < 10.0:
         ap.error('--count must be >= 1 and --duration >= 10 (the RMS window starts at 10 s)')
-    rows = run_study(a.count, a.seed, a.duration, a.processes)
+    if a.rate is not None and not (math.isfinite(a.rate) and a.rate > 0.0):
+        ap.error('--rate must be a number > 0 (got %r)' % a.rate)
+    flights = [f for f in a.flights.split(',') if f]
+    bad = [f for f in flights if f not in FLIGHTS]
+    if bad or not flights:
+        ap.error('--flights: unknown %s (known: %s)'
+                 % (', '.join(bad) or '(none given)', ', '.join(FLIGHTS)))
+    rows = run_study(a.count, a.seed, a.duration, a.processes, rate_hz=a.rate,
+                     flights=flights)
     summary = summarize(rows)
     write_study(rows, summary, a.out)
-    write_formations(draw_formations(a.count, a.seed), a.out)
+    docs = draw_formations(a.count, a.seed)
+    if a.rate is not None:
+        for d in docs:
+            d['estimator'] = dict(d.get('estimator') or {}, rate_hz=float(a.rate))
+    write_formations(docs, a.out)
     print(format_summary(summary))
     print('written: %s' % ', '.join(os.path.join(a.out, f) for f in (
         'study.csv', 'study.json', 'formation_study.png', 'formations/')))

@@ -57,3 +57,38 @@ def test_a_drawn_formation_flies_with_each_information():
         assert len(r) == doc['n'] and all(np.isfinite(x['rms_m']) for x in r), f
     # (the flights differ: the file's information and derivative source reach the flight)
     assert len({tuple(round(x['rms_m'], 9) for x in r) for r in rows.values()}) == 3
+
+
+def test_a_rate_reaches_the_flown_file_and_a_subset_is_judged_on_what_it_flew(monkeypatch):
+    """``--rate`` sets the file's exchange rate; without the extended flight no ratio floor."""
+    import quad_study.formation_study as study
+    seen = []
+
+    class Flown(Exception):
+        pass
+
+    def run(cfg, duration_s):
+        seen.append(cfg['estimator_rate_hz'])
+        raise Flown()
+
+    monkeypatch.setattr(study, 'run_formation', run)
+    doc = draw_formations(1, seed=3)[0]
+    for rate in (None, 200.0):
+        try:
+            fly(doc, 'thesis', 10.5, rate_hz=rate)
+        except Flown:
+            pass
+    assert seen == [100.0, 200.0]
+    rows = [r for r in _rows([0.029, 0.015], [0.05, 0.01], [0.01, 0.002])
+            if r['flight'] == 'thesis']
+    s = summarize(rows)
+    assert list(s['flights']) == ['thesis']
+    assert s['flights']['thesis']['floors'] == {'shallow_within_3cm': True}
+    assert 'over 2x' not in format_summary(s)
+    for bad in (['--rate', '0'], ['--flights', 'thesis,nope']):
+        try:
+            study.main(bad)
+        except SystemExit as e:
+            assert e.code == 2
+        else:
+            raise AssertionError(bad)
