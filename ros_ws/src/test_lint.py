@@ -104,7 +104,8 @@ ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
                'matplotlib': 'python3-matplotlib', 'pytest': 'python3-pytest',
                'websockets': 'python3-websockets', 'rosbags': 'python3-rosbags-pip',
                'mcap': 'python3-mcap-pip', 'mcap_ros2': 'python3-mcap-ros2-support-pip',
-               'foxglove': 'python3-foxglove-sdk-pip'}
+               'foxglove': 'python3-foxglove-sdk-pip', 'cython': 'cython3',
+               'Cython': 'cython3', 'setuptools': 'python3-setuptools'}
 
 
 def _imported(files):

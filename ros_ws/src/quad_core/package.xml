@@ -7,6 +7,9 @@
   <maintainer email="maintainers@quadrotor-tracking.org">Quadrotor tracking maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- kernels.extensions: the kernels' build rule, run by the setup.py of the packages with kernels -->
+  <exec_depend>cython3</exec_depend>
+  <exec_depend>python3-setuptools</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>

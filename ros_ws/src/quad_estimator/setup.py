@@ -2,17 +2,24 @@
 
 from glob import glob
 
-from setuptools import Extension, find_packages, setup
+from setuptools import find_packages, setup
+
+try:        # (built before this package: its kernels' build rule, quad_core.kernels)
+    from quad_core.kernels import extensions
+except ImportError:         # (colcon's --dry-run on a fresh workspace)
+    def extensions(package, names):
+        """Return no extension (quad_core is not built yet: nothing is being built)."""
+        return []
 
 PACKAGE = 'quad_estimator'
+
 
 setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    # the estimator kernel (quad_estimator/_smc.c); smc.py falls back to Python without it
-    ext_modules=[Extension('quad_estimator._smc', ['quad_estimator/_smc.c'],
-                           optional=True, extra_compile_args=['-ffp-contract=off'])],
+    # the estimator's kernel, compiled (it runs interpreted where it is not)
+    ext_modules=extensions(PACKAGE, ['smc_kernel']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

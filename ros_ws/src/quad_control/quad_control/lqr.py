@@ -25,13 +25,12 @@ not differentiable there); the names of active limits are returned with every co
 """
 
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
-from quad_core import jets
+from quad_core import jets, kernels
 from quad_core.rotations import wrap_angle
 from quad_core.state import GRAVITY
 
@@ -310,6 +309,5 @@ try:
     from ._lqr import law as _law_c          # the C kernel of lqr_law_python (see _lqr.c)
 except ImportError:                          # pragma: no cover - built without a C compiler
     _law_c = None
-if os.environ.get('QUAD_PURE_PYTHON'):
-    _law_c = None
-_law = _law_c or lqr_law_python
+# (the one backend switch of quad_core.kernels: QUAD_KERNELS=python runs the reference)
+_law = (_law_c if kernels.default_backend() == 'compiled' else None) or lqr_law_python

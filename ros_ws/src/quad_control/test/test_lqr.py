@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from quad_control import lqr
+from quad_core import kernels
 from quad_control.lqr import LqrParams, LqrTrackingController, double_integrator, lqr_gain
 from quad_core.rotations import euler_rate_matrix, euler_to_rot
 from quad_core.trajectories import make_trajectory
@@ -70,7 +71,7 @@ def test_bad_params_are_named():
 
 
 def test_law_kernel_is_built_and_equals_the_python_reference_to_the_bit():
-    assert lqr._law_c is not None or os.environ.get('QUAD_PURE_PYTHON'), \
+    assert lqr._law_c is not None or os.environ.get(kernels.ENV) == 'python', \
         'the C kernel quad_control._lqr was not built (colcon build of quad_control)'
     if lqr._law_c is None:
         return

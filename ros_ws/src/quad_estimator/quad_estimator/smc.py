@@ -24,19 +24,15 @@ cited result (Cao and Ren, IEEE TAC 2012) gives convergence in finite time witho
 constant, and the project measures it.
 """
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core import kernels
 from quad_core.trajectories import INFORMATION, RefSample
 
-try:
-    from ._smc import step as _smc_c        # the C kernel of _step_thesis (see _smc.c)
-except ImportError:                         # not built: the Python reference
-    _smc_c = None
-if os.environ.get('QUAD_PURE_PYTHON'):
-    _smc_c = None
+#: the kernel of (4.7) and (4.10) with the thesis's information (compiled when built)
+_kernel = kernels.load('quad_estimator.smc_kernel')
 
 
 def finite_time_bound(x_err0, y_err0, alpha, beta, xi):
@@ -328,14 +324,11 @@ class LeaderEstimator:
             sy = np.sign(disagreement(np.array([e.psi]), [(w, [r.psi]) for w, r in nb]))[0]
             sr = np.sign(disagreement(np.array([e.psi_d1]),
                                       [(w, [r.psi_d1]) for w, r in nb]))[0]
-            if self.extended:
-                a = first_order_step(e.a, h, g.beta_acc, [(w, r.a) for w, r in nb])
-                j = first_order_step(e.j, h, g.beta_jerk, [(w, r.j) for w, r in nb])
-                s = first_order_step(e.s, h, g.beta_snap, [(w, r.s) for w, r in nb])
-                ya = first_order_step(np.array([e.psi_d2]), h, g.beta_yaw_acc,
-                                      [(w, [r.psi_d2]) for w, r in nb])[0]
-            else:
-                a, j, s, ya = e.a, e.j, e.s, e.psi_d2
+            a = first_order_step(e.a, h, g.beta_acc, [(w, r.a) for w, r in nb])
+            j = first_order_step(e.j, h, g.beta_jerk, [(w, r.j) for w, r in nb])
+            s = first_order_step(e.s, h, g.beta_snap, [(w, r.s) for w, r in nb])
+            ya = first_order_step(np.array([e.psi_d2]), h, g.beta_yaw_acc,
+                                  [(w, [r.psi_d2]) for w, r in nb])[0]
             p = e.p + h * (e.v - g.alpha1 * sp)
             v = e.v - h * g.beta1 * sv
             psi = e.psi + h * (e.psi_d1 - g.alpha2 * sy)
@@ -345,15 +338,11 @@ class LeaderEstimator:
 
     def _step_thesis(self, period, substeps, neighbours):
         """
-        Advance one period of (4.7) and (4.10) only.
+        Advance one period of (4.7) and (4.10) only, by :mod:`quad_estimator.smc_kernel`.
 
-        By the C kernel ``quad_estimator._smc`` (built with the package: the arithmetic of
-        :meth:`_step_thesis_python` operation for operation, equal to the bit) when it is
-        present and ``QUAD_PURE_PYTHON`` is unset, else by that reference.
+        The same equations as the extended loop of :meth:`step` without its four feed-forward
+        channels, in the kernel's plain double arithmetic.
         """
-        if _smc_c is None:
-            self._step_thesis_python(period, substeps, neighbours)
-            return
         g, e = self.g, self.est
         h = period / substeps
         flat = []
@@ -361,49 +350,8 @@ class LeaderEstimator:
             flat += (float(w), float(r.p[0]), float(r.p[1]), float(r.p[2]), float(r.v[0]),
                      float(r.v[1]), float(r.v[2]), float(r.a[0]), float(r.a[1]),
                      float(r.a[2]), float(r.psi), float(r.psi_d1), float(r.psi_d2))
-        out = _smc_c(flat, float(e.p[0]), float(e.p[1]), float(e.p[2]), float(e.v[0]),
-                     float(e.v[1]), float(e.v[2]), float(e.psi), float(e.psi_d1), h,
-                     int(substeps), g.alpha1, h * g.beta1, g.alpha2, h * g.beta2)
+        out = _kernel.step(flat, float(e.p[0]), float(e.p[1]), float(e.p[2]), float(e.v[0]),
+                           float(e.v[1]), float(e.v[2]), float(e.psi), float(e.psi_d1), h,
+                           int(substeps), g.alpha1, h * g.beta1, g.alpha2, h * g.beta2)
         self.est = RefSample(np.array(out[:3]), np.array(out[3:6]), e.a, e.j, e.s, out[6],
                              out[7], e.psi_d2)
-
-    def _step_thesis_python(self, period, substeps, neighbours):
-        """
-        Advance one period of (4.7) and (4.10) only, in plain floats (the kernel's reference).
-
-        The same arithmetic as the general loop of :meth:`step` (the neighbours extrapolated
-        by :func:`predict`, the disagreements summed in neighbour order, component-wise sign,
-        forward Euler), written per component without temporary arrays: numpy's float64
-        operations and Python's floats round identically, so the result is the same to the
-        bit, about ten times faster.
-        """
-        g, e = self.g, self.est
-        h = period / substeps
-        a1, b1h, a2, b2h = g.alpha1, h * g.beta1, g.alpha2, h * g.beta2
-        nb = [(float(w), [float(x) for x in r.p], [float(x) for x in r.v],
-               [float(x) for x in r.a], float(r.psi), float(r.psi_d1), float(r.psi_d2))
-              for w, r in neighbours]
-        p = [float(x) for x in e.p]
-        v = [float(x) for x in e.v]
-        psi, psi1 = float(e.psi), float(e.psi_d1)
-        for k in range(substeps):
-            tau = k * h
-            c = 0.5 * tau * tau
-            sp = [0.0, 0.0, 0.0]
-            sv = [0.0, 0.0, 0.0]
-            sy = sr = 0.0
-            for w, rp, rv, ra, ry, rw, rw2 in nb:
-                for i in range(3):
-                    sp[i] += w * (p[i] - (rp[i] + tau * rv[i] + c * ra[i]))
-                    sv[i] += w * (v[i] - (rv[i] + tau * ra[i]))
-                sy += w * (psi - (ry + tau * rw + c * rw2))
-                sr += w * (psi1 - (rw + tau * rw2))
-            p = [p[i] + h * (v[i] - a1 * _sgn(sp[i])) for i in range(3)]
-            v = [v[i] - b1h * _sgn(sv[i]) for i in range(3)]
-            psi = psi + h * (psi1 - a2 * _sgn(sy))
-            psi1 = psi1 - b2h * _sgn(sr)
-        self.est = RefSample(np.array(p), np.array(v), e.a, e.j, e.s, psi, psi1, e.psi_d2)
-
-
-def _sgn(x):
-    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)

@@ -10,6 +10,7 @@ import os
 import numpy as np
 import pytest
 
+from quad_core import kernels
 from quad_core.trajectories import make_trajectory
 from quad_estimator import smc
 from quad_estimator.smc import EstimatorGains, LeaderEstimator
@@ -41,25 +42,37 @@ def test_leader_estimator_feed_forward_channels_converge():
         LeaderEstimator([0, 0, 0], 0.0, EstimatorGains(beta_snap=0.0))
 
 
-def test_thesis_kernel_is_built_and_equals_the_python_reference_to_the_bit():
-    assert smc._smc_c is not None or os.environ.get('QUAD_PURE_PYTHON'), \
-        'the C kernel quad_estimator._smc was not built (colcon build of quad_estimator)'
+def test_thesis_kernel_is_built_and_equals_its_interpreted_source_to_the_bit():
+    """The compiled kernel and the same file interpreted give the same estimate, bit for bit."""
+    compiled = kernels.load('quad_estimator.smc_kernel', 'compiled')
+    source = kernels.load('quad_estimator.smc_kernel', 'python')
+    assert compiled.COMPILED or os.environ.get(kernels.ENV) == 'python', \
+        'the kernel quad_estimator.smc_kernel was not compiled (colcon build, with Cython)'
+    assert not source.COMPILED
     rng = np.random.default_rng(3)
     traj = make_trajectory('formation_leader')
+    gains = EstimatorGains(alpha1=3.0, beta1=6.0, alpha2=2.0, beta2=0.5)
     for trial in range(300):
-        gains = EstimatorGains(alpha1=3.0, beta1=6.0, alpha2=2.0, beta2=0.5)
-        start = rng.normal(size=3)
-        fast = LeaderEstimator(start, 0.3, gains, information='thesis')
-        ref = LeaderEstimator(start, 0.3, gains, information='thesis')
+        est = LeaderEstimator(rng.normal(size=3), 0.3, gains, information='thesis')
         for k in range(20):
             t = 0.01 * (20 * trial + k)
-            nb = [(float(rng.integers(1, 3)), traj.sample(t + 0.01 * j))
+            nb = [(float(rng.integers(0, 3)), traj.sample(t + 0.01 * j))
                   for j in range(int(rng.integers(0, 4)))]
-            fast._step_thesis(0.01, 10, nb)
-            ref._step_thesis_python(0.01, 10, nb)
-            a, b = fast.estimate(), ref.estimate()
-            assert np.array_equal(a.p, b.p) and np.array_equal(a.v, b.v)
-            assert a.psi == b.psi and a.psi_d1 == b.psi_d1
+            e = est.estimate()
+            if nb and k % 5 == 0:           # (disagreements of exactly 0: sgn 0)
+                e.p[0], e.v[1], e.psi = nb[0][1].p[0], nb[0][1].v[1], nb[0][1].psi
+            flat = [x for w, r in nb
+                    for x in (w, *r.p, *r.v, *r.a, r.psi, r.psi_d1, r.psi_d2)]
+            args = (flat, *e.p, *e.v, e.psi, e.psi_d1, 0.001, 10, 3.0, 0.006, 2.0, 0.0005)
+            out = compiled.step(*args)
+            assert out == source.step(*args)
+            est.est = e
+            est._step_thesis(0.01, 10, nb)          # (the estimator runs the kernel)
+            got = est.estimate()
+            assert (*got.p, *got.v, got.psi, got.psi_d1) == out
+    for kernel in (compiled, source):
+        with pytest.raises(ValueError, match='13 floats per neighbour'):
+            kernel.step([1.0] * 12, *([0.0] * 8), 0.001, 10, 3.0, 0.006, 2.0, 0.0005)
 
 
 def _thesis_sample(t):

@@ -17,20 +17,16 @@ a given time, then +D.
 """
 
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core import kernels
 from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
 
-try:
-    from ._rk4 import rk4 as _rk4_c          # the C kernel of rk4_step (see _rk4.c)
-except ImportError:                         # not built: the Python reference
-    _rk4_c = None
-if os.environ.get('QUAD_PURE_PYTHON'):
-    _rk4_c = None
+#: the model's RK4 kernel (compiled when built)
+_kernel = kernels.load('quad_sim.rk4_kernel')
 
 __all__ = ['GRAVITY', 'QuadState', 'QuadSimulator', 'VehicleParams', 'FailsafeParams',
            'DisturbanceParams', 'DISTURBANCE_PROFILES', 'PHYSICS_RATE_HZ', 'CommandStats',
@@ -144,10 +140,8 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2, steps=1):
     """
     Advance the state by one classical Runge-Kutta step (or ``steps``), inputs held.
 
-    The quaternion is renormalised after the step. Computed by the C kernel ``quad_sim._rk4``
-    (built with the package: the same operations in the same order, equal to the bit, about
-    ten times faster) when it is present and ``QUAD_PURE_PYTHON`` is unset, else by
-    :func:`rk4_step_python`, the reference.
+    The quaternion is renormalised after the step. Computed by :mod:`quad_sim.rk4_kernel`
+    (compiled when built, :mod:`quad_core.kernels`).
 
     :param x: state 13-vector.
     :param dt: step in s.
@@ -160,73 +154,11 @@ def rk4_step(x, dt, thrust, tau, mass, inertia, d1, d2, steps=1):
     :param steps: number of steps (the same as calling it ``steps`` times).
     :returns: new state 13-vector.
     """
-    if _rk4_c is not None:
-        return np.array(_rk4_c(x, float(dt), float(thrust), float(tau[0]), float(tau[1]),
-                               float(tau[2]), float(mass), float(inertia[0]),
-                               float(inertia[1]), float(inertia[2]), float(d1[0]),
-                               float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]),
-                               float(d2[2]), GRAVITY, int(steps)))
-    for _ in range(steps):
-        x = rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2)
-    return x
-
-
-def rk4_step_python(x, dt, thrust, tau, mass, inertia, d1, d2):
-    """Advance by one RK4 step in plain Python floats: the kernel's reference (as rk4_step)."""
-    # plain floats, the same operations in the same order as the array form
-    #   k1 = f(x); k2 = f(x + dt/2 k1); k3 = f(x + dt/2 k2); k4 = f(x + dt k3)
-    #   x' = x + dt/6 (k1 + 2 k2 + 2 k3 + k4), quaternion renormalised
-    # (numpy's float64 element operations round as Python's floats do, so the result is
-    # the same to the bit; about three times faster than 13-element array temporaries)
-    x = [float(c) for c in x]
-    f, m = float(thrust), float(mass)
-    t0, t1, t2 = float(tau[0]), float(tau[1]), float(tau[2])
-    j = (float(inertia[0]), float(inertia[1]), float(inertia[2]))
-    e = (float(d1[0]), float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]), float(d2[2]))
-    h = 0.5 * dt
-    k1 = _derivative_floats(x, f, t0, t1, t2, m, j, e)
-    k2 = _derivative_floats([a + h * b for a, b in zip(x, k1)], f, t0, t1, t2, m, j, e)
-    k3 = _derivative_floats([a + h * b for a, b in zip(x, k2)], f, t0, t1, t2, m, j, e)
-    k4 = _derivative_floats([a + dt * b for a, b in zip(x, k3)], f, t0, t1, t2, m, j, e)
-    c = dt / 6.0
-    xn = np.array([a + c * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                   for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)])
-    xn[6:10] /= math.sqrt(xn[6] ** 2 + xn[7] ** 2 + xn[8] ** 2 + xn[9] ** 2)
-    return xn
-
-
-def _derivative_floats(x, thrust, t0, t1, t2, mass, j, e):
-    """
-    Return the model's derivative (the one home of the equations of :func:`derivative`).
-
-    :param x: state as 13 floats.
-    :param thrust: thrust (N).
-    :param t0: torque x (N m).
-    :param t1: torque y.
-    :param t2: torque z.
-    :param mass: mass (kg).
-    :param j: inertia diagonal, 3 floats.
-    :param e: disturbances d1 then d2, 6 floats.
-    :returns: list of 13 floats.
-    """
-    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-    w1, w2, w3 = x[10], x[11], x[12]
-    a = thrust / mass
-    b3x = 2.0 * (qx * qz + qw * qy)
-    b3y = 2.0 * (qy * qz - qw * qx)
-    b3z = 1.0 - 2.0 * (qx * qx + qy * qy)
-    j1, j2, j3 = j
-    h1, h2, h3 = j1 * w1, j2 * w2, j3 * w3
-    return [
-        x[3], x[4], x[5],
-        a * b3x + e[0], a * b3y + e[1], a * b3z - GRAVITY + e[2],
-        0.5 * (-qx * w1 - qy * w2 - qz * w3),
-        0.5 * (qw * w1 + qy * w3 - qz * w2),
-        0.5 * (qw * w2 - qx * w3 + qz * w1),
-        0.5 * (qw * w3 + qx * w2 - qy * w1),
-        (t0 + e[3] - (w2 * h3 - w3 * h2)) / j1,
-        (t1 + e[4] - (w3 * h1 - w1 * h3)) / j2,
-        (t2 + e[5] - (w1 * h2 - w2 * h1)) / j3]
+    return np.array(_kernel.rk4(x, float(dt), float(thrust), float(tau[0]), float(tau[1]),
+                                float(tau[2]), float(mass), float(inertia[0]),
+                                float(inertia[1]), float(inertia[2]), float(d1[0]),
+                                float(d1[1]), float(d1[2]), float(d2[0]), float(d2[1]),
+                                float(d2[2]), GRAVITY, int(steps)))
 
 
 class QuadSimulator:

@@ -6,9 +6,9 @@ import os
 import numpy as np
 import pytest
 
+from quad_core import kernels
 from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
-from quad_sim import dynamics
 from quad_sim.dynamics import (DisturbanceParams, FailsafeParams, QuadSimulator, VehicleParams,
                                rk4_step)
 from quad_sim.params import simulator_from_params
@@ -195,16 +195,28 @@ def test_thrust_acts_along_the_tilted_body_axis():
     assert np.allclose(quat_to_rot(sim.state.q), R, atol=1e-12)   # attitude held
 
 
-def test_rk4_kernel_is_built_and_equals_the_python_reference_to_the_bit():
-    assert dynamics._rk4_c is not None or os.environ.get('QUAD_PURE_PYTHON'), \
-        'the C kernel quad_sim._rk4 was not built (colcon build of quad_sim)'
+def test_rk4_kernel_is_built_and_equals_its_interpreted_source_to_the_bit():
+    """The compiled kernel and the same file interpreted give the same state, bit for bit."""
+    compiled = kernels.load('quad_sim.rk4_kernel', 'compiled')
+    source = kernels.load('quad_sim.rk4_kernel', 'python')
+    assert compiled.COMPILED or os.environ.get(kernels.ENV) == 'python', \
+        'the kernel quad_sim.rk4_kernel was not compiled (colcon build, with Cython)'
+    assert not source.COMPILED
     rng = np.random.default_rng(7)
-    for _ in range(2000):
+    for k in range(2000):
         x = rng.normal(size=13)
         x[6:10] /= np.linalg.norm(x[6:10])
-        args = (x, 1e-3, rng.uniform(0.0, 30.0), rng.normal(size=3), rng.uniform(0.3, 3.0),
-                rng.uniform(0.01, 0.2, 3), 0.5 * rng.normal(size=3), 0.05 * rng.normal(size=3))
-        assert np.array_equal(dynamics.rk4_step(*args), dynamics.rk4_step_python(*args))
+        args = (1e-3, rng.uniform(0.0, 30.0), *rng.normal(size=3), rng.uniform(0.3, 3.0),
+                *rng.uniform(0.01, 0.2, 3), *(0.5 * rng.normal(size=3)),
+                *(0.05 * rng.normal(size=3)), GRAVITY, 1 + k % 3)
+        out = compiled.rk4(x, *args)
+        assert out == source.rk4(x, *args)
+        got = rk4_step(x, args[0], args[1], args[2:5], args[5], args[6:9], args[9:12],
+                       args[12:15], steps=args[16])          # (the simulator's step)
+        assert got.tolist() == out
+    for kernel in (compiled, source):
+        with pytest.raises(ValueError, match='13 elements'):
+            kernel.rk4([0.0] * 12, *args)
 
 
 @pytest.mark.parametrize('t_cmd_ns,targets', [
