@@ -28,7 +28,8 @@ from quad_core.config import ConfigError, check_values, node_params
 from quad_topology.formation_config import follower_controller_params
 from quad_topology.graphs import out_neighbours
 
-from .procs import node_command, ros_args
+from .hosts import PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S
+from .procs import LOCALHOST_PARTICIPANTS_MAX, node_command, ros_args
 from .scenario import formation_config, scenario_files, share_file
 
 CONTROLLER_TABLE = node_table()
@@ -412,6 +413,20 @@ def estimator_params(cfg, i, lockstep=True):
     return e
 
 
+#: the estimator parameters of a lock-step graph of more processes than
+#: :data:`quad_bringup.procs.LOCALHOST_PARTICIPANTS_MAX` (16 agents one process per node: 53
+#: processes), those of a host plan (:mod:`quad_bringup.hosts`): on a 2-core machine a
+#: sender's new receiver at a graph switch was paired after up to 0.94 s (close to the 1 s
+#: hold, some not in time: the receiver left the neighbour out and the graph no longer
+#: equalled the offline run, 0.58 m apart after 2 s), and a simulator was silent for 2 s at a
+#: switch (the discovery of 48 new subscriptions at once); so subscriptions are made 0.9 s of
+#: sim time ahead of a switch, a sender holds a sample up to 5 s for a new receiver and every
+#: lock-step wait is 6 s
+LARGE_GRAPH_ESTIMATOR_PARAMS = {'receiver_wait_s': PLAN_RECEIVER_WAIT_S,
+                                'subscribe_ahead_s': PLAN_SUBSCRIBE_AHEAD_S,
+                                'lockstep_wait_s': PLAN_LOCKSTEP_WAIT_S}
+
+
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
                     observed=True, extra_estimator_params=None, layout='per-node',
                     window_n=LOCKSTEP_WINDOW_N, markers=False, view_port=None,
@@ -427,7 +442,9 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param observed: the clock also waits for the harness observer.
     :param extra_estimator_params: extra parameters for every estimator (its
         ``receiver_wait_s`` also the leader's, its ``lockstep_wait_s`` also the simulators'
-        and the clock's).
+        and the clock's); default: :data:`LARGE_GRAPH_ESTIMATOR_PARAMS` for a lock-step graph
+        of more than :data:`quad_bringup.procs.LOCALHOST_PARTICIPANTS_MAX` processes, else
+        none.
     :param layout: one of :data:`LAYOUTS`.
     :param window_n: the clock's ``lockstep_window_n`` (ticks it may run ahead).
     :param markers: add the markers node (``/formation/markers`` for RViz and Foxglove); the
@@ -516,6 +533,12 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
                         rate_hz=rate, window_n=window_n))
     nodes[-1].params.update(waits)
+    if lockstep and extra_estimator_params is None and \
+            len(nodes) + 1 > LOCALHOST_PARTICIPANTS_MAX:
+        # (a large graph: the waits of a host plan, LARGE_GRAPH_ESTIMATOR_PARAMS)
+        return formation_graph(cfg_path, duration_s, rtf, lockstep, bag_dir, observed,
+                               dict(LARGE_GRAPH_ESTIMATOR_PARAMS), layout, window_n, markers,
+                               view_port, bag_limits)
     if lockstep:
         hold_first_samples(nodes, cfg['graphs'][0])
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,

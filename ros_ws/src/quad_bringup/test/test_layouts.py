@@ -95,3 +95,45 @@ def test_large_graphs_get_the_wider_localhost_profile(tmp_path):
     text = ElementTree.tostring(root, encoding='unicode')
     assert '<ns0:maxInitialPeersRange>120<' in text and '127.0.0.1' in text
     assert 'multicast' not in text.lower() and 'heartbeatPeriod' in text
+
+
+def _formation_file(n):
+    """Return the default formation file grown to ``n`` agents: a chain and a star."""
+    import yaml
+    from quad_bringup.scenario import share_file
+    doc = yaml.safe_load(open(share_file('quad_topology', 'config', 'formation.yaml')))
+    chain = [[1 if j == i else 0 for j in range(n + 1)] for i in range(n)]
+    star = [[1 if j == 0 else 0 for j in range(n + 1)] for i in range(n)]
+    p = [[float(i % 4), float(i // 4), 1.0] for i in range(n)]
+    doc.update(n=n, graphs=[chain, star],
+               agents={'initial_position_m': p, 'initial_yaw_rad': [0.0] * n,
+                       'offsets_m': [[0.5 * (i % 4), 0.5 * (i // 4), 0.0] for i in range(n)]},
+               initial_estimates={'position_m': p, 'yaw_rad': [0.0] * n})
+    return doc
+
+
+def test_a_large_lock_step_graph_gets_the_waits_of_a_host_plan(tmp_path):
+    """16 agents one process per node: subscribe ahead, hold longer, wait longer."""
+    import yaml
+    from quad_bringup.graph import LARGE_GRAPH_ESTIMATOR_PARAMS
+    from quad_bringup.scenario import share_file
+    path = tmp_path / 'f16.yaml'
+    path.write_text(yaml.safe_dump(_formation_file(16)))
+    big = formation_graph(str(path), 5.0, 0.0, bag_dir='bag')
+    assert len(big.nodes) + 1 > LOCALHOST_PARTICIPANTS_MAX
+    nodes = _by_name(big)
+    for k, v in LARGE_GRAPH_ESTIMATOR_PARAMS.items():
+        assert nodes['estimator16'].params[k] == v, k
+    wait = LARGE_GRAPH_ESTIMATOR_PARAMS['lockstep_wait_s']
+    assert nodes['sim1'].params['lockstep_wait_s'] == wait
+    assert nodes['clock'].params['lockstep_wait_s'] == wait
+    assert nodes['leader'].params['receiver_wait_s'] == \
+        LARGE_GRAPH_ESTIMATOR_PARAMS['receiver_wait_s']
+    # 16 agents per agent (21 processes), the default file and free-running: as they were
+    for graph in (formation_graph(str(path), 5.0, 0.0, bag_dir='bag', layout='per-agent'),
+                  formation_graph(share_file('quad_topology', 'config', 'formation.yaml'),
+                                  5.0, 0.0, bag_dir='bag'),
+                  formation_graph(str(path), 5.0, 1.0, lockstep=False)):
+        for n in graph.nodes:
+            for member in n.members or [n]:
+                assert 'receiver_wait_s' not in member.params, member.name
