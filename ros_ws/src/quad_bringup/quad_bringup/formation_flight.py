@@ -126,6 +126,7 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
         metrics['bag_ends_s'] = metrics['graph']['t_end_s']
     metrics['graph']['real_time_factor'] = run.real_time_factor
     metrics['graph']['real_time_factor_target'] = rtf
+    metrics['graph']['start_to_first_tick_s'] = run.start_s
     if rtf_auto is not None:
         metrics['graph']['rtf_auto'] = rtf_auto
     metrics['graph']['layout'] = layout

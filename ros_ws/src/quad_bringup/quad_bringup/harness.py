@@ -122,7 +122,8 @@ class Harness:
         self.run_dir, self.log_dir = run_dir, os.path.join(run_dir, 'logs')
         self.observer = observer or Observer()
         self.progress_enabled, self.ready_timeout_s = progress, ready_timeout_s
-        self.procs, self.env, self.discovery_server = {}, None, None
+        # (started_at: monotonic s when start() began, for RunResult.start_s)
+        self.procs, self.env, self.discovery_server, self.started_at = {}, None, None, None
         #: the fault policy (:mod:`quad_bringup.supervision`): it decides, the harness acts
         self.sup = Supervisor(graph, self.observer, self.wall_s, strict, respawn)
         self._gone_pub = self._done_pub = self._share = None
@@ -168,6 +169,7 @@ class Harness:
         :raises StartTimeout: (a host plan) a node of the plan never appeared.
         """
         plan = self.plan
+        self.started_at = time.monotonic()
         self.shm_removed = shm.remove_stale(say=True)   # Fast DDS files dead processes left
         if plan is not None and plan.discovery == 'server' and plan.server[0] == self.host:
             # (the harness's own participant takes its profile from the environment the
@@ -286,11 +288,7 @@ class Harness:
         self.procs[name].signal(sig)
 
     def wall_s(self):
-        """
-        Return the wall seconds since :meth:`run` began (the ``wall_s`` of the faults).
-
-        :returns: float or None before the run.
-        """
+        """Return the wall seconds since :meth:`run` began (faults' ``wall_s``; None before)."""
         return None if self._run_start is None else time.monotonic() - self._run_start
 
     @property

@@ -89,6 +89,8 @@ class RunResult:
         seen, None before the first tick), ``wall_s`` (since the run started), ``node``
         (process name), ``nodes`` (its ROS nodes) and ``what``.
     :param interrupted: the run was ended early by Ctrl-C or SIGTERM.
+    :param start_s: wall seconds from the harness's start to the first observed sample (the
+        processes' start, discovery and the clock's start protocol), or None.
     """
 
     wall_s: float
@@ -98,6 +100,7 @@ class RunResult:
     cpu_s: dict = None
     faults: list = None
     interrupted: bool = False
+    start_s: float = None
 
     def cpu_pct(self):
         """Return name -> CPU in percent of one core over the run."""
@@ -159,8 +162,10 @@ class FlightRun:
                 h.check()
                 # (its last tick may be 0.1 s unseen)
                 h.sup.clock_ended(clock.poll(), obs.t_ns, end_ns - 100_000_000)
+        started = getattr(h, 'started_at', None)
+        start_s = first[0] - started if first and started is not None else None
         return RunResult(wall, sim, clock.poll(), harness_cpu, self.cpu.used(),
-                         list(h.faults), h.interrupted)
+                         list(h.faults), h.interrupted, start_s)
 
     def _loop(self, start):
         h, obs, window = self.h, self.h.observer, ProgressWindow()

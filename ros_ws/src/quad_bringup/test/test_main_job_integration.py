@@ -65,6 +65,8 @@ def test_fly_sh_as_the_readme_runs_it_leaves_every_artefact(domain_id):
         assert m['graph']['t_end_s'] == pytest.approx(20.0), _last_stamps(
             os.path.join(run_dir, 'bag'))
         assert m['max_graph_vs_offline_position_m'] == 0.0
+        # (the start: processes, discovery, the clock's start protocol, before the first tick)
+        assert 0.0 < m['graph']['start_to_first_tick_s'] < 600.0
         assert sorted(m['figures']) == sorted(FIGURES)
         with open(os.path.join(run_dir, 'report.html')) as f:
             page = f.read()
