@@ -8,6 +8,9 @@
   <license>Apache-2.0</license>
 
   <exec_depend>quad_core</exec_depend>
+  <!-- the kernel, compiled at build (Cython pure-Python mode) and imported where it is not -->
+  <depend>cython3</depend>
+  <build_depend>quad_core</build_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -2,7 +2,14 @@
 
 from glob import glob
 
-from setuptools import Extension, find_packages, setup
+from setuptools import find_packages, setup
+
+try:        # (built before this package: its kernels' build rule, quad_core.kernels)
+    from quad_core.kernels import extensions
+except ImportError:         # (colcon's --dry-run on a fresh workspace)
+    def extensions(package, names):
+        """Return no extension (quad_core is not built yet: nothing is being built)."""
+        return []
 
 PACKAGE = 'quad_control'
 
@@ -10,9 +17,8 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    # the Chapter 2 law (quad_control/_lqr.c); lqr.py falls back to Python without it
-    ext_modules=[Extension('quad_control._lqr', ['quad_control/_lqr.c'], optional=True,
-                           extra_compile_args=['-ffp-contract=off'])],
+    # the Chapter 2 law's kernel, compiled (it runs interpreted where it is not)
+    ext_modules=extensions(PACKAGE, ['lqr_kernel']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

@@ -4,19 +4,24 @@ from glob import glob
 
 from setuptools import find_packages, setup
 
+from quad_core.kernels import extensions     # (this source tree's: the kernels' build rule)
+
 PACKAGE = 'quad_core'
 
 setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
+    # the jets, compiled (a C type other kernels cimport: jets.pxd installed with them)
+    ext_modules=extensions(PACKAGE, ['jets']),
+    package_data={PACKAGE: ['*.pxd']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
-    zip_safe=True,
+    zip_safe=False,
     maintainer='Quadrotor tracking maintainers',
     maintainer_email='maintainers@quadrotor-tracking.org',
     description=(

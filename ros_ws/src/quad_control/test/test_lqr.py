@@ -10,7 +10,6 @@ import os
 import numpy as np
 import pytest
 
-from quad_control import lqr
 from quad_core import kernels
 from quad_control.lqr import LqrParams, LqrTrackingController, double_integrator, lqr_gain
 from quad_core.rotations import euler_rate_matrix, euler_to_rot
@@ -70,11 +69,14 @@ def test_bad_params_are_named():
         LqrTrackingController(LqrParams(mass_kg=0.0))
 
 
-def test_law_kernel_is_built_and_equals_the_python_reference_to_the_bit():
-    assert lqr._law_c is not None or os.environ.get(kernels.ENV) == 'python', \
-        'the C kernel quad_control._lqr was not built (colcon build of quad_control)'
-    if lqr._law_c is None:
-        return
+def test_law_kernel_is_built_and_equals_its_interpreted_source_to_the_bit():
+    """The compiled law (and jets) and the same files interpreted: the same command."""
+    compiled = kernels.load('quad_control.lqr_kernel', 'compiled')
+    source = kernels.load('quad_control.lqr_kernel', 'python')
+    assert (compiled.COMPILED and kernels.load('quad_core.jets').COMPILED) or \
+        os.environ.get(kernels.ENV) == 'python', \
+        'the kernels quad_control.lqr_kernel, quad_core.jets were not compiled (colcon build)'
+    assert not source.COMPILED
     rng = np.random.default_rng(11)
     limited = set()
     for params in (LqrParams(), LqrParams(q_pos=100.0, q_att=1e4, max_virtual_accel_mps2=6.0,
@@ -87,7 +89,7 @@ def test_law_kernel_is_built_and_equals_the_python_reference_to_the_bit():
                                 rng.normal(size=3)]).tolist()
             r = (rng.normal(size=15) * 3.0).tolist() + [rng.uniform(-7.0, 7.0),
                                                         rng.normal(), rng.normal()]
-            ref, ker = lqr.lqr_law_python(s, r, k), lqr._law_c(s, r, k)
+            ref, ker = source.law(s, r, k), compiled.law(s, r, k)
             assert ref == ker
             limited.add(ref[4])
     # no limit, and each limit: every branch of the kernel is exercised

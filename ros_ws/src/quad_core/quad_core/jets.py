@@ -10,19 +10,25 @@ numpy arrays (vectors and matrices). No ROS imports.
 
 import math
 
+import cython
 import numpy as np
+
+#: True when this module runs compiled (a C extension), False when interpreted
+COMPILED = cython.compiled
 
 
 class Jet:
     """
     A scalar with its first and second time derivatives.
 
+    Compiled, a C type (``jets.pxd``: its fields are C doubles); the arithmetic of the
+    kernels that use it (:mod:`quad_control.lqr_kernel`) then runs without Python objects
+    but the jets themselves.
+
     :param v: value.
     :param d1: first time derivative.
     :param d2: second time derivative.
     """
-
-    __slots__ = ('v', 'd1', 'd2')
 
     def __init__(self, v, d1=0.0, d2=0.0):
         self.v = float(v)
@@ -43,36 +49,44 @@ class Jet:
         return x if isinstance(x, Jet) else Jet(x)
 
     def __add__(self, o):
-        o = Jet.lift(o)
-        return Jet(self.v + o.v, self.d1 + o.d1, self.d2 + o.d2)
+        b: Jet = _lift(o)
+        return _jet(self.v + b.v, self.d1 + b.d1, self.d2 + b.d2)
 
-    __radd__ = __add__
+    def __radd__(self, o):
+        b: Jet = _lift(o)
+        return _jet(self.v + b.v, self.d1 + b.d1, self.d2 + b.d2)
 
     def __neg__(self):
-        return Jet(-self.v, -self.d1, -self.d2)
+        return _jet(-self.v, -self.d1, -self.d2)
 
     def __sub__(self, o):
-        return self + (-Jet.lift(o))
+        b: Jet = _lift(o)
+        return self + _jet(-b.v, -b.d1, -b.d2)
 
     def __rsub__(self, o):
-        return Jet.lift(o) - self
+        b: Jet = _lift(o)
+        return b - self
 
     def __mul__(self, o):
-        o = Jet.lift(o)
-        return Jet(self.v * o.v, self.d1 * o.v + self.v * o.d1,
-                   self.d2 * o.v + 2.0 * self.d1 * o.d1 + self.v * o.d2)
+        b: Jet = _lift(o)
+        return _jet(self.v * b.v, self.d1 * b.v + self.v * b.d1,
+                    self.d2 * b.v + 2.0 * self.d1 * b.d1 + self.v * b.d2)
 
-    __rmul__ = __mul__
+    def __rmul__(self, o):
+        b: Jet = _lift(o)
+        return _jet(self.v * b.v, self.d1 * b.v + self.v * b.d1,
+                    self.d2 * b.v + 2.0 * self.d1 * b.d1 + self.v * b.d2)
 
     def __truediv__(self, o):
-        o = Jet.lift(o)
-        c0 = self.v / o.v
-        c1 = (self.d1 - c0 * o.d1) / o.v
-        c2 = (self.d2 - 2.0 * c1 * o.d1 - c0 * o.d2) / o.v
-        return Jet(c0, c1, c2)
+        b: Jet = _lift(o)
+        c0: cython.double = self.v / b.v
+        c1: cython.double = (self.d1 - c0 * b.d1) / b.v
+        c2: cython.double = (self.d2 - 2.0 * c1 * b.d1 - c0 * b.d2) / b.v
+        return _jet(c0, c1, c2)
 
     def __rtruediv__(self, o):
-        return Jet.lift(o) / self
+        b: Jet = _lift(o)
+        return b / self
 
     def apply(self, f0, f1, f2):
         """
@@ -83,7 +97,27 @@ class Jet:
         :param f2: f''(v).
         :returns: Jet.
         """
-        return Jet(f0, f1 * self.d1, f2 * self.d1 * self.d1 + f1 * self.d2)
+        return _apply(self, f0, f1, f2)
+
+
+@cython.cfunc
+def _jet(v: cython.double, d1: cython.double, d2: cython.double) -> Jet:
+    # a Jet from three floats (compiled: without the constructor's argument parsing)
+    j: Jet = Jet.__new__(Jet)
+    j.v = v
+    j.d1 = d1
+    j.d2 = d2
+    return j
+
+
+@cython.cfunc
+def _lift(x) -> Jet:
+    return x if isinstance(x, Jet) else _jet(float(x), 0.0, 0.0)
+
+
+@cython.cfunc
+def _apply(a: Jet, f0: cython.double, f1: cython.double, f2: cython.double) -> Jet:
+    return _jet(f0, f1 * a.d1, f2 * a.d1 * a.d1 + f1 * a.d2)
 
 
 def sin(a):
@@ -94,7 +128,7 @@ def sin(a):
     :returns: Jet.
     """
     s, c = math.sin(a.v), math.cos(a.v)
-    return a.apply(s, c, -s)
+    return _apply(a, s, c, -s)
 
 
 def cos(a):
@@ -105,7 +139,7 @@ def cos(a):
     :returns: Jet.
     """
     s, c = math.sin(a.v), math.cos(a.v)
-    return a.apply(c, -s, -c)
+    return _apply(a, c, -s, -c)
 
 
 def tan(a):
@@ -117,7 +151,7 @@ def tan(a):
     """
     t = math.tan(a.v)
     sec2 = 1.0 + t * t
-    return a.apply(t, sec2, 2.0 * t * sec2)
+    return _apply(a, t, sec2, 2.0 * t * sec2)
 
 
 def sqrt(a):
@@ -128,7 +162,7 @@ def sqrt(a):
     :returns: Jet.
     """
     r = math.sqrt(a.v)
-    return a.apply(r, 0.5 / r, -0.25 / (r * a.v))
+    return _apply(a, r, 0.5 / r, -0.25 / (r * a.v))
 
 
 def asin(a):
@@ -140,7 +174,7 @@ def asin(a):
     """
     x = max(-1.0, min(1.0, a.v))
     k = max(1.0 - x * x, 1e-12)
-    return a.apply(math.asin(x), 1.0 / math.sqrt(k), x / (k * math.sqrt(k)))
+    return _apply(a, math.asin(x), 1.0 / math.sqrt(k), x / (k * math.sqrt(k)))
 
 
 def atan2(y, x):
@@ -151,12 +185,13 @@ def atan2(y, x):
     :param x: Jet.
     :returns: Jet.
     """
-    y, x = Jet.lift(y), Jet.lift(x)
-    den = x.v * x.v + y.v * y.v
-    num = x.v * y.d1 - y.v * x.d1
-    dnum = x.v * y.d2 - y.v * x.d2
-    dden = 2.0 * (x.v * x.d1 + y.v * y.d1)
-    return Jet(math.atan2(y.v, x.v), num / den, (dnum * den - num * dden) / (den * den))
+    b: Jet = _lift(y)
+    a: Jet = _lift(x)
+    den: cython.double = a.v * a.v + b.v * b.v
+    num: cython.double = a.v * b.d1 - b.v * a.d1
+    dnum: cython.double = a.v * b.d2 - b.v * a.d2
+    dden: cython.double = 2.0 * (a.v * a.d1 + b.v * b.d1)
+    return _jet(math.atan2(b.v, a.v), num / den, (dnum * den - num * dden) / (den * den))
 
 
 class ArrayJet:

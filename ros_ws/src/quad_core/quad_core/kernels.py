@@ -2,7 +2,8 @@
 The numeric kernels, compiled or interpreted: the one switch between them (no rclpy).
 
 A kernel is one Python module written in Cython's pure-Python mode (``quad_sim.rk4_kernel``,
-``quad_estimator.smc_kernel``, ``quad_control.lqr_kernel``): the single source of its
+``quad_estimator.smc_kernel``, ``quad_control.lqr_kernel``, and ``quad_core.jets``, whose
+``Jet`` the law's kernel uses as a C type through ``jets.pxd``): the single source of its
 equations. ``colcon build`` compiles it into a C extension when Cython is installed (each
 package's ``setup.py``, built with ``-ffp-contract=off``); the same file runs interpreted
 where it was not built, or when asked for. Both forms do the same IEEE double operations in
@@ -93,7 +94,9 @@ def extensions(package, names, argv=None):
         base = tempfile.mkdtemp(prefix='quad_cython_')
     else:
         return []
+    # (the .pxd of quad_core's own kernels, cimported by others: where this module is)
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     return cythonize([Extension('%s.%s' % (package, n), ['%s/%s.py' % (package, n)],
                                 optional=True, extra_compile_args=['-ffp-contract=off'])
                       for n in names], language_level=3, quiet=True,
-                     build_dir=os.path.join(base, 'cython'))
+                     build_dir=os.path.join(base, 'cython'), include_path=[here])

@@ -109,3 +109,21 @@ def test_cross3_equals_numpy_cross_to_the_bit():
     for _ in range(1000):
         a, b = rng.normal(size=3) * 10.0 ** rng.integers(-5, 5), rng.normal(size=3)
         assert np.array_equal(cross3(a, b), np.cross(a, b))
+
+
+def test_jets_compiled_equal_their_interpreted_source_to_the_bit():
+    """Every jet operation and function, compiled and interpreted: the same three floats."""
+    from quad_core import kernels
+    c, p = kernels.load('quad_core.jets', 'compiled'), kernels.load('quad_core.jets', 'python')
+    assert not p.COMPILED
+    rng = np.random.default_rng(4)
+    for _ in range(500):
+        x, y, z = rng.normal(size=3), rng.normal(size=3), rng.uniform(0.2, 2.0, 3)
+        out = []
+        for m in (c, p):
+            a, b, w = m.Jet(*x), m.Jet(*y), m.Jet(*z)
+            rs = [a + b, a - b, a * b, a / w, 2.0 + a, 2.0 - a, 2.0 * a, 2.0 / w, -a, a + 1.5,
+                  m.sin(a), m.cos(a), m.tan(0.3 * a), m.sqrt(w), m.asin(0.3 * m.sin(a)),
+                  m.atan2(a, w), m.atan2(a, 2.0), a.apply(0.1, 0.2, 0.3)]
+            out.append([(r.v, r.d1, r.d2) for r in rs])
+        assert out[0] == out[1]
