@@ -199,4 +199,6 @@ def wrap_angle(a):
     :param a: angle in rad.
     :returns: wrapped angle.
     """
-    return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
+    # (a float stays one: Python's float % rounds as numpy's, in a twentieth of the time)
+    x = a if isinstance(a, float) else np.asarray(a)
+    return (x + math.pi) % (2.0 * math.pi) - math.pi
