@@ -165,12 +165,16 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
         kinds.setdefault(spec.role, 0.0)
         kinds[spec.role] += cpu.get(spec.name, 0.0)
     kinds['harness'] = run.harness_cpu_pct or 0.0
-    diff = None
+    diff = error = None
     if offline is not None:
-        log = read_bag(os.path.join(run_dir, 'bag'), cfg['n'])
-        idx = np.searchsorted(offline['t'], log['t'] - 1e-9)
-        diff = float(np.abs(offline['p'][idx] - log['p']).max())
-    return {'max_graph_vs_offline_position_m': diff, 'subscriptions': subs,
+        try:
+            log = read_bag(os.path.join(run_dir, 'bag'), cfg['n'])
+        except ValueError as e:     # (a flight that left no complete instant: its row says
+            error = str(e)          # so, and the benchmark goes on)
+        else:
+            idx = np.searchsorted(offline['t'], log['t'] - 1e-9)
+            diff = float(np.abs(offline['p'][idx] - log['p']).max())
+    return {'max_graph_vs_offline_position_m': diff, 'error': error, 'subscriptions': subs,
             'real_time_factor': run.real_time_factor, 'wall_s': run.wall_s,
             'completed': run.clock_status == 0,
             'cpu_pct_by_kind': {k: round(v, 1) for k, v in kinds.items()},
@@ -232,7 +236,7 @@ def _line(r):
         r['agents'], r['kind'], r['layout'], r['real_time_factor'], r['cpu_pct_total'],
         r['deliveries_per_tick'], r['deliveries_per_wall_s'], r['dds_participants'],
         '%.1f' % r['discovery_wall_s'] if r['discovery_wall_s'] is not None else '-',
-        '-' if diff is None else '%.2g' % diff,
+        ('incomplete' if r.get('error') else '-') if diff is None else '%.2g' % diff,
         ' '.join('%s %.0f' % kv for kv in sorted(r['cpu_pct_by_kind'].items())))
 
 
