@@ -46,7 +46,7 @@ class Jet:
         :param x: Jet or number.
         :returns: Jet.
         """
-        return x if isinstance(x, Jet) else Jet(x)
+        return _lift(x)
 
     def __add__(self, o):
         b: Jet = _lift(o)
