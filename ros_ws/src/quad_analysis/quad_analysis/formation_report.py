@@ -35,84 +35,110 @@ def read_bag(bag_dir, n, partial=False):
     :returns: dict of arrays like :func:`quad_offline.lockstep.run_formation`.
     :raises ValueError: when no instant has every agent's samples (any agent's, partial).
     """
-    odom = [dict() for _ in range(n)]
-    est = [dict() for _ in range(n)]
-    cmd = [dict() for _ in range(n)]
-    att = [dict() for _ in range(n)]
-    leader, switches, diagnostics, counters = {}, [], [], {}
+    bag = _BagSamples(n)
     for topic, _, m in read_messages(bag_dir, names.formation_topics(n)):
-        if topic == names.DIAGNOSTICS:
-            diagnostics += diagnostic_reports(m)
-            for st in m.status:         # each node's newest counters
-                counters[st.name] = {kv.key: kv.value for kv in st.values}
-            continue
-        if topic == names.TOPOLOGY_CURRENT:
-            index, since = names.decode_current(m.data)
-            switches.append((since, index - 1))
-            continue
-        if topic == names.LEADER_STATE:
-            parsed = reference_from_msg(m)
-            if parsed:
-                leader[parsed[0]] = (parsed[1].p, parsed[1].psi)
-            continue
-        agent = names.agent_of_topic(topic)
-        if agent is None:
-            continue
-        i, kind = agent[0] - 1, agent[1]
-        if kind == names.ODOM:
-            parsed = odometry_to_state(m)
-            if parsed:
-                odom[i][parsed[0]] = (parsed[1].p, float(quat_yaw(parsed[1].q)))
-        elif kind == names.ESTIMATE:
-            parsed = reference_from_msg(m)
-            if parsed:
-                est[i][parsed[0]] = (parsed[1].p, parsed[1].psi)
-        elif kind == names.CMD_WRENCH:
-            t_ns, f, _ = wrench_to_command(m)
-            cmd[i][t_ns] = f
-        elif kind == names.ATTITUDE_ERROR:
-            att[i][stamp_to_ns(m.header.stamp)] = np.array([m.vector.x, m.vector.y,
-                                                            m.vector.z])
-    flown = [set(o) for o in odom]
-    if partial:
-        stamps = sorted(set().union(*flown))
-        nan3 = np.full(3, np.nan)
-        for d, blank in [(d, (nan3, np.nan)) for d in odom + est + [leader]] + [
-                (d, np.nan) for d in cmd]:
-            for s in stamps:
-                d.setdefault(s, blank)
-    else:
-        stamps = set(leader)
-        for i in range(n):
-            stamps &= set(odom[i]) & set(est[i]) & set(cmd[i])
-        stamps = sorted(stamps)
+        bag.add(topic, m)
+    stamps = bag.stamps(partial)
     if not stamps:
         raise ValueError('%s: no instant with leader, odometry, estimate and command of '
                          '%s agent' % (bag_dir, 'any' if partial else 'every'))
-    switches.sort()
+    return bag.arrays(stamps)
 
-    def graph_at(t):
+
+class _BagSamples:
+    """A formation bag's samples by stamp (ns): per agent, the leader's, the switches."""
+
+    def __init__(self, n):
+        self.n = n
+        self.odom, self.est, self.cmd, self.att = ([dict() for _ in range(n)]
+                                                   for _ in range(4))
+        self.leader, self.switches, self.diagnostics, self.counters = {}, [], [], {}
+        self.flown = None
+
+    def add(self, topic, m):
+        """Keep the sample of one message of ``topic``."""
+        if topic == names.DIAGNOSTICS:
+            self.diagnostics += diagnostic_reports(m)
+            for st in m.status:         # each node's newest counters
+                self.counters[st.name] = {kv.key: kv.value for kv in st.values}
+        elif topic == names.TOPOLOGY_CURRENT:
+            index, since = names.decode_current(m.data)
+            self.switches.append((since, index - 1))
+        elif topic == names.LEADER_STATE:
+            parsed = reference_from_msg(m)
+            if parsed:
+                self.leader[parsed[0]] = (parsed[1].p, parsed[1].psi)
+        else:
+            agent = names.agent_of_topic(topic)
+            if agent is not None:
+                self._add_agent(agent[0] - 1, agent[1], m)
+
+    def _add_agent(self, i, kind, m):
+        if kind == names.ODOM:
+            parsed = odometry_to_state(m)
+            if parsed:
+                self.odom[i][parsed[0]] = (parsed[1].p, float(quat_yaw(parsed[1].q)))
+        elif kind == names.ESTIMATE:
+            parsed = reference_from_msg(m)
+            if parsed:
+                self.est[i][parsed[0]] = (parsed[1].p, parsed[1].psi)
+        elif kind == names.CMD_WRENCH:
+            t_ns, f, _ = wrench_to_command(m)
+            self.cmd[i][t_ns] = f
+        elif kind == names.ATTITUDE_ERROR:
+            self.att[i][stamp_to_ns(m.header.stamp)] = np.array([m.vector.x, m.vector.y,
+                                                                 m.vector.z])
+
+    def stamps(self, partial):
+        """
+        Return the stamps of the arrays, sorted (see :func:`read_bag`'s ``partial``).
+
+        With ``partial``, the samples an agent misses at them are filled with NaN (``flown``
+        keeps the stamps of each agent's own odometry).
+        """
+        self.flown = [set(o) for o in self.odom]
+        if not partial:
+            stamps = set(self.leader)
+            for i in range(self.n):
+                stamps &= set(self.odom[i]) & set(self.est[i]) & set(self.cmd[i])
+            return sorted(stamps)
+        stamps = sorted(set().union(*self.flown))
+        nan3 = np.full(3, np.nan)
+        for d, blank in [(d, (nan3, np.nan)) for d in self.odom + self.est + [self.leader]] + [
+                (d, np.nan) for d in self.cmd]:
+            for s in stamps:
+                d.setdefault(s, blank)
+        return stamps
+
+    def graph_at(self, t):
+        """Return the index of the digraph in force at ``t`` (s)."""
         k = 0
-        for since, idx in switches:
+        for since, idx in sorted(self.switches):
             if since <= t + 1e-9:
                 k = idx
         return k
-    zero3 = np.zeros(3)
-    return {
-        't': np.array(stamps) * 1e-9,
-        'p': np.array([[odom[i][s][0] for i in range(n)] for s in stamps]),
-        'psi': np.array([[odom[i][s][1] for i in range(n)] for s in stamps]),
-        'thrust': np.array([[cmd[i][s] for i in range(n)] for s in stamps]),
-        'est_p': np.array([[est[i][s][0] for i in range(n)] for s in stamps]),
-        'est_psi': np.array([[est[i][s][1] for i in range(n)] for s in stamps]),
-        'p0': np.array([leader[s][0] for s in stamps]),
-        'psi0': np.array([leader[s][1] for s in stamps]),
-        'graph': np.array([graph_at(s * 1e-9) for s in stamps]),
-        'att_err': np.array([[att[i].get(s, zero3) for i in range(n)] for s in stamps]),
-        'flown': np.array([[s in flown[i] for i in range(n)] for s in stamps]),
-        'diagnostics': sorted(diagnostics, key=lambda r: r[0]),
-        'counters': counters,
-    }
+
+    def arrays(self, stamps):
+        """Return :func:`read_bag`'s dict at ``stamps`` (after :meth:`stamps`)."""
+        n, odom, est, cmd, leader = self.n, self.odom, self.est, self.cmd, self.leader
+        flown = self.flown
+        zero3 = np.zeros(3)
+        return {
+            't': np.array(stamps) * 1e-9,
+            'p': np.array([[odom[i][s][0] for i in range(n)] for s in stamps]),
+            'psi': np.array([[odom[i][s][1] for i in range(n)] for s in stamps]),
+            'thrust': np.array([[cmd[i][s] for i in range(n)] for s in stamps]),
+            'est_p': np.array([[est[i][s][0] for i in range(n)] for s in stamps]),
+            'est_psi': np.array([[est[i][s][1] for i in range(n)] for s in stamps]),
+            'p0': np.array([leader[s][0] for s in stamps]),
+            'psi0': np.array([leader[s][1] for s in stamps]),
+            'graph': np.array([self.graph_at(s * 1e-9) for s in stamps]),
+            'att_err': np.array([[self.att[i].get(s, zero3) for i in range(n)]
+                                 for s in stamps]),
+            'flown': np.array([[s in flown[i] for i in range(n)] for s in stamps]),
+            'diagnostics': sorted(self.diagnostics, key=lambda r: r[0]),
+            'counters': self.counters,
+        }
 
 
 def diagnostic_reports(msg):
@@ -271,6 +297,63 @@ def plot_timeline(g, offsets, events, path):
     plt.close(fig)
 
 
+def _three_axes(runs, colors, values, ylabel, title, leader=None):
+    """
+    Draw one quantity's x, y and z (or roll, pitch, yaw) per agent, each run's line style.
+
+    :param runs: (log, line style, line width, name) per run, the graph's first.
+    :param colors: one colour per agent.
+    :param values: ``values(log)`` -> array (stamps, agents, 3).
+    :param ylabel: ``ylabel(component)`` -> str.
+    :param title: the figure's title.
+    :param leader: a log whose leader position is drawn too, or None.
+    :returns: the figure.
+    """
+    n = len(colors)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for ax_i, ax in enumerate(axes):
+        if leader is not None:
+            ax.plot(leader['t'], leader['p0'][:, ax_i], 'k', lw=2.2, label='leader')
+        for log, ls, lw, name in runs:
+            v = values(log)
+            for i in range(n):
+                ax.plot(log['t'], v[:, i, ax_i], ls, lw=lw, color=colors[i],
+                        label=agent_label(i, name, n, log is runs[0][0]))
+        ax.set_ylabel(ylabel(ax_i))
+    axes[0].set_title(title)
+    agent_legend(axes[0], n)
+    axes[-1].set_xlabel('t (s)')
+    return fig
+
+
+def _top_view(graph, colors):
+    """
+    Draw the top view: every agent's path, and the formation every 2 s around the leader.
+
+    :param graph: arrays of the node-graph run.
+    :param colors: one colour per agent.
+    :returns: the figure.
+    """
+    n = len(colors)
+    fig, ax = plt.subplots(figsize=(7, 9))
+    ax.plot(graph['p0'][:, 0], graph['p0'][:, 1], 'k', lw=2, label='leader')
+    for i in range(n):
+        ax.plot(graph['p'][:, i, 0], graph['p'][:, i, 1], color=colors[i], lw=1,
+                label=agent_label(i, None, n))
+    t = graph['t']
+    for tk in np.arange(0.0, t[-1] + 1e-9, 2.0):
+        k = int(np.argmin(np.abs(t - tk)))
+        ring = np.vstack([graph['p'][k, :, :2], graph['p'][k, :1, :2]])
+        ax.plot(ring[:, 0], ring[:, 1], ':', color='0.4', lw=0.8)
+        ax.plot(*graph['p0'][k, :2], 'k.', ms=6)
+    ax.set_aspect('equal')
+    ax.set_xlabel('x (m)')
+    ax.set_ylabel('y (m)')
+    ax.set_title('Top view: formation every 2 s (dotted) around the leader')
+    agent_legend(ax, n, ncol=1)
+    return fig
+
+
 def plot_report(graph, offline, offsets, out_dir):
     """
     Write the figures (PNG) of a run.
@@ -293,18 +376,9 @@ def plot_report(graph, offline, offsets, out_dir):
         out.append(path)
 
     runs = [(graph, '-', 1.4, 'graph')] + ([(offline, '--', 0.9, 'offline')] if offline else [])
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    for ax_i, ax in enumerate(axes):
-        ax.plot(graph['t'], graph['p0'][:, ax_i], 'k', lw=2.2, label='leader')
-        for log, ls, lw, name in runs:
-            for i in range(n):
-                ax.plot(log['t'], log['est_p'][:, i, ax_i], ls, lw=lw, color=colors[i],
-                        label=agent_label(i, name, n, log is graph))
-        ax.set_ylabel('%s (m)' % 'xyz'[ax_i])
-    axes[0].set_title('Figure 4.3: position estimates of the virtual leader')
-    agent_legend(axes[0], n)
-    axes[-1].set_xlabel('t (s)')
-    save(fig, 'fig4_3_position_estimates.png')
+    save(_three_axes(runs, colors, lambda log: log['est_p'], lambda k: '%s (m)' % 'xyz'[k],
+                     'Figure 4.3: position estimates of the virtual leader', leader=graph),
+         'fig4_3_position_estimates.png')
 
     fig, ax = plt.subplots(figsize=(9, 4))
     ax.plot(graph['t'], graph['psi0'], 'k', lw=2.2, label='leader')
@@ -318,48 +392,16 @@ def plot_report(graph, offline, offsets, out_dir):
     agent_legend(ax, n)
     save(fig, 'fig4_4_yaw_estimates.png')
 
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    for ax_i, ax in enumerate(axes):
-        for log, ls, lw, name in runs:
-            err = log['p'] - log['est_p'] - offsets[None]
-            for i in range(n):
-                ax.plot(log['t'], err[:, i, ax_i], ls, lw=lw, color=colors[i],
-                        label=agent_label(i, name, n, log is graph))
-        ax.set_ylabel('e_%s (m)' % 'xyz'[ax_i])
-    axes[0].set_title('Figure 4.5: position tracking errors p_i - p^_i - d_i0')
-    agent_legend(axes[0], n)
-    axes[-1].set_xlabel('t (s)')
-    save(fig, 'fig4_5_position_tracking_errors.png')
+    save(_three_axes(runs, colors, lambda log: log['p'] - log['est_p'] - offsets[None],
+                     lambda k: 'e_%s (m)' % 'xyz'[k],
+                     'Figure 4.5: position tracking errors p_i - p^_i - d_i0'),
+         'fig4_5_position_tracking_errors.png')
+    save(_three_axes(runs, colors, lambda log: log['att_err'],
+                     lambda k: '%s error (rad)' % ('roll', 'pitch', 'yaw')[k],
+                     'Figure 4.6: attitude tracking errors Theta - Theta_d'),
+         'fig4_6_attitude_tracking_errors.png')
 
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    for ax_i, ax in enumerate(axes):
-        for log, ls, lw, name in runs:
-            for i in range(n):
-                ax.plot(log['t'], log['att_err'][:, i, ax_i], ls, lw=lw, color=colors[i],
-                        label=agent_label(i, name, n, log is graph))
-        ax.set_ylabel('%s error (rad)' % ('roll', 'pitch', 'yaw')[ax_i])
-    axes[0].set_title('Figure 4.6: attitude tracking errors Theta - Theta_d')
-    agent_legend(axes[0], n)
-    axes[-1].set_xlabel('t (s)')
-    save(fig, 'fig4_6_attitude_tracking_errors.png')
-
-    fig, ax = plt.subplots(figsize=(7, 9))
-    ax.plot(graph['p0'][:, 0], graph['p0'][:, 1], 'k', lw=2, label='leader')
-    for i in range(n):
-        ax.plot(graph['p'][:, i, 0], graph['p'][:, i, 1], color=colors[i], lw=1,
-                label=agent_label(i, None, n))
-    t = graph['t']
-    for tk in np.arange(0.0, t[-1] + 1e-9, 2.0):
-        k = int(np.argmin(np.abs(t - tk)))
-        ring = np.vstack([graph['p'][k, :, :2], graph['p'][k, :1, :2]])
-        ax.plot(ring[:, 0], ring[:, 1], ':', color='0.4', lw=0.8)
-        ax.plot(*graph['p0'][k, :2], 'k.', ms=6)
-    ax.set_aspect('equal')
-    ax.set_xlabel('x (m)')
-    ax.set_ylabel('y (m)')
-    ax.set_title('Top view: formation every 2 s (dotted) around the leader')
-    agent_legend(ax, n, ncol=1)
-    save(fig, 'top_view.png')
+    save(_top_view(graph, colors), 'top_view.png')
     return out
 
 
@@ -383,9 +425,9 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figu
         node's ``/diagnostics`` level or message changed), ``figures`` (file names relative
         to ``out_dir``, so the folder can be moved or given as a relative path), ``run_dir``.
     """
-    res = {'run_dir': out_dir, 'graph': formation_metrics(g, cfg['offsets']),
+    res = {'run_dir': out_dir, 'graph': formation_metrics(g, cfg.offsets),
            'samples': int(len(g['t'])),
-           'offline': formation_metrics(off, cfg['offsets']) if off else None}
+           'offline': formation_metrics(off, cfg.offsets) if off else None}
     if off:
         idx = np.clip(np.searchsorted(off['t'], g['t'] - 1e-9), 0, len(off['t']) - 1)
         res['max_graph_vs_offline_position_m'] = nanmax(
@@ -394,7 +436,7 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figu
             np.linalg.norm(g['est_p'] - off['est_p'][idx], axis=2))
     res['diagnostics'] = transitions(g['diagnostics'])
     res['diagnostics_reports_n'] = len(g['diagnostics'])
-    res['ground_z_m'] = round(ground_level(g, cfg['offsets']), 3)
+    res['ground_z_m'] = round(ground_level(g, cfg.offsets), 3)
     if fell:
         res['ground_hit'] = ground_hits(g, fell, res['ground_z_m'])
     res['load'] = load_summary(g, res['diagnostics'], res['ground_z_m'])
@@ -403,10 +445,10 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figu
     res['figures'] = []
     if not figures:
         return res
-    res['figures'] = plot_report(g, off, cfg['offsets'], out_dir)
+    res['figures'] = plot_report(g, off, cfg.offsets, out_dir)
     timeline = os.path.join(out_dir, 'fault_timeline.png')
-    plot_timeline(g, cfg['offsets'], sorted(list(faults) + res['diagnostics'],
-                                            key=lambda e: e['t_s'] or 0.0), timeline)
+    events = sorted(list(faults) + res['diagnostics'], key=lambda e: e['t_s'] or 0.0)
+    plot_timeline(g, cfg.offsets, events, timeline)
     res['figures'].append(timeline)
     res['figures'] = [os.path.relpath(f, out_dir) for f in res['figures']]
     return res

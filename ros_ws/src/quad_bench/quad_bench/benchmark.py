@@ -33,6 +33,7 @@ from quad_core.qos import COMMAND_QOS, STATE_QOS
 from quad_core.state import GRAVITY, QuadState
 from quad_core.trajectories import make_trajectory
 from quad_offline.lockstep import controller_from_params, run_lockstep, simulator_from_params
+from quad_bringup.domains import closes_contexts_last
 from quad_bringup.graph import GraphSpec, NodeSpec, single_vehicle_graph
 from quad_bringup.harness import Harness
 from quad_bringup.observers import VehicleObserver
@@ -149,6 +150,7 @@ def relay_main(args=None):
     return run_node(factory, args)
 
 
+@closes_contexts_last
 def main(argv=None):
     """
     Entry point of ``benchmark``: print the table.

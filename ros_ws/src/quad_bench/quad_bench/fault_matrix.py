@@ -43,8 +43,8 @@ from quad_core.msgs import (ns_to_stamp, odometry_to_state, reference_from_msg, 
                             wrench_to_command)
 from quad_core.qos import (CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS)
 from quad_recorder.bag import read_messages
-from quad_bringup.formation_flight import exit_status, run_formation_flight
-from quad_bringup.domains import free_domain
+from quad_bringup.formation_flight import FlightOptions, exit_status, run_formation_flight
+from quad_bringup.domains import closes_contexts_last, free_domain
 from quad_bringup.procs import executable_path, isolated_env
 
 FAULT_AT_NS = 5_000_000_000
@@ -402,8 +402,9 @@ def fly_row(row, duration_s, out_dir, figures=False):
     domain = free_domain()
     inj = Injector(row, domain, run_dir)
     t0 = time.monotonic()
-    metrics, passed = run_formation_flight(None, duration_s, 0.0, run_dir, domain,
-                                           progress=False, on_spin=inj, figures=figures)
+    metrics, passed = run_formation_flight(
+        FlightOptions(duration_s=duration_s, rtf=0.0, run_dir=run_dir, domain_id=domain,
+                      progress=False, figures=figures), on_spin=inj)
     inj.finish()
     status = exit_status(passed, metrics['faults'])
     n = len(metrics['graph']['formation_error_rms_10_20s_m'] or []) or 5
@@ -452,7 +453,7 @@ def _formation(run_dir, metrics, n, duration_s, row):
     log = read_bag(os.path.join(run_dir, 'bag'), n, partial=True)
     # (r20: the bag's last two stamps had no leader sample, NaN errors for every agent, and
     # every agent was counted out of formation at 0.9-1.6 cm: each is judged on its samples)
-    in_formation = (agents_in_formation(log['t'], formation_errors(log, cfg['offsets']))
+    in_formation = (agents_in_formation(log['t'], formation_errors(log, cfg.offsets))
                     if log['t'][-1] >= duration_s - 0.1 else None)    # the bag ends early
     hit = set(int(a) for a in metrics.get('fault_effects', {}).get('lost_leader_path_s', {}))
     if row == 'garbage':
@@ -495,6 +496,7 @@ def format_table(lines):
     return '\n'.join(out)
 
 
+@closes_contexts_last
 def main(argv=None):
     """Entry point of ``fault_matrix``."""
     ap = argparse.ArgumentParser(description='Fly the formation once per fault; print a table.')

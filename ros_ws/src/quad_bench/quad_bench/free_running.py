@@ -24,9 +24,9 @@ import time
 
 import numpy as np
 
-from quad_bringup.formation_flight import probe_rtf, run_formation_flight
+from quad_bringup.formation_flight import FlightOptions, probe_rtf, run_formation_flight
 from quad_bringup.graph import LAYOUTS
-from quad_bringup.domains import free_domain
+from quad_bringup.domains import closes_contexts_last, free_domain
 
 #: the benchmark's floors per run: every agent's RMS, and the worst estimate error
 FLOORS = {'formation_rms_m': 0.05, 'estimate_error_after_3s_m': 0.20}
@@ -66,6 +66,7 @@ def run_row(metrics):
             and est <= FLOORS['estimate_error_after_3s_m']}
 
 
+@closes_contexts_last
 def main(argv=None):
     """Entry point of ``benchmark --free-running``."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
@@ -102,10 +103,9 @@ def main(argv=None):
         # announced for a moment after it stopped
         domain = free_domain(exclude=tuple(used))
         used.add(domain)
-        metrics, _ = run_formation_flight(None, a.duration, rtf,
-                                          os.path.join(out, '%s-%02d' % (a.layout, k)),
-                                          domain, progress=False, layout=a.layout,
-                                          lockstep=False)
+        metrics, _ = run_formation_flight(FlightOptions(
+            duration_s=a.duration, rtf=rtf, run_dir=os.path.join(out, '%s-%02d' % (a.layout, k)),
+            domain_id=domain, progress=False, layout=a.layout, lockstep=False))
         r = run_row(metrics)
         rows.append(r)
         print('%4d  %12.2f  %14.2f  %9d/%6d  %6d  %9.3f  %s'

@@ -31,6 +31,7 @@ from quad_analysis.formation_report import read_bag
 from quad_core import names
 from quad_offline.lockstep import run_formation
 from quad_recorder.bag import bag_topics
+from quad_bringup.domains import closes_contexts_last
 from quad_bringup.graph import LAYOUTS, NodeSpec, formation_graph
 from quad_bringup.harness import Harness
 from quad_bringup.observers import FormationObserver
@@ -98,15 +99,15 @@ def relay_graph(graph):
     :returns: GraphSpec (the same object, modified).
     """
     cfg = graph.config['cfg']
-    first = cfg['graphs'][0]
+    first = cfg.graphs[0]
 
     def relay(spec):
         mode = {'sim_node': 'sim', 'controller_node': 'controller',
                 'estimator_node': 'estimator'}[spec.executable]
-        params = {'mode': mode, 'rate_hz': float(cfg['estimator_rate_hz'])}
+        params = {'mode': mode, 'rate_hz': float(cfg.estimator_rate_hz)}
         if mode == 'estimator':
             i = spec.agent
-            params['neighbours'] = [j for j in range(cfg['n'] + 1) if first[i - 1][j] > 0]
+            params['neighbours'] = [j for j in range(cfg.n + 1) if first[i - 1][j] > 0]
         return NodeSpec(spec.name, 'quad_bench', 'bench_agent_relay', role=spec.role,
                         namespace=spec.namespace, agent=spec.agent, params=params,
                         remaps=dict(spec.remaps))
@@ -132,7 +133,7 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
     :returns: dict of figures.
     """
     cfg = graph.config['cfg']
-    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    obs = FormationObserver(cfg.n, cfg.offsets)
     subs = {}
     first_tick = []
     t0 = time.monotonic()
@@ -146,7 +147,7 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
                 subs[topic] = h.node.count_subscribers(topic)
     with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
         run = h.run(timeout_s=timeout_s, on_spin=on_spin)
-    rate = float(cfg['estimator_rate_hz'])
+    rate = float(cfg.estimator_rate_hz)
     counts = bag_topics(os.path.join(run_dir, 'bag'))
     per_sim_s = 0.0
     for topic, n_subs in subs.items():
@@ -168,7 +169,7 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
     diff = error = None
     if offline is not None:
         try:
-            log = read_bag(os.path.join(run_dir, 'bag'), cfg['n'])
+            log = read_bag(os.path.join(run_dir, 'bag'), cfg.n)
         except ValueError as e:     # (a flight that left no complete instant: its row says
             error = str(e)          # so, and the benchmark goes on)
         else:
@@ -274,6 +275,7 @@ def plot(rows, path):
     plt.close(fig)
 
 
+@closes_contexts_last
 def main(argv=None):
     """Entry point of ``benchmark --scaling``."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])

@@ -22,6 +22,7 @@ from quad_analysis.metrics import flight_summary, format_summary, sample_at
 from quad_core.errors import DomainInUse
 
 from .graph import single_vehicle_graph
+from .domains import closes_contexts_last
 from .cli import add_run_arguments
 from .single import fly_graph, fly_offline
 
@@ -80,6 +81,7 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     return result, passed
 
 
+@closes_contexts_last
 def main(argv=None):
     """Entry point of ``flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 2 scenario as a ROS 2 node graph.')

@@ -39,6 +39,7 @@ from . import maps
 from .chapter3_scenario import (SCENARIO, STARTS, files_for, floors_for, floors_pass, lyapunov,
                                 scenario_summary, truth)
 from .graph import single_vehicle_graph
+from .domains import closes_contexts_last
 from .cli import add_run_arguments
 from .single import fly_graph, fly_offline
 
@@ -215,6 +216,7 @@ def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True, sta
     return read_bag(bag), run.real_time_factor
 
 
+@closes_contexts_last
 def main(argv=None):
     """Entry point of ``chapter3``."""
     ap = argparse.ArgumentParser(description='Chapter 3 flights (Theorems 3.1 and 3.2).')

@@ -5,8 +5,11 @@ An rclpy context in one, discovery kept to the machine, and its teardown; whethe
 already runs in a domain; a free domain for ``--domain-id auto``; a node's publishers.
 """
 
+import ctypes
 import faulthandler
+import functools
 import os
+import sys
 import time
 
 import rclpy
@@ -32,9 +35,11 @@ DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
 
 #: longest wall time (s) a context's teardown (executor, node, context) may take: in 3 of
 #: about 35 test-suite runs rclpy's ``Publisher.destroy`` never returned, inside Fast DDS
-#: (the likely cause and what avoids it: quad_bringup.procs.HARNESS_PROFILE); should it happen
-#: all the same, past this the process writes every thread's traceback to stderr and exits
-#: with status 1, which a test runner reports as a crash
+#: (a likely cause and what avoids it: quad_bringup.procs.HARNESS_PROFILE); it happened once
+#: more with that profile (UDP alone), in an agent terminal of a host plan after its flight,
+#: while the other terminals left (CI, 2026-12-18), so it has another cause as well. Past
+#: this the process writes every thread's traceback to stderr and ends; a flight tool closes
+#: its contexts after its output is written (:func:`closes_contexts_last`)
 TEARDOWN_HANG_S = 60.0
 
 #: node names of this workspace's graphs: one of them (or a /clock publisher) in a domain means
@@ -59,6 +64,7 @@ def domain_context(domain_id, discovery=None):
         :meth:`quad_bringup.hosts.HostPlan.ros_env`); default: this host only.
     :returns: rclpy Context.
     """
+    close_pending()                 # a harness of the same process before this one
     context = rclpy.context.Context()
     # rcl and Fast DDS read these at init; the harness's own participant is created before
     # the graph's and so gets a low participant id, which every process announces itself to
@@ -179,23 +185,28 @@ def free_domain(exclude=(), wait_s=0.5):
     raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
 
 
-def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S):
+def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S, hang_status=1):
     """
     Shut down an executor, destroy its node and shut the context down, within a deadline.
 
     The executor first: it holds the node and the context, and an executor left alive kept
     the node's DDS participant (and its threads) after a run, so that a later harness in the
     same process and domain saw '/harness' as a graph already running. Past ``deadline_s``
-    the process writes every thread's traceback to stderr and exits with status 1 (a C
-    thread of ``faulthandler``'s: it acts whatever the blocked call holds; see
-    :data:`TEARDOWN_HANG_S`).
+    the process writes every thread's traceback to stderr and ends with ``hang_status``
+    (:func:`exit_later`: a C thread, it acts whatever the blocked call holds, the GIL
+    included; see :data:`TEARDOWN_HANG_S`).
 
     :param executor: rclpy executor or None.
     :param node: rclpy node or None.
     :param context: rclpy Context or None.
     :param deadline_s: longest wall time (s).
+    :param hang_status: the process's exit status should the teardown hang.
     """
-    faulthandler.dump_traceback_later(max(deadline_s, 0.1), exit=True)
+    deadline_s = max(deadline_s, 0.1)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    faulthandler.dump_traceback_later(deadline_s, exit=False)
+    timer = exit_later(deadline_s + HANG_EXIT_AFTER_DUMP_S, hang_status)
     try:
         if executor is not None:
             if node is not None:
@@ -207,6 +218,154 @@ def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S):
             rclpy.try_shutdown(context=context)
     finally:
         faulthandler.cancel_dump_traceback_later()
+        timer.cancel()
+
+
+#: after the traceback of a hung teardown, the process ends this much later (s: the dump is
+#: written by then)
+HANG_EXIT_AFTER_DUMP_S = 0.3
+
+#: teardowns left for the end of the entry point (:func:`closes_contexts_last`), or None
+#: when every teardown runs at once
+_pending = None
+
+
+def close_soon(executor, node, context):
+    """
+    Close a context now, or at the end of the entry point when it asked for that.
+
+    Under :func:`closes_contexts_last` the teardown waits until the entry point has its
+    exit status (its output written) or until the next :func:`domain_context`, so that a
+    teardown that hangs inside Fast DDS (:data:`TEARDOWN_HANG_S`) can end the process with
+    the run's own status and cost nothing of its output.
+
+    :param executor: rclpy executor or None.
+    :param node: rclpy node or None.
+    :param context: rclpy Context or None.
+    """
+    if _pending is None:
+        close_context(executor, node, context)
+    else:
+        _pending.append((executor, node, context))
+
+
+def close_pending(status=1, deadline_s=TEARDOWN_HANG_S):
+    """
+    Close the teardowns :func:`close_soon` left, each within ``deadline_s``.
+
+    :param status: the exit status should one of them hang.
+    :param deadline_s: longest wall time of each (s).
+    """
+    while _pending:
+        close_context(*_pending.pop(0), deadline_s=deadline_s, hang_status=status)
+
+
+def closes_contexts_last(main):
+    """
+    Decorate an entry point: the rclpy contexts its harnesses close are closed at its end.
+
+    The entry point returns its exit status first (every report written); a teardown that
+    then hangs ends the process with that status within :data:`TEARDOWN_HANG_S` (10 s here:
+    nothing is left to wait for) and its traceback on stderr.
+
+    :param main: ``main(argv=None)`` returning an exit status.
+    :returns: the decorated entry point.
+    """
+    @functools.wraps(main)
+    def run(*args, **kwargs):
+        global _pending
+        outer, _pending = _pending, []
+        status = 1
+        try:
+            status = main(*args, **kwargs)
+            return status
+        finally:
+            code = status if isinstance(status, int) else (0 if status is None else 1)
+            try:
+                close_pending(code, ENTRY_POINT_TEARDOWN_S)
+            finally:
+                _pending = outer
+    return run
+
+
+#: longest teardown at the end of an entry point (s)
+ENTRY_POINT_TEARDOWN_S = 10.0
+
+# a process forked with a live DDS participant (a pool of workers) inherits its threads'
+# locks mid-use: the teardowns left for later happen before any fork
+os.register_at_fork(before=close_pending)
+
+
+class _Timespec(ctypes.Structure):
+    _fields_ = [('sec', ctypes.c_long), ('nsec', ctypes.c_long)]
+
+
+class _Itimerspec(ctypes.Structure):
+    _fields_ = [('interval', _Timespec), ('value', _Timespec)]
+
+
+class _Sigevent(ctypes.Structure):
+    # glibc's struct sigevent with SIGEV_THREAD (64 bytes on 64-bit Linux)
+    _fields_ = [('value', ctypes.c_void_p), ('signo', ctypes.c_int), ('notify', ctypes.c_int),
+                ('function', ctypes.c_void_p), ('attribute', ctypes.c_void_p),
+                ('pad', ctypes.c_int * 8)]
+
+
+_SIGEV_THREAD, _CLOCK_MONOTONIC = 2, 1
+
+
+class _ExitTimer:
+    """A POSIX timer whose expiry calls ``_exit(status)`` in a thread of the C library's."""
+
+    def __init__(self, delay_s, status):
+        self._libc = ctypes.CDLL(None, use_errno=True)
+        exit_fn = ctypes.cast(self._libc._exit, ctypes.c_void_p).value
+        event = _Sigevent(value=int(status) & 0xFF, notify=_SIGEV_THREAD, function=exit_fn)
+        self._id = ctypes.c_void_p()
+        if self._libc.timer_create(_CLOCK_MONOTONIC, ctypes.byref(event),
+                                   ctypes.byref(self._id)) != 0:
+            raise OSError(ctypes.get_errno(), 'timer_create')
+        sec = int(delay_s)
+        spec = _Itimerspec(value=_Timespec(sec, int((delay_s - sec) * 1e9)))
+        if self._libc.timer_settime(self._id, 0, ctypes.byref(spec), None) != 0:
+            self.cancel()
+            raise OSError(ctypes.get_errno(), 'timer_settime')
+
+    def cancel(self):
+        """Disarm and delete the timer (idempotent)."""
+        if self._id is not None:
+            self._libc.timer_delete(self._id)
+            self._id = None
+
+
+class _FaulthandlerExit:
+    """Where POSIX timers are missing: faulthandler's own exit (status 1 only)."""
+
+    def __init__(self, delay_s):
+        faulthandler.dump_traceback_later(delay_s, exit=True)
+
+    def cancel(self):
+        """Disarm (faulthandler's one timer)."""
+        faulthandler.cancel_dump_traceback_later()
+
+
+def exit_later(delay_s, status):
+    """
+    End the process with ``status`` after ``delay_s`` unless the returned timer is cancelled.
+
+    The exit is ``_exit`` called from a thread of the C library's (a POSIX timer with
+    ``SIGEV_THREAD``): it happens whatever the process's threads hold, Python's GIL
+    included (a blocked rclpy call holds it), and flushes nothing. Without POSIX timers,
+    faulthandler's exit (status 1).
+
+    :param delay_s: wall seconds.
+    :param status: exit status (0-255).
+    :returns: an object with ``cancel()``.
+    """
+    try:
+        return _ExitTimer(delay_s, status)
+    except (AttributeError, OSError):
+        return _FaulthandlerExit(delay_s)
 
 
 def refuse_busy_domain(node, domain_id, plan=None):

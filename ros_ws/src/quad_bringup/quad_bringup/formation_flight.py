@@ -12,6 +12,7 @@ line of every node instead.
 """
 
 import argparse
+import dataclasses
 import json
 import os
 import shutil
@@ -30,7 +31,7 @@ from quad_topology.graphs import cut_off_intervals
 
 from .graph import LAYOUTS, formation_graph
 from .cli import add_run_arguments
-from .domains import free_domain
+from .domains import closes_contexts_last, free_domain
 from .harness import Harness
 from .hosts import (PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S,
                     load_plan)
@@ -46,65 +47,126 @@ def default_run_dir(host=None):
                         + ('-' + host if host else ''))
 
 
-def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
-                         domain_id=None, progress=True, layout='per-node', lockstep=True,
-                         on_spin=None, respawn=False, plan_path=None, host=None,
-                         markers=False, view_port=None, bag_limits=None, rtf_auto=None,
-                         figures=True):
+@dataclasses.dataclass(frozen=True)
+class FlightOptions:
+    """
+    What a formation flight is asked to do: the command line's options, checked once.
+
+    Built by :meth:`from_args` from ``formation_flight``'s command line, or directly by a tool
+    that flies formations (the fault matrix, the free-running benchmark).
+    """
+
+    #: formation YAML (None: the installed one)
+    config: str = None
+    #: sim seconds
+    duration_s: float = 20.0
+    #: real-time factor of the clock (0: as fast as possible)
+    rtf: float = 1.0
+    #: output folder (None: ``runs/formation-<time>``)
+    run_dir: str = None
+    #: ROS_DOMAIN_ID (None: the environment's, or 0; ``'auto'``: a free one)
+    domain_id: object = None
+    #: print progress lines
+    progress: bool = True
+    #: process layout (:data:`quad_bringup.graph.LAYOUTS`)
+    layout: str = 'per-node'
+    #: lock-step stepping (False: free-running, the clock paced by wall time, nobody waits,
+    #: every node acts on the newest data it holds)
+    lockstep: bool = True
+    #: start a dead node again (:class:`quad_bringup.harness.Harness`)
+    respawn: bool = False
+    #: a host plan (:mod:`quad_bringup.hosts`): start only ``host``'s nodes
+    plan: str = None
+    #: this host's name in the plan
+    host: str = None
+    #: run the markers node (``/formation/markers``, recorded)
+    markers: bool = False
+    #: serve the live view (Foxglove WebSocket) on this port, or None
+    view_port: int = None
+    #: ``max_bag_duration_s`` / ``max_bag_size_mb`` of the bag's MCAP files (None: one file)
+    bag_limits: dict = None
+    #: what :func:`probe_rtf` measured when ``rtf`` came from it (kept in the metrics)
+    rtf_auto: dict = None
+    #: draw the report's figures (False: metrics and the page without them)
+    figures: bool = True
+
+    @classmethod
+    def from_args(cls, a, rtf_auto=None):
+        """
+        Return the options of ``formation_flight``'s parsed command line ``a``.
+
+        :param a: argparse namespace.
+        :param rtf_auto: the probe's result when ``--rtf auto`` chose the pace.
+        :returns: FlightOptions.
+        """
+        return cls(config=a.config, duration_s=a.duration, rtf=a.rtf, run_dir=a.run_dir,
+                   domain_id=a.domain_id, layout=a.layout, lockstep=not a.no_lockstep,
+                   respawn=a.respawn, plan=a.plan, host=a.host, markers=a.markers,
+                   view_port=a.port if a.view else None,
+                   bag_limits={'max_bag_duration_s': a.max_bag_duration,
+                               'max_bag_size_mb': a.max_bag_size},
+                   rtf_auto=rtf_auto)
+
+    def graph(self, bag_dir):
+        """
+        Return the graph description these options fly.
+
+        :param bag_dir: where the recorder writes the bag.
+        :returns: :class:`quad_bringup.graph.GraphSpec`.
+        """
+        return formation_graph(self.config, self.duration_s, self.rtf, bag_dir=bag_dir,
+                               layout=self.layout, lockstep=self.lockstep,
+                               markers=self.markers, view_port=self.view_port,
+                               bag_limits=self.bag_limits,
+                               extra_estimator_params=plan_estimator_params(self.plan))
+
+    def check(self, run_dir):
+        """
+        Refuse options that cannot fly, before anything starts.
+
+        :param run_dir: the run folder the flight would use.
+        :raises ConfigError: naming the option.
+        """
+        if self.plan is not None and self.host is None:
+            raise ConfigError('--plan needs --host NAME (which of the plan\'s hosts this is)')
+        if os.path.exists(os.path.join(run_dir, 'bag')):
+            raise ConfigError('run folder %s already holds a bag: choose another --run-dir '
+                              '(nothing was started)' % run_dir)
+        if not self.lockstep and not self.rtf > 0.0:
+            raise ConfigError('--no-lockstep needs a wall-time pace: --rtf > 0 (got %r)'
+                              % self.rtf)
+
+
+def run_formation_flight(opts, on_spin=None):
     """
     Fly the formation as a node graph, then report.
 
-    :param cfg_path: formation YAML (default: the installed one).
-    :param duration_s: sim seconds.
-    :param rtf: real-time factor (0: as fast as possible).
-    :param run_dir: output folder (default ``runs/formation-<time>``).
-    :param domain_id: ROS_DOMAIN_ID (default: the environment's, or 0).
-    :param progress: print progress lines.
-    :param layout: process layout (:data:`quad_bringup.graph.LAYOUTS`).
-    :param lockstep: lock-step stepping (False: free-running, the clock paced by wall time,
-        nobody waits, every node acts on the newest data it holds).
+    :param opts: :class:`FlightOptions`.
     :param on_spin: optional ``on_spin(harness)`` after every spin of the harness (the fault
         matrix injects its faults there).
-    :param respawn: start a dead node again (:class:`quad_bringup.harness.Harness`).
-    :param plan_path: a host plan (:mod:`quad_bringup.hosts`): start only ``host``'s nodes.
-    :param markers: run the markers node (``/formation/markers``, recorded).
-    :param view_port: serve the live view (Foxglove WebSocket) on this port, or None.
-    :param bag_limits: ``max_bag_duration_s`` / ``max_bag_size_mb`` of the bag's MCAP files
-        (default: one file).
-    :param rtf_auto: what :func:`probe_rtf` measured when ``rtf`` came from it (kept in the
-        metrics), or None.
-    :param figures: draw the report's figures (False: metrics and the page without them).
-    :param host: this host's name in the plan; on the host without the clock this only runs
-        its nodes until the flight ends (:func:`run_host_share`), and returns (None, True).
     :returns: (metrics dict, passed bool); ``metrics['faults']`` lists what the harness's
-        fault policy recorded (:class:`quad_bringup.run_loop.RunResult`).
+        fault policy recorded (:class:`quad_bringup.run_loop.RunResult`). On a host of a
+        plan without the clock this only runs its nodes until the flight ends
+        (:func:`run_host_share`), and returns (its summary, True).
     :raises ConfigError: for a malformed formation file or a run folder that already holds a
         bag (before anything starts).
     """
-    run_dir = run_dir or default_run_dir(host)
-    if plan_path is not None and host is None:
-        raise ConfigError('--plan needs --host NAME (which of the plan\'s hosts this is)')
-    if os.path.exists(os.path.join(run_dir, 'bag')):
-        raise ConfigError('run folder %s already holds a bag: choose another --run-dir (nothing '
-                          'was started)' % run_dir)
-    if not lockstep and not rtf > 0.0:
-        raise ConfigError('--no-lockstep needs a wall-time pace: --rtf > 0 (got %r)' % rtf)
-    graph = formation_graph(cfg_path, duration_s, rtf, bag_dir=os.path.join(run_dir, 'bag'),
-                            layout=layout, lockstep=lockstep, markers=markers,
-                            view_port=view_port, bag_limits=bag_limits,
-                            extra_estimator_params=plan_estimator_params(plan_path))
+    run_dir = opts.run_dir or default_run_dir(opts.host)
+    opts.check(run_dir)
+    graph = opts.graph(os.path.join(run_dir, 'bag'))
     cfg = graph.config['cfg']
-    plan = load_plan(plan_path, graph) if plan_path is not None else None
+    plan = load_plan(opts.plan, graph) if opts.plan is not None else None
     if plan is not None:
-        plan.check_host(host)
-        if host != plan.report_host:
-            return run_host_share(graph, plan, host, run_dir, domain_id, respawn), True
+        plan.check_host(opts.host)
+        if opts.host != plan.report_host:
+            return run_host_share(graph, plan, opts.host, run_dir, opts.domain_id,
+                                  opts.respawn), True
     for w in gain_warnings(cfg):
         print('WARNING: ' + w, flush=True)
     os.makedirs(run_dir, exist_ok=True)
     shutil.copy(graph.config['path'], os.path.join(run_dir, 'formation.yaml'))
-    with Harness(graph, run_dir, domain_id, FormationObserver(cfg['n'], cfg['offsets']),
-                 progress, respawn=respawn, plan=plan, host=host) as h:
+    with Harness(graph, run_dir, opts.domain_id, FormationObserver(cfg.n, cfg.offsets),
+                 opts.progress, respawn=opts.respawn, plan=plan, host=opts.host) as h:
         run = h.run(on_spin=on_spin)
     if run.interrupted:
         print('making the report of the %.2f s flown (Ctrl-C again ends at once)'
@@ -112,52 +174,65 @@ def run_formation_flight(cfg_path=None, duration_s=20.0, rtf=1.0, run_dir=None,
     # (free-running, a graph that cannot keep up may leave an agent without a command at any
     # instant: the report covers what each agent has, as after a fault)
     metrics = formation_report(os.path.join(run_dir, 'bag'), run_dir, cfg,
-                               partial=bool(run.faults) or run.interrupted or not lockstep,
+                               partial=bool(run.faults) or run.interrupted or not opts.lockstep,
                                faults=run.faults,
                                fell=vehicles_left(run.faults, graph),
-                               back=estimators_back(run.faults, graph), figures=figures)
+                               back=estimators_back(run.faults, graph), figures=opts.figures)
+    _add_run_metrics(metrics, run, graph, opts)
+    if plan is not None:
+        metrics['hosts'] = {n.name: plan.host_of(n.name) for n in graph.nodes}
+        metrics['discovery'] = plan.discovery
+    passed = formation_floors_pass(metrics, opts.lockstep)
+    metrics['passed'] = passed
+    with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
+        json.dump(metrics, f, indent=2)
+    write_report(run_dir, metrics, formation_floors(opts.lockstep), passed,
+                 os.path.join(run_dir, 'formation.yaml'), 'Formation flight (Chapter 4)')
+    return metrics, passed
+
+
+def _add_run_metrics(metrics, run, graph, opts):
+    """
+    Add what the harness saw of the flight to the report's metrics (in place).
+
+    The nodes' ``/diagnostics`` named by their processes, completion, the bag's end, the
+    real-time factor and its target, the start time, the layout, the CPU per node, the
+    faults (the harness's, the nodes' own ERROR reports, free-running what a graph slower
+    than its clock did) and their effects.
+
+    :param metrics: the report's result (:func:`quad_bringup.reports.formation_report`).
+    :param run: :class:`quad_bringup.run_loop.RunResult`.
+    :param graph: the graph description.
+    :param opts: :class:`FlightOptions`.
+    """
     by_ros = {r: s.name for s in graph.nodes for r in s.ros_names()}
     for d in metrics['diagnostics']:
         d['ros_node'], d['node'] = d['node'], by_ros.get(d['node'], d['node'])
     metrics['interrupted'] = run.interrupted
     metrics['completed'] = run.clock_status == 0 and not run.interrupted
-    if metrics['graph']['t_end_s'] < duration_s - 0.1:
+    g = metrics['graph']
+    if g['t_end_s'] < opts.duration_s - 0.1:
         # (the recorder died, or the clock, or a Ctrl-C): the report covers the bag only
-        metrics['bag_ends_s'] = metrics['graph']['t_end_s']
-    metrics['graph']['real_time_factor'] = run.real_time_factor
-    metrics['graph']['real_time_factor_target'] = rtf
-    metrics['graph']['start_to_first_tick_s'] = run.start_s
-    if rtf_auto is not None:
-        metrics['graph']['rtf_auto'] = rtf_auto
-    metrics['graph']['layout'] = layout
-    metrics['graph']['harness_cpu_pct_of_a_core'] = run.harness_cpu_pct
-    metrics['graph']['cpu_pct_of_a_core_by_node'] = {
-        n: round(c, 1) for n, c in run.cpu_pct().items()}
-    # the harness's own observations, every node's own ERROR reports on /diagnostics, and
-    # free-running, what a graph slower than its clock did (failsafe, ground)
+        metrics['bag_ends_s'] = g['t_end_s']
+    g.update(real_time_factor=run.real_time_factor, real_time_factor_target=opts.rtf,
+             start_to_first_tick_s=run.start_s)
+    if opts.rtf_auto is not None:
+        g['rtf_auto'] = opts.rtf_auto
+    g.update(layout=opts.layout, harness_cpu_pct_of_a_core=run.harness_cpu_pct,
+             cpu_pct_of_a_core_by_node={n: round(c, 1) for n, c in run.cpu_pct().items()})
     metrics['faults'] = sorted(run.faults + [
         {'t_s': d['t_s'], 'node': d['node'], 'what': 'diagnostics ERROR: ' + d['what'],
          'source': 'diagnostics'} for d in metrics['diagnostics'] if d['level'] == 'ERROR']
-        + ([] if lockstep else load_faults(metrics, graph)),
+        + ([] if opts.lockstep else load_faults(metrics, graph)),
         key=lambda f: f['t_s'] if f['t_s'] is not None else -1.0)
     if run.faults:
-        metrics['fault_effects'] = fault_effects(run.faults, graph, cfg,
-                                                 metrics['graph']['t_end_s'])
-    metrics['graph']['lockstep'] = lockstep
-    if plan is not None:
-        metrics['hosts'] = {n.name: plan.host_of(n.name) for n in graph.nodes}
-        metrics['discovery'] = plan.discovery
-    passed = formation_floors_pass(metrics, lockstep)
-    metrics['passed'] = passed
-    with open(os.path.join(run_dir, 'metrics.json'), 'w') as f:
-        json.dump(metrics, f, indent=2)
-    write_report(run_dir, metrics, formation_floors(lockstep), passed,
-                 os.path.join(run_dir, 'formation.yaml'), 'Formation flight (Chapter 4)')
-    return metrics, passed
+        metrics['fault_effects'] = fault_effects(run.faults, graph, graph.config['cfg'],
+                                                 g['t_end_s'])
+    g['lockstep'] = opts.lockstep
 
 
-def main(argv=None):
-    """Entry point of ``formation_flight``."""
+def _parser():
+    """Return the command line parser of ``formation_flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 4 formation as a node graph.')
     ap.add_argument('--config', default=None, help='formation YAML')
     ap.add_argument('--no-lockstep', action='store_true',
@@ -187,7 +262,13 @@ def main(argv=None):
     ap.add_argument('--max-bag-size', type=float, default=0.0, metavar='MB',
                     help='a new MCAP file of the bag past MB megabytes (default 0: one file)')
     add_run_arguments(ap, 20.0, 1.0, rtf_auto=True)
-    a = ap.parse_args(argv)
+    return ap
+
+
+@closes_contexts_last
+def main(argv=None):
+    """Entry point of ``formation_flight``."""
+    a = _parser().parse_args(argv)
     # Ctrl-C (SIGINT) ends the run also when the shell that started it ignores SIGINT (a
     # background job: Python would keep the ignore and the flight would run on)
     signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -223,19 +304,25 @@ def main(argv=None):
             print('live view: open ws://127.0.0.1:%d in the Foxglove app (layout: %s)'
                   % (a.port, share_file('quad_bringup', 'config', 'foxglove_layout.json')),
                   flush=True)
-        metrics, passed = run_formation_flight(a.config, a.duration, a.rtf, a.run_dir,
-                                               a.domain_id, layout=a.layout,
-                                               lockstep=not a.no_lockstep,
-                                               respawn=a.respawn, plan_path=a.plan,
-                                               host=a.host, markers=a.markers,
-                                               view_port=a.port if a.view else None,
-                                               bag_limits=_bag_limits(a), rtf_auto=auto)
+        metrics, passed = run_formation_flight(FlightOptions.from_args(a, auto))
     except (ConfigError, StartTimeout) as exc:   # a bad input, or a plan's hosts never came
         print('error: %s' % exc, file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print('interrupted: every node stopped, no report', file=sys.stderr)
         return 130
+    return print_summary(metrics, passed, a.rtf)
+
+
+def print_summary(metrics, passed, rtf):
+    """
+    Print what a flight ended with and return its exit status.
+
+    :param metrics: :func:`run_formation_flight`'s metrics.
+    :param passed: whether the floors held.
+    :param rtf: the real-time factor target flown.
+    :returns: exit status (130 interrupted, else :func:`exit_status`).
+    """
     if 'host' in metrics:           # a host of a plan without the clock
         for f in metrics['faults']:
             print('fault: t=%s s %s %s' % (f['t_s'], f['node'], f['what']))
@@ -268,7 +355,7 @@ def main(argv=None):
     if metrics.get('fault_effects', {}).get('unanchored_from_s') is not None:
         print('estimates unanchored (leader gone) from t=%s s'
               % metrics['fault_effects']['unanchored_from_s'])
-    print_load(metrics, a.rtf)
+    print_load(metrics, rtf)
     if 'bag_ends_s' in metrics:
         print('the bag ends at t=%s s: the report covers the flight up to there'
               % metrics['bag_ends_s'])
@@ -309,7 +396,7 @@ def probe_rtf(cfg_path, layout, domain_id, run_dir):
     exclude = (domain_id,) if isinstance(domain_id, int) else ()
     probe_domain = free_domain(exclude=exclude)
     with Harness(graph, probe_dir, probe_domain,
-                 FormationObserver(cfg['n'], cfg['offsets']), progress=False) as h:
+                 FormationObserver(cfg.n, cfg.offsets), progress=False) as h:
         run = h.run()
     if run.clock_status != 0 or not run.real_time_factor:
         raise ConfigError('--rtf auto: the lock-step probe did not complete (clock status %s, '
@@ -364,15 +451,7 @@ def plan_estimator_params(plan_path):
 
 def _graph_of(a, bag_dir):
     """Return the graph description the command-line options ``a`` ask for."""
-    return formation_graph(a.config, a.duration, a.rtf, bag_dir=bag_dir, layout=a.layout,
-                           lockstep=not a.no_lockstep, markers=a.markers,
-                           view_port=a.port if a.view else None, bag_limits=_bag_limits(a),
-                           extra_estimator_params=plan_estimator_params(a.plan))
-
-
-def _bag_limits(a):
-    """Return the recorder's file limits from the command-line options ``a``."""
-    return {'max_bag_duration_s': a.max_bag_duration, 'max_bag_size_mb': a.max_bag_size}
+    return FlightOptions.from_args(a).graph(bag_dir)
 
 
 def _exec_with_discovery(a):
@@ -449,7 +528,7 @@ def fault_effects(faults, graph, cfg, t_end_s):
             gone.setdefault(0, t)
         elif s.role in ('estimator', 'agent') and s.agent:
             gone.setdefault(s.agent, t)
-    lost = cut_off_intervals(cfg['graphs'], cfg['period_s'], gone, t_end_s)
+    lost = cut_off_intervals(cfg.graphs, cfg.period_s, gone, t_end_s)
     return {'lost_leader_path_s': {str(i): v for i, v in sorted(lost.items())},
             'unanchored_from_s': gone.get(0)}
 

@@ -401,13 +401,13 @@ def estimator_params(cfg, i, lockstep=True):
     :param lockstep: lock-step stepping.
     :returns: dict of estimator_node parameters.
     """
-    e = {k: float(x) for k, x in cfg['gains'].items()}
-    e.update({'agent_id': i, 'initial_position_m': _floats(cfg['est_p0'][i - 1]),
-              'initial_yaw_rad': float(cfg['est_psi0'][i - 1]),
-              'rate_hz': cfg['estimator_rate_hz'], 'substeps_n': int(cfg['substeps']),
-              'lockstep': bool(lockstep), 'information': cfg['information']})
-    if cfg['neighbour_rate_tau_s'] is not None:
-        e['neighbour_rate_tau_s'] = float(cfg['neighbour_rate_tau_s'])
+    e = {k: float(x) for k, x in cfg.gains.items()}
+    e.update({'agent_id': i, 'initial_position_m': _floats(cfg.est_p0[i - 1]),
+              'initial_yaw_rad': float(cfg.est_psi0[i - 1]),
+              'rate_hz': cfg.estimator_rate_hz, 'substeps_n': int(cfg.substeps),
+              'lockstep': bool(lockstep), 'information': cfg.information})
+    if cfg.neighbour_rate_tau_s is not None:
+        e['neighbour_rate_tau_s'] = float(cfg.neighbour_rate_tau_s)
     if not lockstep:
         e['subscribe_ahead_s'] = FREE_RUNNING_SUBSCRIBE_AHEAD_S
     return e
@@ -425,6 +425,81 @@ def estimator_params(cfg, i, lockstep=True):
 LARGE_GRAPH_ESTIMATOR_PARAMS = {'receiver_wait_s': PLAN_RECEIVER_WAIT_S,
                                 'subscribe_ahead_s': PLAN_SUBSCRIBE_AHEAD_S,
                                 'lockstep_wait_s': PLAN_LOCKSTEP_WAIT_S}
+
+
+def _agent_nodes(cfg, i, lockstep, waits, extra_estimator_params):
+    """
+    Describe agent ``i``'s simulator, controller and estimator in a formation graph.
+
+    :param cfg: :class:`quad_topology.formation_config.Formation`.
+    :param i: agent (1-based).
+    :param lockstep: lock-step stepping.
+    :param waits: the simulator's lock-step waits (``lockstep_wait_s``), or {}.
+    :param extra_estimator_params: extra parameters of the estimator, or None.
+    :returns: (sim NodeSpec, controller NodeSpec, estimator NodeSpec).
+    """
+    ns, v, rate = names.namespace(i), cfg.vehicle, cfg.estimator_rate_hz
+    sim = NodeSpec('sim%d' % i, 'quad_sim', 'sim_node', role='sim', namespace=ns, agent=i,
+                   params_files=[share_file('quad_sim', 'config', 'sim.yaml')], params={
+                       'quad_id': i, 'mass_kg': float(v['mass_kg']),
+                       'inertia_kgm2': _floats(v['inertia_kgm2']),
+                       'max_thrust_n': float(v['max_thrust_n']),
+                       'max_torque_nm': float(v['max_torque_nm']),
+                       'initial_position_m': _floats(cfg.p0[i - 1]),
+                       'initial_yaw_rad': float(cfg.psi0[i - 1]),
+                       'publish_rate_hz': rate, 'lockstep': bool(lockstep), **waits})
+    c = check_values(CONTROLLER_TABLE, follower_controller_params(cfg),
+                     '%s [controller]' % cfg.path)
+    c.update({'reference_source': 'topic', 'control_rate_hz': rate,
+              'formation_offset_m': _floats(cfg.offsets[i - 1]),
+              'body_frame_id': names.body_frame(i), 'wait_for_reference': bool(lockstep)})
+    ctrl = NodeSpec('controller%d' % i, 'quad_control', 'controller_node', role='controller',
+                    namespace=ns, agent=i,
+                    params_files=[share_file('quad_control', 'config', 'lqr.yaml')], params=c,
+                    remaps={names.REFERENCE: names.ESTIMATE})
+    e = dict(estimator_params(cfg, i, lockstep), **(extra_estimator_params or {}))
+    est = NodeSpec('estimator%d' % i, 'quad_estimator', 'estimator_node', role='estimator',
+                   namespace=ns, agent=i, params=e)
+    return sim, ctrl, est
+
+
+def _view_nodes(cfg, markers, view_port):
+    """
+    Describe the markers node and the live view of a formation graph, as asked.
+
+    :param cfg: :class:`quad_topology.formation_config.Formation`.
+    :param markers: add the markers node.
+    :param view_port: the live view's port, or None.
+    :returns: (list of NodeSpec, the topics recorded and shown).
+    """
+    nodes = []
+    shown = names.formation_topics(cfg.n) + (
+        [names.MARKERS, names.FORMATION_ERRORS] if markers else [])
+    if markers:
+        nodes.append(NodeSpec('markers', 'quad_topology', 'markers_node', role='other',
+                              params={'config_file': cfg.path}))
+    if view_port is not None:
+        nodes.append(NodeSpec('live_view', 'quad_bringup', 'live_view', role='other',
+                              params={'port': int(view_port), 'topics': shown}))
+    return nodes, shown
+
+
+def _leader_node(cfg, lockstep, extra_estimator_params):
+    """
+    Describe the virtual leader of a formation graph.
+
+    :param cfg: :class:`quad_topology.formation_config.Formation`.
+    :param lockstep: lock-step stepping.
+    :param extra_estimator_params: the estimators' extra parameters (their
+        ``receiver_wait_s`` is also the leader's), or None.
+    :returns: NodeSpec.
+    """
+    params = dict({'trajectory': cfg.leader_trajectory, 'rate_hz': cfg.estimator_rate_hz,
+                   'information': cfg.information, 'publish_ahead_n': 0 if lockstep else 1,
+                   'lockstep': bool(lockstep)}, **cfg.bounds)
+    params.update({k: v for k, v in (extra_estimator_params or {}).items()
+                   if k == 'receiver_wait_s'})
+    return NodeSpec('leader', 'quad_topology', 'leader_node', role='leader', params=params)
 
 
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
@@ -461,67 +536,25 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     cfg_path = os.path.abspath(cfg_path or share_file('quad_topology', 'config',
                                                       'formation.yaml'))
     cfg = formation_config(cfg_path)
-    n = cfg['n']
-    sim_yaml = share_file('quad_sim', 'config', 'sim.yaml')
-    lqr_yaml = share_file('quad_control', 'config', 'lqr.yaml')
-    rate = cfg['estimator_rate_hz']
-    agents, wait = [], [names.LEADER_STATE, names.TOPOLOGY_GRAPHS]
-    sims, ctrls, ests = [], [], []
+    n, rate = cfg.n, cfg.estimator_rate_hz
+    wait = [names.LEADER_STATE, names.TOPOLOGY_GRAPHS] + [
+        names.agent_topic(i, t) for i in range(1, n + 1)
+        for t in (names.ODOM, names.CMD_WRENCH, names.ESTIMATE)]
     waits = {k: float(v) for k, v in (extra_estimator_params or {}).items()
              if k == 'lockstep_wait_s'}
-    for i in range(1, n + 1):
-        ns = names.namespace(i)
-        wait += [names.agent_topic(i, t) for t in (names.ODOM, names.CMD_WRENCH,
-                                                   names.ESTIMATE)]
-        v = cfg['vehicle']
-        sims.append(NodeSpec('sim%d' % i, 'quad_sim', 'sim_node', role='sim', namespace=ns,
-                             agent=i, params_files=[sim_yaml], params={
-                                 'quad_id': i, 'mass_kg': float(v['mass_kg']),
-                                 'inertia_kgm2': _floats(v['inertia_kgm2']),
-                                 'max_thrust_n': float(v['max_thrust_n']),
-                                 'max_torque_nm': float(v['max_torque_nm']),
-                                 'initial_position_m': _floats(cfg['p0'][i - 1]),
-                                 'initial_yaw_rad': float(cfg['psi0'][i - 1]),
-                                 'publish_rate_hz': rate, 'lockstep': bool(lockstep),
-                                 **waits}))
-        c = check_values(CONTROLLER_TABLE, follower_controller_params(cfg),
-                         '%s [controller]' % cfg_path)
-        c.update({'reference_source': 'topic', 'control_rate_hz': rate,
-                  'formation_offset_m': _floats(cfg['offsets'][i - 1]),
-                  'body_frame_id': names.body_frame(i), 'wait_for_reference': bool(lockstep)})
-        ctrls.append(NodeSpec('controller%d' % i, 'quad_control', 'controller_node',
-                              role='controller', namespace=ns, agent=i,
-                              params_files=[lqr_yaml], params=c,
-                              remaps={names.REFERENCE: names.ESTIMATE}))
-        e = dict(estimator_params(cfg, i, lockstep), **(extra_estimator_params or {}))
-        ests.append(NodeSpec('estimator%d' % i, 'quad_estimator', 'estimator_node',
-                             role='estimator', namespace=ns, agent=i, params=e))
-        agents.append(ns)
+    sims, ctrls, ests = zip(*[_agent_nodes(cfg, i, lockstep, waits, extra_estimator_params)
+                              for i in range(1, n + 1)])
     if layout == 'per-agent':
         nodes = [NodeSpec('agent%d' % (k + 1), 'quad_bringup', 'node_group', role='agent',
                           namespace=sim.namespace, agent=k + 1, members=[sim, ctrl, est])
                  for k, (sim, ctrl, est) in enumerate(zip(sims, ctrls, ests))]
     else:
-        nodes = sims + ctrls + ests
+        nodes = list(sims + ctrls + ests)
     nodes.append(NodeSpec('topology', 'quad_topology', 'topology_node', role='topology',
                           params={'config_file': cfg_path}))
-    nodes.append(NodeSpec('leader', 'quad_topology', 'leader_node', role='leader',
-                          params=dict({'trajectory': cfg['leader_trajectory'], 'rate_hz': rate,
-                                       'information': cfg['information'],
-                                       'publish_ahead_n': 0 if lockstep else 1,
-                                       'lockstep': bool(lockstep)},
-                                      **cfg['bounds'], **{
-                                          k: v for k, v in (extra_estimator_params or {}).items()
-                                          if k == 'receiver_wait_s'})))
-    markers = markers or view_port is not None
-    shown = names.formation_topics(n) + (
-        [names.MARKERS, names.FORMATION_ERRORS] if markers else [])
-    if markers:
-        nodes.append(NodeSpec('markers', 'quad_topology', 'markers_node', role='other',
-                              params={'config_file': cfg_path}))
-    if view_port is not None:
-        nodes.append(NodeSpec('live_view', 'quad_bringup', 'live_view', role='other',
-                              params={'port': int(view_port), 'topics': shown}))
+    nodes.append(_leader_node(cfg, lockstep, extra_estimator_params))
+    views, shown = _view_nodes(cfg, markers or view_port is not None, view_port)
+    nodes += views
     odoms = [names.agent_topic(i, names.ODOM) for i in range(1, n + 1)]
     topics = shown if bag_dir else []
     if bag_dir:
@@ -540,6 +573,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
                                dict(LARGE_GRAPH_ESTIMATOR_PARAMS), layout, window_n, markers,
                                view_port, bag_limits)
     if lockstep:
-        hold_first_samples(nodes, cfg['graphs'][0])
+        hold_first_samples(nodes, cfg.graphs[0])
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,
-                     agents, {'cfg': cfg, 'path': cfg_path, 'layout': layout})
+                     [names.namespace(i) for i in range(1, n + 1)],
+                     {'cfg': cfg, 'path': cfg_path, 'layout': layout})

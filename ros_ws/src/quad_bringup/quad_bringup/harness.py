@@ -65,7 +65,7 @@ from quad_core.liveness import encode_gone, full_name
 from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS, STATUS_QOS
 
-from .domains import (TEARDOWN_HANG_S, close_context, domain_context, publisher_endpoints,
+from .domains import (close_context, close_soon, domain_context, publisher_endpoints,
                       refuse_busy_domain, resolve_domain)
 from .host_share import HostShare, announce_end, remote_presence, start_discovery_server
 from .hosts import missing_nodes
@@ -85,6 +85,8 @@ INTERRUPTED_STOP_WAITS_S = (1.3, 0.3, 0.3)
 #: own context closed within this many seconds of it, whatever state rclpy or DDS is in
 #: (past it :func:`quad_bringup.domains.close_context` ends the process)
 SHUTDOWN_S = 10.0
+#: exit status of a process whose teardown hung after a Ctrl-C or SIGTERM (128 + SIGINT)
+INTERRUPTED_STATUS = 130
 
 
 class Harness:
@@ -248,8 +250,11 @@ class Harness:
         if self.discovery_server is not None:
             stop_all([self.discovery_server], waits)
             self.discovery_server = None
-        close_context(self.executor, self.node, self.context,
-                      self.signals.left(SHUTDOWN_S) if self.interrupted else TEARDOWN_HANG_S)
+        if self.interrupted:
+            close_context(self.executor, self.node, self.context,
+                          self.signals.left(SHUTDOWN_S), hang_status=INTERRUPTED_STATUS)
+        else:
+            close_soon(self.executor, self.node, self.context)
         self.executor = self.node = self.context = None
         return status
 

@@ -52,7 +52,7 @@ def main(argv=None):
             wall = time.monotonic()
             log = run_formation(cfg, duration)
             wall = time.monotonic() - wall
-            m = formation_metrics(log, cfg['offsets'])
+            m = formation_metrics(log, cfg.offsets)
             m['real_time_factor'] = duration / wall
             print(format_metrics({'offline': m, 'figures': []}))
             return 0

@@ -34,7 +34,7 @@ def formation_report(bag_dir, out_dir, cfg, offline=True, partial=False, **kwarg
         :func:`quad_analysis.formation_report.make_report`.
     :returns: its result.
     """
-    g = read_bag(bag_dir, cfg['n'], partial)
+    g = read_bag(bag_dir, cfg.n, partial)
     off = run_formation(cfg, float(g['t'][-1])) if offline else None
     return make_report(g, out_dir, cfg, off, **kwargs)
 

@@ -55,7 +55,7 @@ def formation_config(path=None, allow_unreachable=False):
 
     :param path: formation YAML (default: the installed one).
     :param allow_unreachable: accept graphs in which the leader misses agents.
-    :returns: dict of :func:`quad_topology.formation_config.load_formation`.
+    :returns: :class:`quad_topology.formation_config.Formation`.
     :raises quad_core.config.ConfigError: naming the file and key.
     """
     return load_formation(path or default_formation_file(), allow_unreachable, GAIN_NAMES)

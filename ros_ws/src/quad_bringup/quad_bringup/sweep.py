@@ -39,8 +39,8 @@ def sweep_pairs(n, count, seed):
 
 def _fly(args):
     cfg, pair, duration_s = args
-    cfg = dict(cfg, graphs=pair)
-    m = formation_metrics(run_formation(cfg, duration_s), cfg['offsets'])
+    cfg = cfg.replace(graphs=pair)
+    m = formation_metrics(run_formation(cfg, duration_s), cfg.offsets)
     return {'settle_s': m['estimate_settle_time_5cm_s'],
             'rms_m': m['formation_error_rms_10_20s_m'],
             'max_depth': [int(max(depth(g))) for g in pair],
@@ -60,7 +60,7 @@ def run_sweep(cfg, count, seed=1, duration_s=20.0, processes=None, progress=True
     :returns: list of dicts (``settle_s``, ``rms_m`` per agent, ``max_depth`` per graph,
         ``thrust_n``, ``graphs``).
     """
-    pairs = sweep_pairs(cfg['n'], count, seed)
+    pairs = sweep_pairs(cfg.n, count, seed)
     jobs = [(cfg, pair, duration_s) for pair in pairs]
     rows = []
     t0 = time.monotonic()
@@ -136,7 +136,7 @@ def sweep_main(cfg, count, seed, duration_s, out_dir):
     rows = run_sweep(cfg, count, seed, duration_s)
     s = summarize(rows)
     with open(os.path.join(out_dir, 'sweep.json'), 'w') as f:
-        json.dump({'seed': seed, 'information': cfg['information'], 'summary': s,
+        json.dump({'seed': seed, 'information': cfg.information, 'summary': s,
                    'rows': rows}, f, indent=1)
     plot_sweep(rows, os.path.join(out_dir, 'sweep.png'))
     print('%-6s %-28s %-30s %s' % ('pair', 'settle time per agent (s)', 'RMS [10,20] s (cm)',

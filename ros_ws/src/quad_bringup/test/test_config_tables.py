@@ -41,7 +41,7 @@ def test_shipped_parameter_file_matches_the_tables(path):
 
 def test_shipped_formation_file_loads():
     cfg = formation_config(os.path.join(SRC, 'quad_topology', 'config', 'formation.yaml'))
-    assert cfg['n'] == 5
+    assert cfg.n == 5
 
 
 def test_every_shipped_file_is_checked():

@@ -55,7 +55,7 @@ def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None,
     victims = (victim,) if isinstance(victim, str) else tuple(victim)
     graph = formation_graph(None, duration_s, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']
-    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    obs = FormationObserver(cfg.n, cfg.offsets)
     sent = []
 
     def inject(h):
@@ -127,7 +127,7 @@ def test_estimator_death_is_detected_and_the_others_fly_on(two_deaths):
     t_last, e_est, _ = h.observer.errors()
     assert t_last >= 5_000_000_000 and e_est is not None
     assert '(agent 3 left out)' in h.observer.progress(6.0, None)
-    log = read_bag(bag, cfg['n'], partial=True)
+    log = read_bag(bag, cfg.n, partial=True)
     assert log['t'][-1] == pytest.approx(TWO_DEATHS_S)
     t = log['t']
     assert np.isnan(log['est_p'][t > 2.5, 2]).all() and log['flown'].all()
@@ -136,7 +136,7 @@ def test_estimator_death_is_detected_and_the_others_fly_on(two_deaths):
     assert np.ptp(p3, axis=0).max() < 0.05, 'agent 3 should hover in place'
     # the agents that keep a path from the leader still estimate it; those cut off (their
     # only in-neighbour was 3 in some graph) are the ones the report lists
-    lost = cut_off_intervals(cfg['graphs'], cfg['period_s'], {3: f['t_s']}, TWO_DEATHS_S)
+    lost = cut_off_intervals(cfg.graphs, cfg.period_s, {3: f['t_s']}, TWO_DEATHS_S)
     est_err = np.linalg.norm(log['est_p'] - log['p0'][:, None, :], axis=2)
     kept = [i - 1 for i in (1, 2, 4, 5) if i not in lost]
     assert kept and est_err[late][:, kept].max() < 0.1, lost
@@ -154,13 +154,13 @@ def test_controller_death_leaves_its_vehicle_to_the_failsafe(two_deaths):
     assert 'clock done: sim %.3f s' % TWO_DEATHS_S in h.log_text('clock')
     # its simulator says so on /diagnostics (failsafe), and the report gives when the vehicle
     # reached the ground
-    log = read_bag(bag, cfg['n'], partial=True)
+    log = read_bag(bag, cfg.n, partial=True)
     seen = transitions(log['diagnostics'])
     sim2 = [d for d in seen if d['node'] == '/quad2/sim_node']
     assert sim2 and sim2[0]['level'] == 'WARN' and 'failsafe' in sim2[0]['what'], seen
     assert 2.0 < sim2[0]['t_s'] <= 4.0
     assert not [d for d in seen if d['node'].startswith('/quad1/')], seen
-    floor = ground_level(log, cfg['offsets'])
+    floor = ground_level(log, cfg.offsets)
     assert -2.1 < floor < -1.9          # the path goes down to z = -1 m
     (hit,) = ground_hits(log, {2: f['t_s']}, floor).values()
     assert hit['ground_hit_s'] is not None and f['t_s'] < hit['ground_hit_s'] <= TWO_DEATHS_S, hit
@@ -177,7 +177,7 @@ def test_clock_death_ends_the_run_and_stops_everything(domain_id, tmp_path):
     assert run.wall_s < sent[0] + 2.0
     assert all(p.poll() is not None for p in h.procs.values())
     assert time.monotonic() - t0 < 60.0
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'])
+    log = read_bag(str(tmp_path / 'bag'), cfg.n)
     assert 1.5 < log['t'][-1] < DURATION_S
 
 
@@ -203,7 +203,7 @@ def test_hung_estimator_is_waited_for_once_then_silent_until_it_continues(domain
     assert by_neighbours or _waited_for(h, '/recorder/ack'), h.log_text('clock')[-3000:]
     # waited for at most lockstep_wait_s once per waiting node, not once per period
     assert _late_ticks(h) <= 3, h.log_text('clock')[-3000:]
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    log = read_bag(str(tmp_path / 'bag'), cfg.n, partial=True)
     assert log['t'][-1] == pytest.approx(DURATION_S) and log['flown'].all()
     # estimator 4 came back and published again up to the end
     assert not np.isnan(log['est_p'][-1, 3]).any()
@@ -566,11 +566,11 @@ def _assert_4_7_brings_it_back(bag, cfg, log, back, r):
 
     :param r: agent 3's :func:`reconvergence` entry.
     """
-    g, tol, tol_v = cfg['gains'], 0.05, 0.15
-    h, xi = 1.0 / cfg['estimator_rate_hz'], cfg['bounds']['accel_bound_mps2']
+    g, tol, tol_v = cfg.gains, 0.05, 0.15
+    h, xi = 1.0 / cfg.estimator_rate_hz, cfg.bounds['accel_bound_mps2']
     alpha, fall_v = g['alpha1'], g['beta1'] - xi
-    n = cfg['n']
-    hops = max(float(np.max(depth(np.asarray(a)))) for a in cfg['graphs'])
+    n = cfg.n
+    hops = max(float(np.max(depth(np.asarray(a)))) for a in cfg.graphs)
     tol_x = tol + alpha * h * hops
     reports = _left_out(bag)
     t_diag = np.unique(np.concatenate([stamps for stamps, _ in reports]))
@@ -621,7 +621,7 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
     # (metres off when it is back: at alpha1 = 3 m/s the estimate needs seconds to return)
     graph = formation_graph(None, 12.0, 0.0, bag_dir=str(tmp_path / 'bag'))
     cfg = graph.config['cfg']
-    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    obs = FormationObserver(cfg.n, cfg.offsets)
     sent = []
 
     def inject(h):
@@ -641,7 +641,7 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
     assert back < 10.0
     text = h.log_text('estimator3')
     assert text.count('estimator at 100.0 Hz') == 2       # one log, both lives
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'], partial=True)
+    log = read_bag(str(tmp_path / 'bag'), cfg.n, partial=True)
     (r,) = reconvergence(log, {3: back}).values()
     # it started again from its initial estimate (its second life's first estimate is exactly
     # that; the recorder may miss the first samples of a new writer on a volatile topic, and
@@ -650,7 +650,7 @@ def test_respawned_estimator_starts_from_its_initial_estimate_and_reconverges(do
     firsts = [ln for ln in text.splitlines() if 'first estimate, t=' in ln]
     assert len(firsts) == 2, firsts
     p0 = [float(v) for v in firsts[1].split('position [')[1].split(']')[0].split(',')]
-    assert np.allclose(p0, cfg['est_p0'][2], rtol=0, atol=1e-9), firsts[1]
+    assert np.allclose(p0, cfg.est_p0[2], rtol=0, atol=1e-9), firsts[1]
     e3 = log['est_p'][:, 2]
     missing = np.isnan(e3).any(axis=1)
     gap = np.nonzero(missing & (log['t'] > FAULT_AT_NS * 1e-9))[0]

@@ -30,7 +30,7 @@ def _write(tmp_path, doc):
 
 def test_default_config_loads_without_warnings():
     cfg = load_formation(CONFIG)
-    assert cfg['n'] == 5 and len(cfg['graphs']) == 2
+    assert cfg.n == 5 and len(cfg.graphs) == 2
     assert gain_warnings(cfg) == []
 
 
@@ -65,7 +65,7 @@ def test_low_gain_is_warned(tmp_path):
 def test_offline_formation_floors():
     cfg = load_formation(CONFIG)
     log = run_formation(cfg, 20.0)
-    m = formation_metrics(log, cfg['offsets'])
+    m = formation_metrics(log, cfg.offsets)
     assert m['max_estimate_error_after_3s_m'] < 0.05
     assert max(m['formation_error_rms_10_20s_m']) <= 0.02
     assert m['graph_switches'] == 20

@@ -52,7 +52,7 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
     """
     graph = formation_graph(None, 8.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent')
     cfg = graph.config['cfg']
-    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    obs = FormationObserver(cfg.n, cfg.offsets)
     killed_at = []
 
     def kill_recorder(h):
@@ -81,7 +81,7 @@ def test_formation_graph_converges_switches_and_survives_recorder_kill(domain_id
     for topic, _, _ in read_messages(str(tmp_path / 'bag'), sorted(flushed)):
         read[topic] = read.get(topic, 0) + 1
     assert all(read.get(t, 0) >= c for t, c in flushed.items()), (flushed, read)
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'])
+    log = read_bag(str(tmp_path / 'bag'), cfg.n)
     assert 1.0 < log['t'][-1] < 6.5
     # estimates converge, the graph switches, the graph equals the offline run
     t = log['t']
@@ -120,7 +120,7 @@ def per_agent_with_markers(tmp_path_factory, module_domain_id):
     graph = formation_graph(None, 3.0, 0.0, bag_dir=str(tmp_path / 'bag'), layout='per-agent',
                             markers=True)
     cfg = graph.config['cfg']
-    obs = FormationObserver(cfg['n'], cfg['offsets'])
+    obs = FormationObserver(cfg.n, cfg.offsets)
     lines, nodes = [], set()
     late = {}          # topic -> [sim ns at joining, first stamp received, lost count]
 
@@ -168,14 +168,14 @@ def test_per_agent_layout_equals_offline(per_agent_with_markers):
         assert first is not None and first >= joined - 100_000_000, (topic, joined, first)
         assert lost == 0, topic
     # the same ROS nodes as in the per-node layout, three to a process
-    for i in range(1, cfg['n'] + 1):
+    for i in range(1, cfg.n + 1):
         for node in ('sim_node', 'controller_node', 'estimator_node'):
             assert '/quad%d/%s' % (i, node) in nodes, sorted(nodes)
-    assert len(graph.nodes) == cfg['n'] + 5          # + clock, leader, topology, recorder, markers
+    assert len(graph.nodes) == cfg.n + 5          # + clock, leader, topology, recorder, markers
     stamps = {t for t, _, _ in lines if t is not None}
     assert stamps and all(t % 1_000_000_000 == 0 for t in stamps)   # snapshots only
     assert max(stamps) == 3_000_000_000
-    log = read_bag(str(tmp_path / 'bag'), cfg['n'])
+    log = read_bag(str(tmp_path / 'bag'), cfg.n)
     assert log['t'][-1] == pytest.approx(3.0)
     # every node reported its health on /diagnostics once per sim second, all OK
     # (but the markers node: a viewer's helper, it reports no health)
@@ -369,7 +369,7 @@ def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
         if k == 100:        # another run's topology manager: 5 agents, another schedule
             other = formation_config(None)
             pub = h.node.create_publisher(String, names.TOPOLOGY_GRAPHS, LATCHED_QOS)
-            pub.publish(String(data=names.encode_schedule(5, 0.5, other['graphs'])))
+            pub.publish(String(data=names.encode_schedule(5, 0.5, other.graphs)))
     with Harness(graph, str(tmp_path), domain_id, obs, progress=False, check_domain=False) as h:
         run = h.run(timeout_s=120.0, on_spin=garbage)
         h.spin_until(lambda: all(3_000_000_000 in obs.got[i] for i in (1, 2)), 5.0)
@@ -421,11 +421,11 @@ def test_markers_show_the_formation_at_10_hz_and_switch_with_the_graph(per_agent
     for m in last[1:]:
         counts[m.ns] = counts.get(m.ns, 0) + 1
         assert m.header.frame_id == 'world'
-    n = cfg['n']
+    n = cfg.n
     assert counts['vehicles'] == n and counts['estimates'] == n and counts['trails'] == n
     assert counts['leader'] == 1 and counts['formation'] == 1
     # one arrow per edge of the digraph in force, over the flight each of the schedule's
-    edges = {int((np.asarray(g) > 0).sum()) for g in cfg['graphs']}
+    edges = {int((np.asarray(g) > 0).sum()) for g in cfg.graphs}
     assert counts['graph'] in edges
     shown = [a for a in arrays if any(m.ns == 'graph' for m in a.markers)]
     assert len(shown) >= len(arrays) - 3

@@ -19,7 +19,7 @@ def _by_name(graph):
 def test_per_agent_layout_hosts_the_same_nodes_with_the_same_arguments():
     per_node = formation_graph(None, 5.0, 0.0, bag_dir='bag')
     per_agent = formation_graph(None, 5.0, 0.0, bag_dir='bag', layout='per-agent')
-    n = per_node.config['cfg']['n']
+    n = per_node.config['cfg'].n
     nodes = _by_name(per_node)
     groups = _by_name(per_agent)
     assert len(per_node.nodes) == 3 * n + 4 and len(per_agent.nodes) == n + 4
@@ -40,7 +40,7 @@ def test_per_agent_layout_hosts_the_same_nodes_with_the_same_arguments():
 
 def test_clock_subscriptions_count_time_sources_and_ticks():
     graph = formation_graph(None, 5.0, 0.0, bag_dir='bag')
-    n = graph.config['cfg']['n']
+    n = graph.config['cfg'].n
     # per agent: 3 time sources + the simulator's and estimator's own subscriptions; the
     # leader 2, the topology manager and the recorder 1 each; the clock none
     assert clock_subscriptions(graph.nodes) == 5 * n + 2 + 1 + 1
@@ -55,7 +55,7 @@ def test_first_samples_wait_for_the_nodes_that_read_them_in_lock_step():
         assert members['sim3'] == ['/quad3/controller_node', '/recorder']
         assert members['controller3'] == ['/quad3/sim_node', '/recorder']
         # and an estimator's and the leader's for the estimators that take them in graph 1
-        first = graph.config['cfg']['graphs'][0]
+        first = graph.config['cfg'].graphs[0]
         assert members['estimator3'] == ['/quad3/controller_node', '/recorder'] + [
             '/quad%d/estimator_node' % j for j in range(1, 6) if first[j - 1, 3] > 0]
         assert members['leader'] == ['/recorder'] + [

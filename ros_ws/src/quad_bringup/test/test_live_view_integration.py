@@ -93,7 +93,7 @@ def test_a_websocket_client_sees_markers_and_odometry_live(domain_id, tmp_path):
     out = {}
     client = threading.Thread(target=_client, args=(port, want, out), daemon=True)
     with Harness(graph, str(tmp_path), domain_id,
-                 FormationObserver(cfg['n'], cfg['offsets']), progress=False) as h:
+                 FormationObserver(cfg.n, cfg.offsets), progress=False) as h:
         client.start()
         run = h.run(timeout_s=120.0)
         client.join(timeout=30.0)

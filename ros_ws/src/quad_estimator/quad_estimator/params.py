@@ -55,13 +55,12 @@ def gains_from_config(cfg):
     """
     Return the estimator gains of a loaded formation file.
 
-    :param cfg: result of :func:`quad_topology.formation_config.load_formation` (its
-        ``gains`` dict).
+    :param cfg: a :class:`quad_topology.formation_config.Formation`.
     :returns: :class:`~quad_estimator.smc.EstimatorGains`.
     :raises ConfigError: naming a missing gain.
     """
-    missing = [k for k in GAIN_NAMES if k not in cfg['gains']]
+    missing = [k for k in GAIN_NAMES if k not in cfg.gains]
     if missing:
-        raise ConfigError('%s: missing key %r' % (cfg.get('path', 'formation config'),
+        raise ConfigError('%s: missing key %r' % (cfg.path,
                                                   'estimator.' + missing[0]))
-    return EstimatorGains(**{k: cfg['gains'][k] for k in GAIN_NAMES})
+    return EstimatorGains(**{k: cfg.gains[k] for k in GAIN_NAMES})

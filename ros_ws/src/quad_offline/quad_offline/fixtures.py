@@ -54,8 +54,7 @@ def run_case(src, case, gain_names):
     duration = DURATION_S[case]
     if case.startswith('formation'):
         cfg = load_formation(os.path.join(src, 'quad_topology', 'config', 'formation.yaml'),
-                             gain_names=gain_names)
-        cfg['information'] = case.split('_')[1]
+                             gain_names=gain_names).replace(information=case.split('_')[1])
         log = run_formation(cfg, duration)
         return {k: log[k] for k in ('t', 'p', 'psi', 'est_p', 'est_psi')}
     name, _, kind = case.partition('_')

@@ -117,10 +117,10 @@ def run_single(sim_params, controller_params, duration_s):
 
 
 def _leader_estimators(cfg, gains):
-    return [LeaderEstimator(cfg['est_p0'][i], cfg['est_psi0'][i], gains,
-                            information=cfg['information'],
-                            neighbour_rate_tau_s=cfg['neighbour_rate_tau_s'])
-            for i in range(cfg['n'])]
+    return [LeaderEstimator(cfg.est_p0[i], cfg.est_psi0[i], gains,
+                            information=cfg.information,
+                            neighbour_rate_tau_s=cfg.neighbour_rate_tau_s)
+            for i in range(cfg.n)]
 
 
 def reference_filter(params):
@@ -141,7 +141,7 @@ def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
     """
     Fly the formation offline; return the logged arrays.
 
-    :param cfg: result of :func:`quad_topology.formation_config.load_formation`.
+    :param cfg: a :class:`quad_topology.formation_config.Formation`.
     :param duration_s: simulated seconds.
     :param control_rate_hz: control and exchange rate (default, and it must be: the file's
         estimator rate, as in the graph, :func:`quad_bringup.graph.formation_graph`).
@@ -152,66 +152,77 @@ def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
         a dict limit name -> seconds it was active.
     """
     if control_rate_hz is None:
-        control_rate_hz = cfg['estimator_rate_hz']
-    if abs(control_rate_hz - cfg['estimator_rate_hz']) > 1e-9:
+        control_rate_hz = cfg.estimator_rate_hz
+    if abs(control_rate_hz - cfg.estimator_rate_hz) > 1e-9:
         raise ValueError('control rate must equal the estimator rate in lock-step')
-    n = cfg['n']
-    leader = make_trajectory(cfg['leader_trajectory'])
-    sims, ctrls, filters = [], [], []
+    n = cfg.n
+    leader = make_trajectory(cfg.leader_trajectory)
     # (the controllers at the exchange rate, as the graph starts them: their feed-forward
     # filter is built for that period)
     cp = dict(follower_controller_params(cfg), control_rate_hz=float(control_rate_hz),
               **(controller_params or {}))
-    for i in range(n):
-        sp = dict(cfg['vehicle'], initial_position_m=list(cfg['p0'][i]),
-                  initial_yaw_rad=float(cfg['psi0'][i]), **(sim_params or {}))
-        sims.append(simulator_from_params(sp))
-        ctrls.append(controller_from_params(cp))
-        filters.append(reference_filter(cp))
+    followers = [_Follower(dict(cfg.vehicle, initial_position_m=list(cfg.p0[i]),
+                                initial_yaw_rad=float(cfg.psi0[i]), **(sim_params or {})),
+                           cp, cfg.offsets[i]) for i in range(n)]
     ests = _leader_estimators(cfg, gains_from_config(cfg))
     period_ns = int(round(1e9 / control_rate_hz))
     steps = int(round(duration_s * 1e9 / period_ns))
     log = {k: [] for k in ('t', 'p', 'psi', 'thrust', 'est_p', 'est_psi', 'p0', 'psi0',
                            'graph', 'att_err')}
-    limit_steps = [dict() for _ in range(n)]
     for k in range(steps + 1):
         t_ns = k * period_ns
         t = t_ns * 1e-9
         L = leader.sample(t)
         E = [e.estimate() for e in ests]
-        g = graph_index(t, cfg['period_s'], len(cfg['graphs']))
-        ps, psis, fs, atts = [], [], [], []
-        for i in range(n):
-            sims[i].advance_to(t_ns)
-            state = wire_to_state(*state_to_wire(sims[i].state))
-            ref = E[i]
-            ref.p = ref.p + cfg['offsets'][i]
-            if filters[i] is not None:
-                ref = filters[i].update(t, ref)
-            out = ctrls[i].compute(t, state, ref)
-            sims[i].set_command(out.thrust, out.torque, t_ns)
-            for name in out.limits:
-                limit_steps[i][name] = limit_steps[i].get(name, 0) + 1
-            ps.append(state.p)
-            psis.append(float(quat_yaw(state.q)))
-            fs.append(out.thrust)
-            atts.append(out.info['theta_err'])
+        g = graph_index(t, cfg.period_s, len(cfg.graphs))
+        steps_i = [f.step(t_ns, E[i]) for i, f in enumerate(followers)]
         log['t'].append(t)
-        log['p'].append(ps)
-        log['psi'].append(psis)
-        log['thrust'].append(fs)
+        log['p'].append([state.p for state, _ in steps_i])
+        log['psi'].append([float(quat_yaw(state.q)) for state, _ in steps_i])
+        log['thrust'].append([out.thrust for _, out in steps_i])
         log['est_p'].append([e.estimate().p for e in ests])
         log['est_psi'].append([e.est.psi for e in ests])
         log['p0'].append(L.p)
         log['psi0'].append(L.psi)
         log['graph'].append(g)
-        log['att_err'].append(atts)
-        step_estimators(ests, cfg, g, leader_information(L, cfg['information']),
+        log['att_err'].append([out.info['theta_err'] for _, out in steps_i])
+        step_estimators(ests, cfg, g, leader_information(L, cfg.information),
                         period_ns * 1e-9, t=t)
     out = {k: np.array(v) for k, v in log.items()}
-    out['limit_active_s'] = [{name: c * period_ns * 1e-9 for name, c in sorted(d.items())}
-                             for d in limit_steps]
+    out['limit_active_s'] = [{name: c * period_ns * 1e-9
+                              for name, c in sorted(f.limit_steps.items())} for f in followers]
     return out
+
+
+class _Follower:
+    """One follower of the offline formation: its simulator, controller and reference filter."""
+
+    def __init__(self, sim_params, controller_params, offset):
+        self.sim = simulator_from_params(sim_params)
+        self.ctrl = controller_from_params(controller_params)
+        self.filter = reference_filter(controller_params)
+        self.offset = offset
+        #: control periods each limit was active, limit name -> count
+        self.limit_steps = {}
+
+    def step(self, t_ns, estimate):
+        """
+        Advance to ``t_ns`` and command from the leader ``estimate`` (changed: its offset).
+
+        :returns: (the state sampled as the odometry carries it, the controller's output).
+        """
+        t = t_ns * 1e-9
+        self.sim.advance_to(t_ns)
+        state = wire_to_state(*state_to_wire(self.sim.state))
+        ref = estimate
+        ref.p = ref.p + self.offset
+        if self.filter is not None:
+            ref = self.filter.update(t, ref)
+        out = self.ctrl.compute(t, state, ref)
+        self.sim.set_command(out.thrust, out.torque, t_ns)
+        for name in out.limits:
+            self.limit_steps[name] = self.limit_steps.get(name, 0) + 1
+        return state, out
 
 
 def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None, t=None):
@@ -231,9 +242,9 @@ def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None, t=None):
     for i, e in enumerate(ests, start=1):
         if keep is not None and i not in keep:
             continue
-        nb = [(j, w) for j, w in in_neighbours(cfg['graphs'][g], i)
+        nb = [(j, w) for j, w in in_neighbours(cfg.graphs[g], i)
               if keep is None or j == 0 or j in keep]
-        e.step(period_s, cfg['substeps'], [(w, samples[j]) for j, w in nb],
+        e.step(period_s, cfg.substeps, [(w, samples[j]) for j, w in nb],
                ids=[j for j, _ in nb], t=t)
 
 
@@ -247,18 +258,18 @@ def run_estimators(cfg, duration_s, agents=None):
         every update, as if they never published.
     :returns: dict with ``t`` and ``est_p``, ``est_psi`` (steps, n).
     """
-    leader = make_trajectory(cfg['leader_trajectory'])
+    leader = make_trajectory(cfg.leader_trajectory)
     ests = _leader_estimators(cfg, gains_from_config(cfg))
-    keep = set(agents or range(1, cfg['n'] + 1))
-    period_ns = int(round(1e9 / cfg['estimator_rate_hz']))
+    keep = set(agents or range(1, cfg.n + 1))
+    period_ns = int(round(1e9 / cfg.estimator_rate_hz))
     log = {'t': [], 'est_p': [], 'est_psi': []}
     for k in range(int(round(duration_s * 1e9 / period_ns)) + 1):
         t = k * period_ns * 1e-9
         log['t'].append(t)
         log['est_p'].append([e.est.p.copy() for e in ests])
         log['est_psi'].append([e.est.psi for e in ests])
-        g = graph_index(t, cfg['period_s'], len(cfg['graphs']))
-        step_estimators(ests, cfg, g, leader_information(leader.sample(t), cfg['information']),
+        g = graph_index(t, cfg.period_s, len(cfg.graphs))
+        step_estimators(ests, cfg, g, leader_information(leader.sample(t), cfg.information),
                         period_ns * 1e-9, keep, t)
     return {k: np.array(v) for k, v in log.items()}
 

@@ -23,7 +23,7 @@ KEYS = ('p', 'psi', 'thrust', 'est_p', 'est_psi', 'att_err')
 
 def test_thesis_followers_ignore_what_the_leader_offers_beyond_the_thesis(monkeypatch):
     cfg = load_formation(CONFIG, gain_names=GAIN_NAMES)
-    assert cfg['information'] == 'thesis'
+    assert cfg.information == 'thesis'
     honest = lockstep.run_formation(cfg, 2.0)
     offered = []
 
@@ -35,7 +35,7 @@ def test_thesis_followers_ignore_what_the_leader_offers_beyond_the_thesis(monkey
     assert max(offered) > 1.0                       # the leader did offer more
     for k in KEYS:
         assert np.array_equal(honest[k], leaky[k]), k
-    used = lockstep.run_formation(dict(cfg, information='extended'), 2.0)
+    used = lockstep.run_formation(cfg.replace(information='extended'), 2.0)
     assert not np.array_equal(honest['est_p'], used['est_p'])
 
 
@@ -50,10 +50,10 @@ def test_a_formation_at_another_exchange_rate_flies_with_its_feed_forward_at_tha
 
     Slow: an 11 s flight of the default formation at 200 Hz.
     """
-    cfg = dict(load_formation(CONFIG, gain_names=GAIN_NAMES), estimator_rate_hz=200.0)
+    cfg = load_formation(CONFIG, gain_names=GAIN_NAMES).replace(estimator_rate_hz=200.0)
     log = lockstep.run_formation(cfg, 11.0)
     assert np.allclose(np.diff(log['t']), 0.005)
     late = log['t'] >= 10.0
-    offsets = np.asarray(cfg['offsets'])
+    offsets = np.asarray(cfg.offsets)
     err = np.linalg.norm(log['p'][late] - log['p0'][late][:, None, :] - offsets, axis=2)
     assert err.max() < 0.05, err.max(axis=0)

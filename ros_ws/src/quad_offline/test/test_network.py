@@ -97,14 +97,14 @@ def test_network_bound_is_met_and_tight_when_the_leader_accelerates_at_its_bound
     settle by the bound T and no sooner than the fastest possible, X0 / (alpha1 + V0).
     """
     cfg = load_formation(CONFIG, gain_names=GAIN_NAMES)
-    a, b = cfg['gains']['alpha1'], cfg['gains']['beta1']
+    a, b = cfg.gains['alpha1'], cfg.gains['beta1']
     v_0, x_0 = 2.0, 3.0
 
     def leader(t):
         return np.full(3, -0.5 * XI * t * t), np.full(3, -XI * t)
     x0, y0 = np.full((5, 3), x_0), np.full((5, 3), v_0)
     dt = 1e-3
-    log = run_network(cfg['graphs'], cfg['period_s'], leader, x0, y0, a, b, dt, 6.0)
+    log = run_network(cfg.graphs, cfg.period_s, leader, x0, y0, a, b, dt, 6.0)
     t1 = v_0 / (b - XI)
     bound = network_bound(x0 - leader(0.0)[0], y0 - leader(0.0)[1], a, b, XI)
     assert bound == pytest.approx(t1 + (x_0 + v_0 * t1) / a)

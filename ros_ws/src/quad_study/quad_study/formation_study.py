@@ -126,9 +126,9 @@ def fly(doc, flight, duration_s=20.0, rate_hz=None):
         with open(path, 'w') as f:
             yaml.safe_dump(doc, f)
         cfg = load_formation(path)
-    m = formation_metrics(run_formation(cfg, duration_s), cfg['offsets'])
-    hops = np.max([depth(g) for g in cfg['graphs']], axis=0)
-    return [{'flight': flight, 'n': cfg['n'], 'rate_hz': float(cfg['estimator_rate_hz']),
+    m = formation_metrics(run_formation(cfg, duration_s), cfg.offsets)
+    hops = np.max([depth(g) for g in cfg.graphs], axis=0)
+    return [{'flight': flight, 'n': cfg.n, 'rate_hz': float(cfg.estimator_rate_hz),
              'agent': i + 1, 'depth': int(hops[i]),
              'formation_depth': int(hops.max()), 'rms_m': float(rms),
              'estimate_error_after_3s_m': float(m['max_estimate_error_after_3s_m'])}

@@ -68,7 +68,7 @@ def test_a_rate_reaches_the_flown_file_and_a_subset_is_judged_on_what_it_flew(mo
         pass
 
     def run(cfg, duration_s):
-        seen.append(cfg['estimator_rate_hz'])
+        seen.append(cfg.estimator_rate_hz)
         raise Flown()
 
     monkeypatch.setattr(study, 'run_formation', run)

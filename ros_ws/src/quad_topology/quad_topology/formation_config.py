@@ -7,6 +7,7 @@ file through :func:`load_formation`, so a malformed file gives the same error ev
 the leader does not reach).
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -64,6 +65,66 @@ class _Doc:
 ESTIMATOR_SETTINGS = ('rate_hz', 'substeps_n', 'neighbour_rate_tau_s')
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class Formation:
+    """
+    A formation file, parsed and validated once (:func:`load_formation`); read-only.
+
+    A variant (another digraph pair, the other information) is :meth:`replace`'s copy.
+    """
+
+    #: the file it came from
+    path: str
+    #: number of followers
+    n: int
+    #: adjacency matrices, (n, n + 1) each, column 0 the leader
+    graphs: list
+    #: per graph, the agents the leader does not reach (empty unless allowed)
+    unreachable: list
+    #: switching period (s)
+    period_s: float
+    #: the leader's trajectory description (:func:`quad_core.trajectories.make_trajectory`)
+    leader_trajectory: dict
+    #: the leader's declared bounds, name -> value (:data:`quad_core.names.LEADER_BOUND_NAMES`)
+    bounds: dict
+    #: the leader's acceleration bound (m/s^2)
+    accel_bound: float
+    #: the leader's yaw acceleration bound (rad/s^2)
+    yaw_accel_bound: float
+    #: estimator rate (Hz)
+    estimator_rate_hz: float
+    #: estimator substeps per period
+    substeps: int
+    #: time constant of the neighbour-rate filter (s), or None for the estimator's default
+    neighbour_rate_tau_s: float
+    #: estimator gains, name -> value
+    gains: dict
+    #: initial estimates of the leader's position, (n, 3) (m)
+    est_p0: np.ndarray
+    #: initial estimates of the leader's yaw, (n,) (rad)
+    est_psi0: np.ndarray
+    #: initial positions, (n, 3) (m)
+    p0: np.ndarray
+    #: initial yaws, (n,) (rad)
+    psi0: np.ndarray
+    #: formation offsets from the leader, (n, 3) (m)
+    offsets: np.ndarray
+    #: the vehicle: ``mass_kg``, ``inertia_kgm2``, ``max_thrust_n``, ``max_torque_nm``
+    vehicle: dict
+    #: the file's ``controller`` section, flat ({} without it)
+    controller: dict
+    #: ``thesis`` or ``extended`` (:data:`quad_core.trajectories.INFORMATION`)
+    information: str
+
+    def replace(self, **changes):
+        """
+        Return a copy with ``changes`` (field name -> value).
+
+        :returns: Formation.
+        """
+        return dataclasses.replace(self, **changes)
+
+
 def load_formation(path, allow_unreachable=False, gain_names=None):
     """
     Read and validate a formation file.
@@ -73,12 +134,7 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
     :param gain_names: the estimator gains that must be present (e.g. the fields of
         :class:`quad_estimator.smc.EstimatorGains`); None: every ``estimator`` entry other than
         ``rate_hz`` and ``substeps_n`` is taken as a gain.
-    :returns: dict: ``n``, ``graphs`` (arrays), ``unreachable``, ``period_s``,
-        ``leader_trajectory``, ``bounds`` (name -> value), ``accel_bound``,
-        ``yaw_accel_bound``, ``estimator_rate_hz``, ``substeps``, ``gains`` (name -> value),
-        ``est_p0``, ``est_psi0``, ``p0``, ``psi0``, ``offsets``, ``vehicle``, ``controller``
-        (flat; the optional section, {} without it), ``information`` (``thesis`` or
-        ``extended``), ``path``.
+    :returns: :class:`Formation`.
     :raises ConfigError: naming the file and the offending key.
     """
     raw = load_yaml(path)
@@ -99,46 +155,45 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
     if unknown:
         raise d.error('unknown key %r' % ('estimator.' + unknown[0]))
     bounds = {k: d.positive('leader.' + k) for k in LEADER_BOUND_NAMES}
-    cfg = {
-        'path': path, 'n': n, 'graphs': graphs, 'unreachable': problems,
-        'period_s': d.positive('switching_period_s'),
-        'leader_trajectory': d.get('leader.trajectory'),
-        'bounds': bounds,
-        'accel_bound': bounds['accel_bound_mps2'],
-        'yaw_accel_bound': bounds['yaw_accel_bound_radps2'],
-        'estimator_rate_hz': d.positive('estimator.rate_hz'),
-        'substeps': d.integer('estimator.substeps_n', 1),
-        'neighbour_rate_tau_s': (d.positive('estimator.neighbour_rate_tau_s', allow_zero=True)
-                                 if 'neighbour_rate_tau_s' in est else None),
-        'gains': {k: d.positive('estimator.' + k) for k in names},
-        'est_p0': d.matrix('initial_estimates.position_m', n, 3),
-        'est_psi0': d.matrix('initial_estimates.yaw_rad', n, None),
-        'p0': d.matrix('agents.initial_position_m', n, 3),
-        'psi0': d.matrix('agents.initial_yaw_rad', n, None),
-        'offsets': d.matrix('agents.offsets_m', n, 3),
-        'vehicle': {k: d.get('vehicle.' + k) for k in (
-            'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
-        'controller': flatten(d.doc.get('controller') or {}),
-        'information': d.doc['leader'].get('information', 'thesis'),
-    }
-    if cfg['information'] not in INFORMATION:
+    information = d.doc['leader'].get('information', 'thesis')
+    if information not in INFORMATION:
         raise d.error("'leader.information' must be one of %s (got %r)"
-                      % (', '.join(INFORMATION), cfg['information']))
+                      % (', '.join(INFORMATION), information))
     try:
-        make_trajectory(cfg['leader_trajectory'])
+        make_trajectory(d.get('leader.trajectory'))
     except ValueError as exc:
         raise d.error('leader.trajectory: %s' % exc)
-    return cfg
+    return Formation(
+        path=path, n=n, graphs=graphs, unreachable=problems,
+        period_s=d.positive('switching_period_s'),
+        leader_trajectory=d.get('leader.trajectory'),
+        bounds=bounds,
+        accel_bound=bounds['accel_bound_mps2'],
+        yaw_accel_bound=bounds['yaw_accel_bound_radps2'],
+        estimator_rate_hz=d.positive('estimator.rate_hz'),
+        substeps=d.integer('estimator.substeps_n', 1),
+        neighbour_rate_tau_s=(d.positive('estimator.neighbour_rate_tau_s', allow_zero=True)
+                              if 'neighbour_rate_tau_s' in est else None),
+        gains={k: d.positive('estimator.' + k) for k in names},
+        est_p0=d.matrix('initial_estimates.position_m', n, 3),
+        est_psi0=d.matrix('initial_estimates.yaw_rad', n, None),
+        p0=d.matrix('agents.initial_position_m', n, 3),
+        psi0=d.matrix('agents.initial_yaw_rad', n, None),
+        offsets=d.matrix('agents.offsets_m', n, 3),
+        vehicle={k: d.get('vehicle.' + k) for k in (
+            'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
+        controller=flatten(d.doc.get('controller') or {}),
+        information=information)
 
 
 def gain_warnings(cfg):
     """
     Return warnings for gains that do not exceed the leader's declared bounds.
 
-    :param cfg: result of :func:`load_formation`.
+    :param cfg: :class:`Formation`.
     :returns: list of str.
     """
-    g, b = cfg['gains'], cfg['bounds']
+    g, b = cfg.gains, cfg.bounds
     return ['%s = %g does not exceed the leader bound %s = %g: no finite-time convergence'
             % (name, g[name], bound, b[bound])
             for name, bound in BOUND_FOR_GAIN.items() if name in g and not g[name] > b[bound]]
@@ -168,12 +223,12 @@ def follower_controller_params(cfg):
     largest thrust) and the feed-forward source of :data:`DERIVATIVES_FOR_INFORMATION`, then
     the file's optional ``controller`` section over them.
 
-    :param cfg: result of :func:`load_formation`.
+    :param cfg: :class:`Formation`.
     :returns: flat dict of controller_node parameters.
     """
-    v = cfg['vehicle']
+    v = cfg.vehicle
     out = dict(FOLLOWER_DEFAULTS, mass_kg=v['mass_kg'], inertia_kgm2=v['inertia_kgm2'],
                thrust_max_n=v['max_thrust_n'],
-               reference_derivatives=DERIVATIVES_FOR_INFORMATION[cfg['information']])
-    out.update(cfg['controller'])
+               reference_derivatives=DERIVATIVES_FOR_INFORMATION[cfg.information])
+    out.update(cfg.controller)
     return out

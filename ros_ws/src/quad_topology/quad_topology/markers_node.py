@@ -56,7 +56,7 @@ class MarkersNode(Node):
         super().__init__('markers_node', **kwargs)
         p = declare_table(self, MARKERS_PARAMS)
         cfg = load_formation(p['config_file'] or default_config_file(), True)
-        self.scene = FormationScene(cfg['n'], cfg['offsets'], p['trail_s'])
+        self.scene = FormationScene(cfg.n, cfg.offsets, p['trail_s'])
         self.period_ns = int(round(1e9 / p['rate_hz']))
         self.frame = p['world_frame_id']
         self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
@@ -67,18 +67,18 @@ class MarkersNode(Node):
         self.err_pub = self.create_publisher(Float64MultiArray, names.FORMATION_ERRORS,
                                              VIEW_QOS)
         self.err_msg = Float64MultiArray()
-        self.err_labels = (['formation_error_m_%d' % i for i in range(1, cfg['n'] + 1)]
-                           + ['estimate_error_m_%d' % i for i in range(1, cfg['n'] + 1)])
+        self.err_labels = (['formation_error_m_%d' % i for i in range(1, cfg.n + 1)]
+                           + ['estimate_error_m_%d' % i for i in range(1, cfg.n + 1)])
         self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
         self.create_subscription(JointTrajectory, names.LEADER_STATE, self.on_leader, VIEW_QOS)
         self.create_subscription(String, names.TOPOLOGY_CURRENT, self.on_graph, LATCHED_QOS)
-        for i in range(1, cfg['n'] + 1):
+        for i in range(1, cfg.n + 1):
             self.create_subscription(Odometry, names.agent_topic(i, names.ODOM),
                                      self._odom(i), VIEW_QOS)
             self.create_subscription(JointTrajectory, names.agent_topic(i, names.ESTIMATE),
                                      self._estimate(i), VIEW_QOS)
         self.get_logger().info('markers of %d agents at %.1f Hz of sim time on %s'
-                               % (cfg['n'], p['rate_hz'], names.MARKERS))
+                               % (cfg.n, p['rate_hz'], names.MARKERS))
 
     def _reject(self, what):
         self.rejected += 1

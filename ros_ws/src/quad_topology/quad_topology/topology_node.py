@@ -60,8 +60,8 @@ class TopologyNode(Node):
         super().__init__('topology_node', **kwargs)
         p = declare_table(self, TOPOLOGY_PARAMS)
         cfg = load_formation(p['config_file'] or default_config_file(), p['allow_unreachable'])
-        self.n, self.period, self.graphs = cfg['n'], cfg['period_s'], cfg['graphs']
-        problems = cfg['unreachable']
+        self.n, self.period, self.graphs = cfg.n, cfg.period_s, cfg.graphs
+        problems = cfg.unreachable
         for k, cut in problems.items():
             self.get_logger().warn('graph %d: the leader does not reach agent(s) %s; '
                                    'allowed by allow_unreachable' % (k, cut))
