@@ -229,6 +229,22 @@ def read_bag(bag_dir, namespace='/quad1', trajectory='chapter3'):
     }
 
 
+def _components(ax, runs, values, labels):
+    """
+    Plot each component of ``values(run)`` for every run in its style, labelled once.
+
+    :param ax: matplotlib axes.
+    :param runs: (arrays, line style) per run, the graph's first.
+    :param values: ``values(arrays)`` -> (stamps, components).
+    :param labels: one label per component.
+    """
+    for r, style in runs:
+        v = values(r)
+        for j, label in enumerate(labels):
+            ax.plot(r['t'], v[:, j], style, color='C%d' % j,
+                    label=label if style == '-' or len(runs) == 1 else None)
+
+
 def plot(graph, offline, kind, out_dir, bounds=None):
     """
     Draw the figures of thesis Figures 3.1-3.4 (or 3.5-3.8) as PNG files.
@@ -253,21 +269,15 @@ def plot(graph, offline, kind, out_dir, bounds=None):
         plt.close(fig)
         names.append(name)
     fig, ax = plt.subplots(figsize=(7, 4))
-    for r, style in runs:
-        for j, c in enumerate('xyz'):
-            ax.plot(r['t'], r['p'][:, j] - r['pd'][:, j], style, color='C%d' % j,
-                    label='p%d - pd%d' % (j + 1, j + 1) if style == '-' or len(runs) == 1
-                    else None)
+    _components(ax, runs, lambda r: r['p'] - r['pd'],
+                ['p%d - pd%d' % (j + 1, j + 1) for j in range(3)])
     ax.set_xlabel('t (s)')
     ax.set_ylabel('position error (m)')
     ax.set_title('Figure 3.%d: p - pd (%s; dashed: offline)' % (nums[0], kind))
     ax.legend()
     save(fig, nums[0], 'position_error')
     fig, ax = plt.subplots(figsize=(7, 4))
-    for r, style in runs:
-        for j, c in enumerate(('eta~', 'eps~1', 'eps~2', 'eps~3')):
-            ax.plot(r['t'], r['q_err'][:, j], style, color='C%d' % j,
-                    label=c if style == '-' or len(runs) == 1 else None)
+    _components(ax, runs, lambda r: r['q_err'], ('eta~', 'eps~1', 'eps~2', 'eps~3'))
     ax.set_xlabel('t (s)')
     ax.set_ylabel('q~')
     ax.set_title('Figure 3.%d: tracking-error quaternion q~' % nums[1])
@@ -284,10 +294,7 @@ def plot(graph, offline, kind, out_dir, bounds=None):
     ax.set_title('Figure 3.%d: thrust f' % nums[2])
     save(fig, nums[2], 'thrust')
     fig, ax = plt.subplots(figsize=(7, 4))
-    for r, style in runs:
-        for j in range(3):
-            ax.plot(r['t'], r['torque'][:, j], style, color='C%d' % j,
-                    label='tau%d' % (j + 1) if style == '-' or len(runs) == 1 else None)
+    _components(ax, runs, lambda r: r['torque'], ['tau%d' % (j + 1) for j in range(3)])
     ax.set_xlabel('t (s)')
     if 'max_abs_torque_nm' in bounds:
         for sign in (1, -1):

@@ -36,6 +36,25 @@ def _table(rows, head):
     return '\n'.join(out)
 
 
+def _figure(name, run_dir):
+    """
+    Return a figure embedded in the page (PNG as base64), or a line saying it is missing.
+
+    :param name: the figure's file, relative to ``run_dir`` or absolute.
+    :param run_dir: the run folder.
+    :returns: str (HTML).
+    """
+    path = name if os.path.isabs(name) else os.path.join(run_dir, name)
+    base = os.path.basename(name)
+    try:
+        with open(path, 'rb') as f:
+            data = base64.b64encode(f.read()).decode('ascii')
+    except OSError as exc:
+        return '<p>%s: missing (%s)</p>' % (html.escape(base), html.escape(str(exc)))
+    return ('<figure><img alt="%s" src="data:image/png;base64,%s"><figcaption>%s'
+            '</figcaption></figure>' % (html.escape(base), data, html.escape(base)))
+
+
 def render(metrics, floors, passed, config_text='', title='Formation flight'):
     """
     Return the page for a run's metrics.
@@ -79,18 +98,8 @@ def render(metrics, floors, passed, config_text='', title='Formation flight'):
                          for d in diags], ['t (s)', 'node', 'level', 'message'])
                  if diags else '<p>every node OK throughout</p>')
     parts.append('<h2>Figures</h2>')
-    run_dir = metrics.get('run_dir') or '.'
-    for name in metrics.get('figures') or []:
-        path = name if os.path.isabs(name) else os.path.join(run_dir, name)
-        base = os.path.basename(name)
-        try:
-            with open(path, 'rb') as f:
-                data = base64.b64encode(f.read()).decode('ascii')
-        except OSError as exc:
-            parts.append('<p>%s: missing (%s)</p>' % (html.escape(base), html.escape(str(exc))))
-            continue
-        parts.append('<figure><img alt="%s" src="data:image/png;base64,%s"><figcaption>%s'
-                     '</figcaption></figure>' % (html.escape(base), data, html.escape(base)))
+    parts += [_figure(name, metrics.get('run_dir') or '.')
+              for name in metrics.get('figures') or []]
     if config_text:
         parts.append('<h2>Configuration</h2><pre>%s</pre>' % html.escape(config_text))
     parts.append('<h2>metrics.json</h2><pre>%s</pre>'

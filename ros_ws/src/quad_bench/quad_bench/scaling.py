@@ -120,6 +120,32 @@ def relay_graph(graph):
     return graph
 
 
+def deliveries_per_sim_s(subs, counts, duration_s, rate_hz, progress_period_s):
+    """
+    Return the messages delivered per second of sim time: per topic, its rate x subscribers.
+
+    :param subs: topic -> subscriber count (seen mid-flight).
+    :param counts: topic -> messages in the bag (the recorded topics' rates).
+    :param duration_s: sim seconds flown.
+    :param rate_hz: the tick rate (``/clock`` and the recorder's acknowledgement, not
+        recorded, run at it).
+    :param progress_period_s: the snapshots' period (sim s).
+    :returns: float.
+    """
+    total = 0.0
+    for topic, n_subs in subs.items():
+        if topic in counts:
+            r = counts[topic] / duration_s
+        elif topic in (names.CLOCK, names.RECORDER_ACK):
+            r = rate_hz
+        elif topic.startswith(names.SNAPSHOT_PREFIX):
+            r = 1.0 / progress_period_s
+        else:
+            r = 0.0
+        total += r * n_subs
+    return total
+
+
 def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
     """
     Run a formation graph and measure it.
@@ -148,18 +174,8 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
     with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
         run = h.run(timeout_s=timeout_s, on_spin=on_spin)
     rate = float(cfg.estimator_rate_hz)
-    counts = bag_topics(os.path.join(run_dir, 'bag'))
-    per_sim_s = 0.0
-    for topic, n_subs in subs.items():
-        if topic in counts:
-            r = counts[topic] / graph.duration_s
-        elif topic in (names.CLOCK, names.RECORDER_ACK):
-            r = rate
-        elif topic.startswith(names.SNAPSHOT_PREFIX):
-            r = 1.0 / obs.progress_period_s
-        else:
-            r = 0.0
-        per_sim_s += r * n_subs
+    per_sim_s = deliveries_per_sim_s(subs, bag_topics(os.path.join(run_dir, 'bag')),
+                                     graph.duration_s, rate, obs.progress_period_s)
     kinds = {}
     cpu = run.cpu_pct()
     for spec in graph.nodes:

@@ -216,9 +216,8 @@ def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True, sta
     return read_bag(bag), run.real_time_factor
 
 
-@closes_contexts_last
-def main(argv=None):
-    """Entry point of ``chapter3``."""
+def _parser():
+    """Return the command line parser of ``chapter3``."""
     ap = argparse.ArgumentParser(description='Chapter 3 flights (Theorems 3.1 and 3.2).')
     ap.add_argument('--controller', default='robust_adaptive', choices=ADAPTIVE)
     ap.add_argument('--start', default='flying', choices=STARTS,
@@ -232,12 +231,16 @@ def main(argv=None):
                     help='only the convergence maps: a grid of initial errors per controller')
     ap.add_argument('--grid', type=int, default=4, help='--maps: points per axis')
     add_run_arguments(ap, 120.0, 0.0)
-    a = ap.parse_args(argv)
-    if a.print_graph:
-        g = single_vehicle_graph(SCENARIO, a.duration, a.rtf, bag_dir='bag',
-                                 overrides=_overrides(a.controller), files=files_for(a.start))
-        print('\n'.join(g.command_lines()))
-        return 0
+    return ap
+
+
+def _study(a):
+    """
+    Run the offline study the options ask for (maps, disturbances, comparison).
+
+    :param a: the parsed command line.
+    :returns: exit status, or None when no study was asked for.
+    """
     if a.maps:
         out = a.run_dir or os.path.join('runs', 'maps')
         print('convergence maps: %d x %d grid, %.0f s offline per flight, 3 controllers'
@@ -261,6 +264,21 @@ def main(argv=None):
               flush=True)
         print(format_table(compare(a.duration)))
         return 0
+    return None
+
+
+@closes_contexts_last
+def main(argv=None):
+    """Entry point of ``chapter3``."""
+    a = _parser().parse_args(argv)
+    if a.print_graph:
+        g = single_vehicle_graph(SCENARIO, a.duration, a.rtf, bag_dir='bag',
+                                 overrides=_overrides(a.controller), files=files_for(a.start))
+        print('\n'.join(g.command_lines()))
+        return 0
+    status = _study(a)
+    if status is not None:
+        return status
     run_dir = a.run_dir or os.path.join('runs', '%s-%s-%s-%s' % (
         SCENARIO, a.controller, a.start, time.strftime('%Y%m%d-%H%M%S')))
     os.makedirs(run_dir, exist_ok=True)
@@ -294,6 +312,15 @@ def main(argv=None):
     result['passed'] = passed
     result['figures'] = plot(graph, offline, a.controller, run_dir,
                              floors_for(a.controller, a.start))
+    return _lyapunov_and_end(a, result, offline, run_dir, passed)
+
+
+def _lyapunov_and_end(a, result, offline, run_dir, passed):
+    """
+    Add the offline Lyapunov function (figure and values), write ``metrics.json``, print the end.
+
+    :returns: exit status (0 when the floors held, else 1).
+    """
     V = lyapunov(offline, a.controller, files_for(a.start))
     result['offline']['lyapunov_at_5_60_120s'] = [
         float(V[min(int(round(tc * 100)), len(V) - 1)].sum()) for tc in (5.0, 60.0, 120.0)]

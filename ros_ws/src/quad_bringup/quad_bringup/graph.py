@@ -531,6 +531,19 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
     :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
+    args = (cfg_path, duration_s, rtf, lockstep, bag_dir, observed)
+    rest = (layout, window_n, markers, view_port, bag_limits)
+    graph = _formation_graph(*args, extra_estimator_params, *rest)
+    if lockstep and extra_estimator_params is None and \
+            len(graph.nodes) + 1 > LOCALHOST_PARTICIPANTS_MAX:
+        # (a large graph: the waits of a host plan, LARGE_GRAPH_ESTIMATOR_PARAMS)
+        graph = _formation_graph(*args, dict(LARGE_GRAPH_ESTIMATOR_PARAMS), *rest)
+    return graph
+
+
+def _formation_graph(cfg_path, duration_s, rtf, lockstep, bag_dir, observed,
+                     extra_estimator_params, layout, window_n, markers, view_port, bag_limits):
+    """Describe the formation graph (:func:`formation_graph`, its waits decided)."""
     if layout not in LAYOUTS:
         raise ConfigError('layout must be one of %s (got %r)' % (LAYOUTS, layout))
     cfg_path = os.path.abspath(cfg_path or share_file('quad_topology', 'config',
@@ -566,12 +579,6 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
                         rate_hz=rate, window_n=window_n))
     nodes[-1].params.update(waits)
-    if lockstep and extra_estimator_params is None and \
-            len(nodes) + 1 > LOCALHOST_PARTICIPANTS_MAX:
-        # (a large graph: the waits of a host plan, LARGE_GRAPH_ESTIMATOR_PARAMS)
-        return formation_graph(cfg_path, duration_s, rtf, lockstep, bag_dir, observed,
-                               dict(LARGE_GRAPH_ESTIMATOR_PARAMS), layout, window_n, markers,
-                               view_port, bag_limits)
     if lockstep:
         hold_first_samples(nodes, cfg.graphs[0])
     return GraphSpec('formation', nodes, float(duration_s), float(rtf), bool(lockstep), topics,

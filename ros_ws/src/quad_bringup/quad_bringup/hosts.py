@@ -193,6 +193,30 @@ def _expand(entry, graph, where):
     return [text]
 
 
+def _discovery_server(raw, path, hosts, placed):
+    """
+    Return a plan's discovery server, (host, address, port), from ``discovery_server``.
+
+    :raises ConfigError: naming the key at fault.
+    """
+    ds = raw.get('discovery_server')
+    if not isinstance(ds, dict) or 'address' not in ds:
+        raise ConfigError('host plan %s: discovery: server needs discovery_server.address '
+                          '(the server host\'s address as the others reach it)' % path)
+    s_host = ds.get('host', placed['clock'])
+    if s_host not in hosts:
+        raise ConfigError('host plan %s: discovery_server.host %r is not a host of the plan'
+                          % (path, s_host))
+    try:
+        port = int(ds.get('port', DISCOVERY_SERVER_PORT))
+    except (TypeError, ValueError):
+        port = -1
+    if not 0 < port < 65536:
+        raise ConfigError('host plan %s: discovery_server.port must be a UDP port (got %r)'
+                          % (path, ds.get('port')))
+    return (s_host, str(ds['address']), port)
+
+
 def plan_from_dict(raw, graph, path='<plan>'):
     """
     Validate a host plan against a graph.
@@ -240,24 +264,7 @@ def plan_from_dict(raw, graph, path='<plan>'):
     if discovery not in DISCOVERY_MODES:
         raise ConfigError('host plan %s: discovery must be one of %s (got %r)'
                           % (path, DISCOVERY_MODES, discovery))
-    server = None
-    if discovery == 'server':
-        ds = raw.get('discovery_server')
-        if not isinstance(ds, dict) or 'address' not in ds:
-            raise ConfigError('host plan %s: discovery: server needs discovery_server.address '
-                              '(the server host\'s address as the others reach it)' % path)
-        s_host = ds.get('host', placed['clock'])
-        if s_host not in hosts:
-            raise ConfigError('host plan %s: discovery_server.host %r is not a host of the plan'
-                              % (path, s_host))
-        try:
-            port = int(ds.get('port', DISCOVERY_SERVER_PORT))
-        except (TypeError, ValueError):
-            port = -1
-        if not 0 < port < 65536:
-            raise ConfigError('host plan %s: discovery_server.port must be a UDP port (got %r)'
-                              % (path, ds.get('port')))
-        server = (s_host, str(ds['address']), port)
+    server = _discovery_server(raw, path, hosts, placed) if discovery == 'server' else None
     timeout = raw.get('start_timeout_s', 60.0)
     if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0:
         raise ConfigError('host plan %s: start_timeout_s must be a positive number of seconds '

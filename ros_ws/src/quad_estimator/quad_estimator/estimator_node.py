@@ -286,60 +286,11 @@ class EstimatorNode(Node):
                 self.get_logger().info('t=%.3f s: graph %d, in-neighbours %s'
                                        % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
                 self.graph = g
-            # wait for the neighbours that are neither silent (they missed one wait) nor
-            # gone (no publisher left, :mod:`quad_core.liveness`) nor past this period (a
-            # newer sample came first: samples come in order, this one never will)
-            missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]
-                       and max(self.samples[j], default=-1) < self.t_ns
-                       and j not in self.silent and not self.live.dead(self._topic(j))]
-            if self.lockstep and self.ticks.behind(self.t_ns):
-                # this node was stopped (SIGSTOP) while the others went on: its neighbours'
-                # samples of this period are gone; step on without them up to the clock
-                self.caught_up += 1
-                self.get_logger().warn('t=%.3f s: %.3f s behind the clock (this node was '
-                                       'stopped or cut off): catching up without waiting (%d '
-                                       'periods so far)' % (self.t_ns * 1e-9, (
-                                           self.ticks.last_ns - self.t_ns) * 1e-9,
-                                           self.caught_up), throttle_duration_sec=1.0)
-                missing = []
-            if missing and self.lockstep:
-                now = time.monotonic()
-                if self.wait_started is None:
-                    self.wait_started = now
-                # (longer for a neighbour subscribed lately: its sender holds the sample
-                # until its writer has paired with this subscription, :mod:`.waits`)
-                limit = self.waits.limit_s(missing, self.t_ns == self.first_ns)
-                if now - self.wait_started < limit:
-                    return
-                self.late += 1
-                self.silent.update(missing)
-                self.get_logger().warn('t=%.3f s: neighbour(s) %s silent after %.1f s wall: '
-                                       'not waited for until they deliver again (%d late '
-                                       'periods so far)' % (self.t_ns * 1e-9, missing, limit,
-                                                            self.late))
+            if self._still_waiting(nbrs):
+                return
             self.wait_started = None
-            used, ids, stamps = [], [], []
             t_s = self.t_ns * 1e-9
-            for j, w in nbrs:
-                have = self.samples[j]
-                if self.t_ns in have:
-                    used.append((w, have[self.t_ns]))
-                    ids.append(j)
-                    stamps.append(t_s)
-                    continue
-                older = [s for s in have if s <= self.t_ns]
-                if older and (self.t_ns - max(older)) * 1e-9 <= self.timeout_s:
-                    # its newest sample, at its own time: the core extrapolates it
-                    used.append((w, have[max(older)]))
-                    ids.append(j)
-                    stamps.append(max(older) * 1e-9)
-                    continue
-                self.left_out[j] = self.left_out.get(j, 0) + 1
-                if self.left_out[j] in (1, 100) or self.left_out[j] % 1000 == 0:
-                    self.get_logger().warn('neighbour %d has no sample within %.2f s of '
-                                           't=%.3f s: left out (%d periods so far)'
-                                           % (j, self.timeout_s, self.t_ns * 1e-9,
-                                              self.left_out[j]))
+            used, ids, stamps = self._inputs(nbrs)
             self.core.step(self.period_ns * 1e-9, self.substeps, used, ids, t_s, stamps)
             for have in self.samples.values():
                 for s in [s for s in have if s < self.t_ns - 1_000_000_000]:
@@ -347,6 +298,80 @@ class EstimatorNode(Node):
             self.t_ns += self.period_ns
             if not self._publish():
                 return
+
+    def _still_waiting(self, nbrs):
+        """
+        Return whether to wait on for an in-neighbour's sample of this period (lock-step).
+
+        A neighbour that misses the wait is silent (not waited for until it delivers again);
+        a node behind the clock (stopped, cut off) catches up without waiting.
+
+        :param nbrs: the in-neighbours, (j, weight).
+        :returns: bool.
+        """
+        # wait for the neighbours that are neither silent (they missed one wait) nor
+        # gone (no publisher left, :mod:`quad_core.liveness`) nor past this period (a
+        # newer sample came first: samples come in order, this one never will)
+        missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]
+                   and max(self.samples[j], default=-1) < self.t_ns
+                   and j not in self.silent and not self.live.dead(self._topic(j))]
+        if self.lockstep and self.ticks.behind(self.t_ns):
+            # this node was stopped (SIGSTOP) while the others went on: its neighbours'
+            # samples of this period are gone; step on without them up to the clock
+            self.caught_up += 1
+            self.get_logger().warn('t=%.3f s: %.3f s behind the clock (this node was '
+                                   'stopped or cut off): catching up without waiting (%d '
+                                   'periods so far)' % (self.t_ns * 1e-9, (
+                                       self.ticks.last_ns - self.t_ns) * 1e-9,
+                                       self.caught_up), throttle_duration_sec=1.0)
+            missing = []
+        if missing and self.lockstep:
+            now = time.monotonic()
+            if self.wait_started is None:
+                self.wait_started = now
+            # (longer for a neighbour subscribed lately: its sender holds the sample
+            # until its writer has paired with this subscription, :mod:`.waits`)
+            limit = self.waits.limit_s(missing, self.t_ns == self.first_ns)
+            if now - self.wait_started < limit:
+                return True
+            self.late += 1
+            self.silent.update(missing)
+            self.get_logger().warn('t=%.3f s: neighbour(s) %s silent after %.1f s wall: '
+                                   'not waited for until they deliver again (%d late '
+                                   'periods so far)' % (self.t_ns * 1e-9, missing, limit,
+                                                        self.late))
+        return False
+
+    def _inputs(self, nbrs):
+        """
+        Return the neighbours' samples of this period (or their newest, within the timeout).
+
+        :param nbrs: the in-neighbours, (j, weight).
+        :returns: (list of (weight, sample), their ids, their stamps in s).
+        """
+        used, ids, stamps = [], [], []
+        t_s = self.t_ns * 1e-9
+        for j, w in nbrs:
+            have = self.samples[j]
+            if self.t_ns in have:
+                used.append((w, have[self.t_ns]))
+                ids.append(j)
+                stamps.append(t_s)
+                continue
+            older = [s for s in have if s <= self.t_ns]
+            if older and (self.t_ns - max(older)) * 1e-9 <= self.timeout_s:
+                # its newest sample, at its own time: the core extrapolates it
+                used.append((w, have[max(older)]))
+                ids.append(j)
+                stamps.append(max(older) * 1e-9)
+                continue
+            self.left_out[j] = self.left_out.get(j, 0) + 1
+            if self.left_out[j] in (1, 100) or self.left_out[j] % 1000 == 0:
+                self.get_logger().warn('neighbour %d has no sample within %.2f s of '
+                                       't=%.3f s: left out (%d periods so far)'
+                                       % (j, self.timeout_s, self.t_ns * 1e-9,
+                                          self.left_out[j]))
+        return used, ids, stamps
 
     def destroy_node(self):
         """Log counters, then destroy."""

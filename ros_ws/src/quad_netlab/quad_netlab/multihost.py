@@ -233,8 +233,14 @@ def write_plan(path, discovery):
     return text
 
 
-def main(argv=None):
-    """Entry point of ``multihost`` (``scripts/multihost.sh``)."""
+def _parse(argv):
+    """
+    Parse ``multihost``'s command line.
+
+    :returns: (namespace, the options passed on to every host, the impairment or None, the
+        partition [AT, FOR] or None).
+    :raises ValueError: for a malformed ``--netem`` or ``--partition-b``.
+    """
     ap = argparse.ArgumentParser(description='The formation over three network namespaces.')
     ap.add_argument('--discovery', choices=('multicast', 'server'), default='multicast')
     ap.add_argument('--netem', default=None, help='impairment of host b\'s link, e.g. '
@@ -245,15 +251,146 @@ def main(argv=None):
     ap.add_argument('--run-dir', default=None)
     ap.add_argument('--domain-id', type=int, default=None)
     a, rest = ap.parse_known_args(argv)
+    impairment = parse_netem(a.netem) if a.netem else None
+    part = [float(x) for x in a.partition_b.split(':')] if a.partition_b else None
+    if part is not None and (len(part) != 2 or part[0] < 0 or part[1] <= 0):
+        raise ValueError('--partition-b AT:FOR with AT >= 0 and FOR > 0')
+    return a, rest, impairment, part
+
+
+def _impair(nets, netem, impairment):
+    """
+    Impair host b's link: ``tc netem``, or a userspace link where the kernel has no netem.
+
+    :param nets: the created :class:`Namespaces`.
+    :param netem: the ``--netem`` text.
+    :param impairment: its parsed form.
+    :returns: the namespaces (new ones when b got a userspace link).
+    """
+    use_tc = kernel_has_netem(nets.ns['b'])
+    if not use_tc:
+        # no netem qdisc in this kernel: b gets a userspace link (quad_netlab.linkem)
+        nets.remove()
+        nets = Namespaces(nets.prefix)
+        try:
+            nets.create(userspace_b=impairment)
+        except BaseException:
+            nets.remove()           # (the caller removes only the namespaces it holds)
+            raise
+    else:
+        nets.netem('b', netem)
+    print('impairment on host b: %s (%s)' % (netem, 'tc netem' if use_tc else
+                                             'userspace link, no netem in this kernel'),
+          flush=True)
+    return nets
+
+
+def _start_hosts(nets, plan_path, domain, run_dir, rest):
+    """
+    Start ``formation_flight`` for every host in its namespace.
+
+    :returns: dict host -> Popen (stdout piped).
+    """
+    env = dict(os.environ, FASTDDS_BUILTIN_TRANSPORTS='UDPv4', PYTHONUNBUFFERED='1')
+    exe = executable_path('quad_bringup', 'formation_flight')
+    procs = {}
+    for h in HOSTS:
+        args = ['--plan', plan_path, '--host', h, '--domain-id', str(domain), '--run-dir',
+                run_dir if h == 'ground' else os.path.join(run_dir, 'hosts', h)] + rest
+        cmd = nets.exec_prefix(h) + [exe] + args
+        print('host %s (%s): %s' % (h, ADDRESS[h], ' '.join(map(shlex.quote, cmd))),
+              flush=True)
+        procs[h] = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
+                                    stderr=subprocess.STDOUT, text=True,
+                                    start_new_session=True)
+    return procs
+
+
+def _pump_output(procs, part):
+    """
+    Echo every host's output (the ground's as it is, the others' prefixed) in threads.
+
+    :returns: (threads, dict with ``started``: the wall time of the ground's first progress
+        line, once a partition is asked for and it came).
+    """
+    seen = {}
+
+    def pump(h):
+        for line in procs[h].stdout:
+            if h == 'ground':
+                sys.stdout.write(line)
+                sys.stdout.flush()
+                if part is not None and 'sim t=' in line and 'started' not in seen:
+                    seen['started'] = time.monotonic()
+            else:
+                sys.stdout.write('[%s] %s' % (h, line))
+    threads = [threading.Thread(target=pump, args=(h,), daemon=True) for h in HOSTS]
+    for t in threads:
+        t.start()
+    return threads, seen
+
+
+def _watch(procs, nets, part, seen, timeout_s=900.0):
+    """Wait for the ground's flight to end, cutting host b off as ``part`` asks."""
+    deadline = time.monotonic() + timeout_s
+    cut = None
+    while procs['ground'].poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+        if part is not None and 'started' in seen:
+            at = seen['started'] + part[0]
+            if cut is None and time.monotonic() >= at:
+                nets.link('b', False)
+                cut = time.monotonic()
+                print('[multihost] host b cut off for %.1f s' % part[1], flush=True)
+            elif cut and cut > 0 and time.monotonic() >= cut + part[1]:
+                nets.link('b', True)
+                cut = -1
+                print('[multihost] host b joined again', flush=True)
+    if cut and cut > 0:
+        nets.link('b', True)
+
+
+def _collect(procs, threads):
+    """
+    Return the run's exit status: the ground's, or 3 when it passed and a vehicle's did not.
+
+    :returns: int.
+    """
+    status = procs['ground'].wait(timeout=60)
+    others = {}
+    for h in HOSTS[1:]:
+        try:
+            others[h] = procs[h].wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            procs[h].kill()
+            others[h] = None
+    for t in threads:
+        t.join(timeout=5)
+    print('[multihost] exit status: ground %d, %s' % (status, ', '.join(
+        '%s %s' % kv for kv in others.items())), flush=True)
+    return 3 if status == 0 and any(s != 0 for s in others.values()) else status
+
+
+def _interrupt(procs):
+    """Ctrl-C every host's flight and give each 5 s to end."""
+    for p in procs.values():
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGINT)
+    for p in procs.values():
+        try:
+            p.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            pass
+
+
+def main(argv=None):
+    """Entry point of ``multihost`` (``scripts/multihost.sh``)."""
     reason = can_make_namespaces()
     if reason:
         print('multihost: cannot run here: %s' % reason, file=sys.stderr)
         return CANNOT_EXIT
     try:
-        impairment = parse_netem(a.netem) if a.netem else None
-        part = [float(x) for x in a.partition_b.split(':')] if a.partition_b else None
-        if part is not None and (len(part) != 2 or part[0] < 0 or part[1] <= 0):
-            raise ValueError('--partition-b AT:FOR with AT >= 0 and FOR > 0')
+        a, rest, impairment, part = _parse(argv)
     except ValueError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
@@ -265,7 +402,6 @@ def main(argv=None):
     os.makedirs(run_dir, exist_ok=True)
     plan_path = os.path.join(run_dir, 'hosts.yaml')
     write_plan(plan_path, a.discovery)
-    domain = a.domain_id if a.domain_id is not None else 7
     nets = Namespaces('q%d' % (os.getpid() % 100000))
     procs = {}
     old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -273,87 +409,17 @@ def main(argv=None):
     def _stop(signum, _frame):
         raise KeyboardInterrupt('signal %d' % signum)
     signal.signal(signal.SIGTERM, _stop)
-    status = 1
     try:
-        use_tc = False
         nets.create()
         if impairment is not None:
-            use_tc = kernel_has_netem(nets.ns['b'])
-            if not use_tc:
-                # no netem qdisc in this kernel: b gets a userspace link (quad_netlab.linkem)
-                nets.remove()
-                nets = Namespaces(nets.prefix)
-                nets.create(userspace_b=impairment)
-            else:
-                nets.netem('b', a.netem)
-            print('impairment on host b: %s (%s)' % (a.netem, 'tc netem' if use_tc else
-                                                     'userspace link, no netem in this kernel'),
-                  flush=True)
-        env = dict(os.environ, FASTDDS_BUILTIN_TRANSPORTS='UDPv4', PYTHONUNBUFFERED='1')
-        exe = executable_path('quad_bringup', 'formation_flight')
-        for h in HOSTS:
-            args = ['--plan', plan_path, '--host', h, '--domain-id', str(domain), '--run-dir',
-                    run_dir if h == 'ground' else os.path.join(run_dir, 'hosts', h)] + rest
-            cmd = nets.exec_prefix(h) + [exe] + args
-            print('host %s (%s): %s' % (h, ADDRESS[h], ' '.join(map(shlex.quote, cmd))),
-                  flush=True)
-            procs[h] = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
-                                        stderr=subprocess.STDOUT, text=True,
-                                        start_new_session=True)
-        outs = {h: [] for h in HOSTS}
-
-        def pump(h):
-            for line in procs[h].stdout:
-                outs[h].append(line)
-                if h == 'ground':
-                    sys.stdout.write(line)
-                    sys.stdout.flush()
-                    if part is not None and 'sim t=' in line and 'started' not in outs:
-                        outs['started'] = time.monotonic()
-                else:
-                    sys.stdout.write('[%s] %s' % (h, line))
-        threads = [threading.Thread(target=pump, args=(h,), daemon=True) for h in HOSTS]
-        for t in threads:
-            t.start()
-        deadline = time.monotonic() + 900
-        cut = None
-        while procs['ground'].poll() is None and time.monotonic() < deadline:
-            time.sleep(0.05)
-            if part is not None and 'started' in outs:
-                at = outs['started'] + part[0]
-                if cut is None and time.monotonic() >= at:
-                    nets.link('b', False)
-                    cut = time.monotonic()
-                    print('[multihost] host b cut off for %.1f s' % part[1], flush=True)
-                elif cut and cut > 0 and time.monotonic() >= cut + part[1]:
-                    nets.link('b', True)
-                    cut = -1
-                    print('[multihost] host b joined again', flush=True)
-        if cut and cut > 0:
-            nets.link('b', True)
-        status = procs['ground'].wait(timeout=60)
-        others = {}
-        for h in HOSTS[1:]:
-            try:
-                others[h] = procs[h].wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                procs[h].kill()
-                others[h] = None
-        for t in threads:
-            t.join(timeout=5)
-        print('[multihost] exit status: ground %d, %s' % (status, ', '.join(
-            '%s %s' % kv for kv in others.items())), flush=True)
-        if status == 0 and any(s != 0 for s in others.values()):
-            status = 3
+            nets = _impair(nets, a.netem, impairment)
+        procs = _start_hosts(nets, plan_path, a.domain_id if a.domain_id is not None else 7,
+                             run_dir, rest)
+        threads, seen = _pump_output(procs, part)
+        _watch(procs, nets, part, seen)
+        status = _collect(procs, threads)
     except KeyboardInterrupt:
-        for p in procs.values():
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGINT)
-        for p in procs.values():
-            try:
-                p.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                pass
+        _interrupt(procs)
         status = 130
     except RuntimeError as exc:
         print('multihost: %s' % exc, file=sys.stderr)

@@ -151,9 +151,12 @@ class ClockNode(Node):
         self.pub.publish(self.msg)
         self.diagnostics.tick(self.tick_ns)
 
-    def spin(self, executor, stopped):
+    def _wait_for_graph(self, executor, stopped):
         """
-        Run the clock until the duration is reached or a stop is requested.
+        Wait until every topic waited for has a publisher and every reader of /clock matched.
+
+        Past ``start_timeout_s`` the clock starts all the same (and says what it missed);
+        then it waits ``start_delay_s`` more, spinning.
 
         :param executor: executor the node is added to.
         :param stopped: callable, true once the process should stop.
@@ -178,6 +181,45 @@ class ClockNode(Node):
                  % (1e9 / self.period_ns, self.rtf or 'max', self.lockstep,
                     self.window_ns // self.period_ns + 1, self.duration_s or 'inf',
                     self.pub.get_subscription_count()))
+
+    def _late_tick(self):
+        """
+        Give up waiting for the tick: say who did not acknowledge it, and stop waiting for them.
+
+        A node's acknowledgement topic that missed it is no longer waited for; an odometry
+        topic is silent (not waited for until it delivers again).
+        """
+        log = self.get_logger()
+        self.late_ticks += 1
+        log.warn('tick %.3f s not acknowledged by %s after %.1f s wall (%d so far)'
+                 % (self.tick_ns * 1e-9,
+                    [k for k, v in self.acked.items()
+                     if v < self.tick_ns - self.window_ns],
+                    self.lockstep_wait_s, self.late_ticks))
+        for topic in list(self.acked):
+            if (self.acked[topic] >= self.tick_ns - self.window_ns
+                    or topic in self.gone or topic in self.silent):
+                continue
+            if topic in self.ack_topics:
+                self._gone(topic)
+                log.warn('%s missed a tick: no longer waited for' % topic)
+            elif self.acked[topic] > 0:
+                # (the run starts at tick 0; a simulator that has not stepped past it
+                # waits for its first command, up to its start_wait_s: not silent)
+                self.silent.add(topic)
+                self.silent_n += 1
+                log.warn('%s is silent: not waited for until it delivers again '
+                         '(%d silences so far)' % (topic, self.silent_n))
+
+    def spin(self, executor, stopped):
+        """
+        Run the clock until the duration is reached or a stop is requested.
+
+        :param executor: executor the node is added to.
+        :param stopped: callable, true once the process should stop.
+        """
+        log = self.get_logger()
+        self._wait_for_graph(executor, stopped)
         wall0 = time.monotonic()
         last_report = (wall0, 0)
         end_ns = int(round(self.duration_s * 1e9)) if self.duration_s > 0 else None
@@ -189,26 +231,7 @@ class ClockNode(Node):
                 if now - tick_wall < self.lockstep_wait_s:
                     executor.spin_once(timeout_sec=0.05)
                     continue
-                self.late_ticks += 1
-                log.warn('tick %.3f s not acknowledged by %s after %.1f s wall (%d so far)'
-                         % (self.tick_ns * 1e-9,
-                            [k for k, v in self.acked.items()
-                             if v < self.tick_ns - self.window_ns],
-                            self.lockstep_wait_s, self.late_ticks))
-                for topic in list(self.acked):
-                    if (self.acked[topic] >= self.tick_ns - self.window_ns
-                            or topic in self.gone or topic in self.silent):
-                        continue
-                    if topic in self.ack_topics:
-                        self._gone(topic)
-                        log.warn('%s missed a tick: no longer waited for' % topic)
-                    elif self.acked[topic] > 0:
-                        # (the run starts at tick 0; a simulator that has not stepped past it
-                        # waits for its first command, up to its start_wait_s: not silent)
-                        self.silent.add(topic)
-                        self.silent_n += 1
-                        log.warn('%s is silent: not waited for until it delivers again '
-                                 '(%d silences so far)' % (topic, self.silent_n))
+                self._late_tick()
             if end_ns is not None and self.tick_ns >= end_ns:
                 if self.lockstep and self.window_ns:
                     self.window_ns = 0      # drain the window: the last tick acknowledged
