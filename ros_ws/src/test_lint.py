@@ -78,7 +78,7 @@ def test_the_pure_list_is_not_empty():
 def test_lower_packages_do_not_import_higher_ones():
     order = ['quad_core', 'quad_sim', 'quad_control', 'quad_topology', 'quad_estimator',
              'quad_recorder', 'quad_offline', 'quad_analysis', 'quad_bringup', 'quad_bench',
-             'quad_netlab', 'quad_study']
+             'quad_netlab', 'quad_study', 'quad_campaign']
     level = {p: i for i, p in enumerate(order)}
     allowed = {'quad_core': set(), 'quad_sim': {'quad_core'}, 'quad_control': {'quad_core'},
                'quad_topology': {'quad_core'}, 'quad_estimator': {'quad_core', 'quad_topology'},
@@ -105,7 +105,8 @@ ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
                'websockets': 'python3-websockets', 'rosbags': 'python3-rosbags-pip',
                'mcap': 'python3-mcap-pip', 'mcap_ros2': 'python3-mcap-ros2-support-pip',
                'foxglove': 'python3-foxglove-sdk-pip', 'cython': 'cython3',
-               'Cython': 'cython3', 'setuptools': 'python3-setuptools'}
+               'Cython': 'cython3', 'setuptools': 'python3-setuptools',
+               'dask': 'python3-dask-pip', 'pyarrow': 'python3-pyarrow-pip'}
 
 
 def _imported(files):

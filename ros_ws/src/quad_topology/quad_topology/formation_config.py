@@ -137,7 +137,20 @@ def load_formation(path, allow_unreachable=False, gain_names=None):
     :returns: :class:`Formation`.
     :raises ConfigError: naming the file and the offending key.
     """
-    raw = load_yaml(path)
+    return formation_from_doc(load_yaml(path), path, allow_unreachable, gain_names)
+
+
+def formation_from_doc(raw, path, allow_unreachable=False, gain_names=None):
+    """
+    Validate a formation document (a formation file's parsed YAML, or one made in code).
+
+    :param raw: the document (dict).
+    :param path: its name in messages (a file, or where it was made).
+    :param allow_unreachable: see :func:`load_formation`.
+    :param gain_names: see :func:`load_formation`.
+    :returns: :class:`Formation`.
+    :raises ConfigError: naming ``path`` and the offending key.
+    """
     d = _Doc(path, raw)
     if not isinstance(raw, dict):
         raise d.error('not a mapping')

@@ -1,0 +1,262 @@
+"""
+A campaign file, validated once, and its runs (no ROS, no Dask).
+
+A campaign is a scenario with a base configuration and axes over it::
+
+    name: graph_pairs
+    scenario: formation          # formation | chapter2 | chapter3
+    base: null                   # formation: a formation file (default: the installed one)
+    set: {leader.information: thesis}   # dotted keys applied to every run
+    duration_s: 20.0
+    seed: 1
+    repeat: 20                   # runs per grid point (each with its own draws)
+    axes:
+      - {name: information, key: leader.information, values: [thesis, extended]}   # a grid
+      - {name: alpha1, key: estimator.alpha1, uniform: [3.0, 8.0]}                  # a draw
+      - {name: digraphs, generator: digraph_pair}                                 # a generator
+    metrics: [formation_rms_m, settle_s]
+    success: {formation_rms_m: 0.02}
+
+Keys are dotted paths into the scenario's document: the formation file's keys for
+``formation`` (``estimator.alpha1``, ``leader.information``), and ``sim_node.<parameter>`` or
+``controller_node.<parameter>`` for the single-vehicle scenarios (``controller_node.lqr.q_pos``).
+The grid axes multiply; every point is run ``repeat`` times; the draws (uniform values and the
+generators, :mod:`quad_campaign.generators`) come from one generator seeded by ``seed``, drawn
+in run order and axis order in the driver, so the runs, and so the results table, are the same
+whichever machine or cluster runs them.
+"""
+
+import copy
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+
+import numpy as np
+
+from quad_core.config import ConfigError, load_yaml
+
+from .generators import GENERATORS
+
+SCENARIOS = ('formation', 'chapter2', 'chapter3')
+#: the keys of a campaign file (``set``, ``axes``, ... are optional)
+KEYS = ('name', 'scenario', 'base', 'set', 'duration_s', 'seed', 'repeat', 'axes', 'metrics',
+        'success', 'runner')
+RUNNERS = ('offline',)
+AXIS_KINDS = ('values', 'uniform', 'generator')
+
+
+@dataclasses.dataclass(frozen=True)
+class Axis:
+    """One axis of a campaign: a grid of values, a uniform draw, or a named generator."""
+
+    #: its column in the table
+    name: str
+    #: the dotted key it sets (None for a generator, which sets its own keys)
+    key: str
+    #: ``values``, ``uniform`` or ``generator``
+    kind: str
+    #: the grid's values, the draw's [low, high], or the generator's name
+    spec: object
+    #: a generator's options
+    options: dict = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass(frozen=True)
+class Campaign:
+    """A campaign file, parsed and validated (:func:`load_campaign`)."""
+
+    path: str
+    name: str
+    scenario: str
+    base: str
+    settings: dict
+    duration_s: float
+    seed: int
+    repeat: int
+    axes: tuple
+    metrics: tuple
+    success: dict
+    runner: str = 'offline'
+
+
+@dataclasses.dataclass(frozen=True)
+class Run:
+    """One run of a campaign: its index, its axis values, and what it flies."""
+
+    #: position in the campaign (0-based)
+    index: int
+    #: axis name -> value (JSON-able)
+    values: dict
+    #: the scenario's document with every key set (:func:`quad_campaign.runners.execute`)
+    spec: dict
+
+    def key(self, code_version):
+        """
+        Return the run's cache key: a hash of what it flies and of the code that flies it.
+
+        :param code_version: :func:`quad_campaign.runners.code_version`.
+        :returns: str (hex).
+        """
+        text = json.dumps([self.spec, code_version], sort_keys=True, default=_plain)
+        return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def _plain(x):
+    """JSON form of numpy values."""
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError('not JSON: %r' % (x,))
+
+
+def load_campaign(path):
+    """
+    Read and validate a campaign file.
+
+    :param path: YAML file.
+    :returns: :class:`Campaign`.
+    :raises ConfigError: naming the file and the key at fault.
+    """
+    doc = load_yaml(path)
+
+    def error(text):
+        return ConfigError('%s: %s' % (path, text))
+    if not isinstance(doc, dict):
+        raise error('not a mapping')
+    unknown = sorted(set(doc) - set(KEYS))
+    if unknown:
+        raise error('unknown key %r (known: %s)' % (unknown[0], ', '.join(KEYS)))
+    scenario = doc.get('scenario', 'formation')
+    if scenario not in SCENARIOS:
+        raise error("'scenario' must be one of %s (got %r)" % (', '.join(SCENARIOS), scenario))
+    runner = doc.get('runner', 'offline')
+    if runner not in RUNNERS:
+        raise error("'runner' must be one of %s (got %r)" % (', '.join(RUNNERS), runner))
+    settings = doc.get('set') or {}
+    if not isinstance(settings, dict):
+        raise error("'set' must map dotted keys to values")
+    for k in settings:
+        _check_key(k, scenario, error, 'set.' + str(k))
+    duration = doc.get('duration_s', 20.0)
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)) \
+            or not math.isfinite(duration) or duration <= 0:
+        raise error("'duration_s' must be a number > 0 (got %r)" % (duration,))
+    seed, repeat = doc.get('seed', 0), doc.get('repeat', 1)
+    for key, v, lo in (('seed', seed, 0), ('repeat', repeat, 1)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+            raise error('%r must be an integer >= %d (got %r)' % (key, lo, v))
+    axes = tuple(_axis(a, k, scenario, error) for k, a in enumerate(doc.get('axes') or []))
+    names = [a.name for a in axes]
+    if len(set(names)) != len(names):
+        raise error('axes: two axes named %r' % next(n for n in names if names.count(n) > 1))
+    metrics = doc.get('metrics') or []
+    success = doc.get('success') or {}
+    if not isinstance(metrics, list) or not all(isinstance(m, str) for m in metrics):
+        raise error("'metrics' must be a list of metric names")
+    if not isinstance(success, dict) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in success.values()):
+        raise error("'success' must map metric names to their largest allowed value")
+    return Campaign(path=path, name=str(doc.get('name') or path), scenario=scenario,
+                    base=doc.get('base'), settings=dict(settings), duration_s=float(duration),
+                    seed=seed, repeat=repeat, axes=axes, metrics=tuple(metrics),
+                    success=dict(success), runner=runner)
+
+
+def _check_key(key, scenario, error, where):
+    if not isinstance(key, str) or not key or any(not p for p in key.split('.')):
+        raise error('%s: a dotted key expected (got %r)' % (where, key))
+    if scenario != 'formation' and key.split('.')[0] not in ('sim_node', 'controller_node'):
+        raise error('%s: %r: a %s key starts with sim_node. or controller_node.'
+                    % (where, key, scenario))
+
+
+def _axis(a, k, scenario, error):
+    where = 'axes[%d]' % k
+    if not isinstance(a, dict):
+        raise error('%s: a mapping expected' % where)
+    kinds = [x for x in AXIS_KINDS if x in a]
+    if len(kinds) != 1:
+        raise error('%s: exactly one of %s expected' % (where, ', '.join(AXIS_KINDS)))
+    kind = kinds[0]
+    unknown = sorted(set(a) - {'name', 'key', 'options', kind})
+    if unknown:
+        raise error('%s: unknown key %r' % (where, unknown[0]))
+    if kind == 'generator':
+        if a['generator'] not in GENERATORS:
+            raise error('%s.generator: one of %s (got %r)'
+                        % (where, ', '.join(sorted(GENERATORS)), a['generator']))
+        if scenario != 'formation':
+            raise error('%s.generator: the generators make formation files' % where)
+        options = a.get('options') or {}
+        if not isinstance(options, dict):
+            raise error('%s.options: a mapping expected' % where)
+        return Axis(str(a.get('name') or a['generator']), None, kind, a['generator'], options)
+    if 'key' not in a:
+        raise error('%s: missing key %r' % (where, 'key'))
+    _check_key(a['key'], scenario, error, where + '.key')
+    spec = a[kind]
+    if kind == 'values' and (not isinstance(spec, list) or not spec):
+        raise error('%s.values: a non-empty list expected' % where)
+    if kind == 'uniform' and not (
+            isinstance(spec, list) and len(spec) == 2
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in spec)
+            and spec[0] <= spec[1]):
+        raise error('%s.uniform: [low, high] with low <= high expected (got %r)'
+                    % (where, spec))
+    return Axis(str(a.get('name') or a['key']), a['key'], kind, spec)
+
+
+def set_key(doc, key, value):
+    """
+    Set a dotted key in a nested document (made where missing).
+
+    :param doc: dict (changed).
+    :param key: ``a.b.c``.
+    :param value: the value.
+    """
+    parts = key.split('.')
+    cur = doc
+    for p in parts[:-1]:
+        cur = cur.setdefault(p, {})
+        if not isinstance(cur, dict):
+            raise ConfigError('key %r: %r is not a mapping' % (key, p))
+    cur[parts[-1]] = value
+
+
+def expand(campaign, base_doc):
+    """
+    Return every run of a campaign, in order.
+
+    :param campaign: :class:`Campaign`.
+    :param base_doc: the scenario's base document (the formation file's YAML, or
+        ``{'sim_node': {}, 'controller_node': {}}`` of overrides).
+    :returns: list of :class:`Run`.
+    """
+    grid = [a for a in campaign.axes if a.kind == 'values']
+    drawn = [a for a in campaign.axes if a.kind != 'values']
+    rng = np.random.default_rng(campaign.seed)
+    runs = []
+    points = list(itertools.product(*[a.spec for a in grid])) if grid else [()]
+    for point in points:
+        for _ in range(campaign.repeat):
+            doc = copy.deepcopy(base_doc)
+            for k, v in campaign.settings.items():
+                set_key(doc, k, v)
+            values = {}
+            for a, v in zip(grid, point):
+                set_key(doc, a.key, v)
+                values[a.name] = v
+            for a in drawn:
+                if a.kind == 'uniform':
+                    v = float(rng.uniform(a.spec[0], a.spec[1]))
+                    set_key(doc, a.key, v)
+                else:
+                    v = GENERATORS[a.spec](doc, rng, **a.options)
+                values[a.name] = v
+            runs.append(Run(len(runs), values, {
+                'scenario': campaign.scenario, 'doc': doc,
+                'duration_s': campaign.duration_s}))
+    return runs

@@ -1,0 +1,135 @@
+"""
+A campaign's runs on Dask distributed: a local cluster, or any scheduler by address.
+
+Every run is cached under ``cache/<key>.json`` in the campaign's folder, the key a hash of
+what it flies and of the code (:meth:`quad_campaign.campaign.Run.key`): an interrupted
+campaign run again with ``resume`` computes only the runs it did not finish. Results stream
+into the cache as they come; the table is made from the cache in run order, so it is the same
+whichever cluster (and in whatever order) ran them.
+"""
+
+import json
+import os
+import sys
+import time
+
+from .runners import code_version, execute
+
+
+def _cache_path(out_dir, key):
+    return os.path.join(out_dir, 'cache', key + '.json')
+
+
+def cached(out_dir, key):
+    """
+    Return a run's cached result, or None.
+
+    :param out_dir: the campaign's folder.
+    :param key: the run's key.
+    :returns: dict or None.
+    """
+    try:
+        with open(_cache_path(out_dir, key)) as f:
+            return json.load(f)
+    except (OSError, ValueError):       # (missing, or cut short by a kill: run it again)
+        return None
+
+
+def _store(out_dir, key, result):
+    path = _cache_path(out_dir, key)
+    tmp = path + '.tmp'
+    with open(tmp, 'w') as f:
+        json.dump(result, f)
+    os.replace(tmp, path)               # whole or absent, also if the driver is killed
+
+
+def make_client(scheduler=None, workers=None):
+    """
+    Return a Dask client: of the scheduler at ``scheduler``, or of a new local cluster.
+
+    The local cluster has one single-threaded worker process per core (``workers``), no
+    dashboard, and the driver's environment (the workspace on the Python path).
+
+    :param scheduler: ``tcp://HOST:PORT`` or None.
+    :param workers: worker processes of the local cluster (default: the machine's cores).
+    :returns: (Client, the LocalCluster or None).
+    """
+    from dask.distributed import Client, LocalCluster
+    if scheduler:
+        return Client(scheduler), None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
+                           processes=True, dashboard_address=None, memory_limit=0)
+    return Client(cluster), cluster
+
+
+def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True):
+    """
+    Run every run not in the cache yet; return every run's result, in run order.
+
+    :param runs: list of :class:`quad_campaign.campaign.Run`.
+    :param out_dir: the campaign's folder (``cache/`` made in it).
+    :param scheduler: a Dask scheduler's address, or None for a local cluster.
+    :param workers: worker processes of the local cluster.
+    :param progress: print a progress bar (stderr).
+    :returns: list of dicts (:func:`quad_campaign.runners.execute`'s, ``key`` added).
+    """
+    os.makedirs(os.path.join(out_dir, 'cache'), exist_ok=True)
+    code = code_version()
+    keys = [r.key(code) for r in runs]
+    results = {k: cached(out_dir, k) for k in keys}
+    todo = [(r, k) for r, k in zip(runs, keys) if results[k] is None]
+    bar = _Progress(len(runs), len(runs) - len(todo), progress)
+    if todo:
+        from dask.distributed import as_completed
+        client, cluster = make_client(scheduler, workers)
+        try:
+            futures = {client.submit(execute, r.spec, key='run-%d-%s' % (r.index, k),
+                                     pure=False): k for r, k in todo}
+            for fut in as_completed(futures):
+                k = futures[fut]
+                try:
+                    res = fut.result()
+                except Exception as exc:        # (a worker lost for good, a task killed)
+                    res = {'status': 'error', 'error': 'dask: %s: %s'
+                           % (type(exc).__name__, exc), 'wall_s': None}
+                _store(out_dir, k, res)
+                results[k] = res
+                bar.update(res)
+                fut.release()                   # (the driver keeps no result it stored)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    bar.end()
+    return [dict(results[k], key=k) for k in keys]
+
+
+class _Progress:
+    """``[#####     ] 120/1000 runs, 3 failed, 41 s, about 300 s left`` on stderr."""
+
+    def __init__(self, total, done, show):
+        self.total, self.done, self.failed, self.show = total, done, 0, show
+        self.t0, self.start_done = time.monotonic(), done
+        self._draw()
+
+    def update(self, res):
+        """Count one finished run."""
+        self.done += 1
+        self.failed += res.get('status') != 'ok'
+        self._draw()
+
+    def _draw(self):
+        if not self.show:
+            return
+        wall = time.monotonic() - self.t0
+        new = self.done - self.start_done
+        left = (self.total - self.done) * wall / new if new else None
+        print('\r  [%-30s] %d/%d runs, %d failed, %.0f s%s   '
+              % ('#' * int(30 * self.done / max(self.total, 1)), self.done, self.total,
+                 self.failed, wall, '' if left is None else ', about %.0f s left' % left),
+              end='', file=sys.stderr, flush=True)
+
+    def end(self):
+        """End the line."""
+        if self.show:
+            print(file=sys.stderr)

@@ -1,0 +1,122 @@
+"""
+What one campaign run flies and what it keeps (no ROS, no Dask): the offline runner.
+
+:func:`execute` is the task every worker runs: it never raises; a run that fails, or whose
+metrics are not finite, comes back with its status and error, and the campaign goes on.
+"""
+
+import hashlib
+import importlib
+import math
+import os
+import time
+import traceback
+
+import numpy as np
+
+from quad_analysis.metrics import flight_summary, formation_metrics
+from quad_core.config import flatten, load_yaml
+from quad_estimator.params import GAIN_NAMES
+from quad_offline.lockstep import run_formation
+from quad_topology.formation_config import formation_from_doc
+from quad_topology.graphs import depth
+
+#: the packages whose code decides a run's numbers (:func:`code_version`)
+CODE_PACKAGES = ('quad_core', 'quad_sim', 'quad_control', 'quad_estimator', 'quad_topology',
+                 'quad_offline', 'quad_analysis', 'quad_bringup', 'quad_campaign')
+
+#: per scenario, the metrics a run can keep (name -> what it is)
+METRICS = {
+    'formation': {
+        'formation_rms_m': 'worst agent: formation error RMS over [10, 20] s (m)',
+        'settle_s': 'worst agent: estimate settle time to 5 cm (s)',
+        'estimate_error_m': 'largest estimate error after 3 s (m)',
+        'thrust_min_n': 'smallest thrust (N)', 'thrust_max_n': 'largest thrust (N)',
+        'max_depth': 'the largest depth of the digraphs (hops from the leader)',
+    },
+    'chapter2': {
+        'max_error_after_20s_m': 'largest position error after 20 s (m)',
+        'thrust_min_n': 'smallest thrust (N)', 'thrust_max_n': 'largest thrust (N)',
+    },
+}
+METRICS['chapter3'] = METRICS['chapter2']
+
+
+def base_document(campaign):
+    """
+    Return the scenario's base document a campaign's keys are set in.
+
+    :param campaign: :class:`quad_campaign.campaign.Campaign`.
+    :returns: dict: the formation file's YAML, or ``{'sim_node': {}, 'controller_node': {}}``.
+    """
+    if campaign.scenario == 'formation':
+        from quad_bringup.scenario import default_formation_file
+        return load_yaml(campaign.base or default_formation_file())
+    return {'sim_node': {}, 'controller_node': {}}
+
+
+def code_version():
+    """
+    Return a hash of the source of every package that decides a run's numbers.
+
+    A change to any of them makes every cached run stale.
+
+    :returns: str (hex).
+    """
+    h = hashlib.sha256()
+    for name in CODE_PACKAGES:
+        folder = os.path.dirname(importlib.import_module(name).__file__)
+        for root, dirs, files in sorted(os.walk(folder)):
+            dirs.sort()
+            for f in sorted(files):
+                if f.endswith(('.py', '.pyx', '.pxd')):
+                    with open(os.path.join(root, f), 'rb') as fh:
+                        h.update(f.encode() + b'\0' + fh.read())
+    return h.hexdigest()[:16]
+
+
+def _formation(doc, duration_s):
+    cfg = formation_from_doc(doc, '<campaign run>', gain_names=GAIN_NAMES)
+    m = formation_metrics(run_formation(cfg, duration_s), cfg.offsets)
+    rms = m['formation_error_rms_10_20s_m']
+    return {'formation_rms_m': max(rms) if rms else None,
+            'settle_s': max(m['estimate_settle_time_5cm_s']),
+            'estimate_error_m': m['max_estimate_error_after_3s_m'],
+            'thrust_min_n': m['thrust_min_n'], 'thrust_max_n': m['thrust_max_n'],
+            'max_depth': int(max(max(depth(np.asarray(g))) for g in cfg.graphs))}
+
+
+def _single(scenario, doc, duration_s):
+    from quad_bringup.single import fly_offline
+    # (the keys below a node are its flat parameter names: controller_node.lqr.q_pos)
+    log, traj, _ = fly_offline(scenario, duration_s, {k: flatten(v) for k, v in doc.items()})
+    s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj,
+                       limits=log['limits'])
+    return {k: s.get(k) for k in METRICS['chapter2']}
+
+
+def execute(spec):
+    """
+    Fly one run offline and return its metrics (never raises).
+
+    :param spec: :attr:`quad_campaign.campaign.Run.spec`.
+    :returns: dict: ``status`` (``ok``, ``nan``: a metric not finite, ``error``), ``error``
+        (text or None), every metric of the scenario, ``wall_s``.
+    """
+    t0 = time.monotonic()
+    try:
+        if spec['scenario'] == 'formation':
+            out = _formation(spec['doc'], spec['duration_s'])
+        else:
+            out = _single(spec['scenario'], spec['doc'], spec['duration_s'])
+    except Exception as exc:                    # a run's failure is a row, not the end
+        last = traceback.extract_tb(exc.__traceback__)[-1]
+        return {'status': 'error', 'error': '%s: %s (%s:%d)' % (
+            type(exc).__name__, exc, os.path.basename(last.filename), last.lineno),
+            'wall_s': time.monotonic() - t0}
+    out = {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in out.items()}
+    bad = [k for k, v in out.items() if isinstance(v, float) and not math.isfinite(v)]
+    out.update(status='nan' if bad else 'ok',
+               error='not finite: %s' % ', '.join(bad) if bad else None,
+               wall_s=time.monotonic() - t0)
+    return out

@@ -1,0 +1,126 @@
+"""
+Campaigns: the file's errors, the seeded expansion, and a small campaign on a Dask cluster.
+
+The digraph campaign gives the numbers of today's digraph sweep (``offline.sh --sweep-graphs``)
+for the same seed; a run that fails is a row with its error; an interrupted campaign resumes
+from its cache; the table is the same bit for bit on another cluster.
+"""
+
+import os
+import textwrap
+
+import pytest
+
+from quad_bringup.scenario import formation_config
+from quad_bringup.sweep import run_sweep
+from quad_campaign import table
+from quad_campaign.campaign import expand, load_campaign
+from quad_campaign.cli import main, run_campaign
+from quad_campaign.runners import base_document
+from quad_core.config import ConfigError
+
+HERE = os.path.dirname(__file__)
+SHIPPED = os.path.join(HERE, '..', 'campaigns')
+
+
+def _write(tmp_path, text, name='c.yaml'):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return str(path)
+
+
+@pytest.mark.parametrize('body, msg', [
+    ('scenario: orbit\n', "'scenario' must be one of"),
+    ('axes: [{name: a, key: estimator.alpha1, uniform: [5.0, 1.0]}]\n', 'low <= high'),
+    ('axes: [{name: a, generator: nope}]\n', 'axes[0].generator'),
+    ('axes: [{name: a, key: estimator.alpha1}]\n', 'exactly one of'),
+    ('repeat: 0\n', "'repeat' must be an integer >= 1"),
+    ('scenario: chapter2\nset: {lqr.q_pos: 3.0}\n', 'starts with sim_node.'),
+    ('wat: 1\n', "unknown key 'wat'"),
+])
+def test_a_bad_campaign_file_names_the_file_and_key(tmp_path, body, msg):
+    path = _write(tmp_path, body)
+    with pytest.raises(ConfigError) as e:
+        load_campaign(path)
+    assert path in str(e.value) and msg in str(e.value)
+
+
+def test_every_shipped_campaign_loads_and_expands():
+    for name in sorted(os.listdir(SHIPPED)):
+        c = load_campaign(os.path.join(SHIPPED, name))
+        runs = expand(c, base_document(c))
+        assert runs and [r.index for r in runs] == list(range(len(runs)))
+
+
+def test_the_expansion_is_seeded_grids_multiply_and_draws_differ(tmp_path):
+    path = _write(tmp_path, '''
+        seed: 5
+        repeat: 3
+        set: {switching_period_s: 0.5}
+        axes:
+          - {name: info, key: leader.information, values: [thesis, extended]}
+          - {name: alpha1, key: estimator.alpha1, uniform: [3.0, 8.0]}
+        ''')
+    c = load_campaign(path)
+    a, b = expand(c, base_document(c)), expand(c, base_document(c))
+    assert len(a) == 6 and [r.values for r in a] == [r.values for r in b]
+    assert [r.values['info'] for r in a] == ['thesis'] * 3 + ['extended'] * 3
+    assert len({r.values['alpha1'] for r in a}) == 6
+    assert all(3.0 <= r.values['alpha1'] <= 8.0 for r in a)
+    doc = a[4].spec['doc']
+    assert doc['estimator']['alpha1'] == a[4].values['alpha1']
+    assert doc['leader']['information'] == 'extended' and doc['switching_period_s'] == 0.5
+    assert a[0].key('v') != a[1].key('v') and a[0].key('v') == b[0].key('v')
+
+
+def test_the_digraph_campaign_gives_the_sweeps_numbers_and_resumes(tmp_path):
+    """
+    Three digraph pairs through the campaign equal the digraph sweep of the same seed.
+
+    Slow: six 20 s offline formation flights (three in the sweep's pool, three on a local
+    Dask cluster of two workers), then the resume, which flies nothing.
+    """
+    path = _write(tmp_path, '''
+        name: pairs
+        seed: 4
+        repeat: 3
+        axes: [{name: depths, generator: digraph_pair}]
+        metrics: [formation_rms_m, settle_s, max_depth]
+        ''')
+    sweep = run_sweep(formation_config(), 3, seed=4, processes=2, progress=False)
+    out = str(tmp_path / 'out')
+    rows, _ = run_campaign(path, out, workers=2, progress=False)
+    assert [r['status'] for r in rows] == ['ok'] * 3
+    assert [r['formation_rms_m'] for r in rows] == [max(s['rms_m']) for s in sweep]
+    assert [r['settle_s'] for r in rows] == [max(s['settle_s']) for s in sweep]
+    assert [r['max_depth'] for r in rows] == [max(s['max_depth']) for s in sweep]
+    assert table.read(os.path.join(out, 'results.parquet')) == rows
+    assert os.path.exists(os.path.join(out, 'campaign.html'))
+    # the same folder again: refused without --resume; with it, nothing is flown again and
+    # the table is the same bit for bit
+    with pytest.raises(ConfigError):
+        run_campaign(path, out, workers=2, progress=False)
+    before = open(os.path.join(out, 'results.parquet'), 'rb').read()
+    stamps = {f: os.path.getmtime(os.path.join(out, 'cache', f))
+              for f in os.listdir(os.path.join(out, 'cache'))}
+    again, _ = run_campaign(path, out, resume=True, progress=False)
+    assert again == rows
+    assert open(os.path.join(out, 'results.parquet'), 'rb').read() == before
+    assert stamps == {f: os.path.getmtime(os.path.join(out, 'cache', f))
+                      for f in os.listdir(os.path.join(out, 'cache'))}
+
+
+def test_a_run_that_fails_is_a_row_with_its_error_and_the_campaign_goes_on(tmp_path):
+    """Slow: one 2 s offline formation flight on a local Dask cluster (the other fails)."""
+    path = _write(tmp_path, '''
+        name: broken
+        duration_s: 2.0
+        axes: [{name: n, key: n, values: [5, 3]}]
+        metrics: [settle_s]
+        ''')
+    rows, out = run_campaign(path, str(tmp_path / 'out'), workers=1, progress=False)
+    assert rows[0]['status'] == 'ok' and rows[0]['settle_s'] is not None
+    assert rows[1]['status'] == 'error' and 'ConfigError' in rows[1]['error']
+    assert rows[1]['settle_s'] is None
+    assert main([path, '--out', out, '--resume', '--workers', '1']) == 3   # a run failed
+    assert main([path, '--only', '0']) == 0
