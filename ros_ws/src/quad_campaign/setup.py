@@ -23,5 +23,6 @@ setup(
     license='Apache-2.0',
     entry_points={'console_scripts': [
         'campaign = quad_campaign.cli:main',
+        'campaign_benchmark = quad_campaign.bench:main',
     ]},
 )

@@ -11,5 +11,5 @@ axes:
   - {name: alpha1, key: estimator.alpha1, uniform: [3.0, 8.0]}
   - {name: initial_positions, generator: initial_box,
      options: {low: [-3.0, -3.0, -1.0], high: [3.0, 3.0, 1.0]}}
-metrics: [formation_rms_m, settle_s, estimate_error_m]
+metrics: [formation_rms_m, settle_s, estimate_error_m, bound_s]
 success: {formation_rms_m: 0.03, settle_s: 3.0}

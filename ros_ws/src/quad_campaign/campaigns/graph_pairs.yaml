@@ -8,5 +8,5 @@ seed: 1
 repeat: 20
 axes:
   - {name: max_depths, generator: digraph_pair}
-metrics: [formation_rms_m, settle_s, estimate_error_m, max_depth]
+metrics: [formation_rms_m, settle_s, estimate_error_m, max_depth, bound_s]
 success: {formation_rms_m: 0.02, settle_s: 3.0}

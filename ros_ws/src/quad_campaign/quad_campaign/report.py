@@ -91,6 +91,34 @@ def replay_commands(campaign, run, out_dir):
             './scripts/fly.sh --config %s --duration %g --rtf 0' % (path, d))
 
 
+def bound_violations(table_rows):
+    """
+    Return the runs whose estimates settled later than the network bound allows.
+
+    Only runs where the bound's assumption holds (a finite bound: beta1 above the leader's
+    acceleration bound; the generated digraphs let the leader reach every agent) count.
+
+    :returns: list of rows.
+    """
+    return [r for r in table_rows if r.get('bound_s') is not None
+            and math.isfinite(r['bound_s']) and r.get('settle_s') is not None
+            and r['settle_s'] > r['bound_s']]
+
+
+def _bound_section(table_rows):
+    if not any(r.get('bound_s') is not None for r in table_rows):
+        return []
+    bad = bound_violations(table_rows)
+    held = [r for r in table_rows if r.get('bound_s') is not None
+            and math.isfinite(r['bound_s']) and r.get('settle_s') is not None]
+    out = ['<h2>Settle time against the network bound</h2>',
+           '<p>%d runs with a finite bound; the estimates settled (5 cm) within it in %d; '
+           'runs where they did not: %s</p>' % (len(held), len(held) - len(bad), ', '.join(
+               'run %d (%.2f s > %.2f s)' % (r['run'], r['settle_s'], r['bound_s'])
+               for r in bad) or 'none')]
+    return out
+
+
 def write_report(campaign, runs, table_rows, metric_names, out_dir, worst_n=5):
     """
     Write ``campaign.html`` and its figures in ``out_dir``.
@@ -129,6 +157,7 @@ def write_report(campaign, runs, table_rows, metric_names, out_dir, worst_n=5):
                 html.escape(off), '' if graph is None else
                 '<br><code>%s</code>' % html.escape(graph)))
         parts.append('</ul>')
+    parts += _bound_section(table_rows)
     parts.append('<h2>Success criteria</h2><pre>%s</pre></body></html>'
                  % html.escape(json.dumps(campaign.success)))
     path = os.path.join(out_dir, 'campaign.html')

@@ -16,7 +16,9 @@ import numpy as np
 
 from quad_analysis.metrics import flight_summary, formation_metrics
 from quad_core.config import flatten, load_yaml
+from quad_core.trajectories import make_trajectory
 from quad_estimator.params import GAIN_NAMES
+from quad_estimator.smc import network_bound
 from quad_offline.lockstep import run_formation
 from quad_topology.formation_config import formation_from_doc
 from quad_topology.graphs import depth
@@ -33,6 +35,9 @@ METRICS = {
         'estimate_error_m': 'largest estimate error after 3 s (m)',
         'thrust_min_n': 'smallest thrust (N)', 'thrust_max_n': 'largest thrust (N)',
         'max_depth': 'the largest depth of the digraphs (hops from the leader)',
+        'bound_s': 'the network bound on every estimate\'s convergence time (s; '
+                   'quad_estimator.smc.network_bound: inf when beta1 <= the leader\'s '
+                   'acceleration bound)',
     },
     'chapter2': {
         'max_error_after_20s_m': 'largest position error after 20 s (m)',
@@ -40,6 +45,10 @@ METRICS = {
     },
 }
 METRICS['chapter3'] = METRICS['chapter2']
+
+
+#: metrics for which inf is an answer, not a failure (no bound: its assumption fails)
+INFINITE_ALLOWED = ('bound_s',)
 
 
 def base_document(campaign):
@@ -79,11 +88,16 @@ def _formation(doc, duration_s):
     cfg = formation_from_doc(doc, '<campaign run>', gain_names=GAIN_NAMES)
     m = formation_metrics(run_formation(cfg, duration_s), cfg.offsets)
     rms = m['formation_error_rms_10_20s_m']
+    lead = make_trajectory(cfg.leader_trajectory).sample(0.0)
+    # (the estimators start with zero rate estimates)
+    bound = network_bound(cfg.est_p0 - lead.p, -np.tile(lead.v, (cfg.n, 1)),
+                          cfg.gains['alpha1'], cfg.gains['beta1'], cfg.accel_bound)
     return {'formation_rms_m': max(rms) if rms else None,
             'settle_s': max(m['estimate_settle_time_5cm_s']),
             'estimate_error_m': m['max_estimate_error_after_3s_m'],
             'thrust_min_n': m['thrust_min_n'], 'thrust_max_n': m['thrust_max_n'],
-            'max_depth': int(max(max(depth(np.asarray(g))) for g in cfg.graphs))}
+            'max_depth': int(max(max(depth(np.asarray(g))) for g in cfg.graphs)),
+            'bound_s': bound}
 
 
 def _single(scenario, doc, duration_s):
@@ -115,7 +129,8 @@ def execute(spec):
             type(exc).__name__, exc, os.path.basename(last.filename), last.lineno),
             'wall_s': time.monotonic() - t0}
     out = {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in out.items()}
-    bad = [k for k, v in out.items() if isinstance(v, float) and not math.isfinite(v)]
+    bad = [k for k, v in out.items() if isinstance(v, float) and not math.isfinite(v)
+           and k not in INFINITE_ALLOWED]
     out.update(status='nan' if bad else 'ok',
                error='not finite: %s' % ', '.join(bad) if bad else None,
                wall_s=time.monotonic() - t0)

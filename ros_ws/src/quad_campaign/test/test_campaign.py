@@ -16,6 +16,7 @@ from quad_bringup.sweep import run_sweep
 from quad_campaign import table
 from quad_campaign.campaign import expand, load_campaign
 from quad_campaign.cli import main, run_campaign
+from quad_campaign.report import bound_violations, wilson
 from quad_campaign.runners import base_document
 from quad_core.config import ConfigError
 
@@ -85,7 +86,7 @@ def test_the_digraph_campaign_gives_the_sweeps_numbers_and_resumes(tmp_path):
         seed: 4
         repeat: 3
         axes: [{name: depths, generator: digraph_pair}]
-        metrics: [formation_rms_m, settle_s, max_depth]
+        metrics: [formation_rms_m, settle_s, max_depth, bound_s]
         ''')
     sweep = run_sweep(formation_config(), 3, seed=4, processes=2, progress=False)
     out = str(tmp_path / 'out')
@@ -94,6 +95,9 @@ def test_the_digraph_campaign_gives_the_sweeps_numbers_and_resumes(tmp_path):
     assert [r['formation_rms_m'] for r in rows] == [max(s['rms_m']) for s in sweep]
     assert [r['settle_s'] for r in rows] == [max(s['settle_s']) for s in sweep]
     assert [r['max_depth'] for r in rows] == [max(s['max_depth']) for s in sweep]
+    # the network bound's assumptions hold (beta1 above the leader's acceleration bound, the
+    # leader reaching every agent): every run's estimates settled within it
+    assert all(0.0 < r['bound_s'] < 20.0 for r in rows) and bound_violations(rows) == []
     assert table.read(os.path.join(out, 'results.parquet')) == rows
     assert os.path.exists(os.path.join(out, 'campaign.html'))
     # the same folder again: refused without --resume; with it, nothing is flown again and
@@ -124,3 +128,17 @@ def test_a_run_that_fails_is_a_row_with_its_error_and_the_campaign_goes_on(tmp_p
     assert rows[1]['settle_s'] is None
     assert main([path, '--out', out, '--resume', '--workers', '1']) == 3   # a run failed
     assert main([path, '--only', '0']) == 0
+
+
+def test_wilson_interval_against_its_closed_form():
+    lo, hi = wilson(8, 10)
+    # (p + z^2/2n -+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n), z = 1.96
+    assert lo == pytest.approx(0.4902, abs=1e-4) and hi == pytest.approx(0.9433, abs=1e-4)
+    assert wilson(0, 5)[0] == 0.0 and wilson(5, 5)[1] == 1.0 and wilson(0, 0) == (None, None)
+
+
+def test_a_violated_bound_is_listed():
+    rows = [{'run': 0, 'settle_s': 1.0, 'bound_s': 2.0}, {'run': 1, 'settle_s': 3.0,
+                                                          'bound_s': 2.0},
+            {'run': 2, 'settle_s': 9.0, 'bound_s': float('inf')}]
+    assert [r['run'] for r in bound_violations(rows)] == [1]
