@@ -108,9 +108,11 @@ def relay_graph(graph):
         if mode == 'estimator':
             i = spec.agent
             params['neighbours'] = [j for j in range(cfg.n + 1) if first[i - 1][j] > 0]
+        # (under the name of the node it stands in for: the leader's and the estimators'
+        # first samples wait for /quadN/estimator_node, the recorder's for the simulators)
         return NodeSpec(spec.name, 'quad_bench', 'bench_agent_relay', role=spec.role,
                         namespace=spec.namespace, agent=spec.agent, params=params,
-                        remaps=dict(spec.remaps))
+                        remaps=dict(spec.remaps, __node=spec.ros_names()[0].rsplit('/', 1)[1]))
     for spec in graph.nodes:
         if spec.members:
             spec.members = [relay(m) for m in spec.members]
@@ -234,14 +236,30 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
                 row = {'agents': n, 'kind': kind, 'layout': layout}
                 row.update(fly(graph, run_dir, domain_id,
                                offline=offline if kind == 'graph' else None))
+                if kind == 'relay':
+                    row['graph_over_relay'] = graph_over_relay(rows[-1], row)
                 rows.append(row)
                 print(_line(row), flush=True)
     return rows
 
 
-HEADER = ('%-3s %-8s %-9s %6s %7s %6s %7s %5s %6s %8s  %s'
-          % ('N', 'kind', 'layout', 'RTF', 'CPU%', 'msg/t', 'msg/s', 'DDS', 'disc', '=offl m',
-             'CPU % by kind'))
+HEADER = ('%-3s %-8s %-9s %6s %5s %7s %6s %7s %5s %6s %8s  %s'
+          % ('N', 'kind', 'layout', 'RTF', 'g/r', 'CPU%', 'msg/t', 'msg/s', 'DDS', 'disc',
+             '=offl m', 'CPU % by kind'))
+
+
+def graph_over_relay(graph_row, relay_row):
+    """
+    Return the graph's real-time factor over its relay stand-ins' (same size and layout).
+
+    :param graph_row: the graph's row.
+    :param relay_row: the relay's row.
+    :returns: float, or None when either did not complete.
+    """
+    g, r = graph_row.get('real_time_factor'), relay_row.get('real_time_factor')
+    if not g or not r or not graph_row.get('completed') or not relay_row.get('completed'):
+        return None
+    return round(g / r, 3)
 
 
 def _line(r):
@@ -249,8 +267,10 @@ def _line(r):
         return '%-3d %-8s %-9s %6.2f' % (r['agents'], r['kind'], r['layout'],
                                          r['real_time_factor'])
     diff = r['max_graph_vs_offline_position_m']
-    return '%-3d %-8s %-9s %6.2f %7.0f %6.0f %7.0f %5d %6s %8s  %s' % (
-        r['agents'], r['kind'], r['layout'], r['real_time_factor'], r['cpu_pct_total'],
+    ratio = r.get('graph_over_relay')
+    return '%-3d %-8s %-9s %6.2f %5s %7.0f %6.0f %7.0f %5d %6s %8s  %s' % (
+        r['agents'], r['kind'], r['layout'], r['real_time_factor'],
+        '-' if ratio is None else '%.2f' % ratio, r['cpu_pct_total'],
         r['deliveries_per_tick'], r['deliveries_per_wall_s'], r['dds_participants'],
         '%.1f' % r['discovery_wall_s'] if r['discovery_wall_s'] is not None else '-',
         ('incomplete' if r.get('error') else '-') if diff is None else '%.2g' % diff,

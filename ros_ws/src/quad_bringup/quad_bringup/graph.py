@@ -125,7 +125,7 @@ class NodeSpec:
         """
         if self.members:
             return [n for m in self.members for n in m.ros_names()]
-        name = NODE_NAMES.get(self.executable, self.executable)
+        name = self.remaps.get('__node') or NODE_NAMES.get(self.executable, self.executable)
         return [self.namespace.rstrip('/') + '/' + name]
 
     def command_line(self):
