@@ -23,7 +23,7 @@ from . import table
 
 
 def run_campaign(path, out_dir=None, scheduler=None, workers=None, resume=False,
-                 progress=True):
+                 progress=True, campaign=None):
     """
     Run a campaign file; write its table and report.
 
@@ -34,11 +34,13 @@ def run_campaign(path, out_dir=None, scheduler=None, workers=None, resume=False,
     :param resume: go on in an output folder that holds a campaign already (its cached runs
         are not run again).
     :param progress: print a progress bar.
+    :param campaign: ``path`` already loaded (:func:`quad_campaign.campaign.load_campaign`),
+        or None.
     :returns: (the table's rows, the output folder).
     :raises ConfigError: for a malformed file, or a folder of another campaign without
         ``resume``.
     """
-    campaign = load_campaign(path)
+    campaign = campaign or load_campaign(path)
     out_dir = out_dir or os.path.join('runs', 'campaign-' + campaign.name)
     if os.path.exists(os.path.join(out_dir, 'results.parquet')) and not resume:
         raise ConfigError('%s holds a campaign already: --resume to go on there, or --out '
@@ -73,8 +75,8 @@ def main(argv=None):
                     help='fly run K alone, here, and print its metrics (a replay)')
     a = ap.parse_args(argv)
     try:
+        campaign = load_campaign(a.file)
         if a.only is not None:
-            campaign = load_campaign(a.file)
             runs = expand(campaign, base_document(campaign))
             if not 0 <= a.only < len(runs):
                 raise ConfigError('--only: the campaign has runs 0-%d' % (len(runs) - 1))
@@ -83,12 +85,12 @@ def main(argv=None):
                               'result': execute(run.spec)}, indent=1, default=str))
             return 0
         t0 = time.monotonic()
-        rows, out = run_campaign(a.file, a.out, a.scheduler, a.workers, a.resume)
+        rows, out = run_campaign(a.file, a.out, a.scheduler, a.workers, a.resume,
+                                 campaign=campaign)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
     ok = sum(r['status'] == 'ok' for r in rows)
-    campaign = load_campaign(a.file)
     good = sum(succeeded(r, campaign.success) for r in rows) if campaign.success else None
     print('campaign %s: %d runs, %d ok, %d failed%s, %.0f s; table: %s; report: %s' % (
         campaign.name, len(rows), ok, len(rows) - ok,
