@@ -37,7 +37,7 @@ from quad_bringup.domains import closes_contexts_last
 from quad_bringup.graph import GraphSpec, NodeSpec, single_vehicle_graph
 from quad_bringup.harness import Harness
 from quad_bringup.observers import VehicleObserver
-from quad_bringup.scenario import scenario_files, single_params
+from quad_bringup.scenario import Scenario
 from quad_bringup.single import fly_offline
 
 
@@ -68,7 +68,7 @@ def bench_controllers(seconds=5.0):
     :param seconds: simulated seconds per core.
     :returns: dict kind -> microseconds per call.
     """
-    sp, cp = single_params(scenario_files('chapter3'))
+    sp, cp = Scenario('chapter3').params()
     out = {}
     for kind in CONTROLLERS:
         ctrl = controller_from_params(dict(cp, controller=kind))

@@ -36,8 +36,8 @@ from quad_analysis.metrics import sample_at
 from quad_core.errors import DomainInUse
 
 from . import maps
-from .chapter3_scenario import (SCENARIO, STARTS, files_for, floors_for, floors_pass, lyapunov,
-                                scenario_summary, truth)
+from .chapter3_scenario import (SCENARIO, STARTS, floors_for, floors_pass, lyapunov,
+                                scenario_for, scenario_summary, truth)
 from .graph import single_vehicle_graph
 from .domains import closes_contexts_last
 from .cli import add_run_arguments
@@ -46,30 +46,25 @@ from .single import fly_graph, fly_offline
 OFF_NOMINAL = {'mass': 1.0 / 1.2, 'inertia': 1.0 / 1.3}
 
 
-def _overrides(kind, overrides=None):
-    ov = {k: dict(v) for k, v in (overrides or {}).items()}
-    ov.setdefault('controller_node', {})['controller'] = kind
-    return ov
-
-
-def run_offline(kind, duration_s, overrides=None, start='flying'):
+def run_offline(kind, duration_s, start='flying', sim=None, controller=None):
     """
     Fly the chapter3 scenario offline with controller ``kind``.
 
     :param kind: controller kind.
     :param duration_s: sim seconds.
-    :param overrides: optional parameter overrides per node.
     :param start: ``flying`` or ``rest``.
+    :param sim: optional ``sim_node`` parameter overrides.
+    :param controller: optional ``controller_node`` parameter overrides.
     :returns: (arrays, trajectory, wall seconds).
     """
-    log, traj, wall = fly_offline(SCENARIO, duration_s, _overrides(kind, overrides),
-                                  files_for(start))
+    log, traj, wall = fly_offline(scenario_for(kind, start).with_params(sim, controller),
+                                  duration_s)
     return arrays_from_offline(log), traj, wall
 
 
 def _fly_raw(job):
     kind, duration_s, start = job
-    return fly_offline(SCENARIO, duration_s, _overrides(kind), files_for(start))[0]
+    return fly_offline(scenario_for(kind, start), duration_s)[0]
 
 
 def fly_offline_many(jobs, processes=None):
@@ -90,11 +85,11 @@ def off_nominal_overrides():
     """
     Return the controller overrides of the comparison: nominal model off the truth.
 
-    :returns: dict for :func:`run_offline`.
+    :returns: ``controller_node`` parameters, for :func:`run_offline`'s ``controller``.
     """
     m, J = truth()
-    return {'controller_node': {'mass_kg': m * OFF_NOMINAL['mass'],
-                                'inertia_kgm2': [float(j) for j in J * OFF_NOMINAL['inertia']]}}
+    return {'mass_kg': m * OFF_NOMINAL['mass'],
+            'inertia_kgm2': [float(j) for j in J * OFF_NOMINAL['inertia']]}
 
 
 def compare(duration_s=120.0):
@@ -107,7 +102,7 @@ def compare(duration_s=120.0):
     """
     rows = []
     for kind in ('lqr',) + ADAPTIVE:
-        a, _, _ = run_offline(kind, duration_s, off_nominal_overrides())
+        a, _, _ = run_offline(kind, duration_s, controller=off_nominal_overrides())
         err = np.linalg.norm(a['p'] - a['pd'], axis=1)
         late = a['t'] >= 60.0 - 1e-9
         ok = bool(np.all(np.isfinite(err)))
@@ -137,7 +132,7 @@ DISTURBANCE_CASES = (
 
 def _disturbance_case(args):
     kind, label, sim, ctrl, duration_s = args
-    a, _, _ = run_offline(kind, duration_s, {'sim_node': sim, 'controller_node': ctrl})
+    a, _, _ = run_offline(kind, duration_s, sim=sim, controller=ctrl)
     err = np.linalg.norm(a['p'] - a['pd'], axis=1)
     at = {tc: float(sample_at(a['t'], err, [tc])[0]) for tc in (60.0, 120.0)
           if tc <= a['t'][-1] + 1e-9}
@@ -210,9 +205,8 @@ def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True, sta
     :returns: (arrays, real-time factor measured).
     """
     bag = os.path.join(run_dir, 'bag')
-    _, run, _, _ = fly_graph(SCENARIO, duration_s, rtf, run_dir, domain_id, _overrides(kind),
-                             bag_dir=bag, progress=progress, progress_period_s=10.0,
-                             files=files_for(start))
+    _, run, _, _ = fly_graph(scenario_for(kind, start), duration_s, rtf, run_dir, domain_id,
+                             bag_dir=bag, progress=progress, progress_period_s=10.0)
     return read_bag(bag), run.real_time_factor
 
 
@@ -272,8 +266,8 @@ def main(argv=None):
     """Entry point of ``chapter3``."""
     a = _parser().parse_args(argv)
     if a.print_graph:
-        g = single_vehicle_graph(SCENARIO, a.duration, a.rtf, bag_dir='bag',
-                                 overrides=_overrides(a.controller), files=files_for(a.start))
+        g = single_vehicle_graph(scenario_for(a.controller, a.start), a.duration, a.rtf,
+                                 bag_dir='bag')
         print('\n'.join(g.command_lines()))
         return 0
     status = _study(a)
@@ -321,7 +315,7 @@ def _lyapunov_and_end(a, result, offline, run_dir, passed):
 
     :returns: exit status (0 when the floors held, else 1).
     """
-    V = lyapunov(offline, a.controller, files_for(a.start))
+    V = lyapunov(offline, a.controller, a.start)
     result['offline']['lyapunov_at_5_60_120s'] = [
         float(V[min(int(round(tc * 100)), len(V) - 1)].sum()) for tc in (5.0, 60.0, 120.0)]
     result['figures'].append(plot_lyapunov(offline['t'], V, a.controller, run_dir))

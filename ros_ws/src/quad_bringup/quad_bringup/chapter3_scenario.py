@@ -10,7 +10,7 @@ import numpy as np
 from quad_analysis.chapter3_report import lyapunov_parts, meets_floors, summary
 from quad_offline.lockstep import controller_from_params
 
-from .scenario import node_params, scenario_files, share_file, single_params
+from .scenario import node_params, Scenario, scenario_files, share_file
 
 SCENARIO = 'chapter3'
 STARTS = ('flying', 'rest')
@@ -63,6 +63,17 @@ def files_for(start='flying'):
     return files
 
 
+def scenario_for(kind, start='flying'):
+    """
+    Return the Chapter 3 scenario flown by a controller from a start.
+
+    :param kind: controller kind (``controller_node`` parameter ``controller``).
+    :param start: ``flying`` or ``rest``.
+    :returns: :class:`quad_bringup.scenario.Scenario`; ``with_params`` adds overrides.
+    """
+    return Scenario(SCENARIO, files_for(start), controller={'controller': kind})
+
+
 def truth():
     """
     Return the simulator's true mass and inertia of the chapter3 scenario.
@@ -82,17 +93,16 @@ def sim_torque_limit():
     return float(node_params(scenario_files(SCENARIO), 'sim_node')['max_torque_nm'])
 
 
-def lyapunov(log, kind, files=None):
+def lyapunov(log, kind, start='flying'):
     """
     Return V3 or V5 along an offline flight of the scenario (its tracking and inertia parts).
 
     :param log: dict from :func:`quad_offline.lockstep.run_lockstep` (its ``info``).
     :param kind: ``robust_adaptive`` or ``saturated_robust_adaptive``.
-    :param files: the flight's parameter files (default: the flying start's).
+    :param start: the flight's start (``flying`` or ``rest``).
     :returns: :func:`quad_analysis.chapter3_report.lyapunov_parts`.
     """
-    sp, cp = single_params(files or files_for('flying'),
-                           {'controller_node': {'controller': kind}})
+    sp, cp = scenario_for(kind, start).params()
     return lyapunov_parts(log, kind, controller_from_params(cp).params, sp['mass_kg'],
                           sp['inertia_kgm2'])
 

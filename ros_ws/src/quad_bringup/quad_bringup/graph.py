@@ -30,7 +30,7 @@ from quad_topology.graphs import out_neighbours
 
 from .hosts import PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S
 from .procs import LOCALHOST_PARTICIPANTS_MAX, node_command, ros_args
-from .scenario import formation_config, scenario_files, share_file
+from .scenario import formation_config, Scenario, share_file
 
 CONTROLLER_TABLE = node_table()
 
@@ -50,6 +50,12 @@ LOCKSTEP_WINDOW_N = 10
 #: free-running estimators subscribe to the next graph's in-neighbours this long before the
 #: switch (sim s), so that their samples are there at the switch
 FREE_RUNNING_SUBSCRIBE_AHEAD_S = 0.2
+#: lock-step estimators of any graph subscribe to the next graph's in-neighbours this long
+#: before the switch (sim s; the value of a host plan): with subscriptions made at the switch a
+#: 5-agent graph on a loaded 2-core machine once had a new receiver paired only after more
+#: than the senders' 1 s hold, the receiver left the neighbour out and the graph no longer
+#: equalled the offline run; made ahead, the pairing has the last 0.9 s of the period before
+LOCKSTEP_SUBSCRIBE_AHEAD_S = PLAN_SUBSCRIBE_AHEAD_S
 
 #: executables that subscribe to /clock themselves (they step on its ticks)
 CLOCK_STEPPED = ('sim_node', 'estimator_node', 'leader_node')
@@ -341,33 +347,32 @@ def single_vehicle_topics(namespace, adaptive):
 
 
 def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep=True,
-                         bag_dir=None, overrides=None, observed=True, files=None):
+                         bag_dir=None, observed=True):
     """
     Describe the single-vehicle graph of Chapter 2 or 3.
 
-    :param scenario: ``chapter2`` or ``chapter3`` (a parameter file in quad_bringup/config).
+    :param scenario: a :class:`quad_bringup.scenario.Scenario` (files and overrides), or
+        ``chapter2`` or ``chapter3`` (a parameter file in quad_bringup/config).
     :param duration_s: sim seconds.
     :param rtf: real-time factor (0: as fast as possible).
     :param lockstep: lock-step stepping.
     :param bag_dir: start a recorder writing this bag (None: no recorder).
-    :param overrides: ``{'sim_node': {...}, 'controller_node': {...}}`` parameters.
     :param observed: the clock also waits for the harness observer (:data:`HARNESS_READY`)
         and, in lock-step, for its acknowledgement of each state (:data:`HARNESS_ACK`,
         :class:`quad_bringup.observers.VehicleObserver` with ``ack=True``).
-    :param files: parameter files (default: the scenario's, package defaults first).
-    :returns: GraphSpec.
+    :returns: GraphSpec (its ``config``: ``scenario``, ``files``).
     """
-    files = list(files or scenario_files(scenario))
-    overrides = overrides or {}
+    scenario = Scenario.of(scenario)
+    files = list(scenario.files)
     ns = names.namespace(1)
     odom, cmd = names.agent_topic(1, names.ODOM), names.agent_topic(1, names.CMD_WRENCH)
-    ctrl = dict({'body_frame_id': names.body_frame(1)}, **overrides.get('controller_node', {}))
+    ctrl = dict({'body_frame_id': names.body_frame(1)}, **scenario.controller)
     adaptive = ctrl.get('controller', node_params(files, 'controller_node').get(
         'controller', 'lqr')) != 'lqr'
     nodes = [
         NodeSpec('sim', 'quad_sim', 'sim_node', role='sim', namespace=ns, agent=1,
                  params_files=files, params=dict({'quad_id': 1, 'lockstep': bool(lockstep)},
-                                                 **overrides.get('sim_node', {}))),
+                                                 **scenario.sim)),
         NodeSpec('controller', 'quad_control', 'controller_node', role='controller',
                  namespace=ns, agent=1, params_files=files, params=ctrl),
     ]
@@ -382,8 +387,8 @@ def single_vehicle_graph(scenario='chapter2', duration_s=60.0, rtf=1.0, lockstep
                         harness_ack=observed and lockstep))
     if lockstep:
         hold_first_samples(nodes)
-    return GraphSpec(scenario, nodes, float(duration_s), float(rtf), bool(lockstep), topics,
-                     [ns], {'files': files, 'overrides': overrides})
+    return GraphSpec(scenario.name, nodes, float(duration_s), float(rtf), bool(lockstep),
+                     topics, [ns], {'scenario': scenario, 'files': files})
 
 
 def _floats(v):
@@ -408,8 +413,8 @@ def estimator_params(cfg, i, lockstep=True):
               'lockstep': bool(lockstep), 'information': cfg.information})
     if cfg.neighbour_rate_tau_s is not None:
         e['neighbour_rate_tau_s'] = float(cfg.neighbour_rate_tau_s)
-    if not lockstep:
-        e['subscribe_ahead_s'] = FREE_RUNNING_SUBSCRIBE_AHEAD_S
+    e['subscribe_ahead_s'] = (LOCKSTEP_SUBSCRIBE_AHEAD_S if lockstep
+                              else FREE_RUNNING_SUBSCRIBE_AHEAD_S)
     return e
 
 

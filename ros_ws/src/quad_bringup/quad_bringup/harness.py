@@ -383,10 +383,5 @@ class Harness:
         return FlightRun(self, timeout_s, on_spin).run(drain_s)
 
     def log_text(self, name):
-        """
-        Return what process ``name`` printed so far.
-
-        :param name: process name.
-        :returns: str.
-        """
+        """Return what process ``name`` printed so far (str)."""
         return self.procs[name].log_text()

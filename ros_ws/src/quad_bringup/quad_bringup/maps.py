@@ -34,7 +34,7 @@ import quad_sim
 
 from quad_analysis.plotting import matplotlib, plt
 
-from .chapter3_scenario import files_for
+from .chapter3_scenario import files_for, scenario_for
 from .single import fly_offline
 
 
@@ -83,17 +83,16 @@ def _sources_hash():
     return h.hexdigest()[:16]
 
 
-def _overrides(kind, pos_err, att_deg):
-    return {'sim_node': {'initial_position_m': [100.0 - pos_err, 0.0, 0.0],
-                         'initial_roll_pitch_rad': [math.radians(att_deg), 0.0]},
-            'controller_node': {'controller': kind}}
+def _scenario(kind, pos_err, att_deg):
+    return scenario_for(kind, 'flying').with_params(
+        sim={'initial_position_m': [100.0 - pos_err, 0.0, 0.0],
+             'initial_roll_pitch_rad': [math.radians(att_deg), 0.0]})
 
 
 def _fly(args):
     kind, pos_err, att_deg, duration_s = args
     with np.errstate(all='ignore'):
-        log, _, _ = fly_offline('chapter3', duration_s, _overrides(kind, pos_err, att_deg),
-                                files_for('flying'))
+        log, _, _ = fly_offline(_scenario(kind, pos_err, att_deg), duration_s)
     err = np.linalg.norm(log['p'] - log['pd'], axis=1)
     return {'kind': kind, 'position_error_m': float(pos_err), 'attitude_error_deg':
             float(att_deg), 'class': classify(log['t'], err),

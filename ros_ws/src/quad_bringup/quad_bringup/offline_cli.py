@@ -20,7 +20,7 @@ from quad_analysis.formation_report import format_metrics
 from quad_analysis.metrics import flight_summary, format_summary, formation_metrics
 
 from .chapter3_scenario import scenario_summary
-from .scenario import SCENARIOS, formation_config, scenario_files
+from .scenario import Scenario, SCENARIOS, formation_config, scenario_files
 from .single import fly_offline
 from .sweep import sweep_main
 
@@ -56,9 +56,10 @@ def main(argv=None):
             m['real_time_factor'] = duration / wall
             print(format_metrics({'offline': m, 'figures': []}))
             return 0
-        files = scenario_files(a.scenario) + ([a.config] if a.config else [])
-        ov = {'controller_node': {'controller': a.controller}} if a.controller else None
-        log, traj, wall = fly_offline(a.scenario, duration, ov, files)
+        scenario = Scenario(a.scenario, scenario_files(a.scenario) + (
+            [a.config] if a.config else []), controller={'controller': a.controller}
+            if a.controller else {})
+        log, traj, wall = fly_offline(scenario, duration)
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2

@@ -1,8 +1,9 @@
 """
 One vehicle (Chapters 2 and 3): the node-graph flight and the offline run of a scenario.
 
-Both take the scenario's parameter files (package defaults first) and the same overrides, so
-the two runs use one configuration; the graph runs through :class:`quad_bringup.harness.Harness`.
+Both take one :class:`quad_bringup.scenario.Scenario` (its parameter files, package defaults
+first, and its overrides), so the two runs use one configuration; the graph runs through
+:class:`quad_bringup.harness.Harness`.
 """
 
 import time
@@ -13,47 +14,44 @@ from quad_offline.lockstep import run_single
 from .graph import single_vehicle_graph
 from .harness import Harness
 from .observers import VehicleObserver
-from .scenario import scenario_files, single_params
+from .scenario import Scenario
 
 
-def fly_offline(scenario, duration_s, overrides=None, files=None):
+def fly_offline(scenario, duration_s):
     """
     Fly a single-vehicle scenario offline.
 
-    :param scenario: ``chapter2`` or ``chapter3``.
+    :param scenario: a :class:`~quad_bringup.scenario.Scenario`, or ``chapter2`` or
+        ``chapter3`` (with its own files).
     :param duration_s: sim seconds.
-    :param overrides: ``{'sim_node': {...}, 'controller_node': {...}}``.
-    :param files: parameter files (default: the scenario's).
     :returns: (log of :func:`quad_offline.lockstep.run_lockstep`, trajectory, wall seconds).
     """
-    sp, cp = single_params(files or scenario_files(scenario), overrides)
+    sp, cp = Scenario.of(scenario).params()
     wall = time.monotonic()
     log, traj = run_single(sp, cp, duration_s)
     return log, traj, time.monotonic() - wall
 
 
-def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, overrides=None,
-              bag_dir=None, progress=True, progress_period_s=5.0, lockstep=True, files=None):
+def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, bag_dir=None, progress=True,
+              progress_period_s=5.0, lockstep=True):
     """
     Fly a single-vehicle scenario as a node graph.
 
-    :param scenario: ``chapter2`` or ``chapter3``.
+    :param scenario: a :class:`~quad_bringup.scenario.Scenario`, or its name.
     :param duration_s: sim seconds.
     :param rtf: real-time factor of the clock (0: as fast as possible).
     :param run_dir: run folder (logs).
     :param domain_id: ROS domain.
-    :param overrides: ``{'sim_node': {...}, 'controller_node': {...}}``.
     :param bag_dir: also record a bag there.
     :param progress: print progress lines.
     :param progress_period_s: sim seconds between them.
     :param lockstep: lock-step stepping.
-    :param files: parameter files (default: the scenario's).
     :returns: (:class:`~quad_bringup.observers.VehicleObserver`,
         :class:`~quad_bringup.run_loop.RunResult`, the harness (stopped), the graph).
     """
-    graph = single_vehicle_graph(scenario, duration_s, rtf, lockstep, bag_dir, overrides,
-                                 files=files)
-    _, cp = single_params(graph.config['files'], overrides)
+    scenario = Scenario.of(scenario)
+    graph = single_vehicle_graph(scenario, duration_s, rtf, lockstep, bag_dir)
+    _, cp = scenario.params()
     obs = VehicleObserver(graph.namespaces[0], make_trajectory(cp.get('trajectory',
                                                                       'chapter2')),
                           progress_period_s, ack=lockstep)

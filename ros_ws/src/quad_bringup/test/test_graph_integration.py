@@ -43,7 +43,7 @@ def test_graph_flies_ten_seconds_in_lockstep(domain_id, tmp_path):
     err = np.linalg.norm(p - np.array([traj.sample(x).p for x in t]), axis=1)
     assert err[0] > 0.9 and err[100] < err[0] and err[-1] < 1e-3
     assert thrust.min() > 0.0
-    log, _, _ = fly_offline('chapter2', 10.0, files=graph.config['files'])
+    log, _, _ = fly_offline(graph.config['scenario'], 10.0)
     assert np.abs(log['p'] - p).max() < 1e-9     # lock-step: the graph reproduces offline
     clock_log = h.log_text('clock')
     assert re.search(r'real-time factor [0-9.]+, late ticks 0', clock_log), clock_log

@@ -137,3 +137,19 @@ def test_a_large_lock_step_graph_gets_the_waits_of_a_host_plan(tmp_path):
         for n in graph.nodes:
             for member in n.members or [n]:
                 assert 'receiver_wait_s' not in member.params, member.name
+
+
+def test_every_lock_step_graph_subscribes_ahead_of_a_switch(tmp_path):
+    """Lock-step estimators of any size subscribe ahead; free-running ones their own lead."""
+    from quad_bringup.graph import (FREE_RUNNING_SUBSCRIBE_AHEAD_S,
+                                    LOCKSTEP_SUBSCRIBE_AHEAD_S)
+    assert LOCKSTEP_SUBSCRIBE_AHEAD_S > 0.0
+    for layout in ('per-node', 'per-agent'):
+        for lockstep, ahead in ((True, LOCKSTEP_SUBSCRIBE_AHEAD_S),
+                                (False, FREE_RUNNING_SUBSCRIBE_AHEAD_S)):
+            graph = formation_graph(None, 5.0, 1.0, lockstep=lockstep, layout=layout)
+            ests = [m for n in graph.nodes for m in n.members or [n]
+                    if m.executable == 'estimator_node']
+            assert len(ests) == 5
+            for e in ests:
+                assert e.params['subscribe_ahead_s'] == ahead, (layout, lockstep, e.name)

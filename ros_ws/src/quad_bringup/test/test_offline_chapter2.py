@@ -7,6 +7,7 @@ import pytest
 
 from quad_analysis import chapter2_report as ch2
 from quad_analysis.metrics import flight_summary
+from quad_bringup.scenario import Scenario
 from quad_bringup.single import fly_offline
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config')
@@ -21,7 +22,7 @@ def _files():
 
 @pytest.mark.slow
 def test_chapter2_offline_floors():
-    log, traj, _ = fly_offline('chapter2', 60.0, files=_files())
+    log, traj, _ = fly_offline(Scenario('chapter2', _files()), 60.0)
     s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj)
     assert s['max_error_after_20s_m'] < 1e-3
     assert s['thrust_min_n'] > 0.0
@@ -31,7 +32,7 @@ def test_chapter2_offline_floors():
 
 
 def test_chapter2_figures_are_drawn(tmp_path):
-    log, traj, _ = fly_offline('chapter2', 3.0, files=_files())
+    log, traj, _ = fly_offline(Scenario('chapter2', _files()), 3.0)
     a = ch2.arrays(log['t'], log['p'], log['psi'], log['thrust'], log['torque'], traj)
     # what the figures draw against the thesis's reference written out here (SPEC, Chapter 2):
     # a wrong reference, sign or yaw wrap in the figures' arrays fails

@@ -101,9 +101,13 @@ def _formation(doc, duration_s):
 
 
 def _single(scenario, doc, duration_s):
+    from quad_bringup.scenario import Scenario
     from quad_bringup.single import fly_offline
     # (the keys below a node are its flat parameter names: controller_node.lqr.q_pos)
-    log, traj, _ = fly_offline(scenario, duration_s, {k: flatten(v) for k, v in doc.items()})
+    flat = {k: flatten(v) for k, v in doc.items()}
+    log, traj, _ = fly_offline(Scenario(scenario, sim=flat.get('sim_node', {}),
+                                        controller=flat.get('controller_node', {})),
+                               duration_s)
     s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj,
                        limits=log['limits'])
     return {k: s.get(k) for k in METRICS['chapter2']}

@@ -571,6 +571,21 @@ class SaturatedAdaptiveController(_AdaptiveBase):
         self.nu_a = np.zeros(3)
         self.w_a_dot = np.zeros(3)
 
+    def _integrate(self, dt):
+        """
+        Advance the estimates and the auxiliary system by the rates of the last command.
+
+        :param dt: time since the last command (s; nothing moves when it is not positive).
+        """
+        if dt > 0.0:
+            self.beta = float(project_step(self.beta, self.beta_dot, dt, self.beta_lo,
+                                           self.beta_hi))
+            self.theta_hat = project_step(self.theta_hat, self.theta_dot, dt, self.theta_lo,
+                                          self.theta_hi)
+            self.pi_hat = self.pi_hat + dt * self.pi_dot
+            self.q_a = quat_exp_step(self.q_a, self.nu_a, dt)
+            self.w_a = self.w_a + dt * self.w_a_dot
+
     def compute(self, t, state, ref):
         """
         Return the Theorem 3.2 command.
@@ -582,15 +597,7 @@ class SaturatedAdaptiveController(_AdaptiveBase):
             ``inv_inertia_est``, ``pi_est``, ``q_aux``, ``tau_d``, ``theta_err``.
         """
         p = self.params
-        dt = self._step_time(t)
-        if dt > 0.0:
-            self.beta = float(project_step(self.beta, self.beta_dot, dt, self.beta_lo,
-                                           self.beta_hi))
-            self.theta_hat = project_step(self.theta_hat, self.theta_dot, dt, self.theta_lo,
-                                          self.theta_hi)
-            self.pi_hat = self.pi_hat + dt * self.pi_dot
-            self.q_a = quat_exp_step(self.q_a, self.nu_a, dt)
-            self.w_a = self.w_a + dt * self.w_a_dot
+        self._integrate(self._step_time(t))
         R = quat_to_rot(state.q)
         w = state.w
         qa, wa = self.q_a, self.w_a

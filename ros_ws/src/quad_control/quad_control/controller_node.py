@@ -79,28 +79,12 @@ class ControllerNode(Node):
         rate = v['control_rate_hz']
         self.period_ns = int(round(1e9 / rate))
         self.source = v['reference_source']
-        name = v['trajectory']
         self.odom_timeout_s = v['odom_timeout_s']
         self.ref_timeout_s = v['reference_timeout_s']
         self.frame = v['body_frame_id']
         self.offset = np.array(v['formation_offset_m'])
         self.wait_ref = v['wait_for_reference']
-        try:
-            self.derive = make_reference_derivatives(v, 1.0 / rate)
-        except ValueError as exc:
-            raise ConfigError(str(exc))
-        if self.source == 'trajectory':
-            try:
-                self.trajectory = make_trajectory(name)
-            except ValueError as exc:
-                raise ConfigError('parameter trajectory: %s' % exc)
-        elif self.source == 'topic':
-            self.trajectory = None
-            self.create_subscription(JointTrajectory, names.REFERENCE, self.on_reference,
-                                     ESTIMATE_QOS)
-        else:
-            raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
-                              '(got %r)' % (self.source,))
+        self._reference_input(v, rate)
         self.live = Liveness(self, on_change=self._gone_changed)
         # the node's ROS time follows every /clock publisher (rclpy's time source): readings
         # of another clock's time are not taken for the staleness check
@@ -134,7 +118,33 @@ class ControllerNode(Node):
         self.active_limits = ()
         self.stale = False
         self.get_logger().info('controller %s at %.1f Hz, reference %s'
-                               % (kind, rate, name if self.trajectory else 'topic'))
+                               % (kind, rate, v['trajectory'] if self.trajectory else 'topic'))
+
+    def _reference_input(self, v, rate):
+        """
+        Set up where the reference comes from: a named trajectory or the reference topic.
+
+        :param v: the node's declared parameter values.
+        :param rate: control rate (Hz).
+        :raises quad_core.config.ConfigError: on a bad trajectory or reference source.
+        """
+        name = v['trajectory']
+        try:
+            self.derive = make_reference_derivatives(v, 1.0 / rate)
+        except ValueError as exc:
+            raise ConfigError(str(exc))
+        if self.source == 'trajectory':
+            try:
+                self.trajectory = make_trajectory(name)
+            except ValueError as exc:
+                raise ConfigError('parameter trajectory: %s' % exc)
+        elif self.source == 'topic':
+            self.trajectory = None
+            self.create_subscription(JointTrajectory, names.REFERENCE, self.on_reference,
+                                     ESTIMATE_QOS)
+        else:
+            raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
+                              '(got %r)' % (self.source,))
 
     def on_reference(self, msg):
         """Keep the newest valid reference messages (by stamp)."""

@@ -62,117 +62,88 @@ def _norm3(x0: cython.double, x1: cython.double, x2: cython.double) -> cython.do
     return c_sqrt(x0 * x0 + x1 * x1 + x2 * x2)
 
 
-def law(s, r, k):
+@cython.cfunc
+def _limited_thrust(kk: cython.p_double, rr: cython.p_double, ep0: cython.double,
+                    ep1: cython.double, ep2: cython.double, ev0: cython.double,
+                    ev1: cython.double, ev2: cython.double) -> tuple[
+                        cython.double, cython.double, cython.double, cython.int]:
     """
-    Return the Chapter 2 command of one state and reference, in plain floats.
+    Return the thrust vector alpha of the position loop (2.9)-(2.15), limited, and the flags.
 
-    ``W^-1`` in closed form:
-    ``[[1, 0, -s_theta], [0, c_phi, s_phi c_theta], [0, -s_phi, c_phi c_theta]]``.
-
-    :param s: state, 13 floats: p, v, q (w, x, y, z), body rates.
-    :param r: reference, 18 floats: p, v, a, j, s, psi, psi', psi''.
-    :param k: constants, 45 floats: K1 (3x6 row-major), K2 (3x6), mass, inertia (3), g,
-        max |nu| (0: none), thrust min, tan(max tilt), thrust max.
-    :returns: 23 numbers: f, tau (3), limit flags (bits of ``_LIMIT_BITS``), e_p (3),
-        Theta error (3), Theta_d (3), alpha (3), alpha' (3), alpha'' (3).
+    :returns: (alpha_x, alpha_y, alpha_z, limit flags).
     """
-    px: cython.double = s[0]
-    py: cython.double = s[1]
-    pz: cython.double = s[2]
-    vx: cython.double = s[3]
-    vy: cython.double = s[4]
-    vz: cython.double = s[5]
-    qw: cython.double = s[6]
-    qx: cython.double = s[7]
-    qy: cython.double = s[8]
-    qz: cython.double = s[9]
-    w0: cython.double = s[10]
-    w1: cython.double = s[11]
-    w2: cython.double = s[12]
-    if cython.compiled:
-        rr = cython.declare(cython.double[18])
-        kk = cython.declare(cython.double[45])
-    else:
-        rr, kk = [0.0] * 18, [0.0] * 45
-    i: cython.int
-    for i in range(18):
-        rr[i] = r[i]
-    for i in range(45):
-        kk[i] = k[i]
-    m: cython.double = k[36]
-    j0: cython.double = k[37]
-    j1: cython.double = k[38]
-    j2: cython.double = k[39]
-    g: cython.double = k[40]
-    nu_max: cython.double = k[41]
-    f_min: cython.double = k[42]
-    tan_tilt: cython.double = k[43]
-    f_max: cython.double = k[44]
-    # rotation matrix (quad_core.rotations.quat_to_rot)
-    r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-    r01 = 2.0 * (qx * qy - qw * qz)
-    r02 = 2.0 * (qx * qz + qw * qy)
-    r10 = 2.0 * (qx * qy + qw * qz)
-    r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
-    r12 = 2.0 * (qy * qz - qw * qx)
-    r20 = 2.0 * (qx * qz - qw * qy)
-    r21 = 2.0 * (qy * qz + qw * qx)
-    r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
-    # position loop (2.9)-(2.15)
-    ep0, ep1, ep2 = px - rr[0], py - rr[1], pz - rr[2]
-    ev0, ev1, ev2 = vx - rr[3], vy - rr[4], vz - rr[5]
+    m: cython.double = kk[36]
+    nu_max: cython.double = kk[41]
+    f_min: cython.double = kk[42]
     n0, n1, n2 = _gain(kk, 0, ep0, ep1, ep2, ev0, ev1, ev2)
-    flags = 0
+    flags: cython.int = 0
     nn = _norm3(n0, n1, n2)
     if nu_max > 0.0 and nn > nu_max:
         c = nu_max / nn
         n0, n1, n2 = n0 * c, n1 * c, n2 * c
         flags |= 1
-    ax, ay, az = m * (n0 + rr[6]), m * (n1 + rr[7]), m * (n2 + g + rr[8])
+    ax, ay, az = m * (n0 + rr[6]), m * (n1 + rr[7]), m * (n2 + kk[40] + rr[8])
     if az < f_min:
         az = f_min
         flags |= 2
     h = c_sqrt(ax * ax + ay * ay)
-    hmax = az * tan_tilt
+    hmax = az * kk[43]
     if h > hmax:
         c = hmax / h
         ax, ay = ax * c, ay * c
         flags |= 4
     nn = _norm3(ax, ay, az)
-    if nn > f_max:
-        c = f_max / nn
+    if nn > kk[44]:
+        c = kk[44] / nn
         ax, ay, az = ax * c, ay * c, az * c
         flags |= 8
-    f = _norm3(ax, ay, az)
-    if flags:
-        d10 = d11 = d12 = d20 = d21 = d22 = 0.0
-    else:
-        fm = f / m
-        e10, e11, e12 = fm * r02 - rr[6], fm * r12 - rr[7], fm * r22 - g - rr[8]
-        d10, d11, d12 = _gain(kk, 0, ev0, ev1, ev2, e10, e11, e12)
-        d10, d11, d12 = m * (d10 + rr[9]), m * (d11 + rr[10]), m * (d12 + rr[11])
-        f1 = (ax * d10 + ay * d11 + az * d12) / f
-        # jerk = (f' b3 + f R (w x e3)) / m, w x e3 = (w1, -w0, 0)
-        e20 = (f1 * r02 + f * (r00 * w1 - r01 * w0)) / m - rr[9]
-        e21 = (f1 * r12 + f * (r10 * w1 - r11 * w0)) / m - rr[10]
-        e22 = (f1 * r22 + f * (r20 * w1 - r21 * w0)) / m - rr[11]
-        d20, d21, d22 = _gain(kk, 0, e10, e11, e12, e20, e21, e22)
-        d20, d21, d22 = m * (d20 + rr[12]), m * (d21 + rr[13]), m * (d22 + rr[14])
-    # desired attitude (2.19)-(2.20) with its derivatives
-    dphi: Jet
-    dtheta: Jet
-    dpsi: Jet
+    return ax, ay, az, flags
+
+
+@cython.cfunc
+def _thrust_rates(kk: cython.p_double, rr: cython.p_double, rot: cython.p_double,
+                  ev0: cython.double, ev1: cython.double, ev2: cython.double,
+                  w0: cython.double, w1: cython.double, ax: cython.double, ay: cython.double,
+                  az: cython.double, f: cython.double) -> tuple[
+                      cython.double, cython.double, cython.double, cython.double,
+                      cython.double, cython.double]:
+    """
+    Return alpha' and alpha'' of the unlimited position loop (jerk and snap of the command).
+
+    :returns: (alpha'_x, alpha'_y, alpha'_z, alpha''_x, alpha''_y, alpha''_z).
+    """
+    m: cython.double = kk[36]
+    fm = f / m
+    e10, e11, e12 = fm * rot[2] - rr[6], fm * rot[5] - rr[7], fm * rot[8] - kk[40] - rr[8]
+    d10, d11, d12 = _gain(kk, 0, ev0, ev1, ev2, e10, e11, e12)
+    d10, d11, d12 = m * (d10 + rr[9]), m * (d11 + rr[10]), m * (d12 + rr[11])
+    f1 = (ax * d10 + ay * d11 + az * d12) / f
+    # jerk = (f' b3 + f R (w x e3)) / m, w x e3 = (w1, -w0, 0)
+    e20 = (f1 * rot[2] + f * (rot[0] * w1 - rot[1] * w0)) / m - rr[9]
+    e21 = (f1 * rot[5] + f * (rot[3] * w1 - rot[4] * w0)) / m - rr[10]
+    e22 = (f1 * rot[8] + f * (rot[6] * w1 - rot[7] * w0)) / m - rr[11]
+    d20, d21, d22 = _gain(kk, 0, e10, e11, e12, e20, e21, e22)
+    return d10, d11, d12, m * (d20 + rr[12]), m * (d21 + rr[13]), m * (d22 + rr[14])
+
+
+@cython.cfunc
+def _attitude_loop(kk: cython.p_double, rot: cython.p_double, w0: cython.double,
+                   w1: cython.double, w2: cython.double, dphi: Jet, dtheta: Jet,
+                   dpsi: Jet) -> tuple[cython.double, cython.double, cython.double,
+                                       cython.double, cython.double, cython.double]:
+    """
+    Return the torque of the attitude loop (2.21)-(2.26) and the Euler-angle error.
+
+    :returns: (tau_x, tau_y, tau_z, and the error of phi, theta, psi).
+    """
     jsf: Jet
     jcf: Jet
     jtt: Jet
     jct: Jet
-    dphi, dtheta, dpsi = _desired_attitude_jets(
-        _jet(ax, d10, d20), _jet(ay, d11, d21), _jet(az, d12, d22),
-        _jet(rr[15], rr[16], rr[17]))
     # measured attitude (quad_core.rotations.rot_to_euler) and Euler rates W(Theta) w
-    theta = -c_asin(max(-1.0, min(1.0, r20)))
-    phi = c_atan2(r21, r22)
-    psi = c_atan2(r10, r00)
+    theta = -c_asin(max(-1.0, min(1.0, rot[6])))
+    phi = c_atan2(rot[7], rot[8])
+    psi = c_atan2(rot[3], rot[0])
     sf, cf, st, ct, tt = (c_sin(phi), c_cos(phi), c_sin(theta), c_cos(theta),
                           c_tan(theta))
     phi1 = w0 + (sf * tt) * w1 + (cf * tt) * w2
@@ -194,7 +165,74 @@ def law(s, r, k):
     x0 = y0 - st * y2
     x1 = cf * y1 + (sf * ct) * y2
     x2 = (cf * ct) * y2 - sf * y1
+    j0, j1, j2 = kk[37], kk[38], kk[39]
     h0, h1, h2 = j0 * w0, j1 * w1, j2 * w2
-    return (f, j0 * x0 + (w1 * h2 - w2 * h1), j1 * x1 + (w2 * h0 - w0 * h2),
-            j2 * x2 + (w0 * h1 - w1 * h0), flags, ep0, ep1, ep2, t0, t1, t2,
+    return (j0 * x0 + (w1 * h2 - w2 * h1), j1 * x1 + (w2 * h0 - w0 * h2),
+            j2 * x2 + (w0 * h1 - w1 * h0), t0, t1, t2)
+
+
+@cython.cfunc
+def _rotation(qw: cython.double, qx: cython.double, qy: cython.double, qz: cython.double,
+              rot: cython.p_double) -> cython.void:
+    """Write the rotation matrix of a unit quaternion, row-major (``quat_to_rot``)."""
+    rot[0] = 1.0 - 2.0 * (qy * qy + qz * qz)
+    rot[1] = 2.0 * (qx * qy - qw * qz)
+    rot[2] = 2.0 * (qx * qz + qw * qy)
+    rot[3] = 2.0 * (qx * qy + qw * qz)
+    rot[4] = 1.0 - 2.0 * (qx * qx + qz * qz)
+    rot[5] = 2.0 * (qy * qz - qw * qx)
+    rot[6] = 2.0 * (qx * qz - qw * qy)
+    rot[7] = 2.0 * (qy * qz + qw * qx)
+    rot[8] = 1.0 - 2.0 * (qx * qx + qy * qy)
+
+
+def law(s, r, k):
+    """
+    Return the Chapter 2 command of one state and reference, in plain floats.
+
+    ``W^-1`` in closed form:
+    ``[[1, 0, -s_theta], [0, c_phi, s_phi c_theta], [0, -s_phi, c_phi c_theta]]``.
+
+    :param s: state, 13 floats: p, v, q (w, x, y, z), body rates.
+    :param r: reference, 18 floats: p, v, a, j, s, psi, psi', psi''.
+    :param k: constants, 45 floats: K1 (3x6 row-major), K2 (3x6), mass, inertia (3), g,
+        max |nu| (0: none), thrust min, tan(max tilt), thrust max.
+    :returns: 23 numbers: f, tau (3), limit flags (bits of ``_LIMIT_BITS``), e_p (3),
+        Theta error (3), Theta_d (3), alpha (3), alpha' (3), alpha'' (3).
+    """
+    if cython.compiled:
+        rr = cython.declare(cython.double[18])
+        kk = cython.declare(cython.double[45])
+        rot = cython.declare(cython.double[9])
+        ss = cython.declare(cython.double[13])
+    else:
+        rr, kk, rot, ss = [0.0] * 18, [0.0] * 45, [0.0] * 9, [0.0] * 13
+    i: cython.int
+    for i in range(13):
+        ss[i] = s[i]
+    for i in range(18):
+        rr[i] = r[i]
+    for i in range(45):
+        kk[i] = k[i]
+    w0, w1, w2 = ss[10], ss[11], ss[12]
+    _rotation(ss[6], ss[7], ss[8], ss[9], rot)
+    # position loop (2.9)-(2.15)
+    ep0, ep1, ep2 = ss[0] - rr[0], ss[1] - rr[1], ss[2] - rr[2]
+    ev0, ev1, ev2 = ss[3] - rr[3], ss[4] - rr[4], ss[5] - rr[5]
+    ax, ay, az, flags = _limited_thrust(kk, rr, ep0, ep1, ep2, ev0, ev1, ev2)
+    f = _norm3(ax, ay, az)
+    if flags:
+        d10 = d11 = d12 = d20 = d21 = d22 = 0.0
+    else:
+        d10, d11, d12, d20, d21, d22 = _thrust_rates(kk, rr, rot, ev0, ev1, ev2, w0, w1,
+                                                     ax, ay, az, f)
+    # desired attitude (2.19)-(2.20) with its derivatives
+    dphi: Jet
+    dtheta: Jet
+    dpsi: Jet
+    dphi, dtheta, dpsi = _desired_attitude_jets(
+        _jet(ax, d10, d20), _jet(ay, d11, d21), _jet(az, d12, d22),
+        _jet(rr[15], rr[16], rr[17]))
+    tau0, tau1, tau2, t0, t1, t2 = _attitude_loop(kk, rot, w0, w1, w2, dphi, dtheta, dpsi)
+    return (f, tau0, tau1, tau2, flags, ep0, ep1, ep2, t0, t1, t2,
             dphi.v, dtheta.v, dpsi.v, ax, ay, az, d10, d11, d12, d20, d21, d22)

@@ -175,6 +175,20 @@ def _stop_profile(profile, nodes):
     profile.dump_stats(os.path.join(folder, '%s.prof' % stem))
 
 
+def _spin_all(nodes, stopped):
+    """
+    Spin nodes on one executor until ``stopped()``, checking it every 0.1 s.
+
+    :param nodes: the nodes.
+    :param stopped: callable; true once the process is to stop.
+    """
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+    while not stopped():
+        executor.spin_once(timeout_sec=0.1)
+
+
 def run_node(factory, args=None, spin=None):
     """
     Run a node with the Jazzy ``main()`` idiom.
@@ -223,14 +237,7 @@ def run_node(factory, args=None, spin=None):
         gc.freeze()
         profile = _start_profile()
         try:
-            if spin is not None:
-                spin(nodes[0], stopped)
-            else:
-                executor = make_executor()
-                for node in nodes:
-                    executor.add_node(node)
-                while not stopped():
-                    executor.spin_once(timeout_sec=0.1)
+            (spin or _spin_all)(nodes[0] if spin else nodes, stopped)
         finally:
             _stop_profile(profile, nodes)
     except (KeyboardInterrupt, ExternalShutdownException):

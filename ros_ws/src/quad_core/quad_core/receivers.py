@@ -102,17 +102,7 @@ class ReceiverGate:
         now = time.monotonic()
         if self.waiting_since is None:
             self.waiting_since = now
-        listed = self.node.get_subscriptions_info_by_topic(self.topic)
-        present, gids = set(), {}
-        for info in listed:
-            name = full_name(info.node_namespace, info.node_name)
-            gid = tuple(getattr(info, 'endpoint_gid', None) or ())
-            if name in self.died and gid in self.seen.get(name, ()):
-                continue            # its previous life's, listed until the lease expires
-            present.add(name)
-            gids.setdefault(name, set()).add(gid)
-            if name not in self.died:
-                self.seen.setdefault(name, set()).add(gid)
+        listed, present, gids = self._listed()
         missing = need - present
         if missing and not self.wait_absent:
             # a receiver that is not in the graph at all (not started in this run) is not
@@ -139,6 +129,41 @@ class ReceiverGate:
             self.listed_at = now
         if now - self.waiting_since < self.wait_s:
             return self._not_yet()
+        self._give_up(missing, need, len(listed))
+        self._confirm(need, gids)
+        self._done()
+        return True
+
+    def _listed(self):
+        """
+        Return the topic's listed subscriptions, the nodes they belong to and their GIDs.
+
+        A receiver announced gone is not present by the endpoints of its previous life (the
+        graph lists them until their lease expires).
+
+        :returns: (list of endpoint infos, set of full node names, {name: set of GIDs}).
+        """
+        listed = self.node.get_subscriptions_info_by_topic(self.topic)
+        present, gids = set(), {}
+        for info in listed:
+            name = full_name(info.node_namespace, info.node_name)
+            gid = tuple(getattr(info, 'endpoint_gid', None) or ())
+            if name in self.died and gid in self.seen.get(name, ()):
+                continue            # its previous life's, listed until the lease expires
+            present.add(name)
+            gids.setdefault(name, set()).add(gid)
+            if name not in self.died:
+                self.seen.setdefault(name, set()).add(gid)
+        return listed, present, gids
+
+    def _give_up(self, missing, need, n_listed):
+        """
+        Count and log the receivers that were waited for ``wait_s`` in vain.
+
+        :param missing: receivers with no listed subscription.
+        :param need: receivers still unconfirmed.
+        :param n_listed: how many readers the graph lists on the topic.
+        """
         if missing:
             self.unconfirmed += len(missing)
             self.node.get_logger().warn(
@@ -149,11 +174,8 @@ class ReceiverGate:
             self.node.get_logger().warn(
                 'the writer of %s paired with %d of the %d listed readers after %.1f s wall '
                 '(a reader with incompatible QoS?): published, %s may miss it (%d so far)'
-                % (self.topic, self.publisher.get_subscription_count(), len(listed),
+                % (self.topic, self.publisher.get_subscription_count(), n_listed,
                    self.wait_s, sorted(need), self.unconfirmed))
-        self._confirm(need, gids)
-        self._done()
-        return True
 
     def _confirm(self, receivers, gids):
         self.confirmed |= receivers

@@ -76,15 +76,7 @@ class EstimatorNode(Node):
         self.gains = gains
         self.period_ns = int(round(1e9 / rate))
         self.pub = held_publisher(self, JointTrajectory, names.ESTIMATE, ESTIMATE_QOS, p)
-        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
-        self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
-        self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
-                                 LATCHED_QOS)
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(0.05, self.advance, clock=steady)   # releases lock-step waits
-        # while a sample waits for its receivers to subscribe (ReceiverGate), every 2 ms
-        self.retry = self.create_timer(0.002, self.advance, clock=steady)
-        self.retry.cancel()
+        self._inputs_and_timers()
         self.receiver_fmt = p['receiver_node_format']
         self.receiver_wait_s = p['receiver_wait_s']
         self.pending = False
@@ -112,6 +104,18 @@ class EstimatorNode(Node):
         self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
                                % (self.agent, rate, self.substeps, gains))
+
+    def _inputs_and_timers(self):
+        """Subscribe to the clock, the schedule and the leader's bounds; start the timers."""
+        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
+        self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
+        self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
+                                 LATCHED_QOS)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.05, self.advance, clock=steady)   # releases lock-step waits
+        # while a sample waits for its receivers to subscribe (ReceiverGate), every 2 ms
+        self.retry = self.create_timer(0.002, self.advance, clock=steady)
+        self.retry.cancel()
 
     # -- configuration -----------------------------------------------------------------------
     def on_graphs(self, msg):

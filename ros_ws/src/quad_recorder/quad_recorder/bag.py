@@ -46,6 +46,37 @@ def qos_dict(profile):
             'avoid_ros_namespace_conventions': bool(profile.avoid_ros_namespace_conventions)}
 
 
+def _writer_info(writer):
+    """
+    Return the rosbag2 metadata of what one MCAP file holds so far.
+
+    :param writer: the file's writer (:func:`_writer_class`).
+    :returns: dict (rosbag2's ``rosbag2_bagfile_information``).
+    """
+    count = sum(writer.counts.values())
+    start = writer.min_timestamp if count else 0
+    duration = max(0, writer.max_timestamp - writer.min_timestamp) if count else 0
+    name = writer.storage.path.name
+    return {
+        'version': writer.version, 'storage_identifier': 'mcap',
+        'relative_file_paths': [name],
+        'duration': {'nanoseconds': duration},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': count,
+        'topics_with_message_count': [
+            {'topic_metadata': {
+                'name': c.topic, 'type': c.msgtype,
+                'serialization_format': c.ext.serialization_format,
+                'offered_qos_profiles': dump_qos_v9(c.ext.offered_qos_profiles),
+                'type_description_hash': c.digest},
+             'message_count': writer.counts[c.id]}
+            for c in writer.connections if isinstance(c.ext, ConnectionExtRosbag2)],
+        'compression_format': '', 'compression_mode': '',
+        'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
+                   'duration': {'nanoseconds': duration}, 'message_count': count}],
+        'custom_data': None, 'ros_distro': 'jazzy'}
+
+
 def _writer_class():
     """
     Return a rosbags Writer whose metadata skips ruamel and that reports a file's metadata.
@@ -76,28 +107,7 @@ def _writer_class():
 
         def info(self):
             """Return the rosbag2 metadata of what this file holds so far."""
-            count = sum(self.counts.values())
-            start = self.min_timestamp if count else 0
-            duration = max(0, self.max_timestamp - self.min_timestamp) if count else 0
-            name = self.storage.path.name
-            return {
-                'version': self.version, 'storage_identifier': 'mcap',
-                'relative_file_paths': [name],
-                'duration': {'nanoseconds': duration},
-                'starting_time': {'nanoseconds_since_epoch': start},
-                'message_count': count,
-                'topics_with_message_count': [
-                    {'topic_metadata': {
-                        'name': c.topic, 'type': c.msgtype,
-                        'serialization_format': c.ext.serialization_format,
-                        'offered_qos_profiles': dump_qos_v9(c.ext.offered_qos_profiles),
-                        'type_description_hash': c.digest},
-                     'message_count': self.counts[c.id]}
-                    for c in self.connections if isinstance(c.ext, ConnectionExtRosbag2)],
-                'compression_format': '', 'compression_mode': '',
-                'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
-                           'duration': {'nanoseconds': duration}, 'message_count': count}],
-                'custom_data': None, 'ros_distro': 'jazzy'}
+            return _writer_info(self)
 
         def flush(self):
             """End the pending MCAP chunk and hand the file's bytes to the system."""
@@ -279,6 +289,50 @@ def _whole(path):
         return f.read() == MCAP_MAGIC
 
 
+def _rewrite_cut(path, wf, typestore):
+    """
+    Rewrite a cut MCAP file whole, with its records up to the last complete chunk.
+
+    :param path: the file.
+    :param wf: the writer class (:func:`_writer_class`).
+    :param typestore: rosbags type store (for the message definitions' hashes).
+    :returns: the rewritten file's rosbag2 metadata.
+    """
+    from mcap.stream_reader import StreamReader
+    from mcap.records import Channel, Message, Schema
+
+    bag_dir = os.path.dirname(path)
+    schemas, channels, msgs = {}, {}, []
+    with open(path, 'rb') as f:
+        try:
+            for rec in StreamReader(f, skip_magic=False).records:
+                if isinstance(rec, Schema):
+                    schemas[rec.id] = rec
+                elif isinstance(rec, Channel):
+                    channels[rec.id] = rec
+                elif isinstance(rec, Message):
+                    msgs.append(rec)
+        except Exception:       # noqa: B902 -- the cut: whatever the reader trips on
+            pass
+    tmp = os.path.join(bag_dir, '.repair')
+    w = wf(tmp, version=9, storage_plugin=StoragePlugin.MCAP)
+    w.open()
+    conns = {}
+    for cid, ch in sorted(channels.items()):
+        sch = schemas[ch.schema_id]
+        qos_yaml = ch.metadata.get('offered_qos_profiles', '')
+        conns[cid] = w.add_connection_fast(
+            ch.topic, sch.name, sch.data.decode(), typestore.hash_rihs01(sch.name),
+            parse_qos(yaml.safe_load(qos_yaml) or []), qos_yaml)
+    for m in msgs:
+        w.write(conns[m.channel_id], m.log_time, m.data)
+    w.storage.path = Path(path)
+    info = w.close()
+    os.replace(os.path.join(tmp, '.repair.mcap'), path)
+    shutil.rmtree(tmp)
+    return info
+
+
 def repair_bag(bag_dir):
     """
     Make the bag's cut MCAP files whole (as ``ros2 bag reindex`` does for rosbag2's).
@@ -291,9 +345,6 @@ def repair_bag(bag_dir):
     :param bag_dir: bag directory.
     :returns: list of the repaired files' names (empty when every file was whole).
     """
-    from mcap.stream_reader import StreamReader
-    from mcap.records import Channel, Message, Schema
-
     meta_path = os.path.join(bag_dir, 'metadata.yaml')
     if os.path.exists(meta_path + '.tmp'):
         # a rewrite of metadata.yaml cut by the kill (written aside, then renamed over it):
@@ -315,34 +366,7 @@ def repair_bag(bag_dir):
         if _whole(path):
             infos.append(_file_info(path))
             continue
-        schemas, channels, msgs = {}, {}, []
-        with open(path, 'rb') as f:
-            try:
-                for rec in StreamReader(f, skip_magic=False).records:
-                    if isinstance(rec, Schema):
-                        schemas[rec.id] = rec
-                    elif isinstance(rec, Channel):
-                        channels[rec.id] = rec
-                    elif isinstance(rec, Message):
-                        msgs.append(rec)
-            except Exception:       # noqa: B902 -- the cut: whatever the reader trips on
-                pass
-        tmp = os.path.join(bag_dir, '.repair')
-        w = wf(tmp, version=9, storage_plugin=StoragePlugin.MCAP)
-        w.open()
-        conns = {}
-        for cid, ch in sorted(channels.items()):
-            sch = schemas[ch.schema_id]
-            qos_yaml = ch.metadata.get('offered_qos_profiles', '')
-            conns[cid] = w.add_connection_fast(
-                ch.topic, sch.name, sch.data.decode(), typestore.hash_rihs01(sch.name),
-                parse_qos(yaml.safe_load(qos_yaml) or []), qos_yaml)
-        for m in msgs:
-            w.write(conns[m.channel_id], m.log_time, m.data)
-        w.storage.path = Path(path)
-        info = w.close()
-        os.replace(os.path.join(tmp, '.repair.mcap'), path)
-        shutil.rmtree(tmp)
+        info = _rewrite_cut(path, wf, typestore)
         infos.append(info)
         repaired.append(name)
     write_metadata(bag_dir, merge_metadata(infos))
