@@ -13,6 +13,7 @@
   <exec_depend>quad_recorder</exec_depend>
   <exec_depend>quad_control</exec_depend>
   <exec_depend>quad_core</exec_depend>
+  <exec_depend>quad_topology</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
@@ -22,7 +23,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
-  <test_depend>quad_topology</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -14,25 +14,48 @@ transport's (DDS + rclpy) own limit on the machine.
 * ``controller``: once ``odom`` and ``reference`` of one stamp are both in, publishes
   ``cmd_wrench`` and ``attitude_error`` with that stamp;
 * ``estimator``: on each tick t, once every in-neighbour's sample of the previous tick is in
-  (``neighbours``: 0 is ``/leader/state``, j is ``/quad<j>/estimate``, the in-neighbours of the
-  first graph, kept for the whole run), publishes ``estimate`` stamped t.
+  (0 is ``/leader/state``, j is ``/quad<j>/estimate``), publishes ``estimate`` stamped t.
+
+``pattern`` says whose message pattern they reproduce:
+
+* ``graph`` (default): today's graph's. A relay stepped by /clock (sim, estimator) holds one
+  /clock subscription (:func:`quad_core.node_utils.subscribe_clock`), and an estimator takes
+  the switching schedule from ``/topology/graphs`` and holds, like the estimator node, the
+  subscriptions of the current graph's in-neighbours and, ``subscribe_ahead_s`` before a
+  switch, the next one's; it waits for the current graph's.
+* ``frozen``: the pattern of 2026-12-18, kept as a fixed yardstick (72 deliveries per tick at
+  5 agents one process per node): a stepped relay has rclpy's time source's /clock
+  subscription beside its own, and an estimator the in-neighbours of the first graph
+  (``neighbours``) for the whole run.
 """
 
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from quad_core import names
 from quad_core.config import ConfigError, Param
-from quad_core.msgs import header_stamp_ns, ns_to_stamp
-from quad_core.node_utils import declare_table, run_node
-from quad_core.qos import CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
+from quad_core.msgs import header_stamp_ns, ns_to_stamp, stamp_to_ns
+from quad_core.node_utils import declare_table, run_node, subscribe_clock
+from quad_core.qos import (CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS,
+                           STATUS_QOS)
+from quad_topology.graphs import graph_index, in_neighbours, parse_schedule
+
+#: the message patterns a relay can reproduce (see the module docstring)
+PATTERNS = ('graph', 'frozen')
 
 RELAY_PARAMS = (
     Param('mode', 'sim', 'which node to stand in for: sim, controller or estimator'),
-    Param('neighbours', [-1], 'estimator: in-neighbours (0 the leader, j agent j)'),
+    Param('pattern', 'graph', 'whose message pattern: graph (today\'s) or frozen (that of '
+          '2026-12-18)'),
+    Param('neighbours', [-1], 'estimator, frozen pattern: in-neighbours for the whole run (0 '
+          'the leader, j agent j)'),
+    Param('agent_id', 1, 'estimator, graph pattern: the agent it stands in for', lo=1),
+    Param('subscribe_ahead_s', 0.0, 'estimator, graph pattern: sim time before a switch at '
+          'which the next in-neighbours are subscribed (s)', lo=0.0),
     Param('rate_hz', 100.0, 'tick rate (Hz)', lo=1.0),
 )
 
@@ -43,15 +66,21 @@ class AgentRelay(Node):
     def __init__(self, **kwargs):
         super().__init__('relay_node', **kwargs)
         p = declare_table(self, RELAY_PARAMS)
-        self.mode = p['mode']
+        self.mode, self.pattern = p['mode'], p['pattern']
+        if self.pattern not in PATTERNS:
+            raise ConfigError('parameter pattern must be one of %s (got %r)'
+                              % (PATTERNS, self.pattern))
         self.period_ns = int(round(1e9 / p['rate_hz']))
+        self.agent, self.ahead_s = p['agent_id'], p['subscribe_ahead_s']
         self.pending = []
         self.last = None
         self.have = {}
+        self.subs = {}
+        self.schedule = None
         if self.mode == 'sim':
             self.out = Odometry()
             self.pub = self.create_publisher(Odometry, names.ODOM, STATE_QOS)
-            self.create_subscription(ClockMsg, names.CLOCK, self.on_tick, CLOCK_QOS, raw=True)
+            self._tick_subscription()
             self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_input('cmd'),
                                      COMMAND_QOS, raw=True)
         elif self.mode == 'controller':
@@ -69,15 +98,50 @@ class AgentRelay(Node):
             self.out.points = [JointTrajectoryPoint(positions=[0.0] * 4,
                                                     velocities=[0.0] * 4)]
             self.pub = self.create_publisher(JointTrajectory, names.ESTIMATE, ESTIMATE_QOS)
-            self.nbrs = [j for j in p['neighbours'] if j >= 0]
-            for j in self.nbrs:
-                topic = names.LEADER_STATE if j == 0 else names.agent_topic(j, names.ESTIMATE)
-                self.create_subscription(JointTrajectory, topic, self.on_input(j),
-                                         ESTIMATE_QOS, raw=True)
-            self.create_subscription(ClockMsg, names.CLOCK, self.on_tick, CLOCK_QOS, raw=True)
+            if self.pattern == 'frozen':
+                self._hold([j for j in p['neighbours'] if j >= 0])
+            else:
+                self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs,
+                                         LATCHED_QOS)
+            self._tick_subscription()
         else:
             raise ConfigError('parameter mode must be sim, controller or estimator (got %r)'
                               % self.mode)
+
+    def _tick_subscription(self):
+        """Subscribe to /clock as the pattern has it."""
+        if self.pattern == 'frozen':
+            self.create_subscription(ClockMsg, names.CLOCK, self.on_tick, CLOCK_QOS, raw=True)
+        else:
+            subscribe_clock(self, lambda msg: self.on_tick(stamp_to_ns(msg.clock)))
+
+    def _hold(self, wanted):
+        """Hold the subscriptions of in-neighbours ``wanted`` (and no other)."""
+        for j in [j for j in self.subs if j not in wanted]:
+            self.destroy_subscription(self.subs.pop(j))
+        for j in wanted:
+            if j not in self.subs:
+                topic = names.LEADER_STATE if j == 0 else names.agent_topic(j, names.ESTIMATE)
+                self.subs[j] = self.create_subscription(JointTrajectory, topic,
+                                                        self.on_input(j), ESTIMATE_QOS,
+                                                        raw=True)
+
+    def on_graphs(self, msg):
+        """Take the switching schedule, once."""
+        if self.schedule is None:
+            self.schedule = parse_schedule(msg.data)
+            self.advance()
+
+    def _waited_for(self, t_ns):
+        """Return the in-neighbours whose samples of ``t_ns`` the estimator waits for."""
+        if self.pattern == 'frozen':
+            return list(self.subs)
+        period, graphs = self.schedule
+        g = graph_index(t_ns * 1e-9, period, len(graphs))
+        g_next = graph_index(t_ns * 1e-9 + self.ahead_s, period, len(graphs))
+        now = [j for j, _ in in_neighbours(graphs[g], self.agent)]
+        self._hold(set(now) | {j for j, _ in in_neighbours(graphs[g_next], self.agent)})
+        return now
 
     def on_input(self, key):
         """Return a callback keeping the stamps of input ``key``."""
@@ -87,8 +151,8 @@ class AgentRelay(Node):
         return cb
 
     def on_tick(self, data):
-        """Queue a tick."""
-        self.pending.append(header_stamp_ns(data))
+        """Queue a tick (raw /clock data, or its stamp in ns)."""
+        self.pending.append(data if isinstance(data, int) else header_stamp_ns(data))
         self.advance()
 
     def _publish(self, pub, msg, t_ns):
@@ -105,13 +169,17 @@ class AgentRelay(Node):
                 self.have['odom'].discard(t)
                 self.have['ref'].discard(t)
             return
+        if self.mode == 'estimator' and self.pattern == 'graph' and self.schedule is None:
+            return
         while self.pending:
             t = self.pending[0]
+            if self.mode == 'estimator':
+                nbrs = self._waited_for(t if self.last is None else self.last)
             if self.last is not None:
                 if self.mode == 'sim' and self.last not in self.have.get('cmd', ()):
                     return
                 if self.mode == 'estimator' and not all(
-                        self.last in self.have.get(j, ()) for j in self.nbrs):
+                        self.last in self.have.get(j, ()) for j in nbrs):
                     return
             self.pending.pop(0)
             if self.last is not None and t <= self.last:

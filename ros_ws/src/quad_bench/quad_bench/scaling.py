@@ -8,8 +8,10 @@ everyone in each) and, for each process layout, flies:
 
 * the formation graph (lock-step, clock at full speed, recorder on);
 * the same graph with every simulator, controller and estimator replaced by a relay
-  (:mod:`quad_bench.relay`): same topics, types, rates and lock-step waits, no computation,
-  i.e. the transport's own limit on this machine;
+  (:mod:`quad_bench.relay`): same topics, types, rates, subscriptions and lock-step waits, no
+  computation: the cost of the graph's message pattern on this machine;
+* at 5 agents one process per node, the relays frozen at the pattern of 2026-12-18 (72
+  deliveries per tick), the fixed yardstick (``frozen``);
 
 and the offline lock-step runner on the same file. Per run: real-time factor, CPU per node
 kind (percent of one core), message deliveries per second of wall time (each message counted
@@ -91,11 +93,13 @@ def scaling_config(n, path, base=None):
     return path
 
 
-def relay_graph(graph):
+def relay_graph(graph, pattern='graph'):
     """
     Return the graph with every simulator, controller and estimator replaced by a relay.
 
     :param graph: a formation GraphSpec.
+    :param pattern: whose message pattern the relays reproduce, one of
+        :data:`quad_bench.relay.PATTERNS`.
     :returns: GraphSpec (the same object, modified).
     """
     cfg = graph.config['cfg']
@@ -104,10 +108,11 @@ def relay_graph(graph):
     def relay(spec):
         mode = {'sim_node': 'sim', 'controller_node': 'controller',
                 'estimator_node': 'estimator'}[spec.executable]
-        params = {'mode': mode, 'rate_hz': float(cfg.estimator_rate_hz)}
+        params = {'mode': mode, 'rate_hz': float(cfg.estimator_rate_hz), 'pattern': pattern}
         if mode == 'estimator':
             i = spec.agent
             params['neighbours'] = [j for j in range(cfg.n + 1) if first[i - 1][j] > 0]
+            params.update(agent_id=i, subscribe_ahead_s=spec.params['subscribe_ahead_s'])
         # (under the name of the node it stands in for: the leader's and the estimators'
         # first samples wait for /quadN/estimator_node, the recorder's for the simulators)
         return NodeSpec(spec.name, 'quad_bench', 'bench_agent_relay', role=spec.role,
@@ -126,7 +131,7 @@ def deliveries_per_sim_s(subs, counts, duration_s, rate_hz, progress_period_s):
     """
     Return the messages delivered per second of sim time: per topic, its rate x subscribers.
 
-    :param subs: topic -> subscriber count (seen mid-flight).
+    :param subs: topic -> subscriber count (averaged over the flight).
     :param counts: topic -> messages in the bag (the recorded topics' rates).
     :param duration_s: sim seconds flown.
     :param rate_hz: the tick rate (``/clock`` and the recorder's acknowledgement, not
@@ -148,6 +153,13 @@ def deliveries_per_sim_s(subs, counts, duration_s, rate_hz, progress_period_s):
     return total
 
 
+#: each topic's subscribers are counted every this much sim time (s) from
+#: :data:`SUBSCRIBERS_FROM_S` on, and averaged: estimators hold the next graph's subscriptions
+#: for a part of each period, so one count would depend on when it was taken
+SUBSCRIBERS_EVERY_S = 0.1
+SUBSCRIBERS_FROM_S = 1.0
+
+
 def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
     """
     Run a formation graph and measure it.
@@ -162,19 +174,21 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
     """
     cfg = graph.config['cfg']
     obs = FormationObserver(cfg.n, cfg.offsets)
-    subs = {}
+    seen = {}
     first_tick = []
     t0 = time.monotonic()
-    half = int(graph.duration_s * 0.5e9)
+    next_ns = [SUBSCRIBERS_FROM_S * 1e9]
 
     def on_spin(h):
         if not first_tick and obs.t_ns is not None:
             first_tick.append(time.monotonic() - t0)
-        if not subs and (obs.t_ns or 0) >= half:
+        if (obs.t_ns or 0) >= next_ns[0]:
+            next_ns[0] = obs.t_ns + SUBSCRIBERS_EVERY_S * 1e9
             for topic, _ in h.node.get_topic_names_and_types():
-                subs[topic] = h.node.count_subscribers(topic)
+                seen.setdefault(topic, []).append(h.node.count_subscribers(topic))
     with Harness(graph, run_dir, domain_id, obs, progress=False) as h:
         run = h.run(timeout_s=timeout_s, on_spin=on_spin)
+    subs = {topic: sum(n) / len(n) for topic, n in seen.items()}
     rate = float(cfg.estimator_rate_hz)
     per_sim_s = deliveries_per_sim_s(subs, bag_topics(os.path.join(run_dir, 'bag')),
                                      graph.duration_s, rate, obs.progress_period_s)
@@ -195,7 +209,8 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
             diff = float(np.abs(offline['p'][idx] - log['p']).max())
     return {'max_graph_vs_offline_position_m': diff, 'error': error, 'subscriptions': subs,
             'real_time_factor': run.real_time_factor, 'wall_s': run.wall_s,
-            'completed': run.clock_status == 0,
+            'completed': run.clock_status == 0 and not run.faults,
+            'faults': [f['what'] for f in run.faults or []],
             'cpu_pct_by_kind': {k: round(v, 1) for k, v in kinds.items()},
             'cpu_pct_total': round(sum(kinds.values()), 1),
             'deliveries_per_tick': round(per_sim_s / rate, 1),
@@ -227,20 +242,38 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
                      'real_time_factor': duration_s / (time.perf_counter() - t)})
         print(_line(rows[-1]), flush=True)
         for layout in layouts:
-            for kind in (('graph', 'relay') if relay else ('graph',)):
+            for kind in _kinds(n, layout, relay):
                 run_dir = os.path.join(out, '%s-%s-%d' % (kind, layout, n))
                 graph = formation_graph(path, duration_s, 0.0,
                                         bag_dir=os.path.join(run_dir, 'bag'), layout=layout)
-                if kind == 'relay':
-                    relay_graph(graph)
+                if kind != 'graph':
+                    relay_graph(graph, 'frozen' if kind == FROZEN_KIND else 'graph')
                 row = {'agents': n, 'kind': kind, 'layout': layout}
                 row.update(fly(graph, run_dir, domain_id,
                                offline=offline if kind == 'graph' else None))
-                if kind == 'relay':
-                    row['graph_over_relay'] = graph_over_relay(rows[-1], row)
+                if kind == 'graph':
+                    graph_row = row
+                else:
+                    row['graph_over_relay'] = graph_over_relay(graph_row, row)
                 rows.append(row)
                 print(_line(row), flush=True)
     return rows
+
+
+#: the row of the relays frozen at the graph's message pattern of 2026-12-18 (72 deliveries
+#: per tick at 5 agents one process per node), the fixed yardstick of the graph's speed:
+#: flown for these numbers of agents, in the per-node layout
+FROZEN_KIND = 'frozen'
+FROZEN_AGENTS = (5,)
+
+
+def _kinds(n, layout, relay):
+    """Return the kinds of flight of ``n`` agents in ``layout``: graph, relay, frozen."""
+    if not relay:
+        return ('graph',)
+    if n in FROZEN_AGENTS and layout == 'per-node':
+        return ('graph', 'relay', FROZEN_KIND)
+    return ('graph', 'relay')
 
 
 HEADER = ('%-3s %-8s %-9s %6s %5s %7s %6s %7s %5s %6s %8s  %s'
@@ -273,7 +306,8 @@ def _line(r):
         '-' if ratio is None else '%.2f' % ratio, r['cpu_pct_total'],
         r['deliveries_per_tick'], r['deliveries_per_wall_s'], r['dds_participants'],
         '%.1f' % r['discovery_wall_s'] if r['discovery_wall_s'] is not None else '-',
-        ('incomplete' if r.get('error') else '-') if diff is None else '%.2g' % diff,
+        ('incomplete' if r.get('error') else 'FAULT' if r.get('faults') else '-')
+        if diff is None else '%.2g' % diff,
         ' '.join('%s %.0f' % kv for kv in sorted(r['cpu_pct_by_kind'].items())))
 
 

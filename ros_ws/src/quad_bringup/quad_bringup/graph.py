@@ -234,8 +234,9 @@ def clock_subscriptions(nodes):
     """
     Return how many /clock subscriptions the nodes make (the clock waits for them to match).
 
-    rclpy's time source subscribes once in every node with ``use_sim_time``; the nodes stepped
-    by /clock (:data:`CLOCK_STEPPED`) subscribe once more.
+    rclpy's time source subscribes once in every node with ``use_sim_time``; a node stepped by
+    /clock (:data:`CLOCK_STEPPED`, and the markers node) takes that subscription's place with its
+    own (:func:`quad_core.node_utils.subscribe_clock`).
 
     :param nodes: NodeSpecs (groups count their members).
     :returns: int.
@@ -243,7 +244,7 @@ def clock_subscriptions(nodes):
     n = 0
     for spec in nodes:
         for m in spec.members or [spec]:
-            n += int(m.use_sim_time) + int(m.executable in CLOCK_STEPPED)
+            n += int(m.use_sim_time or m.executable in CLOCK_STEPPED)
     return n
 
 

@@ -41,10 +41,11 @@ def test_per_agent_layout_hosts_the_same_nodes_with_the_same_arguments():
 def test_clock_subscriptions_count_time_sources_and_ticks():
     graph = formation_graph(None, 5.0, 0.0, bag_dir='bag')
     n = graph.config['cfg'].n
-    # per agent: 3 time sources + the simulator's and estimator's own subscriptions; the
-    # leader 2, the topology manager and the recorder 1 each; the clock none
-    assert clock_subscriptions(graph.nodes) == 5 * n + 2 + 1 + 1
-    assert graph.node('clock').params['clock_subscriptions_n'] == 5 * n + 4
+    # one per node: per agent the simulator's and the estimator's own (which replace their
+    # time sources') and the controller's time source; the leader, the topology manager and
+    # the recorder 1 each; the clock none
+    assert clock_subscriptions(graph.nodes) == 3 * n + 1 + 1 + 1
+    assert graph.node('clock').params['clock_subscriptions_n'] == 3 * n + 3
 
 
 def test_first_samples_wait_for_the_nodes_that_read_them_in_lock_step():

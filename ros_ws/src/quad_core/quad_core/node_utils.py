@@ -23,14 +23,18 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 from .config import ConfigError
+from .names import CLOCK
+from .qos import CLOCK_QOS
 from .receivers import ReceiverGate
 
 CONFIG_EXIT_CODE = 2
 
 __all__ = ['CONFIG_EXIT_CODE', 'ConfigError', 'declare', 'declare_vector', 'declare_param',
-           'declare_table', 'make_executor', 'run_node', 'take_tick']
+           'declare_table', 'make_executor', 'run_node', 'subscribe_clock', 'take_tick']
 
 
 def declare(node, name, default, description, lo=None, hi=None, read_only=True):
@@ -114,9 +118,34 @@ def declare_table(node, table):
     return {p.name: declare_param(node, p) for p in table}
 
 
+def subscribe_clock(node, callback):
+    """
+    Subscribe a node stepped by /clock to it, as the node's one subscription of /clock.
+
+    rclpy's time source subscribes to /clock in every node with ``use_sim_time`` (best effort,
+    depth 1); a node that steps on every tick has its own reliable subscription beside it, so
+    every tick was delivered to it twice (11 of the 5-agent graph's 73 deliveries per tick).
+    The time source's subscription is removed: the node's ROS clock follows the ticks it takes
+    instead (:func:`take_tick`), so ``now()`` is the tick being handled. A node without
+    ``use_sim_time`` keeps wall time.
+
+    :param node: rclpy node.
+    :param callback: the tick callback (rosgraph_msgs/Clock); it calls :func:`take_tick`.
+    :returns: the subscription.
+    """
+    own = node.create_subscription(ClockMsg, CLOCK, callback, CLOCK_QOS)
+    if node.get_clock().ros_time_is_active:
+        for sub in list(node.subscriptions):
+            if sub is not own and sub.topic_name == own.topic_name:
+                node.destroy_subscription(sub)      # (the time source's)
+    return own
+
+
 def take_tick(node, ticks, t_ns):
     """
     Return whether a node takes a /clock tick; warn (throttled) when another clock's is refused.
+
+    A tick taken is also the node's ROS time when it runs on sim time (:func:`subscribe_clock`).
 
     :param node: rclpy node.
     :param ticks: its :class:`quad_core.ticks.TickFilter`.
@@ -124,6 +153,9 @@ def take_tick(node, ticks, t_ns):
     :returns: bool.
     """
     if ticks.take(t_ns):
+        clock = node.get_clock()
+        if clock.ros_time_is_active:
+            clock.set_ros_time_override(Time(nanoseconds=t_ns, clock_type=ClockType.ROS_TIME))
         return True
     if ticks.was_rejected:
         node.get_logger().warn(ticks.warning(t_ns), throttle_duration_sec=1.0)

@@ -24,7 +24,6 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 
@@ -34,8 +33,8 @@ from quad_core.health import WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
-                                  take_tick)
-from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
+                                  subscribe_clock, take_tick)
+from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
 from quad_core.receivers import ReceiverGate
 from quad_core.ticks import TickFilter
 from quad_topology.graphs import graph_index, in_neighbours, out_neighbours, parse_schedule
@@ -107,7 +106,7 @@ class EstimatorNode(Node):
 
     def _inputs_and_timers(self):
         """Subscribe to the clock, the schedule and the leader's bounds; start the timers."""
-        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
+        subscribe_clock(self, self.on_clock)
         self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
                                  LATCHED_QOS)

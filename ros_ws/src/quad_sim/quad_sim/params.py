@@ -79,7 +79,7 @@ CLOCK_PARAMS = (
           'only once that topic is gone'),
     Param('wait_for_topics', [''], 'topics that need a publisher before the clock starts'),
     Param('clock_subscriptions_n', 0, '/clock subscriptions that must match before the first '
-          'tick (each node with use_sim_time has one, a node stepped by /clock one more)',
+          'tick (one per node with use_sim_time or stepped by /clock)',
           lo=0),
     Param('lockstep_wait_s', LOCKSTEP_WAIT_S, 'longest wall wait for acknowledgements (s)',
           lo=0.0),

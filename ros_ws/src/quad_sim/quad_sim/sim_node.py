@@ -27,7 +27,6 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core import names
 from quad_core.diagnostics import Diagnostics
@@ -35,8 +34,8 @@ from quad_core.health import ERROR, WARN, LateWindow
 from quad_core.liveness import Liveness, full_name
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
 from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
-                                  take_tick)
-from quad_core.qos import CLOCK_QOS, COMMAND_QOS, STATE_QOS
+                                  subscribe_clock, take_tick)
+from quad_core.qos import COMMAND_QOS, STATE_QOS
 from quad_core.ticks import TickFilter
 
 from .params import SIM_PARAMS, simulator_from_params
@@ -61,7 +60,7 @@ class SimNode(Node):
         self.pub = held_publisher(self, Odometry, names.ODOM, STATE_QOS, p)
         self.cmd_sub = self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_command,
                                                 COMMAND_QOS)
-        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
+        subscribe_clock(self, self.on_clock)
         self.create_timer(0.05, self.advance,  # releases lock-step waits
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)

@@ -16,7 +16,6 @@ subscribes to the leader at the switch that makes it a receiver.
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 
@@ -25,10 +24,11 @@ from quad_core.config import ConfigError, Param
 from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
 from quad_core.diagnostics import Diagnostics
 from quad_core.liveness import Liveness
-from quad_core.node_utils import declare_table, held_publisher, run_node, take_tick
+from quad_core.node_utils import (declare_table, held_publisher, run_node, subscribe_clock,
+                                  take_tick)
 from quad_core.receivers import RECEIVER_PARAMS, START_PARAMS, ReceiverGate
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
-from quad_core.qos import CLOCK_QOS, ESTIMATE_QOS, LATCHED_QOS
+from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
 from quad_core.trajectories import INFORMATION, make_trajectory
 
 from .graphs import graph_index, out_neighbours, parse_schedule
@@ -94,7 +94,7 @@ class LeaderNode(Node):
         self.retry = self.create_timer(0.002, self._pump, clock=steady)
         self.retry.cancel()
         self.create_subscription(String, names.TOPOLOGY_GRAPHS, self.on_graphs, LATCHED_QOS)
-        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
+        subscribe_clock(self, self.on_clock)
         self.get_logger().info('leader: trajectory %s at %.1f Hz, bounds %s'
                                % (name, rate, dict(self.bounds)))
 

@@ -19,7 +19,6 @@ from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import Point
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
@@ -28,8 +27,8 @@ from quad_core import names
 from quad_core.config import Param
 from quad_core.msgs import (fill_labelled, ns_to_stamp, odometry_to_state, reference_from_msg,
                             stamp_to_ns)
-from quad_core.node_utils import declare_table, run_node, take_tick
-from quad_core.qos import CLOCK_QOS, LATCHED_QOS, VIEW_QOS
+from quad_core.node_utils import declare_table, run_node, subscribe_clock, take_tick
+from quad_core.qos import LATCHED_QOS, VIEW_QOS
 from quad_core.rotations import quat_to_rot
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
 from quad_core.errors import TopologyError
@@ -69,7 +68,7 @@ class MarkersNode(Node):
         self.err_msg = Float64MultiArray()
         self.err_labels = (['formation_error_m_%d' % i for i in range(1, cfg.n + 1)]
                            + ['estimate_error_m_%d' % i for i in range(1, cfg.n + 1)])
-        self.create_subscription(ClockMsg, names.CLOCK, self.on_clock, CLOCK_QOS)
+        subscribe_clock(self, self.on_clock)
         self.create_subscription(JointTrajectory, names.LEADER_STATE, self.on_leader, VIEW_QOS)
         self.create_subscription(String, names.TOPOLOGY_CURRENT, self.on_graph, LATCHED_QOS)
         for i in range(1, cfg.n + 1):
