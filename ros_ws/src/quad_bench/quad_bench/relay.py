@@ -29,6 +29,8 @@ transport's (DDS + rclpy) own limit on the machine.
   (``neighbours``) for the whole run.
 """
 
+import time
+
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -43,6 +45,11 @@ from quad_core.node_utils import declare_table, run_node, subscribe_clock
 from quad_core.qos import (CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS,
                            STATUS_QOS)
 from quad_topology.graphs import graph_index, in_neighbours, parse_schedule
+
+#: an estimator relay that has waited this long (wall s) for an in-neighbour's sample goes on
+#: without it (as the estimator node leaves a late neighbour out; a relay that waited forever
+#: for a sample sent before its subscription matched stalled the relay graph, 2026-12-22)
+WAIT_S = 2.0
 
 #: the message patterns a relay can reproduce (see the module docstring)
 PATTERNS = ('graph', 'frozen')
@@ -77,6 +84,8 @@ class AgentRelay(Node):
         self.have = {}
         self.subs = {}
         self.schedule = None
+        self.wait_started = None
+        self.missed = 0
         if self.mode == 'sim':
             self.out = Odometry()
             self.pub = self.create_publisher(Odometry, names.ODOM, STATE_QOS)
@@ -127,9 +136,10 @@ class AgentRelay(Node):
                                                         raw=True)
 
     def on_graphs(self, msg):
-        """Take the switching schedule, once."""
+        """Take the switching schedule, once; subscribe to the first graph's in-neighbours."""
         if self.schedule is None:
             self.schedule = parse_schedule(msg.data)
+            self._waited_for(0)
             self.advance()
 
     def _waited_for(self, t_ns):
@@ -142,6 +152,19 @@ class AgentRelay(Node):
         now = [j for j, _ in in_neighbours(graphs[g], self.agent)]
         self._hold(set(now) | {j for j, _ in in_neighbours(graphs[g_next], self.agent)})
         return now
+
+    def _waited_too_long(self):
+        """Return whether an estimator has waited :data:`WAIT_S` for a sample (then on)."""
+        now = time.monotonic()
+        if self.wait_started is None:
+            self.wait_started = now
+        if now - self.wait_started < WAIT_S:
+            return False
+        self.missed += 1
+        self.get_logger().warn('a sample of t=%.2f s not in after %.1f s: on without it (%d '
+                               'so far)' % (self.last * 1e-9, WAIT_S, self.missed),
+                               throttle_duration_sec=1.0)
+        return True
 
     def on_input(self, key):
         """Return a callback keeping the stamps of input ``key``."""
@@ -179,8 +202,10 @@ class AgentRelay(Node):
                 if self.mode == 'sim' and self.last not in self.have.get('cmd', ()):
                     return
                 if self.mode == 'estimator' and not all(
-                        self.last in self.have.get(j, ()) for j in nbrs):
+                        self.last in self.have.get(j, ()) for j in nbrs) and \
+                        not self._waited_too_long():
                     return
+            self.wait_started = None
             self.pending.pop(0)
             if self.last is not None and t <= self.last:
                 continue

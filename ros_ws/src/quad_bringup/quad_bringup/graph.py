@@ -414,6 +414,9 @@ def estimator_params(cfg, i, lockstep=True):
               'lockstep': bool(lockstep), 'information': cfg.information})
     if cfg.neighbour_rate_tau_s is not None:
         e['neighbour_rate_tau_s'] = float(cfg.neighbour_rate_tau_s)
+    if cfg.links.active:
+        e['link_seed'] = cfg.links.seed
+        e['link_delay_periods'], e['link_dropout'] = cfg.links.row(i)
     e['subscribe_ahead_s'] = (LOCKSTEP_SUBSCRIBE_AHEAD_S if lockstep
                               else FREE_RUNNING_SUBSCRIBE_AHEAD_S)
     return e

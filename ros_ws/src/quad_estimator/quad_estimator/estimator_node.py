@@ -38,6 +38,7 @@ from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
 from quad_core.receivers import ReceiverGate
 from quad_core.ticks import TickFilter
 from quad_topology.graphs import graph_index, in_neighbours, out_neighbours, parse_schedule
+from quad_topology.links import LinkModel, max_age_periods
 
 from .params import ESTIMATOR_PARAMS, GAIN_NAMES
 from .smc import EstimatorGains, LeaderEstimator
@@ -61,6 +62,7 @@ class EstimatorNode(Node):
         self.start_wait_s = p['start_wait_s']
         self.first_ns = None
         self.timeout_s = p['neighbour_timeout_s']
+        self._link_model(p)
         self.ahead_s = p['subscribe_ahead_s']
         self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
         self.published = 0
@@ -90,6 +92,7 @@ class EstimatorNode(Node):
         self.wait_started = None
         self.rejected = 0
         self.left_out = {}
+        self.link_left_out = 0
         self.late = 0
         self.caught_up = 0
         self.silent = set()
@@ -103,6 +106,33 @@ class EstimatorNode(Node):
         self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
                                % (self.agent, rate, self.substeps, gains))
+
+    def _link_model(self, p):
+        """Build the model of the incoming links (None: unimpaired) from the parameters."""
+        delays, drops = list(p['link_delay_periods']), list(p['link_dropout'])
+        if len(delays) != len(drops):
+            raise ConfigError('link_delay_periods and link_dropout must have one entry per '
+                              'sender j = 0..n (got %d and %d)' % (len(delays), len(drops)))
+        self.links = None
+        if any(delays) or any(drops):
+            try:
+                self.links = LinkModel.for_receiver(len(delays) - 1, self.agent,
+                                                    p['link_seed'], delays, drops)
+            except (ValueError, IndexError) as exc:
+                raise ConfigError('link model: %s' % exc)
+        self.max_age = max_age_periods(self.timeout_s, 1.0 / p['rate_hz'])
+
+    def _taken_ns(self, j):
+        """
+        Return the stamp of in-neighbour j's sample that this period takes, or None.
+
+        Without a link model: the period's own. With one (:mod:`quad_topology.links`): the
+        sample it delivers, or None when it leaves j out.
+        """
+        if self.links is None:
+            return self.t_ns
+        m = self.links.taken(j, self.agent, self.t_ns // self.period_ns, self.max_age)
+        return None if m is None else m * self.period_ns
 
     def _inputs_and_timers(self):
         """Subscribe to the clock, the schedule and the leader's bounds; start the timers."""
@@ -258,6 +288,7 @@ class EstimatorNode(Node):
         counters = {'rejected_samples': self.rejected,
                     'rejected_schedules': self.rejected_schedules, 'late_periods': self.late,
                     'left_out_periods': sum(self.left_out.values()),
+                    'link_left_out_periods': self.link_left_out,
                     'graph': (self.graph + 1) if self.graph is not None else 0,
                     'estimates_published': self.published,
                     'estimates_newest_s': (self.t_ns or 0) * 1e-9,
@@ -315,8 +346,10 @@ class EstimatorNode(Node):
         # wait for the neighbours that are neither silent (they missed one wait) nor
         # gone (no publisher left, :mod:`quad_core.liveness`) nor past this period (a
         # newer sample came first: samples come in order, this one never will)
-        missing = [j for j, _ in nbrs if self.t_ns not in self.samples[j]
-                   and max(self.samples[j], default=-1) < self.t_ns
+        wanted = {j: self._taken_ns(j) for j, _ in nbrs}
+        missing = [j for j, _ in nbrs if wanted[j] is not None
+                   and wanted[j] not in self.samples[j]
+                   and max(self.samples[j], default=-1) < wanted[j]
                    and j not in self.silent and not self.live.dead(self._topic(j))]
         if self.lockstep and self.ticks.behind(self.t_ns):
             # this node was stopped (SIGSTOP) while the others went on: its neighbours'
@@ -353,15 +386,17 @@ class EstimatorNode(Node):
         :returns: (list of (weight, sample), their ids, their stamps in s).
         """
         used, ids, stamps = [], [], []
-        t_s = self.t_ns * 1e-9
         for j, w in nbrs:
-            have = self.samples[j]
-            if self.t_ns in have:
-                used.append((w, have[self.t_ns]))
-                ids.append(j)
-                stamps.append(t_s)
+            have, s_ns = self.samples[j], self._taken_ns(j)
+            if s_ns is None:
+                self.link_left_out += 1     # (the link model's loss: expected, not reported)
                 continue
-            older = [s for s in have if s <= self.t_ns]
+            if s_ns in have:
+                used.append((w, have[s_ns]))
+                ids.append(j)
+                stamps.append(s_ns * 1e-9)
+                continue
+            older = [s for s in have if s <= s_ns]
             if older and (self.t_ns - max(older)) * 1e-9 <= self.timeout_s:
                 # its newest sample, at its own time: the core extrapolates it
                 used.append((w, have[max(older)]))

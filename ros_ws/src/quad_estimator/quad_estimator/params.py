@@ -20,6 +20,10 @@ GAIN_NAMES = tuple(f.name for f in fields(EstimatorGains))
 
 _G = EstimatorGains()
 
+#: a neighbour's newest sample is taken up to this old (sim s), then it is left out; the
+#: offline twin's link model (:mod:`quad_topology.links`) takes samples up to this old too
+NEIGHBOUR_TIMEOUT_S = 0.5
+
 ESTIMATOR_PARAMS = (
     Param('agent_id', 1, 'this agent (1..n)', lo=1),
     Param('initial_position_m', [0.0, 0.0, 0.0], 'initial estimate of the leader position (m)',
@@ -35,8 +39,13 @@ ESTIMATOR_PARAMS = (
     MAX_TICK_JUMP_PARAM,
     Param('start_wait_s', START_WAIT_S, 'longest wall wait for the first period (s): start-up '
           'discovery of a large graph can take seconds', lo=0.0),
-    Param('neighbour_timeout_s', 0.5,
+    Param('neighbour_timeout_s', NEIGHBOUR_TIMEOUT_S,
           'sample age (sim s) after which a neighbour counts as silent', lo=0.0),
+    Param('link_seed', 0, 'seed of the link model\'s losses (quad_topology.links)'),
+    Param('link_delay_periods', [0], 'link model: delay of each incoming edge from j = 0 (the '
+          'leader) .. n, in exchange periods ([0]: none)'),
+    Param('link_dropout', [0.0], 'link model: loss probability of each incoming edge from '
+          'j = 0 .. n ([0.0]: none)'),
     Param('subscribe_ahead_s', 0.0,
           'sim time before a graph switch at which the next in-neighbours are subscribed, so '
           'their samples are there at the switch (s; 0: at the switch; free-running needs it)',

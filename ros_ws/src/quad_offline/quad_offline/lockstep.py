@@ -34,10 +34,11 @@ from quad_core.config import with_defaults
 from quad_core.msgs import state_to_wire, wire_to_state
 from quad_core.rotations import quat_yaw
 from quad_core.trajectories import leader_information, make_trajectory
-from quad_estimator.params import gains_from_config
+from quad_estimator.params import NEIGHBOUR_TIMEOUT_S, gains_from_config
 from quad_estimator.smc import LeaderEstimator, SmcEstimator
 from quad_sim.params import simulator_from_params
 from quad_topology.formation_config import follower_controller_params
+from quad_topology.links import max_age_periods
 from quad_topology.graphs import graph_index, in_neighbours
 
 __all__ = ['run_lockstep', 'run_single', 'run_formation', 'step_estimators', 'run_estimators',
@@ -166,6 +167,7 @@ def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
                            cp, cfg.offsets[i]) for i in range(n)]
     ests = _leader_estimators(cfg, gains_from_config(cfg))
     period_ns = int(round(1e9 / control_rate_hz))
+    sent = Sent(cfg.links, period_ns) if cfg.links.active else None
     steps = int(round(duration_s * 1e9 / period_ns))
     log = {k: [] for k in ('t', 'p', 'psi', 'thrust', 'est_p', 'est_psi', 'p0', 'psi0',
                            'graph', 'att_err')}
@@ -187,7 +189,7 @@ def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
         log['graph'].append(g)
         log['att_err'].append([out.info['theta_err'] for _, out in steps_i])
         step_estimators(ests, cfg, g, leader_information(L, cfg.information),
-                        period_ns * 1e-9, t=t)
+                        period_ns * 1e-9, t=t, sent=sent)
     out = {k: np.array(v) for k, v in log.items()}
     out['limit_active_s'] = [{name: c * period_ns * 1e-9
                               for name, c in sorted(f.limit_steps.items())} for f in followers]
@@ -225,7 +227,7 @@ class _Follower:
         return state, out
 
 
-def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None, t=None):
+def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None, t=None, sent=None):
     """
     Advance every estimator one exchange period with its in-neighbours in graph ``g``.
 
@@ -237,15 +239,61 @@ def step_estimators(ests, cfg, g, leader_sample, period_s, keep=None, t=None):
     :param keep: optional set of agents (1-based) that run; the others neither step nor
         enter anyone's update.
     :param t: the period's start (s), for the neighbours' rate estimates.
+    :param sent: with a link model (``cfg.links.active``), the run's :class:`Sent` (each
+        receiver then takes what the model delivers, as the estimator node does).
     """
     samples = [leader_sample] + [e.estimate() for e in ests]
+    if sent is not None:
+        sent.add(samples)
     for i, e in enumerate(ests, start=1):
         if keep is not None and i not in keep:
             continue
         nb = [(j, w) for j, w in in_neighbours(cfg.graphs[g], i)
               if keep is None or j == 0 or j in keep]
-        e.step(period_s, cfg.substeps, [(w, samples[j]) for j, w in nb],
-               ids=[j for j, _ in nb], t=t)
+        if sent is None:
+            e.step(period_s, cfg.substeps, [(w, samples[j]) for j, w in nb],
+                   ids=[j for j, _ in nb], t=t)
+            continue
+        used, ids, stamps = sent.taken(i, nb)
+        e.step(period_s, cfg.substeps, used, ids=ids, t=t, stamps=stamps)
+
+
+class Sent:
+    """
+    The samples every sender (0: the leader) sent, by period, for a link model's receivers.
+
+    :param links: :class:`quad_topology.links.LinkModel` (active).
+    :param period_ns: the exchange period (ns).
+    """
+
+    def __init__(self, links, period_ns):
+        self.links, self.period_ns = links, period_ns
+        self.max_age = max_age_periods(NEIGHBOUR_TIMEOUT_S, period_ns * 1e-9)
+        self.keep = self.max_age + int(links.delay.max()) + 1
+        self.k = -1
+        self.by_period = {}
+
+    def add(self, samples):
+        """Take the next period's samples (index 0: the leader's)."""
+        self.k += 1
+        self.by_period[self.k] = samples
+        self.by_period.pop(self.k - self.keep, None)
+
+    def taken(self, i, nbrs):
+        """
+        Return what receiver i takes this period from its in-neighbours ``nbrs``.
+
+        :returns: (list of (weight, sample), their ids, their stamps in s), as the estimator
+            node's inputs.
+        """
+        used, ids, stamps = [], [], []
+        for j, w in nbrs:
+            m = self.links.taken(j, i, self.k, self.max_age)
+            if m is not None:
+                used.append((w, self.by_period[m][j]))
+                ids.append(j)
+                stamps.append(m * self.period_ns * 1e-9)
+        return used, ids, stamps
 
 
 def run_estimators(cfg, duration_s, agents=None):
@@ -262,6 +310,7 @@ def run_estimators(cfg, duration_s, agents=None):
     ests = _leader_estimators(cfg, gains_from_config(cfg))
     keep = set(agents or range(1, cfg.n + 1))
     period_ns = int(round(1e9 / cfg.estimator_rate_hz))
+    sent = Sent(cfg.links, period_ns) if cfg.links.active else None
     log = {'t': [], 'est_p': [], 'est_psi': []}
     for k in range(int(round(duration_s * 1e9 / period_ns)) + 1):
         t = k * period_ns * 1e-9
@@ -270,7 +319,7 @@ def run_estimators(cfg, duration_s, agents=None):
         log['est_psi'].append([e.est.psi for e in ests])
         g = graph_index(t, cfg.period_s, len(cfg.graphs))
         step_estimators(ests, cfg, g, leader_information(leader.sample(t), cfg.information),
-                        period_ns * 1e-9, keep, t)
+                        period_ns * 1e-9, keep, t, sent)
     return {k: np.array(v) for k, v in log.items()}
 
 

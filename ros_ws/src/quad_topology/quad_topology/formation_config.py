@@ -18,6 +18,7 @@ from quad_core.trajectories import INFORMATION, make_trajectory
 from quad_core.errors import TopologyError
 
 from .graphs import check_graphs
+from .links import LinkModel, links_from_doc
 
 
 class _Doc:
@@ -115,6 +116,9 @@ class Formation:
     controller: dict
     #: ``thesis`` or ``extended`` (:data:`quad_core.trajectories.INFORMATION`)
     information: str
+    #: the links' delays and losses (:class:`quad_topology.links.LinkModel`; the file's
+    #: optional ``links`` section, none by default)
+    links: LinkModel
 
     def replace(self, **changes):
         """
@@ -196,7 +200,8 @@ def formation_from_doc(raw, path, allow_unreachable=False, gain_names=None):
         vehicle={k: d.get('vehicle.' + k) for k in (
             'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
         controller=flatten(d.doc.get('controller') or {}),
-        information=information)
+        information=information,
+        links=links_from_doc(d.doc.get('links'), n, d.error))
 
 
 def gain_warnings(cfg):
