@@ -17,18 +17,19 @@ from .observers import VehicleObserver
 from .scenario import Scenario
 
 
-def fly_offline(scenario, duration_s):
+def fly_offline(scenario, duration_s, deadline=None):
     """
     Fly a single-vehicle scenario offline.
 
     :param scenario: a :class:`~quad_bringup.scenario.Scenario`, or ``chapter2`` or
         ``chapter3`` (with its own files).
     :param duration_s: sim seconds.
+    :param deadline: see :func:`quad_offline.lockstep.run_lockstep`.
     :returns: (log of :func:`quad_offline.lockstep.run_lockstep`, trajectory, wall seconds).
     """
     sp, cp = Scenario.of(scenario).params()
     wall = time.monotonic()
-    log, traj = run_single(sp, cp, duration_s)
+    log, traj = run_single(sp, cp, duration_s, deadline)
     return log, traj, time.monotonic() - wall
 
 

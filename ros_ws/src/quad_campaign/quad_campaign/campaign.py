@@ -16,6 +16,7 @@ A campaign is a scenario with a base configuration and axes over it::
       - {name: digraphs, generator: digraph_pair}                                 # a generator
     metrics: [formation_rms_m, settle_s]
     success: {formation_rms_m: 0.02}
+    time_limit_s: 60             # optional: a run past it is a row with status timeout
 
 Keys are dotted paths into the scenario's document: the formation file's keys for
 ``formation`` (``estimator.alpha1``, ``leader.information``), and ``sim_node.<parameter>`` or
@@ -42,7 +43,7 @@ from .generators import GENERATORS
 SCENARIOS = ('formation', 'chapter2', 'chapter3')
 #: the keys of a campaign file (``set``, ``axes``, ... are optional)
 KEYS = ('name', 'scenario', 'base', 'set', 'duration_s', 'seed', 'repeat', 'axes', 'metrics',
-        'success', 'runner')
+        'success', 'runner', 'time_limit_s')
 RUNNERS = ('offline',)
 AXIS_KINDS = ('values', 'uniform', 'generator')
 
@@ -79,6 +80,8 @@ class Campaign:
     metrics: tuple
     success: dict
     runner: str = 'offline'
+    #: wall seconds a run may take, or None (no limit)
+    time_limit_s: float = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -144,6 +147,10 @@ def load_campaign(path):
     if isinstance(duration, bool) or not isinstance(duration, (int, float)) \
             or not math.isfinite(duration) or duration <= 0:
         raise error("'duration_s' must be a number > 0 (got %r)" % (duration,))
+    limit = doc.get('time_limit_s')
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, (int, float))
+                              or not math.isfinite(limit) or limit <= 0):
+        raise error("'time_limit_s' must be a number > 0 (got %r)" % (limit,))
     seed, repeat = doc.get('seed', 0), doc.get('repeat', 1)
     for key, v, lo in (('seed', seed, 0), ('repeat', repeat, 1)):
         if isinstance(v, bool) or not isinstance(v, int) or v < lo:
@@ -162,7 +169,8 @@ def load_campaign(path):
     return Campaign(path=path, name=str(doc.get('name') or path), scenario=scenario,
                     base=doc.get('base'), settings=dict(settings), duration_s=float(duration),
                     seed=seed, repeat=repeat, axes=axes, metrics=tuple(metrics),
-                    success=dict(success), runner=runner)
+                    success=dict(success), runner=runner,
+                    time_limit_s=None if limit is None else float(limit))
 
 
 def _check_key(key, scenario, error, where):
@@ -256,7 +264,9 @@ def expand(campaign, base_doc):
                 else:
                     v = GENERATORS[a.spec](doc, rng, **a.options)
                 values[a.name] = v
-            runs.append(Run(len(runs), values, {
-                'scenario': campaign.scenario, 'doc': doc,
-                'duration_s': campaign.duration_s}))
+            spec = {'scenario': campaign.scenario, 'doc': doc,
+                    'duration_s': campaign.duration_s}
+            if campaign.time_limit_s is not None:
+                spec['time_limit_s'] = campaign.time_limit_s
+            runs.append(Run(len(runs), values, spec))
     return runs

@@ -16,6 +16,7 @@ import numpy as np
 
 from quad_analysis.metrics import flight_summary, formation_metrics
 from quad_core.config import flatten, load_yaml
+from quad_core.errors import TimeLimitExceeded
 from quad_core.trajectories import make_trajectory
 from quad_estimator.params import GAIN_NAMES
 from quad_estimator.smc import network_bound
@@ -84,9 +85,9 @@ def code_version():
     return h.hexdigest()[:16]
 
 
-def _formation(doc, duration_s):
+def _formation(doc, duration_s, deadline):
     cfg = formation_from_doc(doc, '<campaign run>', gain_names=GAIN_NAMES)
-    m = formation_metrics(run_formation(cfg, duration_s), cfg.offsets)
+    m = formation_metrics(run_formation(cfg, duration_s, deadline=deadline), cfg.offsets)
     rms = m['formation_error_rms_10_20s_m']
     lead = make_trajectory(cfg.leader_trajectory).sample(0.0)
     # (the estimators start with zero rate estimates)
@@ -100,14 +101,14 @@ def _formation(doc, duration_s):
             'bound_s': bound}
 
 
-def _single(scenario, doc, duration_s):
+def _single(scenario, doc, duration_s, deadline):
     from quad_bringup.scenario import Scenario
     from quad_bringup.single import fly_offline
     # (the keys below a node are its flat parameter names: controller_node.lqr.q_pos)
     flat = {k: flatten(v) for k, v in doc.items()}
     log, traj, _ = fly_offline(Scenario(scenario, sim=flat.get('sim_node', {}),
                                         controller=flat.get('controller_node', {})),
-                               duration_s)
+                               duration_s, deadline)
     s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj,
                        limits=log['limits'])
     return {k: s.get(k) for k in METRICS['chapter2']}
@@ -118,18 +119,22 @@ def execute(spec):
     Fly one run offline and return its metrics (never raises).
 
     :param spec: :attr:`quad_campaign.campaign.Run.spec`.
-    :returns: dict: ``status`` (``ok``, ``nan``: a metric not finite, ``error``), ``error``
+    :returns: dict: ``status`` (``ok``, ``nan``: a metric not finite, ``error``, ``timeout``:
+        past the campaign's ``time_limit_s``), ``error``
         (text or None), every metric of the scenario, ``wall_s``.
     """
     t0 = time.monotonic()
+    limit = spec.get('time_limit_s')
+    deadline = None if limit is None else t0 + limit
     try:
         if spec['scenario'] == 'formation':
-            out = _formation(spec['doc'], spec['duration_s'])
+            out = _formation(spec['doc'], spec['duration_s'], deadline)
         else:
-            out = _single(spec['scenario'], spec['doc'], spec['duration_s'])
+            out = _single(spec['scenario'], spec['doc'], spec['duration_s'], deadline)
     except Exception as exc:                    # a run's failure is a row, not the end
         last = traceback.extract_tb(exc.__traceback__)[-1]
-        return {'status': 'error', 'error': '%s: %s (%s:%d)' % (
+        return {'status': 'timeout' if isinstance(exc, TimeLimitExceeded) else 'error',
+                'error': '%s: %s (%s:%d)' % (
             type(exc).__name__, exc, os.path.basename(last.filename), last.lineno),
             'wall_s': time.monotonic() - t0}
     out = {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in out.items()}

@@ -38,6 +38,7 @@ def _write(tmp_path, text, name='c.yaml'):
     ('repeat: 0\n', "'repeat' must be an integer >= 1"),
     ('scenario: chapter2\nset: {lqr.q_pos: 3.0}\n', 'starts with sim_node.'),
     ('wat: 1\n', "unknown key 'wat'"),
+    ('time_limit_s: 0\n', "'time_limit_s' must be a number > 0"),
 ])
 def test_a_bad_campaign_file_names_the_file_and_key(tmp_path, body, msg):
     path = _write(tmp_path, body)
@@ -128,6 +129,33 @@ def test_a_run_that_fails_is_a_row_with_its_error_and_the_campaign_goes_on(tmp_p
     assert rows[1]['settle_s'] is None
     assert main([path, '--out', out, '--resume', '--workers', '1']) == 3   # a run failed
     assert main([path, '--only', '0']) == 0
+
+
+def test_a_run_past_its_time_limit_is_a_row_and_the_campaign_goes_on():
+    """The deadline is checked every control period, in both offline runners."""
+    from quad_campaign.runners import execute
+    from quad_bringup.scenario import default_formation_file
+    from quad_core.config import load_yaml
+    formation = {'scenario': 'formation', 'doc': load_yaml(default_formation_file()),
+                 'duration_s': 20.0}
+    for spec in (formation, {'scenario': 'chapter2', 'doc': {}, 'duration_s': 60.0}):
+        out = execute(dict(spec, time_limit_s=0.2))
+        assert out['status'] == 'timeout', out
+        assert 'TimeLimitExceeded' in out['error'] and 'past its time limit' in out['error']
+        assert out['wall_s'] < 5.0
+    ok = execute({'scenario': 'chapter2', 'doc': {}, 'duration_s': 0.5, 'time_limit_s': 60.0})
+    assert ok['status'] == 'ok', ok
+
+
+def test_a_time_limit_is_kept_in_each_run(tmp_path):
+    path = _write(tmp_path, '''
+        name: limited
+        duration_s: 2.0
+        time_limit_s: 30
+        metrics: [settle_s]
+        ''')
+    c = load_campaign(path)
+    assert all(r.spec['time_limit_s'] == 30.0 for r in expand(c, base_document(c)))
 
 
 def test_wilson_interval_against_its_closed_form():

@@ -31,6 +31,7 @@ import numpy as np
 from quad_control.factory import NODE_PARAMS, build_from_dict
 from quad_control.feedforward import make_reference_derivatives
 from quad_core.config import with_defaults
+from quad_core.errors import check_deadline
 from quad_core.msgs import state_to_wire, wire_to_state
 from quad_core.rotations import quat_yaw
 from quad_core.trajectories import leader_information, make_trajectory
@@ -57,7 +58,8 @@ def controller_from_params(params, where='controller_node parameters'):
     return build_from_dict(params, where)
 
 
-def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_step=None):
+def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_step=None,
+                 deadline=None):
     """
     Fly one vehicle in lock-step and return the logged arrays.
 
@@ -67,6 +69,8 @@ def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_ste
     :param duration_s: simulated duration.
     :param control_rate_hz: control rate; its period must be a whole number of physics steps.
     :param on_step: optional callback ``(t, state, ref, out)`` per control step.
+    :param deadline: ``time.monotonic()`` past which the run raises
+        :class:`quad_core.errors.TimeLimitExceeded` (checked every control step), or None.
     :returns: dict of numpy arrays ``t, p, v, q, pd, psi, psid, thrust, torque, limited``, and
         the lists ``limits`` (names per step) and ``info`` (the cores' diagnostics per step).
     """
@@ -78,6 +82,7 @@ def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_ste
                            'limited', 'limits', 'info')}
     for k in range(n + 1):
         t_ns = k * period_ns
+        check_deadline(deadline, t_ns * 1e-9)
         sim.advance_to(t_ns)
         state = wire_to_state(*state_to_wire(sim.state))
         t = t_ns * 1e-9
@@ -101,19 +106,20 @@ def run_lockstep(sim, controller, reference, duration_s, control_rate_hz, on_ste
     return {k: (v if k in ('limits', 'info') else np.array(v)) for k, v in log.items()}
 
 
-def run_single(sim_params, controller_params, duration_s):
+def run_single(sim_params, controller_params, duration_s, deadline=None):
     """
     Fly one vehicle offline from its nodes' parameters (Chapters 2 and 3).
 
     :param sim_params: ``sim_node`` parameters (dict; table defaults for the rest).
     :param controller_params: ``controller_node`` parameters (dict).
     :param duration_s: simulated duration.
+    :param deadline: see :func:`run_lockstep`.
     :returns: (log dict of :func:`run_lockstep`, reference trajectory).
     """
     cp = with_defaults(NODE_PARAMS, controller_params, 'controller_node parameters')
     traj = make_trajectory(cp['trajectory'])
     log = run_lockstep(simulator_from_params(sim_params), controller_from_params(cp), traj,
-                       duration_s, cp['control_rate_hz'])
+                       duration_s, cp['control_rate_hz'], deadline=deadline)
     return log, traj
 
 
@@ -138,7 +144,7 @@ def reference_filter(params):
 
 
 def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
-                  controller_params=None):
+                  controller_params=None, deadline=None):
     """
     Fly the formation offline; return the logged arrays.
 
@@ -148,6 +154,7 @@ def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
         estimator rate, as in the graph, :func:`quad_bringup.graph.formation_graph`).
     :param sim_params: extra simulator parameters (dict, as the node's).
     :param controller_params: extra controller parameters (dict, as the node's).
+    :param deadline: see :func:`run_lockstep`.
     :returns: dict of arrays: ``t``; ``p``, ``psi``, ``thrust``, ``att_err`` per agent;
         ``est_p``, ``est_psi``; ``p0``, ``psi0``; ``graph``; and ``limit_active_s``, per agent
         a dict limit name -> seconds it was active.
@@ -174,6 +181,7 @@ def run_formation(cfg, duration_s, control_rate_hz=None, sim_params=None,
     for k in range(steps + 1):
         t_ns = k * period_ns
         t = t_ns * 1e-9
+        check_deadline(deadline, t)
         L = leader.sample(t)
         E = [e.estimate() for e in ests]
         g = graph_index(t, cfg.period_s, len(cfg.graphs))
