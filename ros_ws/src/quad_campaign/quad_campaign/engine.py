@@ -3,8 +3,9 @@ A campaign's runs on Dask distributed: a local cluster, or any scheduler by addr
 
 Every run is cached under ``cache/<key>.json`` in the campaign's folder, the key a hash of
 what it flies and of the code (:meth:`quad_campaign.campaign.Run.key`): an interrupted
-campaign run again with ``resume`` computes only the runs it did not finish. Results stream
-into the cache as they come; the table is made from the cache in run order, so it is the same
+campaign run again with ``resume`` computes only the runs it did not finish. At most
+:data:`IN_FLIGHT_PER_WORKER` runs per worker are in flight, the next submitted as one
+finishes. Results stream into the cache as they come; the table is made from the cache in run order, so it is the same
 whichever cluster (and in whatever order) ran them.
 """
 
@@ -62,6 +63,15 @@ def make_client(scheduler=None, workers=None):
     return Client(cluster), cluster
 
 
+#: runs in flight per worker thread of the cluster (submitted ahead, so no worker waits)
+IN_FLIGHT_PER_WORKER = 4
+
+
+def _workers(client):
+    """Return the cluster's worker threads now (at least 1)."""
+    return max(1, sum(client.nthreads().values()))
+
+
 def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True):
     """
     Run every run not in the cache yet; return every run's result, in run order.
@@ -83,10 +93,27 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True):
         from dask.distributed import as_completed
         client, cluster = make_client(scheduler, workers)
         try:
-            futures = {client.submit(execute, r.spec, key='run-%d-%s' % (r.index, k),
-                                     pure=False): k for r, k in todo}
-            for fut in as_completed(futures):
-                k = futures[fut]
+            # (a bounded number of runs in flight, more submitted as runs finish: the driver
+            # and the scheduler hold a window of tasks, not the whole campaign)
+            queue = iter(todo)
+            futures = {}
+            done = as_completed()
+
+            def top_up():
+                # (to the window of the workers there now: a scheduler's workers may join
+                # late or leave)
+                want = IN_FLIGHT_PER_WORKER * _workers(client)
+                while len(futures) < want:
+                    r, k = next(queue, (None, None))
+                    if r is None:
+                        return
+                    fut = client.submit(execute, r.spec, key='run-%d-%s' % (r.index, k),
+                                        pure=False)
+                    futures[fut] = k
+                    done.add(fut)
+            top_up()
+            for fut in done:
+                k = futures.pop(fut)
                 try:
                     res = fut.result()
                 except Exception as exc:        # (a worker lost for good, a task killed)
@@ -96,6 +123,7 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True):
                 results[k] = res
                 bar.update(res)
                 fut.release()                   # (the driver keeps no result it stored)
+                top_up()
         finally:
             client.close()
             if cluster is not None:
