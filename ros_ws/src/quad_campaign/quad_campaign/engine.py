@@ -5,8 +5,8 @@ Every run is cached under ``cache/<key>.json`` in the campaign's folder, the key
 what it flies and of the code (:meth:`quad_campaign.campaign.Run.key`): an interrupted
 campaign run again with ``resume`` computes only the runs it did not finish. At most
 :data:`IN_FLIGHT_PER_WORKER` runs per worker are in flight, the next submitted as one
-finishes. Results stream into the cache as they come; the table is made from the cache in run order, so it is the same
-whichever cluster (and in whatever order) ran them.
+finishes. Results stream into the cache as they come; the table is made from the cache in
+run order, so it is the same whichever cluster (and in whatever order) ran them.
 """
 
 import json
