@@ -155,7 +155,8 @@ def main(argv=None):
     """
     Entry point of ``benchmark``: print the table.
 
-    ``--scaling``: :mod:`.scaling`; ``--free-running``: :mod:`.free_running`.
+    ``--scaling``: :mod:`.scaling`; ``--free-running``: :mod:`.free_running`;
+    ``--kill-stress``: :mod:`.kill_stress`.
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     if '--scaling' in argv:
@@ -164,6 +165,9 @@ def main(argv=None):
     if '--free-running' in argv:
         from .free_running import main as free_running_main
         return free_running_main(argv)
+    if '--kill-stress' in argv:
+        from .kill_stress import main as kill_stress_main
+        return kill_stress_main(argv)
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=20.0, help='graph sim seconds')
     ap.add_argument('--domain-id', type=int, default=77)

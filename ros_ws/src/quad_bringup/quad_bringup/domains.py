@@ -35,7 +35,7 @@ DOMAIN_CHECK_ENV = 'QUAD_DOMAIN_CHECK_S'
 
 #: longest wall time (s) a context's teardown (executor, node, context) may take: in 3 of
 #: about 35 test-suite runs rclpy's ``Publisher.destroy`` never returned, inside Fast DDS
-#: (a likely cause and what avoids it: quad_bringup.procs.HARNESS_PROFILE); it happened once
+#: (a likely cause and what avoids it: quad_bringup.procs.UDP_LOCALHOST_DESCRIPTORS); once
 #: more with that profile (UDP alone), in an agent terminal of a host plan after its flight,
 #: while the other terminals left (CI, 2026-12-18), so it has another cause as well. Past
 #: this the process writes every thread's traceback to stderr and ends; a flight tool closes
@@ -53,7 +53,7 @@ def domain_context(domain_id, discovery=None):
     Return an initialised rclpy context in ``domain_id``, discovery on this host.
 
     Discovery on this host (the default, or a host plan's ``localhost``) goes over UDP on
-    127.0.0.1 alone: :data:`quad_bringup.procs.HARNESS_PROFILE`, no shared memory (why: there),
+    127.0.0.1 alone: :data:`quad_bringup.procs.GRAPH_PROFILE`, no shared memory (why: there),
     unless the caller's environment names a Fast DDS profile of its own (one of this
     workspace's graph profiles does not count: :data:`quad_bringup.procs.OWN_PROFILE_NAMES`).
     (Fast DDS reads its default profile once per process, at the first participant: the

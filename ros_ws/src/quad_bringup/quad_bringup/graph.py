@@ -29,7 +29,7 @@ from quad_topology.formation_config import follower_controller_params
 from quad_topology.graphs import out_neighbours
 
 from .hosts import PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S
-from .procs import LOCALHOST_PARTICIPANTS_MAX, node_command, ros_args
+from .procs import node_command, ros_args
 from .scenario import formation_config, Scenario, share_file
 
 CONTROLLER_TABLE = node_table()
@@ -422,8 +422,12 @@ def estimator_params(cfg, i, lockstep=True):
     return e
 
 
+#: a graph of more processes than this (with the harness's) is large: 7 agents one process per
+#: node and more, 8 agents one process per agent and more
+LARGE_GRAPH_PROCESSES = 28
+
 #: the estimator parameters of a lock-step graph of more processes than
-#: :data:`quad_bringup.procs.LOCALHOST_PARTICIPANTS_MAX` (16 agents one process per node: 53
+#: :data:`LARGE_GRAPH_PROCESSES` (16 agents one process per node: 53
 #: processes), those of a host plan (:mod:`quad_bringup.hosts`): on a 2-core machine a
 #: sender's new receiver at a graph switch was paired after up to 0.94 s (close to the 1 s
 #: hold, some not in time: the receiver left the neighbour out and the graph no longer
@@ -527,7 +531,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param extra_estimator_params: extra parameters for every estimator (its
         ``receiver_wait_s`` also the leader's, its ``lockstep_wait_s`` also the simulators'
         and the clock's); default: :data:`LARGE_GRAPH_ESTIMATOR_PARAMS` for a lock-step graph
-        of more than :data:`quad_bringup.procs.LOCALHOST_PARTICIPANTS_MAX` processes, else
+        of more than :data:`LARGE_GRAPH_PROCESSES` processes, else
         none.
     :param layout: one of :data:`LAYOUTS`.
     :param window_n: the clock's ``lockstep_window_n`` (ticks it may run ahead).
@@ -544,7 +548,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     rest = (layout, window_n, markers, view_port, bag_limits)
     graph = _formation_graph(*args, extra_estimator_params, *rest)
     if lockstep and extra_estimator_params is None and \
-            len(graph.nodes) + 1 > LOCALHOST_PARTICIPANTS_MAX:
+            len(graph.nodes) + 1 > LARGE_GRAPH_PROCESSES:
         # (a large graph: the waits of a host plan, LARGE_GRAPH_ESTIMATOR_PARAMS)
         graph = _formation_graph(*args, dict(LARGE_GRAPH_ESTIMATOR_PARAMS), *rest)
     return graph

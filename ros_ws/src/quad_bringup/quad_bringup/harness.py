@@ -177,7 +177,9 @@ class Harness:
             # (the harness's own participant takes its profile from the environment the
             # process started with: quad_bringup.formation_flight._exec_with_discovery)
             self.discovery_server = start_discovery_server(plan, self.log_dir)
-        self.context = domain_context(self.domain_id, plan.ros_env() if plan else None)
+        # (a localhost plan's harness: this host's discovery, as without a plan)
+        self.context = domain_context(self.domain_id, plan.ros_env() if plan and
+                                      plan.discovery != 'localhost' else None)
         self.node = rclpy.create_node('harness' if self.has_clock else 'harness_' + self.host,
                                       context=self.context)
         if self.check_domain and self.has_clock:

@@ -26,6 +26,8 @@ import yaml
 
 from quad_core.config import ConfigError
 
+from .procs import UDP_LOCALHOST_LOCATORS, UDP_LOCALHOST_TRANSPORTS
+
 DISCOVERY_MODES = ('multicast', 'server', 'localhost')
 #: the built-in plan of ``scripts/run_ground.sh`` and ``scripts/run_agent.sh N``: one
 #: terminal per agent and one for the rest, on this machine
@@ -79,12 +81,14 @@ LEASE_S = 1.5
 PARTICIPANT_XML = """\
   <participant profile_name="quad_plan_participant" is_default_profile="true">
     <rtps>
+%(transports)s\
       <builtin>
         <discovery_config>
 %(discovery)s\
           <leaseDuration><sec>1</sec><nanosec>500000000</nanosec></leaseDuration>
           <leaseAnnouncement><sec>0</sec><nanosec>300000000</nanosec></leaseAnnouncement>
         </discovery_config>
+%(locators)s\
       </builtin>
     </rtps>
   </participant>
@@ -140,17 +144,21 @@ class HostPlan:
         """
         Return the discovery variables every process of the plan gets.
 
-        Multicast: ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` (Jazzy's default). Server: the
-        range ``SYSTEM_DEFAULT``, so that rmw_fastrtps leaves the Fast DDS profile's
-        discovery (:meth:`participant_xml`) alone.
+        Multicast: ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` (Jazzy's default). Server and
+        localhost: the range ``SYSTEM_DEFAULT``, so that rmw_fastrtps leaves the Fast DDS
+        profile's discovery and transport (:meth:`participant_xml`) alone. Never shared
+        memory (``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``; localhost: the profile's UDP on
+        127.0.0.1): a killed process can leave a shared-memory port locked
+        (:data:`quad_bringup.procs.UDP_LOCALHOST_DESCRIPTORS`).
 
         :returns: dict.
         """
-        if self.discovery == 'server':
-            return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
         if self.discovery == 'localhost':
-            return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-        return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
+            return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
+        udp = {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+        if self.discovery == 'server':
+            return dict(udp, ROS_AUTOMATIC_DISCOVERY_RANGE='SYSTEM_DEFAULT')
+        return dict(udp, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET')
 
     def participant_xml(self):
         """
@@ -160,15 +168,19 @@ class HostPlan:
         ``SUPER_CLIENT`` of it: a plain client (what ``ROS_DISCOVERY_SERVER`` makes) learns
         only the endpoints of the topics it uses itself, and the lock-step start and the
         liveness checks read the graph (who publishes a topic, which nodes exist). The
-        server's GUID prefix is the one ``fast-discovery-server -i 0`` takes.
+        server's GUID prefix is the one ``fast-discovery-server -i 0`` takes. Localhost: UDP
+        on 127.0.0.1 alone, as a graph on one host (:data:`quad_bringup.procs.GRAPH_PROFILE`).
 
         :returns: str (XML).
         """
+        local = {'transports': '', 'locators': '', 'discovery': ''}
+        if self.discovery == 'localhost':
+            local.update(transports=UDP_LOCALHOST_TRANSPORTS, locators=UDP_LOCALHOST_LOCATORS)
         if self.discovery != 'server':
-            return PARTICIPANT_XML % {'discovery': ''}
+            return PARTICIPANT_XML % local
         _, address, port = self.server
-        return PARTICIPANT_XML % {'discovery': SUPER_CLIENT_XML % {
-            'prefix': SERVER_PREFIX, 'address': address, 'port': port}}
+        return PARTICIPANT_XML % dict(local, discovery=SUPER_CLIENT_XML % {
+            'prefix': SERVER_PREFIX, 'address': address, 'port': port})
 
 
 def _expand(entry, graph, where):

@@ -15,6 +15,7 @@ import tempfile
 import time
 
 from ament_index_python.packages import get_package_prefix
+from quad_core.config import ConfigError
 
 
 def executable_path(package, executable):
@@ -95,13 +96,6 @@ def format_param(v):
     return str(v)
 
 
-#: rmw_fastrtps's ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` announces a participant to the
-#: first 32 participant ports of 127.0.0.1 only (its UDP ``maxInitialPeersRange``), so on one
-#: host two participants beyond the 32nd never discover each other. A graph with more
-#: processes than this (with room for a ``ros2`` CLI tool and its daemon) gets
-#: :data:`LOCALHOST_PROFILE` instead.
-LOCALHOST_PARTICIPANTS_MAX = 28
-
 #: the environment variable naming a process's Fast DDS profile file (Fast DDS 2.x)
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'
 
@@ -114,31 +108,21 @@ WRITER_PROFILE = """  <data_writer profile_name="quad_writers" is_default_profil
   </data_writer>
 """
 
-
-def graph_profile(participant_xml=''):
-    """
-    Return the Fast DDS profile of a graph's processes.
-
-    :param participant_xml: a participant profile to add (a host plan's discovery).
-    :returns: str (XML).
-    """
-    return ('<?xml version="1.0" encoding="UTF-8" ?>\n<profiles xmlns="http://www.eprosima.com/'
-            'XMLSchemas/fastRTPS_Profiles">\n' + WRITER_PROFILE + participant_xml
-            + '</profiles>\n')
-
-
-#: the profile of a graph of up to :data:`LOCALHOST_PARTICIPANTS_MAX` processes
-GRAPH_PROFILE = graph_profile()
-
-#: a Fast DDS profile equal to rmw_fastrtps's LOCALHOST set-up (shared memory, UDP on
-#: 127.0.0.1 only, unicast discovery, no multicast) but announcing to 120 participant ports
-LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
-<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-""" + WRITER_PROFILE + """  <transport_descriptors>
-    <transport_descriptor>
-      <transport_id>quad_shm</transport_id>
-      <type>SHM</type>
-    </transport_descriptor>
+#: The one transport of every participant of this workspace's graphs on one host (the node
+#: processes and the harness): UDP on 127.0.0.1, never shared memory. Fast DDS 2.14's
+#: shared-memory transport is not safe against a killed process: a send takes the receiving
+#: port's mutex (a boost interprocess mutex, not robust, with a 1 s timed lock), so a process
+#: killed while it holds one (sending to another process, or waking on its own port) leaves
+#: every later send to that port blocked, for 1 s a try or for good (seen: ``publish`` stuck
+#: in ``SharedMemManager::Port::regenerate_port`` -> ``interprocess_mutex::lock``). Measured
+#: by ``scripts/benchmark.sh --kill-stress`` (:mod:`quad_bench.kill_stress`, README: the
+#: survivors' longest silence of a live peer 4.0 s with shared memory, 20 ms over UDP; in
+#: another run two peers on shared memory hung for good). The
+#: formation's lock-step speed is the same or better (5 agents one process per node,
+#: alternating runs: 1.15, 1.15, 0.84 with shared memory; 1.32, 1.15, 0.91 without). Each
+#: participant announces itself to the first 120 participant ports of 127.0.0.1 (rmw's
+#: LOCALHOST set-up: 32), so a graph of up to about 115 processes discovers itself whole.
+UDP_LOCALHOST_DESCRIPTORS = """  <transport_descriptors>
     <transport_descriptor>
       <transport_id>quad_udp_localhost</transport_id>
       <type>UDPv4</type>
@@ -146,64 +130,76 @@ LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
       <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
     </transport_descriptor>
   </transport_descriptors>
-  <participant profile_name="quad_localhost" is_default_profile="true">
-    <rtps>
-      <useBuiltinTransports>false</useBuiltinTransports>
+"""
+#: ... a participant's use of it (in ``<rtps>``) ...
+UDP_LOCALHOST_TRANSPORTS = """      <useBuiltinTransports>false</useBuiltinTransports>
       <userTransports>
-        <transport_id>quad_shm</transport_id>
         <transport_id>quad_udp_localhost</transport_id>
       </userTransports>
-      <builtin>
-        <metatrafficUnicastLocatorList>
+"""
+#: ... and its discovery on this host alone, unicast (in ``<builtin>``)
+UDP_LOCALHOST_LOCATORS = """        <metatrafficUnicastLocatorList>
           <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
         </metatrafficUnicastLocatorList>
         <initialPeersList>
           <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
         </initialPeersList>
-      </builtin>
+"""
+
+#: the participant of a graph on this host
+LOCALHOST_PARTICIPANT = """  <participant profile_name="quad_localhost" is_default_profile="true">
+    <rtps>
+""" + UDP_LOCALHOST_TRANSPORTS + """      <builtin>
+""" + UDP_LOCALHOST_LOCATORS + """      </builtin>
     </rtps>
   </participant>
-</profiles>
 """
 
 
-#: the harness's own participant (the flight's or the test's process): the discovery of
-#: :data:`LOCALHOST_PROFILE` (127.0.0.1 only, 120 participant ports) over UDP alone, without
-#: shared memory. The harness's teardown hung in ``Publisher.destroy`` in 3 of about 35 test
-#: suites, each time after a graph process had been killed; the likely cause (Fast DDS
-#: 2.14.5's source): a shared-memory send takes the receiving port's mutex (a boost
-#: interprocess mutex, not robust), which its listener holds while it wakes, so a process
-#: killed then leaves the port locked for good and every later send to it blocks, the
-#: disposal of a deleted endpoint to every participant of the domain among them. Over UDP a
-#: send to a dead process cannot block. The graph's processes keep shared memory.
-HARNESS_PROFILE = LOCALHOST_PROFILE.replace(
-    '    <transport_descriptor>\n      <transport_id>quad_shm</transport_id>\n'
-    '      <type>SHM</type>\n    </transport_descriptor>\n', '').replace(
-    '        <transport_id>quad_shm</transport_id>\n', '')
+def graph_profile(participant_xml=LOCALHOST_PARTICIPANT):
+    """
+    Return the Fast DDS profile of a graph's processes.
+
+    :param participant_xml: the participant profile (default: discovery on this host, UDP on
+        127.0.0.1; a host plan's: :meth:`quad_bringup.hosts.HostPlan.participant_xml`).
+    :returns: str (XML).
+    """
+    return ('<?xml version="1.0" encoding="UTF-8" ?>\n<profiles xmlns="http://www.eprosima.com/'
+            'XMLSchemas/fastRTPS_Profiles">\n' + WRITER_PROFILE + UDP_LOCALHOST_DESCRIPTORS
+            + participant_xml + '</profiles>\n')
 
 
-#: where :func:`harness_profile_path` writes :data:`HARNESS_PROFILE`
+#: the profile of every graph on this host, and of the harness's own participant (rmw_fastrtps
+#: takes it as it is with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT``)
+GRAPH_PROFILE = graph_profile()
+
+#: the most processes of one graph on this host (120 participant ports, room for a ``ros2``
+#: CLI tool, its daemon and a recorder of one's own)
+GRAPH_PARTICIPANTS_MAX = 112
+
+
+#: where :func:`harness_profile_path` writes :data:`GRAPH_PROFILE` for the harness's process
 HARNESS_PROFILE_PATH = os.path.join(tempfile.gettempdir(), 'quad_harness_fastdds.xml')
 
 #: the file names of the profiles :func:`isolated_env` writes for a graph's processes
-GRAPH_PROFILE_NAME, LOCALHOST_PROFILE_NAME = 'fastdds_graph.xml', 'fastdds_localhost.xml'
+GRAPH_PROFILE_NAME = 'fastdds_graph.xml'
 #: ... and for a host plan's processes (its discovery and lease added)
 PLAN_PROFILE_NAME = 'fastdds_graph_discovery_server.xml'
 
 #: profiles of this workspace's own, with discovery on this host: a harness whose process
 #: started with one of them (a flight tool started by a test or by another harness) takes
-#: :data:`HARNESS_PROFILE` instead (:func:`quad_bringup.domains.domain_context`)
-OWN_PROFILE_NAMES = (GRAPH_PROFILE_NAME, LOCALHOST_PROFILE_NAME, PLAN_PROFILE_NAME,
+#: :data:`GRAPH_PROFILE` (:func:`quad_bringup.domains.domain_context`)
+OWN_PROFILE_NAMES = (GRAPH_PROFILE_NAME, PLAN_PROFILE_NAME,
                      os.path.basename(HARNESS_PROFILE_PATH))
 
 
 def harness_profile_path():
     """
-    Return the path of :data:`HARNESS_PROFILE`, written (whole): :data:`HARNESS_PROFILE_PATH`.
+    Return the path of :data:`GRAPH_PROFILE`, written (whole): :data:`HARNESS_PROFILE_PATH`.
 
     :returns: str.
     """
-    return write_whole(HARNESS_PROFILE_PATH, HARNESS_PROFILE)
+    return write_whole(HARNESS_PROFILE_PATH, GRAPH_PROFILE)
 
 
 def write_whole(path, text):
@@ -226,30 +222,32 @@ def isolated_env(domain_id, base=None, participants=0, profile_dir=None,
     """
     Return an environment for a graph in its own ROS domain, discovery kept to this host.
 
-    Up to :data:`LOCALHOST_PARTICIPANTS_MAX` participants: ``ROS_AUTOMATIC_DISCOVERY_RANGE=
-    LOCALHOST`` and :data:`GRAPH_PROFILE` (the writers' heartbeat). More: the same
-    localhost-only discovery from :data:`LOCALHOST_PROFILE` (range ``SYSTEM_DEFAULT`` so that
-    rmw_fastrtps leaves it as it is). The profile is written to ``profile_dir`` (default: the
-    temporary folder) and named by ``FASTRTPS_DEFAULT_PROFILES_FILE``.
+    :data:`GRAPH_PROFILE` (UDP on 127.0.0.1 alone, no shared memory; the writers' heartbeat),
+    with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT`` so that rmw_fastrtps leaves it as
+    it is (its LOCALHOST set-up would add shared memory). The profile is written to
+    ``profile_dir`` (default: the temporary folder) and named by
+    ``FASTRTPS_DEFAULT_PROFILES_FILE``.
 
     :param domain_id: ROS_DOMAIN_ID.
     :param base: environment to start from (default: this process's).
-    :param participants: DDS participants the graph will have (one per process).
+    :param participants: DDS participants the graph will have (one per process; up to
+        :data:`GRAPH_PARTICIPANTS_MAX`).
     :param profile_dir: folder for the Fast DDS profile.
     :param participant_xml: a participant profile for the graph's profile (a host plan's
-        discovery server), or None.
+        discovery, :meth:`quad_bringup.hosts.HostPlan.participant_xml`), or None.
     :returns: dict.
+    :raises quad_core.config.ConfigError: for more participants than discover each other.
     """
+    if participants > GRAPH_PARTICIPANTS_MAX:
+        raise ConfigError('a graph of %d processes on one host: at most %d discover each other '
+                          '(quad_bringup.procs.UDP_LOCALHOST_DESCRIPTORS: 120 participant '
+                          'ports, room for ros2 tools)' % (participants, GRAPH_PARTICIPANTS_MAX))
     env = dict(os.environ if base is None else base)
     env['ROS_DOMAIN_ID'] = str(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    large = participants > LOCALHOST_PARTICIPANTS_MAX
-    if large:
-        env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SYSTEM_DEFAULT'
     profile_dir = profile_dir or tempfile.gettempdir()
     os.makedirs(profile_dir, exist_ok=True)
-    name = LOCALHOST_PROFILE_NAME if large else GRAPH_PROFILE_NAME
-    text = LOCALHOST_PROFILE if large else GRAPH_PROFILE
+    name, text = GRAPH_PROFILE_NAME, GRAPH_PROFILE
     if participant_xml:
         name, text = PLAN_PROFILE_NAME, graph_profile(participant_xml)
     path = write_whole(os.path.join(profile_dir, name), text)   # another run may read it

@@ -1,10 +1,10 @@
 """
-The harness's own participant talks UDP on 127.0.0.1 only, never shared memory.
+A graph's processes and the harness talk UDP on 127.0.0.1 only, never shared memory.
 
-(quad_bringup.procs.HARNESS_PROFILE says why: the harness's teardown hung in 3 of about 35
-suites after a graph process was killed, most likely on a shared-memory port that the killed
-process left locked.) Each check runs in a fresh process: Fast DDS takes its default profile
-once per process, at the first participant.
+(quad_bringup.procs.UDP_LOCALHOST_DESCRIPTORS says why: a process killed while it holds a
+shared-memory port's mutex leaves every later send to that port blocked, for seconds or for
+good.) Each check runs in a fresh process: Fast DDS takes its default profile once per
+process, at the first participant.
 """
 
 import subprocess
@@ -13,9 +13,13 @@ import sys
 import pytest
 
 from quad_bringup.hosts import HostPlan
-from quad_bringup.procs import GRAPH_PROFILE, PROFILES_ENV, isolated_env
+from quad_bringup.procs import PROFILES_ENV, WRITER_PROFILE, isolated_env
 
 pytestmark = pytest.mark.integration
+
+#: a profile of the writers alone: Fast DDS's built-in transports (shared memory and UDP)
+WRITER_ONLY = ('<?xml version="1.0" encoding="UTF-8" ?>\n<profiles xmlns="http://www.eprosima.'
+               'com/XMLSchemas/fastRTPS_Profiles">\n' + WRITER_PROFILE + '</profiles>\n')
 
 PROBE = """
 import rclpy
@@ -57,10 +61,43 @@ def test_a_hosts_harness_of_a_localhost_plan_maps_no_shared_memory(domain_id, tm
 
 
 def test_a_profile_of_the_callers_own_is_kept_and_maps_it(domain_id, tmp_path):
-    # (the check above can fail: the graph's profile under a name of the user's, shared
-    # memory on as rmw_fastrtps's LOCALHOST set-up has it)
+    # (the check above can fail: a profile of the user's with shared memory, as rmw_fastrtps's
+    # LOCALHOST set-up has it)
     env = isolated_env(domain_id, profile_dir=str(tmp_path))
     mine = tmp_path / 'my_profile.xml'
-    mine.write_text(GRAPH_PROFILE)
+    mine.write_text(WRITER_ONLY)
     env[PROFILES_ENV] = str(mine)
     assert _probe(domain_id, env) == 'shm'
+
+
+NODE = """
+import rclpy
+from std_msgs.msg import String
+rclpy.init()
+node = rclpy.create_node('graph_probe')
+node.create_publisher(String, 'probe', 10)
+maps = open('/proc/self/maps').read()
+print('shm' if '/dev/shm/fastrtps' in maps else 'no-shm')
+node.destroy_node()
+rclpy.try_shutdown()
+"""
+
+
+def test_a_graph_process_maps_no_shared_memory(domain_id, tmp_path):
+    # (a node process of a graph on this host, and of a localhost plan's host)
+    env = isolated_env(domain_id, profile_dir=str(tmp_path))
+    plan = HostPlan({'ground': ['clock'], 'a': ['sim1']}, discovery='localhost')
+    planned = isolated_env(domain_id, profile_dir=str(tmp_path / 'plan'),
+                           participant_xml=plan.participant_xml())
+    planned.update(plan.ros_env())
+    for e in (env, planned):
+        r = subprocess.run([sys.executable, '-c', NODE], env=e, capture_output=True, text=True,
+                           timeout=60)
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.split()[-1] == 'no-shm'
+    # (and the check can fail: rmw_fastrtps's own LOCALHOST set-up maps it)
+    bare = dict(env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    bare.pop(PROFILES_ENV)
+    r = subprocess.run([sys.executable, '-c', NODE], env=bare, capture_output=True, text=True,
+                       timeout=60)
+    assert r.stdout.split()[-1] == 'shm', r.stderr

@@ -22,7 +22,8 @@ def test_agent_ranges_place_every_process_of_those_agents(graph):
     assert plan.hosts['a'] == ['sim1', 'controller1', 'estimator1',
                                'sim2', 'controller2', 'estimator2']
     assert plan.host_of('estimator5') == 'b' and plan.report_host == 'ground'
-    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
+    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET',
+                              'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}     # no shared memory
     grouped = formation_graph(None, 2.0, 0.0, bag_dir='/tmp/unused-bag', layout='per-agent')
     assert plan_from_dict({'hosts': THREE_HOSTS}, grouped).hosts['b'] == ['agent3', 'agent4',
                                                                           'agent5']
@@ -54,7 +55,9 @@ def test_server_discovery_needs_an_address_and_gives_the_clients_it(graph):
     xml = plan.participant_xml()
     assert '<discoveryProtocol>SUPER_CLIENT</discoveryProtocol>' in xml
     assert '<address>10.0.0.1</address><port>11888</port>' in xml and '<leaseDuration>' in xml
-    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
+    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT',
+                              'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+    assert 'quad_udp_localhost' not in xml
     with pytest.raises(ConfigError, match="no host 'c'"):
         plan.check_host('c')
 
@@ -102,4 +105,9 @@ def test_the_terminals_plan_gives_each_agent_its_own_host(graph):
     plan = load_plan(TERMINALS, graph)
     assert plan.hosts['ground'] == ['topology', 'leader', 'recorder', 'clock']
     assert plan.hosts['agent4'] == ['sim4', 'controller4', 'estimator4']
-    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    # this host alone, over UDP on 127.0.0.1 (the profile's: rmw's LOCALHOST set-up would add
+    # shared memory)
+    assert plan.ros_env() == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
+    xml = plan.participant_xml()
+    assert '<transport_id>quad_udp_localhost</transport_id>' in xml and '<leaseDuration>' in xml
+    assert '<initialPeersList>' in xml and 'SHM' not in xml

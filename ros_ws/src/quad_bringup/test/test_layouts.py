@@ -6,7 +6,7 @@ import pytest
 
 from quad_bringup.graph import clock_subscriptions, formation_graph, single_vehicle_graph
 from quad_bringup.group import NODE_CLASSES, split_groups
-from quad_bringup.procs import LOCALHOST_PARTICIPANTS_MAX, isolated_env
+from quad_bringup.procs import GRAPH_PARTICIPANTS_MAX, isolated_env
 from quad_core.config import ConfigError
 
 pytestmark = pytest.mark.unit
@@ -84,18 +84,19 @@ def test_layout_and_group_arguments_are_checked():
     assert set(NODE_CLASSES) >= {'sim_node', 'controller_node', 'estimator_node'}
 
 
-def test_large_graphs_get_the_wider_localhost_profile(tmp_path):
-    small = isolated_env(30, participants=LOCALHOST_PARTICIPANTS_MAX, profile_dir=str(tmp_path))
-    assert small['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
-    text = open(small['FASTRTPS_DEFAULT_PROFILES_FILE']).read()
-    assert 'heartbeatPeriod' in text and 'transport' not in text   # rmw's own LOCALHOST set-up
-    ElementTree.fromstring(text)
-    large = isolated_env(30, participants=53, profile_dir=str(tmp_path))
-    assert large['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SYSTEM_DEFAULT'
-    root = ElementTree.parse(large['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
-    text = ElementTree.tostring(root, encoding='unicode')
-    assert '<ns0:maxInitialPeersRange>120<' in text and '127.0.0.1' in text
-    assert 'multicast' not in text.lower() and 'heartbeatPeriod' in text
+def test_every_graph_gets_udp_on_localhost_and_no_shared_memory(tmp_path):
+    from quad_core.config import ConfigError
+    for n in (2, 53, GRAPH_PARTICIPANTS_MAX):
+        env = isolated_env(30, participants=n, profile_dir=str(tmp_path))
+        assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SYSTEM_DEFAULT'   # rmw keeps the profile
+        root = ElementTree.parse(env['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
+        text = ElementTree.tostring(root, encoding='unicode')
+        assert '<ns0:maxInitialPeersRange>120<' in text and '127.0.0.1' in text
+        assert '<ns0:useBuiltinTransports>false<' in text and '<ns0:type>UDPv4<' in text
+        assert 'SHM' not in text and 'multicast' not in text.lower()
+        assert 'heartbeatPeriod' in text
+    with pytest.raises(ConfigError, match='at most %d' % GRAPH_PARTICIPANTS_MAX):
+        isolated_env(30, participants=GRAPH_PARTICIPANTS_MAX + 1, profile_dir=str(tmp_path))
 
 
 def _formation_file(n):
@@ -116,12 +117,12 @@ def _formation_file(n):
 def test_a_large_lock_step_graph_gets_the_waits_of_a_host_plan(tmp_path):
     """16 agents one process per node: subscribe ahead, hold longer, wait longer."""
     import yaml
-    from quad_bringup.graph import LARGE_GRAPH_ESTIMATOR_PARAMS
+    from quad_bringup.graph import LARGE_GRAPH_ESTIMATOR_PARAMS, LARGE_GRAPH_PROCESSES
     from quad_bringup.scenario import share_file
     path = tmp_path / 'f16.yaml'
     path.write_text(yaml.safe_dump(_formation_file(16)))
     big = formation_graph(str(path), 5.0, 0.0, bag_dir='bag')
-    assert len(big.nodes) + 1 > LOCALHOST_PARTICIPANTS_MAX
+    assert len(big.nodes) + 1 > LARGE_GRAPH_PROCESSES
     nodes = _by_name(big)
     for k, v in LARGE_GRAPH_ESTIMATOR_PARAMS.items():
         assert nodes['estimator16'].params[k] == v, k
