@@ -1,7 +1,9 @@
 """
-Integration: 16 agents one process per node (52 node processes and the harness) fly equal to
-the offline run, on a chain through all 16 agents and a depth-3 tree, and no process of the
-graph maps Fast DDS shared memory (UDP on 127.0.0.1 alone: quad_bringup.procs says why).
+Integration: 16 agents one process per node fly equal to the offline run.
+
+52 node processes and the harness, on a chain through all 16 agents and a depth-3 tree; no
+process of the graph maps Fast DDS shared memory (UDP on 127.0.0.1 alone: quad_bringup.procs
+says why).
 """
 
 import os

@@ -106,7 +106,8 @@ class ControllerNode(Node):
                                                STATUS_QOS) if self.adaptive else None)
         self.diag = Float64MultiArray()
         self.diag_labels = None
-        self.create_subscription(Odometry, names.ODOM, self.on_odom, STATE_QOS)
+        # (raw: the callbacks read the few fields they need from the bytes, quad_core.cdr)
+        self.create_subscription(Odometry, names.ODOM, self.on_odom, STATE_QOS, raw=True)
         # a steady timer that reads the ROS (sim) time: a timer on the ROS clock stalled the
         # events executor for seconds when another /clock publisher made that time leap
         self.create_timer(0.1, self.check_stale, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -141,13 +142,13 @@ class ControllerNode(Node):
         elif self.source == 'topic':
             self.trajectory = None
             self.create_subscription(JointTrajectory, names.REFERENCE, self.on_reference,
-                                     ESTIMATE_QOS)
+                                     ESTIMATE_QOS, raw=True)
         else:
             raise ConfigError("parameter reference_source must be 'trajectory' or 'topic' "
                               '(got %r)' % (self.source,))
 
     def on_reference(self, msg):
-        """Keep the newest valid reference messages (by stamp)."""
+        """Keep the newest valid reference messages (by stamp; ``msg``: its bytes)."""
         parsed = reference_from_msg(msg)
         if parsed is None:
             self.rejected += 1
@@ -218,7 +219,7 @@ class ControllerNode(Node):
         return None
 
     def on_odom(self, msg):
-        """Compute and publish a command at each control instant."""
+        """Compute and publish a command at each control instant (``msg``: its bytes)."""
         parsed = odometry_to_state(msg)
         if parsed is None:
             self.rejected += 1

@@ -17,10 +17,11 @@ Message modules are imported lazily so the pure functions work without ROS insta
 """
 
 import math
-import struct
 
 import numpy as np
 
+from . import cdr
+from .cdr import header_stamp_ns  # noqa: F401 (the nodes' import)
 from .rotations import quat_to_rot
 from .state import QuadState
 from .trajectories import RefSample
@@ -66,23 +67,6 @@ def stamp_to_ns(stamp):
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def header_stamp_ns(data):
-    """
-    Return the header stamp of a serialized message that opens with a std_msgs/Header.
-
-    The stamp (int32 sec, uint32 nanosec, little-endian CDR) sits right after the 4-byte CDR
-    encapsulation header, so a raw subscription can order messages without deserialising them.
-
-    :param data: CDR bytes (Odometry, WrenchStamped, JointTrajectory, Vector3Stamped, ...).
-    :returns: int ns.
-    """
-    sec, nsec = _STAMP.unpack_from(data, 4)
-    return sec * 1_000_000_000 + nsec
-
-
-_STAMP = struct.Struct('<iI')
-
-
 def ns_to_stamp(t_ns, stamp):
     """
     Fill a builtin_interfaces/Time from integer nanoseconds.
@@ -124,18 +108,25 @@ def odometry_to_state(msg):
     """
     Return (t_ns, QuadState) of a nav_msgs/Odometry; None if any field is not finite.
 
-    :param msg: Odometry.
+    :param msg: Odometry, or its serialized bytes (a ``raw=True`` subscription's,
+        :mod:`quad_core.cdr`; None if they do not parse).
     :returns: (int, QuadState) or None.
     """
-    pp, po = msg.pose.pose.position, msg.pose.pose.orientation
-    tl, ta = msg.twist.twist.linear, msg.twist.twist.angular
-    vals = (pp.x, pp.y, pp.z, po.x, po.y, po.z, po.w, tl.x, tl.y, tl.z, ta.x, ta.y, ta.z)
+    if isinstance(msg, (bytes, bytearray, memoryview)):
+        try:
+            t_ns, vals = cdr.odometry(msg)
+        except cdr.CdrError:
+            return None
+    else:
+        pp, po = msg.pose.pose.position, msg.pose.pose.orientation
+        tl, ta = msg.twist.twist.linear, msg.twist.twist.angular
+        vals = (pp.x, pp.y, pp.z, po.x, po.y, po.z, po.w, tl.x, tl.y, tl.z, ta.x, ta.y, ta.z)
+        t_ns = stamp_to_ns(msg.header.stamp)
     if not all(math.isfinite(v) for v in vals):
         return None
-    if abs(math.sqrt(po.x ** 2 + po.y ** 2 + po.z ** 2 + po.w ** 2) - 1.0) > 1e-3:
+    if abs(math.sqrt(vals[3] ** 2 + vals[4] ** 2 + vals[5] ** 2 + vals[6] ** 2) - 1.0) > 1e-3:
         return None
-    return stamp_to_ns(msg.header.stamp), wire_to_state(
-        vals[0:3], vals[3:7], vals[7:10], vals[10:13])
+    return t_ns, wire_to_state(vals[0:3], vals[3:7], vals[7:10], vals[10:13])
 
 
 def fill_wrench(msg, t_ns, thrust, torque, frame_id):
@@ -164,9 +155,13 @@ def wrench_to_command(msg):
     """
     Return (t_ns, thrust, torque) of a WrenchStamped command (values unchecked).
 
-    :param msg: WrenchStamped.
+    :param msg: WrenchStamped, or its serialized bytes (:mod:`quad_core.cdr`).
     :returns: (int, float, numpy array).
+    :raises quad_core.cdr.CdrError: for bytes that do not parse.
     """
+    if isinstance(msg, (bytes, bytearray, memoryview)):
+        t_ns, w = cdr.wrench(msg)
+        return t_ns, float(w[2]), np.array(w[3:6])
     w = msg.wrench
     return (stamp_to_ns(msg.header.stamp), float(w.force.z),
             np.array([w.torque.x, w.torque.y, w.torque.z]))
@@ -220,10 +215,19 @@ def reference_from_msg(msg):
     jerk and snap) is accepted with those set to 0, and missing velocities or accelerations
     are taken as 0.
 
-    :param msg: JointTrajectory.
+    :param msg: JointTrajectory, or its serialized bytes (a ``raw=True`` subscription's,
+        :mod:`quad_core.cdr`).
     :returns: (int, RefSample) or None.
     """
-    if list(msg.joint_names) != REFERENCE_JOINTS or not msg.points:
+    if isinstance(msg, (bytes, bytearray, memoryview)):
+        try:
+            t_ns, joints, points = cdr.joint_trajectory(msg)
+        except cdr.CdrError:
+            return None
+    else:
+        t_ns, joints = stamp_to_ns(msg.header.stamp), list(msg.joint_names)
+        points = [(p.positions, p.velocities, p.accelerations) for p in msg.points[:2]]
+    if joints != REFERENCE_JOINTS or not points:
         return None
 
     def four(seq):
@@ -233,18 +237,18 @@ def reference_from_msg(msg):
         if len(seq) != 4:
             return None
         return np.array(seq, dtype=float)
-    p0 = msg.points[0]
-    rows = [four(p0.positions), four(p0.velocities), four(p0.accelerations)]
-    if len(msg.points) > 1:
-        rows += [four(msg.points[1].positions), four(msg.points[1].velocities)]
+    p0 = points[0]
+    rows = [four(p0[0]), four(p0[1]), four(p0[2])]
+    if len(points) > 1:
+        rows += [four(points[1][0]), four(points[1][1])]
     else:
         rows += [np.zeros(4), np.zeros(4)]
-    if any(r is None for r in rows) or not list(p0.positions):
+    if any(r is None for r in rows) or not list(p0[0]):
         return None
     vals = np.array(rows)
     if not np.all(np.isfinite(vals)):
         return None
-    return stamp_to_ns(msg.header.stamp), RefSample(
+    return t_ns, RefSample(
         vals[0, :3].copy(), vals[1, :3].copy(), vals[2, :3].copy(), vals[3, :3].copy(),
         vals[4, :3].copy(), float(vals[0, 3]), float(vals[1, 3]), float(vals[2, 3]))
 

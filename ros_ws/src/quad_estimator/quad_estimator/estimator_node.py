@@ -198,8 +198,8 @@ class EstimatorNode(Node):
             if j not in self.subs:
                 self.samples[j] = {}
                 self.waits.subscribed(j, t_ns)
-                self.subs[j] = self.create_subscription(
-                    JointTrajectory, self._topic(j), self._sample_cb(j), ESTIMATE_QOS)
+                self.subs[j] = self.create_subscription(   # raw: quad_core.cdr reads it
+                    JointTrajectory, self._topic(j), self._sample_cb(j), ESTIMATE_QOS, raw=True)
 
     def _subscribe(self, t_ns):
         """

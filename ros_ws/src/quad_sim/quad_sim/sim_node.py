@@ -29,6 +29,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from quad_core import names
+from quad_core.cdr import CdrError
 from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN, LateWindow
 from quad_core.liveness import Liveness, full_name
@@ -59,7 +60,7 @@ class SimNode(Node):
         self.odom_msg = Odometry()
         self.pub = held_publisher(self, Odometry, names.ODOM, STATE_QOS, p)
         self.cmd_sub = self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_command,
-                                                COMMAND_QOS)
+                                                COMMAND_QOS, raw=True)   # quad_core.cdr
         subscribe_clock(self, self.on_clock)
         self.create_timer(0.05, self.advance,  # releases lock-step waits
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -86,11 +87,16 @@ class SimNode(Node):
                p['publish_rate_hz'], self.lockstep))
 
     def on_command(self, msg):
-        """Validate and hold a command."""
+        """Validate and hold a command (``msg``: its serialized bytes)."""
+        try:
+            t_ns, thrust, torque = wrench_to_command(msg)
+        except CdrError as exc:
+            self.get_logger().error('rejected a command that does not parse: %s' % exc,
+                                    throttle_duration_sec=1.0)
+            return
         if self.cmd_silent:
             self.cmd_silent = False
             self.get_logger().info('commands again after a silence')
-        t_ns, thrust, torque = wrench_to_command(msg)
         before = self.sim.stats.rejected_nonfinite, self.sim.stats.clamped_negative_thrust
         old = self.sim.stats.ignored_old
         if not self.sim.set_command(thrust, torque, t_ns):
