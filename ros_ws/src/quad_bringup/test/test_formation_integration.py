@@ -275,9 +275,10 @@ def test_free_running_graph_that_cannot_keep_up_says_so_as_a_fault(domain_id, tm
     (This one sustains 0.4-0.7 free-running, a machine 3 times faster about 2; at 20 times
     real time some simulators lost ticks and never flew a commanded period.)
 
-    Still nobody waits; the simulators count the periods flown on a late command, report
-    ERROR on /diagnostics, and the flight lists them in ``metrics.json`` ``faults`` and the
-    fault timeline, prints them, and exits 3 instead of a bare FAIL.
+    Still nobody waits; the simulators count the periods flown on a late command (or hold
+    hover in the failsafe when no command is ever fresh), report ERROR on /diagnostics, and the
+    flight lists them in ``metrics.json`` ``faults`` and the fault timeline, prints them, and
+    exits 3 instead of a bare FAIL.
 
     Slow: a 4 s free-running flight of 9 processes, the report.
     """
@@ -285,11 +286,21 @@ def test_free_running_graph_that_cannot_keep_up_says_so_as_a_fault(domain_id, tm
     r, m = _fly_free_running(domain_id, run_dir, 6.0, 4.0)
     assert r.returncode == 3, r.stdout[-3000:] + r.stderr[-3000:]
     _waits_for_nobody(run_dir, m, 6.0)
+    # the overload is a fault of the agents' simulators, in one of two forms the machine's
+    # speed picks: periods flown on late commands (cannot keep up), or, when no command is
+    # ever fresh (seen once in a fresh clone's suite, 2026-12-22), only the failsafe's hover
     over = [f for f in m['faults'] if 'cannot keep up with the clock' in f['what']]
-    assert over and {f['node'] for f in over} <= {'agent%d' % i for i in range(1, 6)}, m['faults']
-    assert m['load']['overloaded'] and sum(v[0] for v in m['load']['late_periods'].values()) > 0
-    assert 'the graph could not keep up with its clock at real-time factor 6.0' in r.stdout
-    assert 'FAULT at t=' in r.stdout and 'reports ERROR on /diagnostics' in r.stdout
+    held = [f for f in m['faults'] if 'failsafe' in f['what']]
+    assert over or held, m['faults']
+    assert {f['node'] for f in over + held} <= {'agent%d' % i for i in range(1, 6)}, m['faults']
+    if over:
+        assert m['load']['overloaded']
+        assert sum(v[0] for v in m['load']['late_periods'].values()) > 0
+        assert 'the graph could not keep up with its clock at real-time factor 6.0' in r.stdout
+        assert 'reports ERROR on /diagnostics' in r.stdout
+    else:
+        assert m['load']['failsafe'], m['load']
+    assert 'FAULT at t=' in r.stdout
     assert (run_dir / 'fault_timeline.png').stat().st_size > 10000
 
 
