@@ -295,6 +295,26 @@ def hold_first_samples(nodes, first_graph=None):
             m.params['first_sample_readers'] = readers
 
 
+#: the longest wall wait of a small graph's start (the clock's for its readers and the topics it
+#: waits for, the harness's for its observer's subscriptions) ...
+START_TIMEOUT_S = 60.0
+#: ... and per process of a larger one: the processes import and discover together on the
+#: machine's cores (2 here), so a graph's start grows with its size (32 agents one process per
+#: node, 101 processes: the clock's node came up about 75 s after it was launched, and a fixed
+#: 60 s wait then started the ticks before estimator 4's /clock subscription had matched)
+START_TIMEOUT_S_PER_PROCESS = 2.0
+
+
+def start_timeout_s(processes):
+    """
+    Return the longest wall wait of the start of a graph of ``processes`` processes.
+
+    :param processes: the graph's processes, the harness included.
+    :returns: float (s).
+    """
+    return max(START_TIMEOUT_S, START_TIMEOUT_S_PER_PROCESS * processes)
+
+
 def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=(), rate_hz=None,
            window_n=1, harness_ack=False):
     acks = ([names.RECORDER_ACK] if record else []) + ([names.HARNESS_ACK] if harness_ack
@@ -305,7 +325,9 @@ def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=()
               'ack_topics': acks or [''],
               'odom_acked_by': names.RECORDER_ACK if record else '',
               'lockstep_window_n': int(window_n),
-              'clock_subscriptions_n': clock_subscriptions(nodes)}
+              'clock_subscriptions_n': clock_subscriptions(nodes),
+              # (the nodes, the clock and the harness)
+              'start_timeout_s': start_timeout_s(len(nodes) + 2)}
     if rate_hz is not None:
         params = dict({'rate_hz': float(rate_hz)}, **params)
     return NodeSpec('clock', 'quad_sim', 'sim_clock', role='clock', params_files=list(files),

@@ -67,6 +67,7 @@ from quad_core.qos import LATCHED_QOS, STATUS_QOS
 
 from .domains import (close_context, close_soon, domain_context, publisher_endpoints,
                       refuse_busy_domain, resolve_domain)
+from .graph import start_timeout_s
 from .host_share import HostShare, announce_end, remote_presence, start_discovery_server
 from .hosts import missing_nodes
 from . import shm
@@ -99,7 +100,9 @@ class Harness:
         ``'auto'``: a free one).
     :param observer: an :class:`Observer`, or None for a bare one.
     :param progress: print progress lines.
-    :param ready_timeout_s: longest wait for the observer's subscriptions to match.
+    :param ready_timeout_s: longest wait for the observer's subscriptions to match (default:
+        :func:`quad_bringup.graph.start_timeout_s` of the graph's size; a host plan's
+        ``start_timeout_s``).
     :param strict: raise :class:`quad_core.errors.ProcessDied` when a process other than the
         clock exits unasked, instead of the fault policy.
     :param check_domain: before starting anything, refuse (:class:`DomainInUse`) a domain in
@@ -110,13 +113,15 @@ class Harness:
     """
 
     def __init__(self, graph, run_dir, domain_id=None, observer=None, progress=True,
-                 ready_timeout_s=60.0, strict=False, check_domain=True, respawn=False,
+                 ready_timeout_s=None, strict=False, check_domain=True, respawn=False,
                  plan=None, host=None):
         self.graph, self.plan, self.host = graph, plan, host
         self.domain_id, self.check_domain = resolve_domain(domain_id, plan), check_domain
         if plan is not None:
             plan.check_host(host)
             ready_timeout_s = plan.start_timeout_s
+        elif ready_timeout_s is None:
+            ready_timeout_s = start_timeout_s(len(graph.nodes) + 1)
         #: the processes this harness starts (a host plan's share of them, or all)
         self.local = [s.name for s in graph.nodes
                       if plan is None or plan.host_of(s.name) == host]

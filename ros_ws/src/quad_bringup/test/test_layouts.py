@@ -141,6 +141,27 @@ def test_a_large_lock_step_graph_gets_the_waits_of_a_host_plan(tmp_path):
                 assert 'receiver_wait_s' not in member.params, member.name
 
 
+def test_the_start_waits_grow_with_the_graph(tmp_path):
+    """32 agents one process per node: the clock and the harness wait longer than 60 s."""
+    import yaml
+    from quad_bringup.graph import START_TIMEOUT_S, START_TIMEOUT_S_PER_PROCESS
+    from quad_bringup.harness import Harness
+    small = formation_graph(None, 5.0, 0.0, bag_dir='bag')
+    assert small.node('clock').params['start_timeout_s'] == START_TIMEOUT_S
+    path = tmp_path / 'f32.yaml'
+    path.write_text(yaml.safe_dump(_formation_file(32)))
+    big = formation_graph(str(path), 5.0, 0.0, bag_dir='bag')
+    processes = len(big.nodes) + 1
+    assert processes == 3 * 32 + 5
+    want = START_TIMEOUT_S_PER_PROCESS * processes
+    assert want > START_TIMEOUT_S
+    assert big.node('clock').params['start_timeout_s'] == want
+    h = Harness(big, str(tmp_path / 'run'), domain_id=0, check_domain=False)
+    assert h.ready_timeout_s == want
+    assert Harness(small, str(tmp_path / 'r2'), domain_id=0,
+                   check_domain=False).ready_timeout_s == START_TIMEOUT_S
+
+
 def test_every_lock_step_graph_subscribes_ahead_of_a_switch(tmp_path):
     """Lock-step estimators of any size subscribe ahead; free-running ones their own lead."""
     from quad_bringup.graph import (FREE_RUNNING_SUBSCRIBE_AHEAD_S,
