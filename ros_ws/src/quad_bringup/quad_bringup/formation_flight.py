@@ -105,7 +105,7 @@ class FlightOptions:
                    view_port=a.port if a.view else None,
                    bag_limits={'max_bag_duration_s': a.max_bag_duration,
                                'max_bag_size_mb': a.max_bag_size},
-                   rtf_auto=rtf_auto)
+                   rtf_auto=rtf_auto, figures=not a.no_figures)
 
     def graph(self, bag_dir):
         """
@@ -261,6 +261,9 @@ def _parser():
                     'record; default 0: one file)')
     ap.add_argument('--max-bag-size', type=float, default=0.0, metavar='MB',
                     help='a new MCAP file of the bag past MB megabytes (default 0: one file)')
+    ap.add_argument('--no-figures', action='store_true',
+                    help='write metrics.json and report.html without drawing the figures '
+                    '(faster; a campaign\'s graph runs)')
     add_run_arguments(ap, 20.0, 1.0, rtf_auto=True)
     return ap
 

@@ -17,6 +17,7 @@ A campaign is a scenario with a base configuration and axes over it::
     metrics: [formation_rms_m, settle_s]
     success: {formation_rms_m: 0.02}
     time_limit_s: 60             # optional: a run past it is a row with status timeout
+    runner: offline              # or graph: each run flown as a node graph in its own domain
 
 Keys are dotted paths into the scenario's document: the formation file's keys for
 ``formation`` (``estimator.alpha1``, ``leader.information``), and ``sim_node.<parameter>`` or
@@ -44,7 +45,9 @@ SCENARIOS = ('formation', 'chapter2', 'chapter3')
 #: the keys of a campaign file (``set``, ``axes``, ... are optional)
 KEYS = ('name', 'scenario', 'base', 'set', 'duration_s', 'seed', 'repeat', 'axes', 'metrics',
         'success', 'runner', 'time_limit_s')
-RUNNERS = ('offline',)
+#: ``offline``: the lock-step twin in the worker; ``graph``: the node graph, one flight per run
+#: (``formation_flight`` in its own ROS domain, :func:`quad_campaign.runners.execute`)
+RUNNERS = ('offline', 'graph')
 AXIS_KINDS = ('values', 'uniform', 'generator')
 
 
@@ -138,6 +141,9 @@ def load_campaign(path):
     runner = doc.get('runner', 'offline')
     if runner not in RUNNERS:
         raise error("'runner' must be one of %s (got %r)" % (', '.join(RUNNERS), runner))
+    if runner == 'graph' and scenario != 'formation':
+        raise error("'runner': graph flies formation campaigns (got scenario %r: its node "
+                    "graph is scripts/fly_chapter2.sh or fly_chapter3.sh)" % scenario)
     settings = doc.get('set') or {}
     if not isinstance(settings, dict):
         raise error("'set' must map dotted keys to values")
@@ -268,5 +274,8 @@ def expand(campaign, base_doc):
                     'duration_s': campaign.duration_s}
             if campaign.time_limit_s is not None:
                 spec['time_limit_s'] = campaign.time_limit_s
+            if campaign.runner != 'offline':
+                # (a different runner is a different run, also in the cache)
+                spec['runner'] = campaign.runner
             runs.append(Run(len(runs), values, spec))
     return runs

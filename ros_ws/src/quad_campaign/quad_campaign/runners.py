@@ -1,16 +1,27 @@
 """
-What one campaign run flies and what it keeps (no ROS, no Dask): the offline runner.
+What one campaign run flies and what it keeps (no ROS here, no Dask).
 
 :func:`execute` is the task every worker runs: it never raises; a run that fails, or whose
-metrics are not finite, comes back with its status and error, and the campaign goes on.
+metrics are not finite, comes back with its status and error, and the campaign goes on. The
+offline runner flies the lock-step twin in the worker; the graph runner (``runner: graph``)
+flies the run as a node graph, ``formation_flight`` in a process of its own in a free ROS
+domain, and reads the same metrics from its bag (a lock-step graph equals the offline run, so
+both runners give the same table; ``graph_vs_offline_m`` says how far apart they were).
 """
 
 import hashlib
 import importlib
+import json
 import math
 import os
+import signal
+import subprocess
+import sys
+import tempfile
 import time
 import traceback
+
+import yaml
 
 import numpy as np
 
@@ -39,6 +50,8 @@ METRICS = {
         'bound_s': 'the network bound on every estimate\'s convergence time (s; '
                    'quad_estimator.smc.network_bound: inf when beta1 <= the leader\'s '
                    'acceleration bound)',
+        'graph_vs_offline_m': 'runner graph: the largest distance between the graph\'s and '
+                              'the offline run\'s positions (m; 0: equal); offline: none',
     },
     'chapter2': {
         'max_error_after_20s_m': 'largest position error after 20 s (m)',
@@ -85,9 +98,85 @@ def code_version():
     return h.hexdigest()[:16]
 
 
+#: wall seconds a graph run's flight gets to stop after SIGTERM before it is killed (the
+#: harness stops every process within 10 s of a signal)
+GRAPH_STOP_S = 15.0
+
+
 def _formation(doc, duration_s, deadline):
     cfg = formation_from_doc(doc, '<campaign run>', gain_names=GAIN_NAMES)
     m = formation_metrics(run_formation(cfg, duration_s, deadline=deadline), cfg.offsets)
+    return _formation_row(cfg, m)
+
+
+def _formation_graph(doc, duration_s, deadline):
+    """
+    Fly one formation run as a node graph and return its row's metrics.
+
+    :param doc: the formation file's document.
+    :param duration_s: sim seconds.
+    :param deadline: monotonic time past which the flight is stopped, or None.
+    :returns: dict of metrics.
+    :raises RuntimeError: when the flight fails or leaves no complete report.
+    :raises TimeLimitExceeded: past the deadline.
+    """
+    cfg = formation_from_doc(doc, '<campaign run>', gain_names=GAIN_NAMES)
+    with tempfile.TemporaryDirectory(prefix='quad-campaign-graph-') as tmp:
+        path = os.path.join(tmp, 'formation.yaml')
+        with open(path, 'w') as f:
+            yaml.safe_dump(doc, f, sort_keys=False)
+        run_dir = os.path.join(tmp, 'run')
+        cmd = [sys.executable, '-m', 'quad_bringup.formation_flight', '--config', path,
+               '--duration', repr(float(duration_s)), '--rtf', '0', '--run-dir', run_dir,
+               '--domain-id', 'auto', '--no-figures']
+        with open(os.path.join(tmp, 'flight.log'), 'w') as log:
+            proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
+                                    start_new_session=True)
+            try:
+                status = proc.wait(None if deadline is None
+                                   else max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                _stop(proc)
+                raise TimeLimitExceeded('the graph flight ran past the time limit')
+        metrics_path = os.path.join(run_dir, 'metrics.json')
+        if not os.path.exists(metrics_path):
+            with open(os.path.join(tmp, 'flight.log')) as f:
+                tail = f.read().strip().splitlines()[-3:]
+            raise RuntimeError('the graph flight ended with status %d and no metrics: %s'
+                               % (status, ' | '.join(tail)))
+        with open(metrics_path) as f:
+            metrics = json.load(f)
+    if not metrics.get('completed') or metrics.get('faults'):
+        raise RuntimeError('the graph flight did not complete without faults: %s'
+                           % '; '.join('t=%s %s %s' % (f['t_s'], f['node'], f['what'])
+                                       for f in metrics.get('faults', [])[:3]))
+    out = _formation_row(cfg, metrics['graph'])
+    out['graph_vs_offline_m'] = metrics.get('max_graph_vs_offline_position_m')
+    return out
+
+
+def _stop(proc):
+    """End a graph flight: SIGTERM to its session (it stops its nodes), then SIGKILL."""
+    for sig, wait_s in ((signal.SIGTERM, GRAPH_STOP_S), (signal.SIGKILL, 5.0)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(wait_s)
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
+def _formation_row(cfg, m):
+    """
+    Return a formation run's metrics from its report (:func:`formation_metrics`'s keys).
+
+    :param cfg: the run's :class:`~quad_topology.formation_config.Formation`.
+    :param m: the offline run's metrics, or a graph flight's ``metrics['graph']``.
+    :returns: dict.
+    """
     rms = m['formation_error_rms_10_20s_m']
     lead = make_trajectory(cfg.leader_trajectory).sample(0.0)
     # (the estimators start with zero rate estimates)
@@ -116,7 +205,7 @@ def _single(scenario, doc, duration_s, deadline):
 
 def execute(spec):
     """
-    Fly one run offline and return its metrics (never raises).
+    Fly one run (offline, or as a node graph) and return its metrics (never raises).
 
     :param spec: :attr:`quad_campaign.campaign.Run.spec`.
     :returns: dict: ``status`` (``ok``, ``nan``: a metric not finite, ``error``, ``timeout``:
@@ -128,7 +217,8 @@ def execute(spec):
     deadline = None if limit is None else t0 + limit
     try:
         if spec['scenario'] == 'formation':
-            out = _formation(spec['doc'], spec['duration_s'], deadline)
+            fly = _formation_graph if spec.get('runner') == 'graph' else _formation
+            out = fly(spec['doc'], spec['duration_s'], deadline)
         else:
             out = _single(spec['scenario'], spec['doc'], spec['duration_s'], deadline)
     except Exception as exc:                    # a run's failure is a row, not the end

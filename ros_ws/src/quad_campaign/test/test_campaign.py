@@ -39,12 +39,25 @@ def _write(tmp_path, text, name='c.yaml'):
     ('scenario: chapter2\nset: {lqr.q_pos: 3.0}\n', 'starts with sim_node.'),
     ('wat: 1\n', "unknown key 'wat'"),
     ('time_limit_s: 0\n', "'time_limit_s' must be a number > 0"),
+    ('runner: cloud\n', "'runner' must be one of offline, graph"),
+    ('scenario: chapter2\nrunner: graph\n', "'runner': graph flies formation campaigns"),
 ])
 def test_a_bad_campaign_file_names_the_file_and_key(tmp_path, body, msg):
     path = _write(tmp_path, body)
     with pytest.raises(ConfigError) as e:
         load_campaign(path)
     assert path in str(e.value) and msg in str(e.value)
+
+
+def test_the_runner_is_part_of_a_run_and_of_its_cache_key(tmp_path):
+    """A graph run is not an offline run's cache entry: its spec names the runner."""
+    runs = {}
+    for runner in ('offline', 'graph'):
+        c = load_campaign(_write(tmp_path, 'runner: %s\n' % runner, runner + '.yaml'))
+        runs[runner], = expand(c, base_document(c))
+    assert 'runner' not in runs['offline'].spec
+    assert runs['graph'].spec['runner'] == 'graph'
+    assert runs['graph'].key('v') != runs['offline'].key('v')
 
 
 def test_every_shipped_campaign_loads_and_expands():
