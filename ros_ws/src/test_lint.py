@@ -17,7 +17,7 @@ SRC = pathlib.Path(__file__).resolve().parent
 PACKAGES = sorted(p.parent.name for p in SRC.glob('*/package.xml'))
 ROS_GLUE = ('*_node.py', 'node_utils.py', 'qos.py', 'diagnostics.py')
 #: the packages that hold nodes or ROS tools beside pure modules: their pure modules
-PURE = {'quad_bringup': ('graph.py', 'scenario.py', 'procs.py', 'sweep.py', 'maps.py',
+PURE = {'quad_bringup': ('graph.py', 'scenario.py', 'procs.py', 'maps.py',
                          'offline_cli.py', 'reports.py', 'chapter3_scenario.py',
                          'supervision.py', 'progress.py', 'interrupts.py', 'run_loop.py'),
         'quad_bench': ('scaling.py', 'free_running.py')}

@@ -24,5 +24,6 @@ setup(
     entry_points={'console_scripts': [
         'campaign = quad_campaign.cli:main',
         'campaign_benchmark = quad_campaign.bench:main',
+        'studies = quad_campaign.studies:main',
     ]},
 )

@@ -13,12 +13,9 @@ the truth (mass 20 % low: the truth is 1.2 times the nominal; inertia 30 % low),
 Chapter 2 LQR and both adaptive controllers, and prints the table of RMS position error after
 60 s, peak |tau| and thrust range.
 
-``chapter3 --disturbances`` flies the LQR and both adaptive controllers offline under each
-disturbance profile of the simulator (white, constant at the bound, a slow sinusoid, a step) and
-without disturbance with two delta(t) floors, in parallel, and prints the error at 60 and 120 s.
-
-``chapter3 --maps [--grid N]`` draws where each controller converges
-(:mod:`quad_bringup.maps`).
+The disturbance study (``scripts/fly_chapter3.sh --disturbances``: every controller under
+every disturbance profile, :func:`disturbance_metrics`) and the convergence maps
+(``--maps [--grid N]``, :mod:`quad_bringup.maps`) are campaigns (:mod:`quad_campaign.studies`).
 """
 
 import argparse
@@ -35,7 +32,6 @@ from quad_analysis.chapter3_report import (ADAPTIVE, arrays_from_offline, format
 from quad_analysis.metrics import sample_at
 from quad_core.errors import DomainInUse
 
-from . import maps
 from .chapter3_scenario import (SCENARIO, STARTS, floors_for, floors_pass, lyapunov,
                                 scenario_for, scenario_summary, truth)
 from .graph import single_vehicle_graph
@@ -117,49 +113,27 @@ def compare(duration_s=120.0):
     return rows
 
 
-#: the disturbance study: (label, sim_node overrides, controller_node overrides)
-DISTURBANCE_CASES = (
-    ('white (default)', {}, {}),
-    ('constant', {'disturbance_profile': 'constant'}, {}),
-    ('sinusoid 0.05 Hz', {'disturbance_profile': 'sinusoid', 'disturbance_frequency_hz': 0.05},
-     {}),
-    ('step at 60 s', {'disturbance_profile': 'step', 'disturbance_step_time_s': 60.0}, {}),
-    ('none, delta_floor 0.05', {'d1_bound_mps2': 0.0, 'd2_bound_nm': 0.0}, {}),
-    ('none, delta_floor 0.01', {'d1_bound_mps2': 0.0, 'd2_bound_nm': 0.0},
-     {'robust_adaptive.delta_floor': 0.01, 'saturated.delta_floor': 0.01}),
-)
+def disturbance_metrics(a):
+    """
+    Return what the disturbance study keeps of one flight.
 
-
-def _disturbance_case(args):
-    kind, label, sim, ctrl, duration_s = args
-    a, _, _ = run_offline(kind, duration_s, sim=sim, controller=ctrl)
+    :param a: the flight's arrays (:func:`quad_analysis.chapter3_report.arrays_from_offline`).
+    :returns: dict (``error_at_60s_m``, ``error_at_120s_m``: None past the flight's end,
+        ``peak_abs_torque_nm``).
+    """
     err = np.linalg.norm(a['p'] - a['pd'], axis=1)
     at = {tc: float(sample_at(a['t'], err, [tc])[0]) for tc in (60.0, 120.0)
           if tc <= a['t'][-1] + 1e-9}
-    return {'controller': kind, 'case': label, 'error_at_60s_m': at.get(60.0),
-            'error_at_120s_m': at.get(120.0), 'peak_abs_torque_nm':
-            float(np.max(np.abs(a['torque']))), 'finite': bool(np.all(np.isfinite(err)))}
-
-
-def disturbance_study(duration_s=120.0, processes=None):
-    """
-    Fly every controller offline under every disturbance case; return table rows.
-
-    :param duration_s: sim seconds.
-    :param processes: worker processes (default: the machine's cores).
-    :returns: list of dicts (controller, case, error at 60 and 120 s, peak |tau|).
-    """
-    jobs = [(kind, label, sim, ctrl, duration_s) for label, sim, ctrl in DISTURBANCE_CASES
-            for kind in ('lqr',) + ADAPTIVE]
-    with multiprocessing.Pool(processes or os.cpu_count()) as pool:
-        return pool.map(_disturbance_case, jobs)
+    return {'error_at_60s_m': at.get(60.0), 'error_at_120s_m': at.get(120.0),
+            'peak_abs_torque_nm': float(np.max(np.abs(a['torque'])))}
 
 
 def format_disturbance_table(rows):
     """
     Return the disturbance rows as a text table.
 
-    :param rows: from :func:`disturbance_study`.
+    :param rows: one per flight: ``case``, ``controller`` and :func:`disturbance_metrics`
+        (the disturbance campaign, :mod:`quad_campaign.studies`).
     :returns: str.
     """
     head = '%-24s %-27s %12s %12s %14s' % (
@@ -219,38 +193,20 @@ def _parser():
     ap.add_argument('--offline-only', action='store_true')
     ap.add_argument('--compare', action='store_true',
                     help='only the off-nominal comparison LQR / Theorem 3.1 / Theorem 3.2')
-    ap.add_argument('--disturbances', action='store_true',
-                    help='only the disturbance study: every controller under every profile')
-    ap.add_argument('--maps', action='store_true',
-                    help='only the convergence maps: a grid of initial errors per controller')
-    ap.add_argument('--grid', type=int, default=4, help='--maps: points per axis')
     add_run_arguments(ap, 120.0, 0.0)
     return ap
 
 
 def _study(a):
     """
-    Run the offline study the options ask for (maps, disturbances, comparison).
+    Run the offline comparison when the options ask for it.
+
+    (The maps and the disturbance study are campaigns: ``scripts/fly_chapter3.sh --maps`` and
+    ``--disturbances`` run :mod:`quad_campaign.studies`.)
 
     :param a: the parsed command line.
     :returns: exit status, or None when no study was asked for.
     """
-    if a.maps:
-        out = a.run_dir or os.path.join('runs', 'maps')
-        print('convergence maps: %d x %d grid, %.0f s offline per flight, 3 controllers'
-              % (a.grid, a.grid, a.duration), flush=True)
-        rows = maps.run_maps(a.grid, a.duration, out)
-        print(maps.format_maps(rows))
-        maps.plot_maps(rows, os.path.join(out, 'maps.png'))
-        with open(os.path.join(out, 'maps.json'), 'w') as f:
-            json.dump(rows, f, indent=1)
-        print('figure: %s' % os.path.join(out, 'maps.png'))
-        return 0
-    if a.disturbances:
-        print('disturbance study: %.0f s offline, D1 = D2 = 0.05 unless none' % a.duration,
-              flush=True)
-        print(format_disturbance_table(disturbance_study(a.duration)))
-        return 0
     if a.compare:
         print('comparison: true mass %.0f %% above the nominal, inertia %.0f %% above; '
               '%.0f s offline' % ((1 / OFF_NOMINAL['mass'] - 1) * 100,

@@ -1,41 +1,26 @@
 """
 Where each controller converges: a grid of initial errors for the Chapter 3 scenario (no rclpy).
 
-``chapter3 --maps [--grid N]`` flies the chapter3 scenario offline from a grid of initial
-position errors (0 to 5 m, along x from pd(0), at the reference's velocity) by initial attitude
-errors (0 to 60 deg of roll from level, heading as the flying start), for the Chapter 2 LQR and
-both adaptive controllers, 120 s each, in parallel over the machine's cores with a progress
-bar. Each flight is classified:
+``scripts/fly_chapter3.sh --maps [--grid N]`` flies the chapter3 scenario offline from a grid
+of initial position errors (0 to 5 m, along x from pd(0), at the reference's velocity) by
+initial attitude errors (0 to 60 deg of roll from level, heading as the flying start), for the
+Chapter 2 LQR and both adaptive controllers, 120 s each, as a campaign on Dask
+(``share/quad_campaign/campaigns/chapter3_maps.yaml``, :mod:`quad_campaign.studies`; cached
+there). Each flight is classified:
 
 * ``converged``: finite, and the position error at the end below 5 cm;
 * ``bounded``: finite, the error at the end below 10 m and not above its largest value over
   the first 10 s;
 * ``diverged``: anything else (non-finite, or growing).
 
-Results are cached in ``runs/maps/cache.json`` under a key made of the flight's settings and a
-hash of the scenario files and of the cores' sources, so an unchanged cell is not flown again.
+This module holds the grid, each cell's start and its class (no rclpy, no Dask).
 """
 
-import glob
-import hashlib
-import json
 import math
-import multiprocessing
-import os
-import sys
-import time
 
 import numpy as np
 
-import quad_control
-import quad_core
-import quad_offline
-import quad_sim
-
 from quad_analysis.plotting import matplotlib, plt
-
-from .chapter3_scenario import files_for, scenario_for
-from .single import fly_offline
 
 
 KINDS = ('lqr', 'robust_adaptive', 'saturated_robust_adaptive')
@@ -71,82 +56,36 @@ def classify(t, err):
     return 'bounded' if err[-1] < BOUNDED_M and err[-1] <= early else 'diverged'
 
 
-def _sources_hash():
-    h = hashlib.sha256()
-    for pkg in (quad_core, quad_sim, quad_control, quad_offline):
-        for f in sorted(glob.glob(os.path.join(os.path.dirname(pkg.__file__), '*.py'))):
-            with open(f, 'rb') as fh:
-                h.update(fh.read())
-    for f in files_for('flying'):
-        with open(f, 'rb') as fh:
-            h.update(fh.read())
-    return h.hexdigest()[:16]
+def start_params(pos_err, att_deg):
+    """
+    Return the ``sim_node`` parameters of a grid cell's start (the flying start of chapter3).
+
+    :param pos_err: initial position error along x (m).
+    :param att_deg: initial roll error (deg).
+    :returns: dict.
+    """
+    return {'initial_position_m': [100.0 - pos_err, 0.0, 0.0],
+            'initial_roll_pitch_rad': [math.radians(att_deg), 0.0]}
 
 
-def _scenario(kind, pos_err, att_deg):
-    return scenario_for(kind, 'flying').with_params(
-        sim={'initial_position_m': [100.0 - pos_err, 0.0, 0.0],
-             'initial_roll_pitch_rad': [math.radians(att_deg), 0.0]})
+def cell_result(log):
+    """
+    Return a grid cell's class and final position error from its flight.
 
-
-def _fly(args):
-    kind, pos_err, att_deg, duration_s = args
-    with np.errstate(all='ignore'):
-        log, _, _ = fly_offline(_scenario(kind, pos_err, att_deg), duration_s)
+    :param log: :func:`quad_bringup.single.fly_offline`'s log (``t``, ``p``, ``pd``).
+    :returns: dict (``class``, ``final_error_m``: None when not finite).
+    """
     err = np.linalg.norm(log['p'] - log['pd'], axis=1)
-    return {'kind': kind, 'position_error_m': float(pos_err), 'attitude_error_deg':
-            float(att_deg), 'class': classify(log['t'], err),
+    return {'class': classify(log['t'], err),
             'final_error_m': float(err[-1]) if np.isfinite(err[-1]) else None}
-
-
-def run_maps(n=4, duration_s=120.0, cache_dir=os.path.join('runs', 'maps'), processes=None,
-             progress=True):
-    """
-    Fly the grid for every controller (cached); return one row per flight.
-
-    :param n: points per axis.
-    :param duration_s: sim seconds per flight.
-    :param cache_dir: folder of ``cache.json``.
-    :param processes: worker processes (default: the machine's cores).
-    :param progress: print a progress bar.
-    :returns: list of dicts (kind, position_error_m, attitude_error_deg, class, final_error_m).
-    """
-    os.makedirs(cache_dir, exist_ok=True)
-    path = os.path.join(cache_dir, 'cache.json')
-    cache = {}
-    if os.path.exists(path):
-        with open(path) as f:
-            cache = json.load(f)
-    src = _sources_hash()
-    pos, att = grid(n)
-    jobs = [(k, float(p), float(a), float(duration_s)) for k in KINDS for a in att for p in pos]
-    keys = ['%s|%s|%g|%g|%g' % (src, *j) for j in jobs]
-    todo = [(key, job) for key, job in zip(keys, jobs) if key not in cache]
-    t0 = time.monotonic()
-    if todo:
-        with multiprocessing.Pool(processes or os.cpu_count()) as pool:
-            for k, (row, (key, _)) in enumerate(zip(pool.imap(_fly, [j for _, j in todo]),
-                                                    todo), start=1):
-                cache[key] = row
-                if progress:
-                    print('\r  [%-30s] %d/%d flights, %.0f s'
-                          % ('#' * int(30 * k / len(todo)), k, len(todo),
-                             time.monotonic() - t0), end='', file=sys.stderr, flush=True)
-        if progress:
-            print(file=sys.stderr)
-        with open(path + '.tmp', 'w') as f:
-            json.dump(cache, f)
-        os.replace(path + '.tmp', path)
-    elif progress:
-        print('  all %d flights from the cache (%s)' % (len(jobs), path), file=sys.stderr)
-    return [cache[key] for key in keys]
 
 
 def format_maps(rows):
     """
     Return the maps as text tables, one per controller (C converged, B bounded, D diverged).
 
-    :param rows: from :func:`run_maps`.
+    :param rows: one per flight: ``kind``, ``position_error_m``, ``attitude_error_deg``,
+        ``class`` (the maps campaign, :mod:`quad_campaign.studies`).
     :returns: str.
     """
     out = []
@@ -167,7 +106,8 @@ def plot_maps(rows, path):
     """
     Draw the three maps side by side.
 
-    :param rows: from :func:`run_maps`.
+    :param rows: one per flight: ``kind``, ``position_error_m``, ``attitude_error_deg``,
+        ``class`` (the maps campaign, :mod:`quad_campaign.studies`).
     :param path: PNG file.
     """
     pos = sorted({r['position_error_m'] for r in rows})

@@ -2,13 +2,12 @@
 ``scripts/offline.sh``: fly a scenario offline (no ROS graph) and print its summary.
 
 ``offline --scenario chapter2|chapter3|formation --duration S [--config FILE]
-[--controller KIND] [--sweep-graphs N --seed S]`` runs :mod:`quad_offline.lockstep` with
-the scenario's files and prints the summary the node-graph run prints for its offline half;
-``--sweep-graphs`` flies the formation over random digraphs (:mod:`quad_bringup.sweep`).
+[--controller KIND]`` runs :mod:`quad_offline.lockstep` with the scenario's files and prints
+the summary the node-graph run prints for its offline half. (``scripts/offline.sh --scenario
+formation --sweep-graphs N`` is the digraph campaign, :mod:`quad_campaign.studies`.)
 """
 
 import argparse
-import os
 import sys
 import time
 
@@ -22,7 +21,6 @@ from quad_analysis.metrics import flight_summary, format_summary, formation_metr
 from .chapter3_scenario import scenario_summary
 from .scenario import Scenario, SCENARIOS, formation_config, scenario_files
 from .single import fly_offline
-from .sweep import sweep_main
 
 DEFAULT_DURATION = {'chapter2': 60.0, 'chapter3': 120.0, 'formation': 20.0}
 
@@ -36,17 +34,9 @@ def main(argv=None):
                     help='formation YAML, or a parameter file applied after the scenario\'s')
     ap.add_argument('--controller', default=None,
                     help='chapter3: robust_adaptive or saturated_robust_adaptive')
-    ap.add_argument('--sweep-graphs', type=int, default=0, metavar='N',
-                    help='formation: fly N seeded random pairs of digraphs instead')
-    ap.add_argument('--seed', type=int, default=1, help='seed of --sweep-graphs')
-    ap.add_argument('--out', default=None, help='output folder of --sweep-graphs')
     a = ap.parse_args(argv)
     duration = a.duration or DEFAULT_DURATION[a.scenario]
     try:
-        if a.scenario == 'formation' and a.sweep_graphs > 0:
-            out = a.out or os.path.join('runs', 'sweep-' + time.strftime('%Y%m%d-%H%M%S'))
-            sweep_main(formation_config(a.config), a.sweep_graphs, a.seed, duration, out)
-            return 0
         if a.scenario == 'formation':
             cfg = formation_config(a.config)
             wall = time.monotonic()

@@ -1,16 +1,14 @@
-"""Chapter 3: scenario floors offline, Lyapunov checks, maps, one short graph run per core."""
+"""Chapter 3: scenario floors offline, Lyapunov checks, one short graph run per core."""
 
 import numpy as np
 import pytest
 
-from quad_bringup import maps
 from quad_bringup.chapter3 import fly_offline_many, run_graph, run_offline
 from quad_analysis.chapter3_report import arrays_from_offline, plot, plot_lyapunov, read_bag
 from quad_bringup.chapter3_scenario import floors_pass, lyapunov, scenario_summary, truth
 
 KINDS = ('robust_adaptive', 'saturated_robust_adaptive')
-#: the tests that read the flights run on one pytest-xdist worker, so they are flown once,
-#: and the maps' pool with them (two pools of two processes at once would share 2 cores)
+#: the tests that read the flights run on one pytest-xdist worker, so they are flown once
 ON_THE_FLIGHTS = pytest.mark.xdist_group('chapter3_flights')
 
 
@@ -151,21 +149,3 @@ def test_lyapunov_tracking_part_decays_into_its_band_and_the_estimates_stay_boun
     assert track[0] > track[k5] > 20.0 * track[-1] > 0.0, (track[0], track[k5], track[-1])
     assert np.all(np.isfinite(est)) and est.max() <= 2.0 * est[0]
     assert plot_lyapunov(t, parts, kind, str(tmp_path)).startswith('lyapunov_V')
-
-
-@pytest.mark.slow
-@ON_THE_FLIGHTS
-def test_convergence_maps_classify_and_cache(tmp_path):
-    """Slow: twelve 6 s Chapter 3 flights, two at a time."""
-    rows = maps.run_maps(2, 6.0, str(tmp_path), processes=2, progress=False)
-    assert len(rows) == 3 * 4 and {r['class'] for r in rows} <= set(maps.CLASSES)
-    again = maps.run_maps(2, 6.0, str(tmp_path), processes=2, progress=False)
-    assert again == rows                                       # from the cache
-    origin = [r for r in rows if r['position_error_m'] == 0.0 and r['attitude_error_deg'] == 0]
-    assert all(r['class'] != 'diverged' for r in origin)
-    assert maps.classify([0, 5, 10, 20], [1.0, 0.5, 0.2, 0.01]) == 'converged'
-    assert maps.classify([0, 5, 10, 20], [1.0, 0.5, 0.2, 0.5]) == 'bounded'
-    assert maps.classify([0, 5, 10, 20], [1.0, 2.0, 3.0, 50.0]) == 'diverged'
-    assert maps.classify([0, 5], [1.0, float('nan')]) == 'diverged'
-    maps.plot_maps(rows, str(tmp_path / 'maps.png'))
-    assert 'robust_adaptive' in maps.format_maps(rows)

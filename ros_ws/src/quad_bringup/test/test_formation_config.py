@@ -8,7 +8,6 @@ import yaml
 
 from quad_analysis.metrics import formation_metrics
 from quad_bringup.scenario import formation_config as load_formation
-from quad_bringup.sweep import plot_sweep, run_sweep, summarize
 from quad_core.config import ConfigError
 from quad_offline.lockstep import run_formation
 from quad_topology.formation_config import gain_warnings
@@ -71,16 +70,3 @@ def test_offline_formation_floors():
     assert m['graph_switches'] == 20
     assert m['thrust_min_n'] > 0.0
     assert np.all(np.isfinite(log['p']))
-
-
-@pytest.mark.slow
-def test_graph_sweep_runs_seeded_and_reports(tmp_path):
-    cfg = load_formation(CONFIG)
-    rows = run_sweep(cfg, 2, seed=5, duration_s=12.0, processes=2, progress=False)
-    again = run_sweep(cfg, 1, seed=5, duration_s=12.0, processes=1, progress=False)
-    assert rows[0]['rms_m'] == again[0]['rms_m'] and rows[0]['graphs'] == again[0]['graphs']
-    s = summarize(rows)
-    assert s['pairs'] == 2 and 0.0 < s['worst_agent_settle_s']['max'] < 6.0
-    assert all(len(r['rms_m']) == 5 and all(x > 0.0 for x in r['rms_m']) for r in rows)
-    plot_sweep(rows, str(tmp_path / 'sweep.png'))
-    assert (tmp_path / 'sweep.png').stat().st_size > 10000

@@ -1,4 +1,4 @@
-# The digraph sweep (offline.sh --scenario formation --sweep-graphs 20 --seed 1) as a
+# The digraph sweep (scripts/offline.sh --scenario formation --sweep-graphs 20 --seed 1) as a
 # campaign: the default formation over 20 seeded random pairs of digraphs in which the leader
 # reaches every agent. scripts/campaign.sh share/quad_campaign/campaigns/graph_pairs.yaml
 name: graph_pairs

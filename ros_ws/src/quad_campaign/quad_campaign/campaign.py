@@ -14,6 +14,9 @@ A campaign is a scenario with a base configuration and axes over it::
       - {name: information, key: leader.information, values: [thesis, extended]}   # a grid
       - {name: alpha1, key: estimator.alpha1, uniform: [3.0, 8.0]}                  # a draw
       - {name: digraphs, generator: digraph_pair}                                 # a generator
+      - {name: case, cases: [{label: calm, set: {}},                              # named cases:
+                             {label: gusty, set: {sim_node.d1_bound_mps2: 0.2}}]} # a grid of
+                                                                                  # key sets
     metrics: [formation_rms_m, settle_s]
     success: {formation_rms_m: 0.02}
     time_limit_s: 60             # optional: a run past it is a row with status timeout
@@ -22,10 +25,11 @@ A campaign is a scenario with a base configuration and axes over it::
 Keys are dotted paths into the scenario's document: the formation file's keys for
 ``formation`` (``estimator.alpha1``, ``leader.information``), and ``sim_node.<parameter>`` or
 ``controller_node.<parameter>`` for the single-vehicle scenarios (``controller_node.lqr.q_pos``).
-The grid axes multiply; every point is run ``repeat`` times; the draws (uniform values and the
-generators, :mod:`quad_campaign.generators`) come from one generator seeded by ``seed``, drawn
-in run order and axis order in the driver, so the runs, and so the results table, are the same
-whichever machine or cluster runs them.
+The grid axes (``values``, and ``cases``: named sets of keys, the table keeps the label)
+multiply, in file order (the first axis outermost); every point is run ``repeat`` times; the
+draws (uniform values and the generators, :mod:`quad_campaign.generators`) come from one
+generator seeded by ``seed``, drawn in run order and axis order in the driver, so the runs, and
+so the results table, are the same whichever machine or cluster runs them.
 """
 
 import copy
@@ -48,7 +52,7 @@ KEYS = ('name', 'scenario', 'base', 'set', 'duration_s', 'seed', 'repeat', 'axes
 #: ``offline``: the lock-step twin in the worker; ``graph``: the node graph, one flight per run
 #: (``formation_flight`` in its own ROS domain, :func:`quad_campaign.runners.execute`)
 RUNNERS = ('offline', 'graph')
-AXIS_KINDS = ('values', 'uniform', 'generator')
+AXIS_KINDS = ('values', 'cases', 'uniform', 'generator')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,9 +63,10 @@ class Axis:
     name: str
     #: the dotted key it sets (None for a generator, which sets its own keys)
     key: str
-    #: ``values``, ``uniform`` or ``generator``
+    #: ``values``, ``cases``, ``uniform`` or ``generator``
     kind: str
-    #: the grid's values, the draw's [low, high], or the generator's name
+    #: the grid's values, the cases (label, {dotted key: value}), the draw's [low, high], or
+    #: the generator's name
     spec: object
     #: a generator's options
     options: dict = dataclasses.field(default_factory=dict)
@@ -208,6 +213,11 @@ def _axis(a, k, scenario, error):
         if not isinstance(options, dict):
             raise error('%s.options: a mapping expected' % where)
         return Axis(str(a.get('name') or a['generator']), None, kind, a['generator'], options)
+    if kind == 'cases':
+        if not isinstance(a['cases'], list) or not a['cases']:
+            raise error('%s.cases: a non-empty list of {label, set} expected' % where)
+        return Axis(str(a.get('name') or 'case'), None, kind,
+                    tuple(_case(c, j, scenario, error, where) for j, c in enumerate(a['cases'])))
     if 'key' not in a:
         raise error('%s: missing key %r' % (where, 'key'))
     _check_key(a['key'], scenario, error, where + '.key')
@@ -221,6 +231,19 @@ def _axis(a, k, scenario, error):
         raise error('%s.uniform: [low, high] with low <= high expected (got %r)'
                     % (where, spec))
     return Axis(str(a.get('name') or a['key']), a['key'], kind, spec)
+
+
+def _case(c, j, scenario, error, where):
+    """Return one named case, (label, {dotted key: value}), checked."""
+    at = '%s.cases[%d]' % (where, j)
+    if not isinstance(c, dict) or set(c) - {'label', 'set'} or 'label' not in c:
+        raise error('%s: {label: NAME, set: {dotted key: value}} expected' % at)
+    settings = c.get('set') or {}
+    if not isinstance(settings, dict):
+        raise error('%s.set: a mapping of dotted keys expected' % at)
+    for k in settings:
+        _check_key(k, scenario, error, '%s.set.%s' % (at, k))
+    return str(c['label']), dict(settings)
 
 
 def set_key(doc, key, value):
@@ -249,8 +272,8 @@ def expand(campaign, base_doc):
         ``{'sim_node': {}, 'controller_node': {}}`` of overrides).
     :returns: list of :class:`Run`.
     """
-    grid = [a for a in campaign.axes if a.kind == 'values']
-    drawn = [a for a in campaign.axes if a.kind != 'values']
+    grid = [a for a in campaign.axes if a.kind in ('values', 'cases')]
+    drawn = [a for a in campaign.axes if a.kind not in ('values', 'cases')]
     rng = np.random.default_rng(campaign.seed)
     runs = []
     points = list(itertools.product(*[a.spec for a in grid])) if grid else [()]
@@ -261,7 +284,12 @@ def expand(campaign, base_doc):
                 set_key(doc, k, v)
             values = {}
             for a, v in zip(grid, point):
-                set_key(doc, a.key, v)
+                if a.kind == 'cases':
+                    v, settings = v
+                    for k, x in settings.items():
+                        set_key(doc, k, x)
+                else:
+                    set_key(doc, a.key, v)
                 values[a.name] = v
             for a in drawn:
                 if a.kind == 'uniform':
@@ -274,6 +302,8 @@ def expand(campaign, base_doc):
                     'duration_s': campaign.duration_s}
             if campaign.time_limit_s is not None:
                 spec['time_limit_s'] = campaign.time_limit_s
+            if campaign.metrics:
+                spec['metrics'] = list(campaign.metrics)
             if campaign.runner != 'offline':
                 # (a different runner is a different run, also in the cache)
                 spec['runner'] = campaign.runner

@@ -14,7 +14,7 @@ def digraph_pair(doc, rng, count=2):
     """
     Draw ``count`` digraphs in which the leader reaches every agent (the file's ``graphs``).
 
-    The same draws as :func:`quad_bringup.sweep.sweep_pairs` from the same generator.
+    The draws of the digraph sweep (``scripts/offline.sh --sweep-graphs``, this campaign).
 
     :param doc: formation document (its ``n`` read, its ``graphs`` set).
     :param rng: numpy Generator.

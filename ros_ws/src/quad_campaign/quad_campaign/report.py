@@ -1,7 +1,7 @@
 """
 A campaign's report: ``campaign.html`` with PNG figures (no ROS).
 
-Per axis, the distribution of the first metric per value (a box per value of a grid axis, a
+Per axis, the distribution of the first numeric metric per value (a box per value of a grid axis, a
 scatter against a drawn one) and the success rate per value with its 95 % Wilson interval;
 the worst runs, each with the command that replays it offline and the one that flies it as a
 node graph (a formation's runs: its formation file is written beside the report).
@@ -15,6 +15,8 @@ import os
 import yaml
 
 from quad_analysis.plotting import plt
+
+from .runners import WORDS
 
 
 def wilson(k, n, z=1.96):
@@ -125,7 +127,8 @@ def write_report(campaign, runs, table_rows, metric_names, out_dir, worst_n=5):
 
     :returns: the page's path.
     """
-    first = metric_names[0] if metric_names else None
+    # (the first metric that is a number: a word, as a map cell's class, has no box)
+    first = next((m for m in metric_names if m not in WORDS), None)
     parts = ['<!DOCTYPE html><html><head><meta charset="utf-8"><title>%s</title></head>'
              '<body><h1>Campaign %s</h1>' % ((html.escape(campaign.name),) * 2),
              '<p>%s, %d runs (%d ok), %g s each; file <code>%s</code></p>' % (

@@ -58,7 +58,15 @@ METRICS = {
         'thrust_min_n': 'smallest thrust (N)', 'thrust_max_n': 'largest thrust (N)',
     },
 }
-METRICS['chapter3'] = METRICS['chapter2']
+METRICS['chapter3'] = dict(METRICS['chapter2'], **{
+    'error_at_60s_m': 'position error at 60 s (m; none past the end)',
+    'error_at_120s_m': 'position error at 120 s (m; none past the end)',
+    'peak_abs_torque_nm': 'largest |torque| on any axis (N m)',
+    'convergence': 'converged, bounded or diverged (quad_bringup.maps.classify)',
+    'final_error_m': 'position error at the end (m; none when not finite)',
+})
+#: metrics that are words, not numbers
+WORDS = ('convergence',)
 
 
 #: metrics for which inf is an answer, not a failure (no bound: its assumption fails)
@@ -200,14 +208,23 @@ def _single(scenario, doc, duration_s, deadline):
                                duration_s, deadline)
     s = flight_summary(log['t'], log['p'], log['psi'], log['thrust'], traj,
                        limits=log['limits'])
-    return {k: s.get(k) for k in METRICS['chapter2']}
+    out = {k: s.get(k) for k in METRICS['chapter2']}
+    if scenario == 'chapter3':
+        from quad_analysis.chapter3_report import arrays_from_offline
+        from quad_bringup.chapter3 import disturbance_metrics
+        from quad_bringup.maps import cell_result
+        out.update(disturbance_metrics(arrays_from_offline(log)))
+        cell = cell_result(log)
+        out.update(convergence=cell['class'], final_error_m=cell['final_error_m'])
+    return out
 
 
 def execute(spec):
     """
     Fly one run (offline, or as a node graph) and return its metrics (never raises).
 
-    :param spec: :attr:`quad_campaign.campaign.Run.spec`.
+    :param spec: :attr:`quad_campaign.campaign.Run.spec` (its ``metrics``, when given, are the
+        ones checked for finite values).
     :returns: dict: ``status`` (``ok``, ``nan``: a metric not finite, ``error``, ``timeout``:
         past the campaign's ``time_limit_s``), ``error``
         (text or None), every metric of the scenario, ``wall_s``.
@@ -228,7 +245,10 @@ def execute(spec):
             type(exc).__name__, exc, os.path.basename(last.filename), last.lineno),
             'wall_s': time.monotonic() - t0}
     out = {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in out.items()}
-    bad = [k for k, v in out.items() if isinstance(v, float) and not math.isfinite(v)
+    # (only the metrics the campaign keeps: a diverged map cell's errors are not finite, and
+    # its class is the answer)
+    kept = spec.get('metrics') or list(out)
+    bad = [k for k in kept if isinstance(out.get(k), float) and not math.isfinite(out[k])
            and k not in INFINITE_ALLOWED]
     out.update(status='nan' if bad else 'ok',
                error='not finite: %s' % ', '.join(bad) if bad else None,

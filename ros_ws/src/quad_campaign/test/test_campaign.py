@@ -11,9 +11,6 @@ import textwrap
 
 import pytest
 
-from quad_bringup.scenario import formation_config
-from quad_bringup.sweep import run_sweep
-from quad_campaign import table
 from quad_campaign.campaign import expand, load_campaign
 from quad_campaign.cli import main, run_campaign
 from quad_campaign.report import bound_violations, wilson
@@ -86,46 +83,6 @@ def test_the_expansion_is_seeded_grids_multiply_and_draws_differ(tmp_path):
     assert doc['estimator']['alpha1'] == a[4].values['alpha1']
     assert doc['leader']['information'] == 'extended' and doc['switching_period_s'] == 0.5
     assert a[0].key('v') != a[1].key('v') and a[0].key('v') == b[0].key('v')
-
-
-def test_the_digraph_campaign_gives_the_sweeps_numbers_and_resumes(tmp_path):
-    """
-    Three digraph pairs through the campaign equal the digraph sweep of the same seed.
-
-    Slow: six 20 s offline formation flights (three in the sweep's pool, three on a local
-    Dask cluster of two workers), then the resume, which flies nothing.
-    """
-    path = _write(tmp_path, '''
-        name: pairs
-        seed: 4
-        repeat: 3
-        axes: [{name: depths, generator: digraph_pair}]
-        metrics: [formation_rms_m, settle_s, max_depth, bound_s]
-        ''')
-    sweep = run_sweep(formation_config(), 3, seed=4, processes=2, progress=False)
-    out = str(tmp_path / 'out')
-    rows, _ = run_campaign(path, out, workers=2, progress=False)
-    assert [r['status'] for r in rows] == ['ok'] * 3
-    assert [r['formation_rms_m'] for r in rows] == [max(s['rms_m']) for s in sweep]
-    assert [r['settle_s'] for r in rows] == [max(s['settle_s']) for s in sweep]
-    assert [r['max_depth'] for r in rows] == [max(s['max_depth']) for s in sweep]
-    # the network bound's assumptions hold (beta1 above the leader's acceleration bound, the
-    # leader reaching every agent): every run's estimates settled within it
-    assert all(0.0 < r['bound_s'] < 20.0 for r in rows) and bound_violations(rows) == []
-    assert table.read(os.path.join(out, 'results.parquet')) == rows
-    assert os.path.exists(os.path.join(out, 'campaign.html'))
-    # the same folder again: refused without --resume; with it, nothing is flown again and
-    # the table is the same bit for bit
-    with pytest.raises(ConfigError):
-        run_campaign(path, out, workers=2, progress=False)
-    before = open(os.path.join(out, 'results.parquet'), 'rb').read()
-    stamps = {f: os.path.getmtime(os.path.join(out, 'cache', f))
-              for f in os.listdir(os.path.join(out, 'cache'))}
-    again, _ = run_campaign(path, out, resume=True, progress=False)
-    assert again == rows
-    assert open(os.path.join(out, 'results.parquet'), 'rb').read() == before
-    assert stamps == {f: os.path.getmtime(os.path.join(out, 'cache', f))
-                      for f in os.listdir(os.path.join(out, 'cache'))}
 
 
 def test_a_run_that_fails_is_a_row_with_its_error_and_the_campaign_goes_on(tmp_path):
