@@ -11,6 +11,7 @@ with N).
 
 import argparse
 import dataclasses
+import itertools
 import os
 import resource
 import shutil
@@ -18,7 +19,7 @@ import sys
 import tempfile
 import time
 
-from .campaign import expand, load_campaign
+from .campaign import iter_runs, load_campaign, size
 from .engine import run_runs
 from .runners import base_document, execute
 
@@ -46,27 +47,27 @@ def main(argv=None):
     ap.add_argument('--workers', type=int, default=os.cpu_count(),
                     help='local cluster workers (default: the cores)')
     a = ap.parse_args(argv)
-    c = load_campaign(_shipped())
-    runs = expand(dataclasses.replace(c, repeat=a.runs), base_document(c))
+    c = dataclasses.replace(load_campaign(_shipped()), repeat=a.runs)
     t0 = time.monotonic()
-    for r in runs[:a.single]:
+    for r in itertools.islice(iter_runs(c, base_document(c)), a.single):
         execute(r.spec)
     single = a.single / (time.monotonic() - t0)
     mem0 = _peak_mb()
     out = tempfile.mkdtemp(prefix='quad-campaign-bench-')
     try:
         t0 = time.monotonic()
-        results = run_runs(runs, out, workers=a.workers, progress=True)
+        results = run_runs(iter_runs(c, base_document(c)), out, workers=a.workers,
+                           progress=True, total=size(c))
         wall = time.monotonic() - t0
     finally:
         shutil.rmtree(out, ignore_errors=True)
     failed = sum(r['status'] != 'ok' for r in results)
-    rate = len(runs) / wall
+    rate = len(results) / wall
     ratio = rate / (a.workers * single)
     rows = [('single runs, one after the other (runs/s, %d runs of %g s)'
              % (a.single, c.duration_s), '%.3f' % single),
             ('campaign on a local cluster of %d workers (runs/s, %d runs, %d failed, %.0f s '
-             'wall with the start)' % (a.workers, len(runs), failed, wall), '%.3f' % rate),
+             'wall with the start)' % (a.workers, len(results), failed, wall), '%.3f' % rate),
             ('campaign / (%d x single)   floor %.2f' % (a.workers, FLOOR),
              '%.2f %s' % (ratio, 'met' if ratio >= FLOOR else 'NOT met')),
             ('driver peak memory before / after the campaign (MB)',

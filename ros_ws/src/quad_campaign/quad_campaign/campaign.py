@@ -265,17 +265,45 @@ def set_key(doc, key, value):
 
 def expand(campaign, base_doc):
     """
-    Return every run of a campaign, in order.
+    Return every run of a campaign, in order (a list of :func:`iter_runs`).
+
+    :param campaign: :class:`Campaign`.
+    :param base_doc: the scenario's base document.
+    :returns: list of :class:`Run`.
+    """
+    return list(iter_runs(campaign, base_doc))
+
+
+def size(campaign):
+    """
+    Return how many runs a campaign has (without making them).
+
+    :param campaign: :class:`Campaign`.
+    :returns: int.
+    """
+    n = campaign.repeat
+    for a in campaign.axes:
+        if a.kind in ('values', 'cases'):
+            n *= len(a.spec)
+    return n
+
+
+def iter_runs(campaign, base_doc):
+    """
+    Make a campaign's runs one after the other, in order.
+
+    The driver holds one run's document at a time (a campaign of thousands of runs does not
+    keep thousands of formation files); the draws are the same as in one list.
 
     :param campaign: :class:`Campaign`.
     :param base_doc: the scenario's base document (the formation file's YAML, or
         ``{'sim_node': {}, 'controller_node': {}}`` of overrides).
-    :returns: list of :class:`Run`.
+    :returns: iterator of :class:`Run`.
     """
     grid = [a for a in campaign.axes if a.kind in ('values', 'cases')]
     drawn = [a for a in campaign.axes if a.kind not in ('values', 'cases')]
     rng = np.random.default_rng(campaign.seed)
-    runs = []
+    index = 0
     points = list(itertools.product(*[a.spec for a in grid])) if grid else [()]
     for point in points:
         for _ in range(campaign.repeat):
@@ -307,5 +335,5 @@ def expand(campaign, base_doc):
             if campaign.runner != 'offline':
                 # (a different runner is a different run, also in the cache)
                 spec['runner'] = campaign.runner
-            runs.append(Run(len(runs), values, spec))
-    return runs
+            yield Run(index, values, spec)
+            index += 1

@@ -15,7 +15,7 @@ import time
 
 from quad_core.config import ConfigError
 
-from .campaign import expand, load_campaign
+from .campaign import expand, iter_runs, load_campaign, size
 from .engine import run_runs
 from .report import succeeded, write_report
 from .runners import METRICS, base_document, execute
@@ -46,16 +46,18 @@ def run_campaign(path, out_dir=None, scheduler=None, workers=None, resume=False,
         raise ConfigError('%s holds a campaign already: --resume to go on there, or --out '
                           'another folder' % out_dir)
     os.makedirs(out_dir, exist_ok=True)
-    runs = expand(campaign, base_document(campaign))
     metric_names = list(campaign.metrics) or list(METRICS[campaign.scenario])
     unknown = [m for m in metric_names if m not in METRICS[campaign.scenario]]
     if unknown:
         raise ConfigError('%s: metrics: %r is not a %s metric (known: %s)' % (
             path, unknown[0], campaign.scenario, ', '.join(METRICS[campaign.scenario])))
-    results = run_runs(runs, out_dir, scheduler, workers, progress)
-    rows = table.rows(runs, results, campaign, metric_names)
+    # (the runs are made as the window takes them: the driver holds no campaign of documents)
+    results = run_runs(iter_runs(campaign, base_document(campaign)), out_dir, scheduler,
+                       workers, progress, total=size(campaign))
+    rows = table.rows(results, campaign, metric_names)
+    del results
     table.write(rows, table.columns(campaign, metric_names), out_dir)
-    write_report(campaign, runs, rows, metric_names, out_dir)
+    write_report(campaign, rows, metric_names, out_dir)
     return rows, out_dir
 
 

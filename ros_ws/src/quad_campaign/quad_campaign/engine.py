@@ -72,64 +72,81 @@ def _workers(client):
     return max(1, sum(client.nthreads().values()))
 
 
-def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True):
+def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=None):
     """
     Run every run not in the cache yet; return every run's result, in run order.
 
-    :param runs: list of :class:`quad_campaign.campaign.Run`.
+    ``runs`` may be an iterator (:func:`quad_campaign.campaign.iter_runs`): a run is made only
+    when the window has room for it, and the driver keeps of each finished run only what the
+    table holds (its index, axis values and result), not its document.
+
+    :param runs: iterable of :class:`quad_campaign.campaign.Run`, in index order.
     :param out_dir: the campaign's folder (``cache/`` made in it).
     :param scheduler: a Dask scheduler's address, or None for a local cluster.
     :param workers: worker processes of the local cluster.
     :param progress: print a progress bar (stderr).
-    :returns: list of dicts (:func:`quad_campaign.runners.execute`'s, ``key`` added).
+    :param total: how many runs there are (for the bar; default ``len(runs)``).
+    :returns: list of dicts (:func:`quad_campaign.runners.execute`'s, with ``key``, ``run``
+        (the index) and ``values`` added).
     """
     os.makedirs(os.path.join(out_dir, 'cache'), exist_ok=True)
     code = code_version()
-    keys = [r.key(code) for r in runs]
-    results = {k: cached(out_dir, k) for k in keys}
-    todo = [(r, k) for r, k in zip(runs, keys) if results[k] is None]
-    bar = _Progress(len(runs), len(runs) - len(todo), progress)
-    if todo:
-        from dask.distributed import as_completed
-        client, cluster = make_client(scheduler, workers)
-        try:
-            # (a bounded number of runs in flight, more submitted as runs finish: the driver
-            # and the scheduler hold a window of tasks, not the whole campaign)
-            queue = iter(todo)
-            futures = {}
-            done = as_completed()
+    out = []
+    bar = _Progress(len(runs) if total is None else total, 0, progress)
+    queue = iter(runs)
+    # (the client, its local cluster and the futures' as_completed, made at the first run that
+    # is not cached)
+    state = {'client': None, 'cluster': None, 'done': None}
+    futures = {}
 
-            def top_up():
-                # (to the window of the workers there now: a scheduler's workers may join
-                # late or leave)
-                want = IN_FLIGHT_PER_WORKER * _workers(client)
-                while len(futures) < want:
-                    r, k = next(queue, (None, None))
-                    if r is None:
-                        return
-                    fut = client.submit(execute, r.spec, key='run-%d-%s' % (r.index, k),
-                                        pure=False)
-                    futures[fut] = k
-                    done.add(fut)
+    def record(run, key, res):
+        out[run.index] = dict(res, key=key, run=run.index, values=run.values)
+
+    def top_up():
+        # (a bounded number of runs in flight, more made and submitted as runs finish: the
+        # driver and the scheduler hold a window of tasks, not the whole campaign)
+        while state['client'] is None or len(futures) < IN_FLIGHT_PER_WORKER * _workers(
+                state['client']):
+            r = next(queue, None)
+            if r is None:
+                return
+            k = r.key(code)
+            out.append(None)
+            res = cached(out_dir, k)
+            if res is not None:
+                record(r, k, res)
+                bar.skip()
+                continue
+            if state['client'] is None:
+                from dask.distributed import as_completed
+                state['client'], state['cluster'] = make_client(scheduler, workers)
+                state['done'] = as_completed()
+            fut = state['client'].submit(execute, r.spec, key='run-%d-%s' % (r.index, k),
+                                         pure=False)
+            futures[fut] = (r.index, r.values, k)
+            state['done'].add(fut)
+
+    try:
+        top_up()
+        for fut in state['done'] or ():
+            index, values, k = futures.pop(fut)
+            try:
+                res = fut.result()
+            except Exception as exc:        # (a worker lost for good, a task killed)
+                res = {'status': 'error', 'error': 'dask: %s: %s'
+                       % (type(exc).__name__, exc), 'wall_s': None}
+            _store(out_dir, k, res)
+            out[index] = dict(res, key=k, run=index, values=values)
+            bar.update(res)
+            fut.release()                   # (the driver keeps no result it stored)
             top_up()
-            for fut in done:
-                k = futures.pop(fut)
-                try:
-                    res = fut.result()
-                except Exception as exc:        # (a worker lost for good, a task killed)
-                    res = {'status': 'error', 'error': 'dask: %s: %s'
-                           % (type(exc).__name__, exc), 'wall_s': None}
-                _store(out_dir, k, res)
-                results[k] = res
-                bar.update(res)
-                fut.release()                   # (the driver keeps no result it stored)
-                top_up()
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+    finally:
+        if state['client'] is not None:
+            state['client'].close()
+        if state['cluster'] is not None:
+            state['cluster'].close()
     bar.end()
-    return [dict(results[k], key=k) for k in keys]
+    return out
 
 
 class _Progress:
@@ -138,6 +155,12 @@ class _Progress:
     def __init__(self, total, done, show):
         self.total, self.done, self.failed, self.show = total, done, 0, show
         self.t0, self.start_done = time.monotonic(), done
+        self._draw()
+
+    def skip(self):
+        """Count one run found in the cache (not in the rate)."""
+        self.done += 1
+        self.start_done += 1
         self._draw()
 
     def update(self, res):

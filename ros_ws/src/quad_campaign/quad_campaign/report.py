@@ -16,7 +16,8 @@ import yaml
 
 from quad_analysis.plotting import plt
 
-from .runners import WORDS
+from .campaign import iter_runs
+from .runners import WORDS, base_document
 
 
 def wilson(k, n, z=1.96):
@@ -121,7 +122,7 @@ def _bound_section(table_rows):
     return out
 
 
-def write_report(campaign, runs, table_rows, metric_names, out_dir, worst_n=5):
+def write_report(campaign, table_rows, metric_names, out_dir, worst_n=5):
     """
     Write ``campaign.html`` and its figures in ``out_dir``.
 
@@ -153,6 +154,10 @@ def write_report(campaign, runs, table_rows, metric_names, out_dir, worst_n=5):
                         key=lambda r: -r[first])[:worst_n]
         failed = [r for r in table_rows if r['status'] != 'ok']
         parts.append('<h2>Worst runs by %s</h2><ul>' % html.escape(first))
+        # (the listed runs made again: the driver kept no run's document)
+        wanted = {r['run'] for r in failed + ranked}
+        runs = {run.index: run for run in iter_runs(campaign, base_document(campaign))
+                if run.index in wanted}
         for r in failed + ranked:
             off, graph = replay_commands(campaign, runs[r['run']], out_dir)
             parts.append('<li>run %d: %s = %s (%s)<br><code>%s</code>%s</li>' % (

@@ -15,21 +15,21 @@ import os
 FIXED = ('run', 'status', 'error')
 
 
-def rows(runs, results, campaign, metric_names):
+def rows(results, campaign, metric_names):
     """
     Return the table's rows.
 
-    :param runs: the campaign's runs.
-    :param results: their results, in the same order (:func:`quad_campaign.engine.run_runs`).
+    :param results: the runs' results in run order, each with its ``run`` index and axis
+        ``values`` (:func:`quad_campaign.engine.run_runs`).
     :param campaign: :class:`quad_campaign.campaign.Campaign`.
     :param metric_names: the metric columns.
     :returns: list of dicts (axis values that are lists are JSON text).
     """
     out = []
-    for run, res in zip(runs, results):
-        row = {'run': run.index, 'status': res['status'], 'error': res.get('error')}
+    for res in results:
+        row = {'run': res['run'], 'status': res['status'], 'error': res.get('error')}
         for a in campaign.axes:
-            v = run.values[a.name]
+            v = res['values'][a.name]
             row[a.name] = json.dumps(v) if isinstance(v, (list, dict)) else v
         for m in metric_names:
             row[m] = res.get(m)

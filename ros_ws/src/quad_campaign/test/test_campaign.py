@@ -140,3 +140,37 @@ def test_a_violated_bound_is_listed():
                                                           'bound_s': 2.0},
             {'run': 2, 'settle_s': 9.0, 'bound_s': float('inf')}]
     assert [r['run'] for r in bound_violations(rows)] == [1]
+
+
+def test_the_driver_makes_runs_only_as_the_window_takes_them(tmp_path, monkeypatch):
+    """
+    The driver's memory does not grow with the campaign.
+
+    It makes a run (its document) only when the window of runs in flight has room, and keeps
+    no run's document afterwards. Twenty 1 s Chapter 2 runs on a local cluster of one worker.
+    """
+    from quad_campaign import engine
+    from quad_campaign.campaign import iter_runs, size
+    c = load_campaign(_write(tmp_path, '''
+        scenario: chapter2
+        duration_s: 1.0
+        repeat: 20
+        axes: [{name: d1, key: sim_node.d1_bound_mps2, uniform: [0.0, 0.1]}]
+        '''))
+    made, ahead = [0], []
+
+    def runs():
+        for r in iter_runs(c, base_document(c)):
+            made[0] += 1
+            yield r
+    store = engine._store
+
+    def counting_store(out_dir, key, result):
+        ahead.append(made[0] - (len(ahead) + 1))      # made, not yet finished
+        store(out_dir, key, result)
+    monkeypatch.setattr(engine, '_store', counting_store)
+    results = engine.run_runs(runs(), str(tmp_path / 'out'), workers=1, progress=False,
+                              total=size(c))
+    assert size(c) == 20 and [r['run'] for r in results] == list(range(20))
+    assert all(r['status'] == 'ok' and 'doc' not in r for r in results)
+    assert len(ahead) == 20 and max(ahead) <= engine.IN_FLIGHT_PER_WORKER
