@@ -106,7 +106,8 @@ ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
                'mcap': 'python3-mcap-pip', 'mcap_ros2': 'python3-mcap-ros2-support-pip',
                'foxglove': 'python3-foxglove-sdk-pip', 'cython': 'cython3',
                'Cython': 'cython3', 'setuptools': 'python3-setuptools',
-               'dask': 'python3-dask-pip', 'pyarrow': 'python3-pyarrow-pip'}
+               'dask': 'python3-dask-pip', 'pyarrow': 'python3-pyarrow-pip',
+               'mujoco': 'python3-mujoco-core-pip'}
 
 
 def _imported(files):

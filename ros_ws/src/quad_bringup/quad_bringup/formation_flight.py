@@ -26,6 +26,7 @@ from quad_analysis.html_report import write_report
 from quad_analysis.metrics import formation_floors, formation_floors_pass
 from quad_core.config import ConfigError
 from quad_core.errors import StartTimeout
+from quad_sim.mujoco_engine import PHYSICS
 from quad_topology.formation_config import gain_warnings
 from quad_topology.graphs import cut_off_intervals
 
@@ -89,6 +90,8 @@ class FlightOptions:
     rtf_auto: dict = None
     #: draw the report's figures (False: metrics and the page without them)
     figures: bool = True
+    #: every simulator's physics engine (``native``, ``mujoco``), or None: the file's
+    physics: str = None
 
     @classmethod
     def from_args(cls, a, rtf_auto=None):
@@ -105,7 +108,7 @@ class FlightOptions:
                    view_port=a.port if a.view else None,
                    bag_limits={'max_bag_duration_s': a.max_bag_duration,
                                'max_bag_size_mb': a.max_bag_size},
-                   rtf_auto=rtf_auto, figures=not a.no_figures)
+                   rtf_auto=rtf_auto, figures=not a.no_figures, physics=a.physics)
 
     def graph(self, bag_dir):
         """
@@ -118,7 +121,8 @@ class FlightOptions:
                                layout=self.layout, lockstep=self.lockstep,
                                markers=self.markers, view_port=self.view_port,
                                bag_limits=self.bag_limits,
-                               extra_estimator_params=plan_estimator_params(self.plan))
+                               extra_estimator_params=plan_estimator_params(self.plan),
+                               physics=self.physics)
 
     def check(self, run_dir):
         """
@@ -261,6 +265,10 @@ def _parser():
                     'record; default 0: one file)')
     ap.add_argument('--max-bag-size', type=float, default=0.0, metavar='MB',
                     help='a new MCAP file of the bag past MB megabytes (default 0: one file)')
+    ap.add_argument('--physics', default=None, choices=PHYSICS,
+                    help='every simulator\'s engine: native (the project\'s RK4) or mujoco (the '
+                    'same vehicle in MuJoCo; the offline twin too); default: the file\'s '
+                    'vehicle.physics, else native')
     ap.add_argument('--no-figures', action='store_true',
                     help='write metrics.json and report.html without drawing the figures '
                     '(faster; a campaign\'s graph runs)')

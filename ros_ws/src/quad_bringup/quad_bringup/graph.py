@@ -26,6 +26,7 @@ from quad_core import names
 from quad_control.factory import node_table
 from quad_core.config import ConfigError, check_values, node_params
 from quad_topology.formation_config import follower_controller_params
+from quad_sim.mujoco_engine import PHYSICS
 from quad_topology.graphs import out_neighbours
 
 from .hosts import PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S
@@ -482,7 +483,8 @@ def _agent_nodes(cfg, i, lockstep, waits, extra_estimator_params):
                        'max_torque_nm': float(v['max_torque_nm']),
                        'initial_position_m': _floats(cfg.p0[i - 1]),
                        'initial_yaw_rad': float(cfg.psi0[i - 1]),
-                       'publish_rate_hz': rate, 'lockstep': bool(lockstep), **waits})
+                       'publish_rate_hz': rate, 'lockstep': bool(lockstep), **waits,
+                       **({'physics': v['physics']} if 'physics' in v else {})})
     c = check_values(CONTROLLER_TABLE, follower_controller_params(cfg),
                      '%s [controller]' % cfg.path)
     c.update({'reference_source': 'topic', 'control_rate_hz': rate,
@@ -540,7 +542,7 @@ def _leader_node(cfg, lockstep, extra_estimator_params):
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
                     observed=True, extra_estimator_params=None, layout='per-node',
                     window_n=LOCKSTEP_WINDOW_N, markers=False, view_port=None,
-                    bag_limits=None):
+                    bag_limits=None, physics=None):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -563,11 +565,15 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         server on this port serving every recorded topic; implies ``markers``), or None.
     :param bag_limits: the recorder's file limits, ``max_bag_duration_s`` and
         ``max_bag_size_mb`` (default: one MCAP file).
-    :returns: GraphSpec (``config['cfg']`` is the loaded formation file).
+    :param physics: every simulator's engine (``native`` or ``mujoco``,
+        :data:`quad_sim.mujoco_engine.PHYSICS`), over the file's ``vehicle.physics``; None:
+        the file's (default native).
+    :returns: GraphSpec (``config['cfg']`` is the loaded formation file, ``physics`` applied:
+        the offline twin flies the same engine).
     :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
     args = (cfg_path, duration_s, rtf, lockstep, bag_dir, observed)
-    rest = (layout, window_n, markers, view_port, bag_limits)
+    rest = (layout, window_n, markers, view_port, bag_limits, physics)
     graph = _formation_graph(*args, extra_estimator_params, *rest)
     if lockstep and extra_estimator_params is None and \
             len(graph.nodes) + 1 > LARGE_GRAPH_PROCESSES:
@@ -577,13 +583,19 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
 
 
 def _formation_graph(cfg_path, duration_s, rtf, lockstep, bag_dir, observed,
-                     extra_estimator_params, layout, window_n, markers, view_port, bag_limits):
+                     extra_estimator_params, layout, window_n, markers, view_port, bag_limits,
+                     physics):
     """Describe the formation graph (:func:`formation_graph`, its waits decided)."""
     if layout not in LAYOUTS:
         raise ConfigError('layout must be one of %s (got %r)' % (LAYOUTS, layout))
     cfg_path = os.path.abspath(cfg_path or share_file('quad_topology', 'config',
                                                       'formation.yaml'))
     cfg = formation_config(cfg_path)
+    if physics is not None:
+        cfg = cfg.replace(vehicle=dict(cfg.vehicle, physics=physics))
+    if cfg.vehicle.get('physics', 'native') not in PHYSICS:
+        raise ConfigError('%s: vehicle.physics must be one of %s (got %r)'
+                          % (cfg_path, ', '.join(PHYSICS), cfg.vehicle['physics']))
     n, rate = cfg.n, cfg.estimator_rate_hz
     wait = [names.LEADER_STATE, names.TOPOLOGY_GRAPHS] + [
         names.agent_topic(i, t) for i in range(1, n + 1)

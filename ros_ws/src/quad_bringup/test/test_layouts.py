@@ -176,3 +176,23 @@ def test_every_lock_step_graph_subscribes_ahead_of_a_switch(tmp_path):
             assert len(ests) == 5
             for e in ests:
                 assert e.params['subscribe_ahead_s'] == ahead, (layout, lockstep, e.name)
+
+
+def test_physics_goes_to_every_simulator_and_to_the_offline_twin(tmp_path):
+    """``--physics mujoco`` (or the file's vehicle.physics): every sim_node and the twin."""
+    import yaml
+    from quad_bringup.scenario import share_file
+    graph = formation_graph(None, 5.0, 0.0, bag_dir='bag', physics='mujoco')
+    sims = [n for n in graph.nodes if n.role == 'sim']
+    assert sims and all(n.params['physics'] == 'mujoco' for n in sims)
+    assert graph.config['cfg'].vehicle['physics'] == 'mujoco'      # (the offline twin's)
+    native = formation_graph(None, 5.0, 0.0, bag_dir='bag')
+    assert all('physics' not in n.params for n in native.nodes if n.role == 'sim')
+    with open(share_file('quad_topology', 'config', 'formation.yaml')) as f:
+        doc = yaml.safe_load(f)
+    doc['vehicle']['physics'] = 'bullet'
+    path = tmp_path / 'f.yaml'
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(ConfigError) as e:
+        formation_graph(str(path), 5.0, 0.0, bag_dir='bag')
+    assert 'vehicle.physics' in str(e.value) and str(path) in str(e.value)

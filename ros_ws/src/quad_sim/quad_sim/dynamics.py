@@ -176,10 +176,12 @@ class QuadSimulator:
     :param seed: seed of the disturbance generator.
     :param failsafe: behaviour without commands.
     :param disturbance: :class:`DisturbanceParams` (default: white noise).
+    :param physics: ``native`` (:func:`rk4_step`) or ``mujoco``
+        (:class:`quad_sim.mujoco_engine.MujocoEngine`: the same model in MuJoCo).
     """
 
     def __init__(self, vehicle, initial, physics_rate_hz=PHYSICS_RATE_HZ, d1_bound=0.0,
-                 d2_bound=0.0, seed=0, failsafe=None, disturbance=None):
+                 d2_bound=0.0, seed=0, failsafe=None, disturbance=None, physics='native'):
         self.vehicle = vehicle
         self.failsafe = failsafe or FailsafeParams()
         self.disturbance = disturbance or DisturbanceParams()
@@ -204,6 +206,20 @@ class QuadSimulator:
         self._zero3 = np.zeros(3)
         self.last_d1 = np.zeros(3)
         self.last_d2 = np.zeros(3)
+        self.physics = physics
+        self.engine = None
+        if physics == 'mujoco':
+            from .mujoco_engine import MujocoEngine
+            self.engine = MujocoEngine(self.mass, self.inertia, self.dt)
+        elif physics != 'native':
+            raise ValueError("physics must be 'native' or 'mujoco' (got %r)" % (physics,))
+
+    def _integrate(self, thrust, tau, steps=1):
+        # (the held inputs and disturbances over ``steps`` physics steps, by the engine)
+        if self.engine is not None:
+            return self.engine.step(self.x, thrust, tau, self.last_d1, self.last_d2, steps)
+        return rk4_step(self.x, self.dt, thrust, tau, self.mass, self.inertia, self.last_d1,
+                        self.last_d2, steps)
 
     @property
     def t(self):
@@ -292,8 +308,7 @@ class QuadSimulator:
             d = self.disturbance.unit(self.t_ns * 1e-9, self.rng)
             self.last_d1 = d[:3] * self.d1_bound
             self.last_d2 = d[3:] * self.d2_bound
-        self.x = rk4_step(self.x, self.dt, thrust, tau, self.mass, self.inertia,
-                          self.last_d1, self.last_d2)
+        self.x = self._integrate(thrust, tau)
         self.t_ns += self.dt_ns
 
     def advance_to(self, t_ns):
@@ -312,8 +327,7 @@ class QuadSimulator:
             # the held command applies at every step (its age only grows) and nothing
             # varies: the n steps in one call, as step() would take them
             self.mode = 'command'
-            self.x = rk4_step(self.x, self.dt, self.cmd_thrust, self.cmd_tau, self.mass,
-                              self.inertia, self.last_d1, self.last_d2, n)
+            self.x = self._integrate(self.cmd_thrust, self.cmd_tau, n)
             self.t_ns += n * self.dt_ns
             return n
         for _ in range(n):

@@ -18,6 +18,7 @@ from quad_core.ticks import LOCKSTEP_WAIT_S, MAX_TICK_JUMP_PARAM, START_WAIT_S
 
 from .dynamics import (DISTURBANCE_PROFILES, PHYSICS_RATE_HZ, DisturbanceParams, FailsafeParams,
                        QuadSimulator, VehicleParams)
+from .mujoco_engine import PHYSICS
 
 # the vehicle, failsafe and disturbance defaults live in the core's dataclasses
 _V, _F, _D = VehicleParams(), FailsafeParams(), DisturbanceParams()
@@ -34,6 +35,8 @@ SIM_PARAMS = (
     Param('initial_roll_pitch_rad', [0.0, 0.0], 'initial roll and pitch (rad; Z-Y-X angles '
           'with initial_yaw_rad)', length=2),
     Param('physics_rate_hz', PHYSICS_RATE_HZ, 'RK4 integration rate (Hz)', lo=1.0, hi=1e6),
+    Param('physics', 'native', 'physics engine: native (the project\'s RK4) or mujoco (the same '
+          'vehicle in MuJoCo, its RK4 at the same rate; quad_sim.mujoco_engine)'),
     Param('publish_rate_hz', 100.0, 'odometry rate in sim time (Hz)', lo=0.1, hi=1e5),
     Param('d1_bound_mps2', 0.0,
           'bound D1 of the uniform force disturbance per unit mass (m/s^2)', lo=0.0),
@@ -121,6 +124,9 @@ def simulator_from_params(values, where='sim_node parameters'):
     :raises ConfigError: naming the key.
     """
     p = with_defaults(SIM_PARAMS, values, where)
+    if p['physics'] not in PHYSICS:
+        raise ConfigError('%s: physics must be one of %s (got %r)'
+                          % (where, ', '.join(PHYSICS), p['physics']))
     fs = FailsafeParams(p['command_timeout_s'], p['motor_cutoff_s'], p['failsafe_rate_damping'])
     if fs.motor_cutoff_s < fs.command_timeout_s:
         raise ConfigError('%s: motor_cutoff_s must be >= command_timeout_s' % where)
@@ -133,6 +139,6 @@ def simulator_from_params(values, where='sim_node parameters'):
             init, p['physics_rate_hz'], p['d1_bound_mps2'], p['d2_bound_nm'],
             p['disturbance_seed'], fs,
             DisturbanceParams(p['disturbance_profile'], p['disturbance_frequency_hz'],
-                              p['disturbance_step_time_s']))
-    except ValueError as exc:
+                              p['disturbance_step_time_s']), p['physics'])
+    except (ValueError, ImportError) as exc:
         raise ConfigError('%s: %s' % (where, exc))

@@ -82,9 +82,14 @@ class SimNode(Node):
             'paused_s'))
         self.last_mode = None
         self.get_logger().info(
-            'quad%d: m=%.3f kg, J=%s, physics %.0f Hz, odom %.1f Hz, lockstep=%s'
-            % (p['quad_id'], p['mass_kg'], p['inertia_kgm2'], p['physics_rate_hz'],
-               p['publish_rate_hz'], self.lockstep))
+            'quad%d: m=%.3f kg, J=%s, physics %s %.0f Hz, odom %.1f Hz, lockstep=%s'
+            % (p['quad_id'], p['mass_kg'], p['inertia_kgm2'], p['physics'],
+               p['physics_rate_hz'], p['publish_rate_hz'], self.lockstep))
+        if self.sim.engine is not None and self.sim.engine.inertia_changed:
+            self.get_logger().warn(
+                'inertia %s is not a rigid body\'s (an element above the sum of the other two): '
+                'MuJoCo flies %s (quad_sim.mujoco_engine.physical_inertia)'
+                % (p['inertia_kgm2'], ['%.6g' % j for j in self.sim.engine.inertia]))
 
     def on_command(self, msg):
         """Validate and hold a command (``msg``: its serialized bytes)."""

@@ -110,7 +110,8 @@ class Formation:
     psi0: np.ndarray
     #: formation offsets from the leader, (n, 3) (m)
     offsets: np.ndarray
-    #: the vehicle: ``mass_kg``, ``inertia_kgm2``, ``max_thrust_n``, ``max_torque_nm``
+    #: the vehicle: ``mass_kg``, ``inertia_kgm2``, ``max_thrust_n``, ``max_torque_nm``, and
+    #: ``physics`` when the file names the simulators' engine
     vehicle: dict
     #: the file's ``controller`` section, flat ({} without it)
     controller: dict
@@ -197,8 +198,10 @@ def formation_from_doc(raw, path, allow_unreachable=False, gain_names=None):
         p0=d.matrix('agents.initial_position_m', n, 3),
         psi0=d.matrix('agents.initial_yaw_rad', n, None),
         offsets=d.matrix('agents.offsets_m', n, 3),
-        vehicle={k: d.get('vehicle.' + k) for k in (
+        vehicle=dict({k: d.get('vehicle.' + k) for k in (
             'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
+            # (optional: the simulators' engine, native or mujoco)
+            **{k: str(v) for k, v in (d.doc.get('vehicle') or {}).items() if k == 'physics'}),
         controller=flatten(d.doc.get('controller') or {}),
         information=information,
         links=links_from_doc(d.doc.get('links'), n, d.error))
