@@ -23,7 +23,8 @@ from quad_core.errors import DomainInUse
 
 from .graph import single_vehicle_graph
 from .domains import closes_contexts_last
-from .cli import add_run_arguments
+from .cli import add_physics_argument, add_run_arguments
+from .scenario import Scenario
 from .single import fly_graph, fly_offline
 
 FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,
@@ -31,7 +32,7 @@ FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,
 
 
 def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, domain_id=None,
-               progress=True, lockstep=True):
+               progress=True, lockstep=True, physics=None):
     """
     Fly the scenario as a node graph and compare it with the offline run.
 
@@ -42,9 +43,14 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     :param domain_id: ROS_DOMAIN_ID for the graph (default: the environment's, or 0).
     :param progress: print progress lines.
     :param lockstep: lock-step stepping.
+    :param physics: the simulator's engine, ``native`` or ``mujoco`` (graph and offline
+        alike), or None: the scenario's.
     :returns: (result dict, passed bool).
     """
     run_dir = run_dir or os.path.join('runs', '%s-%s' % (scenario, time.strftime('%Y%m%d-%H%M%S')))
+    name = scenario
+    if physics is not None:
+        scenario = Scenario(scenario, sim={'physics': physics})
     obs, run, h, _ = fly_graph(scenario, duration_s, rtf, run_dir, domain_id,
                                progress=progress, lockstep=lockstep)
     t, p, psi, thrust = obs.arrays()
@@ -72,7 +78,8 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     figures = ch2.plot(ch2.arrays(t, p, psi, thrust, obs.torques(), traj),
                        ch2.arrays(log['t'], log['p'], log['psi'], log['thrust'], log['torque'],
                                   traj), run_dir)
-    result = {'scenario': scenario, 'duration_s': duration_s, 'graph': graph,
+    result = {'scenario': name, 'physics': physics or 'native', 'duration_s': duration_s,
+              'graph': graph,
               'offline': offline, 'compare': compare, 'floors': FLOORS, 'passed': passed,
               'figures': figures,
               'clock_log_tail': h.log_text('clock').strip().splitlines()[-1:]}
@@ -86,6 +93,7 @@ def main(argv=None):
     """Entry point of ``flight``."""
     ap = argparse.ArgumentParser(description='Fly the Chapter 2 scenario as a ROS 2 node graph.')
     ap.add_argument('--scenario', default='chapter2')
+    add_physics_argument(ap)
     add_run_arguments(ap, 60.0, 1.0)
     a = ap.parse_args(argv)
     if a.print_graph:
@@ -94,7 +102,8 @@ def main(argv=None):
     print('flight %s: %.0f s of sim time, real-time factor target %s'
           % (a.scenario, a.duration, a.rtf or 'max'), flush=True)
     try:
-        result, passed = run_flight(a.scenario, a.duration, a.rtf, a.run_dir, a.domain_id)
+        result, passed = run_flight(a.scenario, a.duration, a.rtf, a.run_dir, a.domain_id,
+                                    physics=a.physics)
     except DomainInUse as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2

@@ -36,7 +36,7 @@ from .chapter3_scenario import (SCENARIO, STARTS, floors_for, floors_pass, lyapu
                                 scenario_for, scenario_summary, truth)
 from .graph import single_vehicle_graph
 from .domains import closes_contexts_last
-from .cli import add_run_arguments
+from .cli import add_physics_argument, add_run_arguments
 from .single import fly_graph, fly_offline
 
 OFF_NOMINAL = {'mass': 1.0 / 1.2, 'inertia': 1.0 / 1.3}
@@ -165,7 +165,8 @@ def format_table(rows):
     return '\n'.join(lines)
 
 
-def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True, start='flying'):
+def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True, start='flying',
+              sim=None):
     """
     Fly the chapter3 scenario as a node graph with a recorder; return the bag's arrays.
 
@@ -176,10 +177,12 @@ def run_graph(kind, duration_s, rtf, run_dir, domain_id=None, progress=True, sta
     :param domain_id: ROS domain (default: the environment's, or 0).
     :param progress: print progress lines.
     :param start: ``flying`` or ``rest``.
+    :param sim: optional ``sim_node`` parameter overrides (``physics``).
     :returns: (arrays, real-time factor measured).
     """
     bag = os.path.join(run_dir, 'bag')
-    _, run, _, _ = fly_graph(scenario_for(kind, start), duration_s, rtf, run_dir, domain_id,
+    _, run, _, _ = fly_graph(scenario_for(kind, start).with_params(sim), duration_s, rtf,
+                             run_dir, domain_id,
                              bag_dir=bag, progress=progress, progress_period_s=10.0)
     return read_bag(bag), run.real_time_factor
 
@@ -191,6 +194,7 @@ def _parser():
     ap.add_argument('--start', default='flying', choices=STARTS,
                     help='flying (at the reference speed) or rest (chapter3_rest.yaml)')
     ap.add_argument('--offline-only', action='store_true')
+    add_physics_argument(ap)
     ap.add_argument('--compare', action='store_true',
                     help='only the off-nominal comparison LQR / Theorem 3.1 / Theorem 3.2')
     add_run_arguments(ap, 120.0, 0.0)
@@ -232,20 +236,22 @@ def main(argv=None):
     run_dir = a.run_dir or os.path.join('runs', '%s-%s-%s-%s' % (
         SCENARIO, a.controller, a.start, time.strftime('%Y%m%d-%H%M%S')))
     os.makedirs(run_dir, exist_ok=True)
-    result = {'controller': a.controller, 'start': a.start, 'duration_s': a.duration}
+    result = {'controller': a.controller, 'start': a.start, 'duration_s': a.duration,
+              'physics': a.physics or 'native'}
+    sim = {'physics': a.physics} if a.physics else None
     graph = None
     if not a.offline_only:
         print('chapter3 %s: node graph, %.0f s of sim time, real-time factor target %s'
               % (a.controller, a.duration, a.rtf or 'max'), flush=True)
         try:
             graph, rtf = run_graph(a.controller, a.duration, a.rtf, run_dir, a.domain_id,
-                                   start=a.start)
+                                   start=a.start, sim=sim)
         except DomainInUse as exc:
             print('error: %s' % exc, file=sys.stderr)
             return 2
         result['graph'] = dict(scenario_summary(graph), real_time_factor=rtf)
         print(format_summary('node graph', result['graph']))
-    offline, _, wall = run_offline(a.controller, a.duration, start=a.start)
+    offline, _, wall = run_offline(a.controller, a.duration, start=a.start, sim=sim)
     result['offline'] = dict(scenario_summary(offline), real_time_factor=a.duration / wall)
     print(format_summary('offline lock-step', result['offline']))
     passed, checks = floors_pass(a.controller, result['offline'], a.start)

@@ -54,3 +54,18 @@ def add_run_arguments(parser, duration_s, rtf, rtf_auto=False):
     parser.add_argument('--print-graph', action='store_true',
                         help='print the ros2 run command line of every node and exit')
     return parser
+
+
+def add_physics_argument(parser):
+    """
+    Add ``--physics native|mujoco``: the simulators' engine, in the graph and the offline twin.
+
+    :param parser: argparse parser (changed).
+    :returns: the parser.
+    """
+    from quad_sim.mujoco_engine import PHYSICS
+    parser.add_argument('--physics', default=None, choices=PHYSICS,
+                        help='the simulators\' engine, in the graph and its offline twin: native '
+                        '(the project\'s RK4) or mujoco (the same vehicle in MuJoCo); default: '
+                        'the scenario\'s (a formation file\'s vehicle.physics), else native')
+    return parser

@@ -26,12 +26,11 @@ from quad_analysis.html_report import write_report
 from quad_analysis.metrics import formation_floors, formation_floors_pass
 from quad_core.config import ConfigError
 from quad_core.errors import StartTimeout
-from quad_sim.mujoco_engine import PHYSICS
 from quad_topology.formation_config import gain_warnings
 from quad_topology.graphs import cut_off_intervals
 
 from .graph import LAYOUTS, formation_graph
-from .cli import add_run_arguments
+from .cli import add_physics_argument, add_run_arguments
 from .domains import closes_contexts_last, free_domain
 from .harness import Harness
 from .hosts import (PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S,
@@ -265,10 +264,7 @@ def _parser():
                     'record; default 0: one file)')
     ap.add_argument('--max-bag-size', type=float, default=0.0, metavar='MB',
                     help='a new MCAP file of the bag past MB megabytes (default 0: one file)')
-    ap.add_argument('--physics', default=None, choices=PHYSICS,
-                    help='every simulator\'s engine: native (the project\'s RK4) or mujoco (the '
-                    'same vehicle in MuJoCo; the offline twin too); default: the file\'s '
-                    'vehicle.physics, else native')
+    add_physics_argument(ap)
     ap.add_argument('--no-figures', action='store_true',
                     help='write metrics.json and report.html without drawing the figures '
                     '(faster; a campaign\'s graph runs)')

@@ -196,3 +196,17 @@ def test_physics_goes_to_every_simulator_and_to_the_offline_twin(tmp_path):
     with pytest.raises(ConfigError) as e:
         formation_graph(str(path), 5.0, 0.0, bag_dir='bag')
     assert 'vehicle.physics' in str(e.value) and str(path) in str(e.value)
+
+
+def test_physics_reaches_the_single_vehicle_simulator_and_its_twin():
+    """``fly_chapter2.sh`` / ``fly_chapter3.sh --physics mujoco``: the sim node and the twin."""
+    from quad_bringup.cli import add_physics_argument
+    from quad_bringup.scenario import Scenario
+    import argparse
+    assert add_physics_argument(argparse.ArgumentParser()).parse_args(
+        ['--physics', 'mujoco']).physics == 'mujoco'
+    scenario = Scenario('chapter2', sim={'physics': 'mujoco'})
+    graph = single_vehicle_graph(scenario, 5.0, 0.0)
+    sim, = [n for n in graph.nodes if n.role == 'sim']
+    assert 'physics:=mujoco' in ' '.join(sim.argv(use_ros2=False))
+    assert scenario.params()[0]['physics'] == 'mujoco'              # (the offline twin's)
