@@ -99,8 +99,8 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=N
     state = {'client': None, 'cluster': None, 'done': None}
     futures = {}
 
-    def record(run, key, res):
-        out[run.index] = dict(res, key=key, run=run.index, values=run.values)
+    def record(index, values, key, res):
+        out[index] = dict(res, key=key, run=index, values=values)
 
     def top_up():
         # (a bounded number of runs in flight, more made and submitted as runs finish: the
@@ -114,7 +114,7 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=N
             out.append(None)
             res = cached(out_dir, k)
             if res is not None:
-                record(r, k, res)
+                record(r.index, r.values, k, res)
                 bar.skip()
                 continue
             if state['client'] is None:
@@ -136,7 +136,7 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=N
                 res = {'status': 'error', 'error': 'dask: %s: %s'
                        % (type(exc).__name__, exc), 'wall_s': None}
             _store(out_dir, k, res)
-            out[index] = dict(res, key=k, run=index, values=values)
+            record(index, values, k, res)
             bar.update(res)
             fut.release()                   # (the driver keeps no result it stored)
             top_up()

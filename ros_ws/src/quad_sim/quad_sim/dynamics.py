@@ -25,6 +25,8 @@ from quad_core import kernels
 from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
 
+from .mujoco_engine import PHYSICS, MujocoEngine
+
 #: the model's RK4 kernel (compiled when built)
 _kernel = kernels.load('quad_sim.rk4_kernel')
 
@@ -209,10 +211,9 @@ class QuadSimulator:
         self.physics = physics
         self.engine = None
         if physics == 'mujoco':
-            from .mujoco_engine import MujocoEngine
             self.engine = MujocoEngine(self.mass, self.inertia, self.dt)
-        elif physics != 'native':
-            raise ValueError("physics must be 'native' or 'mujoco' (got %r)" % (physics,))
+        elif physics not in PHYSICS:
+            raise ValueError('physics must be one of %s (got %r)' % (', '.join(PHYSICS), physics))
 
     def _integrate(self, thrust, tau, steps=1):
         # (the held inputs and disturbances over ``steps`` physics steps, by the engine)

@@ -18,7 +18,6 @@ from quad_core.ticks import LOCKSTEP_WAIT_S, MAX_TICK_JUMP_PARAM, START_WAIT_S
 
 from .dynamics import (DISTURBANCE_PROFILES, PHYSICS_RATE_HZ, DisturbanceParams, FailsafeParams,
                        QuadSimulator, VehicleParams)
-from .mujoco_engine import PHYSICS
 
 # the vehicle, failsafe and disturbance defaults live in the core's dataclasses
 _V, _F, _D = VehicleParams(), FailsafeParams(), DisturbanceParams()
@@ -124,9 +123,6 @@ def simulator_from_params(values, where='sim_node parameters'):
     :raises ConfigError: naming the key.
     """
     p = with_defaults(SIM_PARAMS, values, where)
-    if p['physics'] not in PHYSICS:
-        raise ConfigError('%s: physics must be one of %s (got %r)'
-                          % (where, ', '.join(PHYSICS), p['physics']))
     fs = FailsafeParams(p['command_timeout_s'], p['motor_cutoff_s'], p['failsafe_rate_damping'])
     if fs.motor_cutoff_s < fs.command_timeout_s:
         raise ConfigError('%s: motor_cutoff_s must be >= command_timeout_s' % where)
