@@ -77,8 +77,8 @@ def test_the_pure_list_is_not_empty():
 
 def test_lower_packages_do_not_import_higher_ones():
     order = ['quad_core', 'quad_sim', 'quad_control', 'quad_topology', 'quad_estimator',
-             'quad_recorder', 'quad_offline', 'quad_analysis', 'quad_bringup', 'quad_bench',
-             'quad_netlab', 'quad_study', 'quad_campaign']
+             'quad_recorder', 'quad_offline', 'quad_analysis', 'quad_bringup', 'quad_campaign',
+             'quad_bench', 'quad_netlab', 'quad_study']
     level = {p: i for i, p in enumerate(order)}
     allowed = {'quad_core': set(), 'quad_sim': {'quad_core'}, 'quad_control': {'quad_core'},
                'quad_topology': {'quad_core'}, 'quad_estimator': {'quad_core', 'quad_topology'},
@@ -107,7 +107,8 @@ ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
                'foxglove': 'python3-foxglove-sdk-pip', 'cython': 'cython3',
                'Cython': 'cython3', 'setuptools': 'python3-setuptools',
                'dask': 'python3-dask-pip', 'pyarrow': 'python3-pyarrow-pip',
-               'mujoco': 'python3-mujoco-core-pip'}
+               'mujoco': 'python3-mujoco-core-pip', 'PIL': 'python3-pil',
+               'imageio_ffmpeg': 'python3-imageio-ffmpeg-pip'}
 
 
 def _imported(files):

@@ -12,8 +12,15 @@
   <exec_depend>quad_recorder</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-mujoco-core-pip</exec_depend>
+  <exec_depend>python3-opengl</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-imageio-ffmpeg-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>quad_offline</test_depend>
+  <test_depend>quad_sim</test_depend>
+  <test_depend>quad_topology</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

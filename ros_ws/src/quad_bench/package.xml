@@ -8,10 +8,12 @@
   <license>Apache-2.0</license>
 
   <exec_depend>quad_bringup</exec_depend>
+  <exec_depend>quad_campaign</exec_depend>
   <exec_depend>quad_analysis</exec_depend>
   <exec_depend>quad_offline</exec_depend>
   <exec_depend>quad_recorder</exec_depend>
   <exec_depend>quad_control</exec_depend>
+  <exec_depend>quad_sim</exec_depend>
   <exec_depend>quad_core</exec_depend>
   <exec_depend>quad_topology</exec_depend>
   <exec_depend>rclpy</exec_depend>
@@ -24,6 +26,7 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pyarrow-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -14,11 +14,12 @@ setup(
     packages=find_packages(exclude=['test']),
     # the jets, compiled (a C type other kernels cimport: jets.pxd installed with them)
     ext_modules=extensions(PACKAGE, ['jets']),
-    package_data={PACKAGE: ['*.pxd']},
+    package_data={PACKAGE: ['*.pxd', 'vehicles/*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/vehicles', glob(PACKAGE + '/vehicles/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=False,

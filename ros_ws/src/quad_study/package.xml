@@ -11,6 +11,7 @@
   <exec_depend>quad_analysis</exec_depend>
   <exec_depend>quad_topology</exec_depend>
   <exec_depend>quad_bringup</exec_depend>
+  <exec_depend>quad_campaign</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -1,5 +1,7 @@
 """Install script of the quad_study package (ament_python)."""
 
+import glob
+
 from setuptools import find_packages, setup
 
 PACKAGE = 'quad_study'
@@ -11,6 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/campaigns', glob.glob('campaigns/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

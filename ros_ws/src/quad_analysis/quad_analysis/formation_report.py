@@ -18,9 +18,9 @@ from quad_core.msgs import odometry_to_state, reference_from_msg, stamp_to_ns, w
 from quad_core.rotations import quat_yaw
 from quad_recorder.bag import read_messages
 
-from .metrics import (estimate_errors, format_value, formation_errors, formation_metrics,
-                      nanmax)
-from .plotting import agent_colors, agent_label, agent_legend, plt
+from .metrics import (collisions, estimate_errors, format_value, formation_errors,
+                      formation_metrics, nanmax)
+from .plotting import agent_colors, agent_label, agent_legend, plot_engine_overlay, plt
 
 
 def read_bag(bag_dir, n, partial=False):
@@ -175,6 +175,24 @@ def ground_level(g, offsets):
     return float(np.nanmin(z)) - GROUND_BELOW_PATH_M
 
 
+def planned_ground_level(cfg, duration_s):
+    """
+    Return the ground's z before a flight, from the leader's path (:func:`ground_level`'s).
+
+    The leader's trajectory sampled at every exchange period of the flight, the lowest
+    desired position, :data:`GROUND_BELOW_PATH_M` below: where MuJoCo's ground plane lies.
+
+    :param cfg: formation config.
+    :param duration_s: sim seconds.
+    :returns: float (m).
+    """
+    from quad_core.trajectories import make_trajectory
+    traj = make_trajectory(cfg.leader_trajectory)
+    steps = int(round(duration_s * cfg.estimator_rate_hz))
+    z = min(traj.sample(k / cfg.estimator_rate_hz).p[2] for k in range(steps + 1))
+    return float(z + np.min(np.asarray(cfg.offsets)[:, 2])) - GROUND_BELOW_PATH_M
+
+
 def ground_hits(g, agents, ground_z_m):
     """
     Return when each of ``agents`` first reached the ground after its fault.
@@ -182,7 +200,9 @@ def ground_hits(g, agents, ground_z_m):
     :param g: arrays of :func:`read_bag`.
     :param agents: agent number (1-based) -> fault time (s).
     :param ground_z_m: the ground's z (:func:`ground_level`).
-    :returns: dict agent (str) -> {fault_s, z_at_fault_m, ground_hit_s (or None), z_min_m}.
+    :returns: dict agent (str) -> {fault_s, z_at_fault_m, ground_hit_s (or None), z_min_m,
+        impact_speed_mps: the speed of descent over the sample before it reached the ground
+        (or None)}.
     """
     out = {}
     for i, t_f in sorted(agents.items()):
@@ -195,8 +215,23 @@ def ground_hits(g, agents, ground_z_m):
         hit = np.nonzero(z <= ground_z_m)[0]
         out[str(i)] = {'fault_s': round(float(t_f), 3), 'z_at_fault_m': round(float(z[0]), 3),
                        'ground_hit_s': round(float(t[hit[0]]), 3) if len(hit) else None,
-                       'z_min_m': round(float(z.min()), 3)}
+                       'z_min_m': round(float(z.min()), 3),
+                       'impact_speed_mps': impact_speed(t, z, hit[0]) if len(hit) else None}
     return out
+
+
+def impact_speed(t, z, k):
+    """
+    Return the speed of descent into sample ``k`` (m/s, over the sample before it).
+
+    :param t: times (s).
+    :param z: heights (m).
+    :param k: the first sample at or below the ground.
+    :returns: float, or None for the first sample.
+    """
+    if k == 0 or t[k] <= t[k - 1]:
+        return None
+    return round(float((z[k - 1] - z[k]) / (t[k] - t[k - 1])), 3)
 
 
 def load_summary(g, diagnostics, ground_z_m):
@@ -354,6 +389,23 @@ def _top_view(graph, colors):
     return fig
 
 
+def plot_engines(mujoco, native, offsets, path):
+    """
+    Overlay a MuJoCo run's formation errors on its native twin's, and their distance.
+
+    :param mujoco: the run's arrays (the node graph on MuJoCo).
+    :param native: the same file flown offline on the native model.
+    :param offsets: d_i0.
+    :param path: PNG file.
+    :returns: ``path`` (:func:`quad_analysis.plotting.plot_engine_overlay`).
+    """
+    idx = np.clip(np.searchsorted(native['t'], mujoco['t'] - 1e-9), 0, len(native['t']) - 1)
+    return plot_engine_overlay(
+        mujoco['t'], formation_errors(mujoco, offsets),
+        formation_errors(native, offsets)[idx],
+        np.linalg.norm(mujoco['p'] - native['p'][idx], axis=2), path)
+
+
 def plot_report(graph, offline, offsets, out_dir):
     """
     Write the figures (PNG) of a run.
@@ -405,7 +457,8 @@ def plot_report(graph, offline, offsets, out_dir):
     return out
 
 
-def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figures=True):
+def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figures=True,
+                video=False, native=None):
     """
     Compute the metrics of a run and of its offline reference, draw the figures.
 
@@ -421,9 +474,17 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figu
         says when its estimate was back within 5 cm (:func:`reconvergence`).
     :param figures: draw the figures (False: the metrics only, ``figures`` empty; a batch
         of flights, such as the fault matrix's, is read from its table).
-    :returns: dict with ``graph`` and ``offline`` metrics, ``diagnostics`` (the moments a
-        node's ``/diagnostics`` level or message changed), ``figures`` (file names relative
-        to ``out_dir``, so the folder can be moved or given as a relative path), ``run_dir``.
+    :param native: a MuJoCo run's offline twin on the native model (the same file, no
+        ground), or None: compared (``max_mujoco_vs_native_position_m``, per agent the
+        formation RMS) and overlaid (``engines.png``).
+    :param video: also render ``flight.mp4`` (:mod:`quad_analysis.video`; ``video`` is its
+        file name, or None with ``video_unavailable`` saying why).
+    :returns: dict with ``graph`` and ``offline`` metrics (each with its smallest
+        separation between two vehicles), ``collisions`` (pairs whose spheres of the
+        vehicle's ``collision_radius_m`` met, :func:`quad_analysis.metrics.collisions`),
+        ``diagnostics`` (the moments a node's ``/diagnostics`` level or message changed),
+        ``figures`` (file names relative to ``out_dir``, so the folder can be moved or given
+        as a relative path), ``run_dir``.
     """
     res = {'run_dir': out_dir, 'graph': formation_metrics(g, cfg.offsets),
            'samples': int(len(g['t'])),
@@ -434,8 +495,17 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figu
             np.linalg.norm(g['p'] - off['p'][idx], axis=2))
         res['max_graph_vs_offline_estimate_m'] = nanmax(
             np.linalg.norm(g['est_p'] - off['est_p'][idx], axis=2))
+    if native:
+        idx = np.clip(np.searchsorted(native['t'], g['t'] - 1e-9), 0, len(native['t']) - 1)
+        res['max_mujoco_vs_native_position_m'] = nanmax(
+            np.linalg.norm(g['p'] - native['p'][idx], axis=2))
+        res['native'] = formation_metrics(native, cfg.offsets)
     res['diagnostics'] = transitions(g['diagnostics'])
     res['diagnostics_reports_n'] = len(g['diagnostics'])
+    radius = (getattr(cfg, 'vehicle', None) or {}).get('collision_radius_m')
+    res['collision_radius_m'] = radius
+    # (a collision: two vehicles' spheres met, a fault of the flight)
+    res['collisions'] = collisions(g, radius) if radius else []
     res['ground_z_m'] = round(ground_level(g, cfg.offsets), 3)
     if fell:
         res['ground_hit'] = ground_hits(g, fell, res['ground_z_m'])
@@ -443,15 +513,37 @@ def make_report(g, out_dir, cfg, off=None, faults=(), fell=None, back=None, figu
     if back:
         res['reconverged'] = reconvergence(g, back)
     res['figures'] = []
+    if video:
+        res.update(_video(g, cfg, out_dir, res['ground_z_m']))
     if not figures:
         return res
     res['figures'] = plot_report(g, off, cfg.offsets, out_dir)
+    if native:
+        res['figures'].append(plot_engines(g, native, cfg.offsets,
+                                           os.path.join(out_dir, 'engines.png')))
     timeline = os.path.join(out_dir, 'fault_timeline.png')
-    events = sorted(list(faults) + res['diagnostics'], key=lambda e: e['t_s'] or 0.0)
+    events = sorted(list(faults) + res['diagnostics'] + [
+        {'t_s': c['t_s'], 'node': 'agents %d, %d' % tuple(c['agents']), 'what': 'collision',
+         } for c in res['collisions']], key=lambda e: e['t_s'] or 0.0)
     plot_timeline(g, cfg.offsets, events, timeline)
     res['figures'].append(timeline)
     res['figures'] = [os.path.relpath(f, out_dir) for f in res['figures']]
     return res
+
+
+def _video(g, cfg, out_dir, ground_z_m):
+    """Render ``flight.mp4`` of the run; return ``video`` (and why not, when it cannot)."""
+    from quad_core.vehicles import load_vehicle
+    from .video import VideoUnavailable, render_video
+    name = (getattr(cfg, 'vehicle', None) or {}).get('vehicle')
+    arm = (load_vehicle(name)['arm_length_m'] if name else None) or 0.2
+    try:
+        frames = render_video(g, cfg.graphs, ground_z_m, os.path.join(out_dir, 'flight.mp4'),
+                              arm)
+    except VideoUnavailable as exc:
+        print('warning: %s; the flight goes on without a video' % exc)
+        return {'video': None, 'video_unavailable': str(exc)}
+    return {'video': 'flight.mp4', 'video_frames': frames}
 
 
 def format_metrics(res):

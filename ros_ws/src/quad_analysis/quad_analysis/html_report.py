@@ -80,6 +80,7 @@ def render(metrics, floors, passed, config_text='', title='Formation flight'):
     parts.append(_table([(k, g.get(k), off.get(k)) for k in keys],
                         ['metric', 'node graph', 'offline lock-step']))
     extra = [(k, metrics[k]) for k in ('samples', 'max_graph_vs_offline_position_m',
+                                       'max_mujoco_vs_native_position_m',
                                        'max_graph_vs_offline_estimate_m', 'completed',
                                        'interrupted', 'bag_ends_s', 'discovery')
              if k in metrics]
@@ -97,6 +98,13 @@ def render(metrics, floors, passed, config_text='', title='Formation flight'):
     parts.append(_table([(d.get('t_s'), d.get('node'), d.get('level'), d.get('what'))
                          for d in diags], ['t (s)', 'node', 'level', 'message'])
                  if diags else '<p>every node OK throughout</p>')
+    if metrics.get('video'):
+        name = html.escape(metrics['video'])
+        parts.append('<h2>Video</h2><video controls width="640" src="%s"></video><p>%s: '
+                     'the flight rendered by MuJoCo, the camera on the leader, the digraph '
+                     'flown drawn between the vehicles</p>' % (name, name))
+    elif metrics.get('video_unavailable'):
+        parts.append('<h2>Video</h2><p>none: %s</p>' % html.escape(metrics['video_unavailable']))
     parts.append('<h2>Figures</h2>')
     parts += [_figure(name, metrics.get('run_dir') or '.')
               for name in metrics.get('figures') or []]

@@ -154,6 +154,57 @@ def agents_in_formation(t, err, window_s=1.0, tol_m=0.05):
     return out
 
 
+def separations(p):
+    """
+    Return the distance between every two vehicles at every sample.
+
+    :param p: positions, (T, n, 3) (NaN where a vehicle has no sample).
+    :returns: (distances (T, pairs), pairs: list of (i, j), 1-based, i < j).
+    """
+    n = p.shape[1]
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    if not pairs:
+        return np.zeros((p.shape[0], 0)), []
+    i, j = np.array(pairs).T
+    return np.linalg.norm(p[:, i] - p[:, j], axis=2), [(a + 1, b + 1) for a, b in pairs]
+
+
+def min_separation(log):
+    """
+    Return the smallest distance between any two vehicles over a run, when and which.
+
+    :param log: arrays with ``t`` and ``p`` (T, n, 3).
+    :returns: dict ``min_separation_m``, ``min_separation_t_s``, ``min_separation_agents``
+        (None for one vehicle or no sample).
+    """
+    d, pairs = separations(np.asarray(log['p'], dtype=float))
+    none = {'min_separation_m': None, 'min_separation_t_s': None, 'min_separation_agents': None}
+    if not pairs or not np.isfinite(d).any():
+        return none
+    k, q = np.unravel_index(np.nanargmin(d), d.shape)
+    return {'min_separation_m': float(d[k, q]), 'min_separation_t_s': float(log['t'][k]),
+            'min_separation_agents': list(pairs[q])}
+
+
+def collisions(log, radius_m):
+    """
+    Return every pair of vehicles whose spheres met, with the first time they did.
+
+    :param log: arrays with ``t`` and ``p``.
+    :param radius_m: each vehicle's collision radius (a sphere round it, rotors included).
+    :returns: list of {t_s, agents, separation_m} (separation at that first sample), by time.
+    """
+    d, pairs = separations(np.asarray(log['p'], dtype=float))
+    out = []
+    for q, pair in enumerate(pairs):
+        with np.errstate(invalid='ignore'):
+            k = np.nonzero(d[:, q] < 2.0 * radius_m)[0]
+        if len(k):
+            out.append({'t_s': round(float(log['t'][k[0]]), 3), 'agents': list(pair),
+                        'separation_m': round(float(d[k[0], q]), 4)})
+    return sorted(out, key=lambda c: c['t_s'])
+
+
 def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
     """
     Return the Chapter 4 figures of a run (offline or node graph).
@@ -198,6 +249,7 @@ def formation_metrics(log, offsets, est_deadline_s=3.0, window=(10.0, 20.0)):
         'thrust_min_n': nanmin(log['thrust']),
         'thrust_max_n': nanmax(log['thrust']),
         'graph_switches': int(np.count_nonzero(np.diff(log['graph']))),
+        **min_separation(log),
     }
     if 'limit_active_s' in log:
         out['limit_active_s'] = log['limit_active_s']

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quad_analysis.formation_report import plot_report, plot_timeline
+from quad_analysis.formation_report import plot_engines, plot_report, plot_timeline
 from quad_analysis.plotting import AGENTS_IN_FULL, agent_colors, agent_label
 
 pytestmark = pytest.mark.unit
@@ -29,6 +29,8 @@ def test_every_figure_is_drawn_for_any_number_of_agents(n, tmp_path):
     assert len(paths) == 5
     plot_timeline(log, off, [{'t_s': 1.0, 'node': 'estimator3', 'what': 'killed'}],
                   str(tmp_path / 'timeline.png'))
+    native = dict(log, p=log['p'] + 1e-4)
+    paths.append(plot_engines(log, native, off, str(tmp_path / 'engines.png')))
     for p in paths + [str(tmp_path / 'timeline.png')]:
         assert (tmp_path / p.rsplit('/', 1)[-1]).stat().st_size > 5000
 

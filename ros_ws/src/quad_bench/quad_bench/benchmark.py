@@ -156,7 +156,7 @@ def main(argv=None):
     Entry point of ``benchmark``: print the table.
 
     ``--scaling``: :mod:`.scaling`; ``--free-running``: :mod:`.free_running`;
-    ``--kill-stress``: :mod:`.kill_stress`.
+    ``--kill-stress``: :mod:`.kill_stress`; ``--engines``: :mod:`.engines`.
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     if '--scaling' in argv:
@@ -168,6 +168,9 @@ def main(argv=None):
     if '--kill-stress' in argv:
         from .kill_stress import main as kill_stress_main
         return kill_stress_main(argv)
+    if '--engines' in argv:
+        from .engines import main as engines_main
+        return engines_main(argv)
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--duration', type=float, default=20.0, help='graph sim seconds')
     ap.add_argument('--domain-id', type=int, default=77)

@@ -1,9 +1,13 @@
 """
 The fault matrix: the default formation flown once per fault, one table of what happened.
 
-``scripts/fault_matrix.sh [--rows a,b] [--duration S] [--out DIR]`` flies the formation
-(lock-step, clock at full speed) once per row of :data:`ROWS`, each in a free ROS domain and
-its own run folder, injects the row's fault at 5 s of sim time from the harness, and prints:
+``scripts/fault_matrix.sh [--rows a,b] [--duration S] [--out DIR] [--workers N] [--scheduler
+ADDRESS] [--resume]`` is a campaign (``share/quad_bench/campaigns/fault_matrix.yaml``, run on
+Dask by :func:`quad_campaign.cli.run_campaign` like any other: its table, report and cache):
+one run per row of :data:`ROWS`, each flown by :func:`fly_run` as a node graph (lock-step,
+clock at full speed) in a process of its own, a free ROS domain and its own run folder, the
+row's fault injected at 5 s of sim time from the harness. One worker by default, so the rows
+fly one after the other as they always did (the detection times are wall times). It prints:
 
 * ``detected after``: wall seconds from the injection to the harness's fault record (a death
   or a hang), or sim seconds to the first ``/diagnostics`` report that shows it (``sim``);
@@ -18,17 +22,24 @@ its own run folder, injects the row's fault at 5 s of sim time from the harness,
   commands, estimates, leader states) but not in the bag, up to the publisher's last report
   one second before the bag ends.
 
-The matrix is written to ``<out>/fault_matrix.json`` and ``fault_matrix.md``.
+The matrix is written to ``<out>/fault_matrix.json`` and ``fault_matrix.md`` beside the
+campaign's ``results.parquet`` and ``campaign.html``; each row's run folder is
+``<out>/runs/run-<k>/<row>/``.
 """
 
 import argparse
+import copy
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
+
+import yaml
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
@@ -388,7 +399,7 @@ def rejected_total(reports):
     return total
 
 
-def fly_row(row, duration_s, out_dir, figures=False):
+def fly_row(row, duration_s, out_dir, figures=False, config=None):
     """
     Fly one row and return its line of the matrix.
 
@@ -396,6 +407,7 @@ def fly_row(row, duration_s, out_dir, figures=False):
     :param duration_s: sim seconds.
     :param out_dir: the matrix's folder (the row's run folder is made inside).
     :param figures: draw the row's report figures too (its metrics and page are always made).
+    :param config: formation file (None: the installed one).
     :returns: dict.
     """
     run_dir = os.path.join(out_dir, row.replace(' ', '_'))
@@ -403,8 +415,8 @@ def fly_row(row, duration_s, out_dir, figures=False):
     inj = Injector(row, domain, run_dir)
     t0 = time.monotonic()
     metrics, passed = run_formation_flight(
-        FlightOptions(duration_s=duration_s, rtf=0.0, run_dir=run_dir, domain_id=domain,
-                      progress=False, figures=figures), on_spin=inj)
+        FlightOptions(config=config, duration_s=duration_s, rtf=0.0, run_dir=run_dir,
+                      domain_id=domain, progress=False, figures=figures), on_spin=inj)
     inj.finish()
     status = exit_status(passed, metrics['faults'])
     n = len(metrics['graph']['formation_error_rms_10_20s_m'] or []) or 5
@@ -470,30 +482,169 @@ def _formation(run_dir, metrics, n, duration_s, row):
             'formation_rms_10_20s_m': rms}
 
 
-def format_table(lines):
+#: the shipped campaign of the matrix (``share/quad_bench/campaigns``)
+CAMPAIGN_FILE = 'fault_matrix.yaml'
+#: what a row of the campaign keeps (:func:`quad_campaign.runners.plugin`)
+CAMPAIGN_METRICS = {
+    'detected_after_wall_s': 'wall s from the injection to the harness\'s fault record',
+    'detected_after_sim_s': 'sim s to the first /diagnostics report that shows the fault',
+    'detected': 'how the fault was seen, as the table says it',
+    'exit': 'the flight\'s exit status', 'expected_exit': 'the exit status the row expects',
+    'completed': 'yes: the clock reached the duration', 't_end_s': 'the bag\'s last sim s',
+    'agents': 'agents in the formation',
+    'in_formation_at_end': 'agents within 5 cm over the last second (none: the bag ends '
+                           'early)',
+    'floor': 'PASS: every agent the fault did not hit has formation RMS over [10, 20] s <= 5 '
+             'cm; n/a: the bag ends before 20 s',
+    'rejected': 'rejection counters of every node\'s last /diagnostics report, summed',
+    'bag_lost': 'messages published but not in the bag',
+    'graph_vs_offline_m': 'the largest distance from the offline run (m; none: no bag to '
+                          'compare)',
+    'as_expected': 'yes: the exit status expected, the flight completed (but the clock\'s '
+                   'death), the floor not failed',
+}
+CAMPAIGN_WORDS = ('detected', 'completed', 'in_formation_at_end', 'floor', 'as_expected')
+
+
+def row_metrics(line):
+    """
+    Return a row's campaign metrics from its line of the matrix (:func:`fly_row`).
+
+    :param line: dict.
+    :returns: dict of :data:`CAMPAIGN_METRICS`.
+    """
+    det = line['detected_after']
+    wall = sim = None
+    if det is not None and det.endswith(' sim'):
+        sim = float(det.split()[0])
+    elif det is not None and det[:1].isdigit():
+        wall = float(det.split()[0])
+    inf = line['in_formation_at_end']
+    gap = line.get('graph_vs_offline_m')
+    expected = (line['exit'] == line['expected_exit']
+                and (line['completed'] or line['fault'] == 'kill clock')
+                and line['floor'] is not False)
+    return {'detected_after_wall_s': wall, 'detected_after_sim_s': sim,
+            'detected': det or 'not detected', 'exit': line['exit'],
+            'expected_exit': line['expected_exit'],
+            'completed': 'yes' if line['completed'] else 'no',
+            't_end_s': line['t_end_s'], 'agents': len(line['formation_rms_10_20s_m']),
+            'in_formation_at_end': None if inf is None else ','.join(map(str, inf)),
+            'floor': {True: 'PASS', False: 'FAIL', None: 'n/a'}[line['floor']],
+            'rejected': line['rejected'], 'bag_lost': sum(line['bag_lost'].values()),
+            'graph_vs_offline_m': None if gap is None or gap != gap else gap,
+            'as_expected': 'yes' if expected else 'no'}
+
+
+def fly_run(doc, duration_s, deadline, run_dir):
+    """
+    Fly one row of the matrix as a campaign run (the campaign's runner, in a Dask worker).
+
+    The row is the document's ``fault`` key (set by the campaign's axis); the rest is the
+    formation file. The row flies in a process of its own (``fault_matrix --fly-row``: rclpy
+    and the harness never live in the worker), stopped with SIGTERM, then SIGKILL, past the
+    deadline.
+
+    :param doc: the run's formation document with its ``fault``.
+    :param duration_s: sim seconds.
+    :param deadline: monotonic time past which the flight is stopped, or None.
+    :param run_dir: the run's folder (None: a temporary one, removed).
+    :returns: dict: :data:`CAMPAIGN_METRICS`, and ``detail``, the row's whole line.
+    :raises ValueError: for an unknown row.
+    :raises RuntimeError: when the flight leaves no line.
+    """
+    from quad_campaign.runners import stop_session
+    from quad_core.errors import TimeLimitExceeded
+    doc = copy.deepcopy(doc)
+    row = doc.pop('fault', None)
+    if row not in ROWS:
+        raise ValueError('fault %r: one of %s' % (row, ', '.join(ROWS)))
+    temporary = run_dir is None
+    run_dir = tempfile.mkdtemp(prefix='quad-fault-') if temporary else run_dir
+    try:
+        if os.path.exists(run_dir):         # (a run cut short before: flown again, whole)
+            shutil.rmtree(run_dir)
+        os.makedirs(run_dir)
+        config = os.path.join(run_dir, 'formation_in.yaml')
+        with open(config, 'w') as f:
+            yaml.safe_dump(doc, f, sort_keys=False)
+        cmd = [sys.executable, '-m', 'quad_bench.fault_matrix', '--fly-row', row, '--config',
+               config, '--duration', repr(float(duration_s)), '--out', run_dir]
+        with open(os.path.join(run_dir, 'row.log'), 'w') as log:
+            proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
+                                    start_new_session=True)
+            try:
+                proc.wait(None if deadline is None
+                          else max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                stop_session(proc)
+                raise TimeLimitExceeded('the row %r ran past the time limit' % row)
+        try:
+            with open(os.path.join(run_dir, 'line.json')) as f:
+                line = json.load(f)
+        except (OSError, ValueError):
+            with open(os.path.join(run_dir, 'row.log')) as f:
+                tail = f.read().strip().splitlines()[-3:]
+            raise RuntimeError('the row %r left no line (exit %s): %s'
+                               % (row, proc.returncode, ' | '.join(tail)))
+    finally:
+        if temporary:
+            shutil.rmtree(run_dir, ignore_errors=True)
+    return dict(row_metrics(line), detail=line)
+
+
+def format_table(rows):
     """
     Return the matrix as a Markdown table.
 
-    :param lines: from :func:`fly_row`.
+    :param rows: the campaign's rows (``fault`` and :data:`CAMPAIGN_METRICS`).
     :returns: str.
     """
     out = ['| fault | detected after (s) | completed (exit) | agents in formation at end | '
            'floor (unhit agents RMS <= 5 cm) | rejected | bag lost | graph vs offline (m) |',
            '|---|---|---|---|---|---|---|---|']
-    for ln in lines:
-        exit_ok = '' if ln['exit'] == ln['expected_exit'] else ' (expected %d)' % (
-            ln['expected_exit'])
-        gap = ln.get('graph_vs_offline_m')
-        inf = ln['in_formation_at_end']
-        out.append('| %s | %s | %s (%d%s) | %s | %s | %d | %s | %s |' % (
-            ln['fault'], ln['detected_after'] or 'not detected',
-            'yes' if ln['completed'] else 'no, t=%.2f s' % ln['t_end_s'], ln['exit'],
-            exit_ok, 'n/a (the bag ends at t=%.2f s)' % ln['t_end_s'] if inf is None
-            else '%d/5 %s' % (len(inf), inf),
-            {True: 'PASS', False: 'FAIL', None: 'n/a'}[ln['floor']], ln['rejected'],
-            sum(ln['bag_lost'].values()) if ln['bag_lost'] else 0,
-            'n/a' if gap is None or gap != gap else '%.3g' % gap))
+    for r in rows:
+        if r['status'] != 'ok':
+            out.append('| %s | %s: %s | | | | | | |' % (r['fault'], r['status'], r['error']))
+            continue
+        exit_ok = '' if r['exit'] == r['expected_exit'] else ' (expected %d)' % (
+            r['expected_exit'])
+        inf = r['in_formation_at_end']
+        agents = [int(a) for a in inf.split(',')] if inf else []
+        gap = r['graph_vs_offline_m']
+        out.append('| %s | %s | %s (%d%s) | %s | %s | %d | %d | %s |' % (
+            r['fault'], r['detected'],
+            'yes' if r['completed'] == 'yes' else 'no, t=%.2f s' % r['t_end_s'], r['exit'],
+            exit_ok, 'n/a (the bag ends at t=%.2f s)' % r['t_end_s'] if inf is None
+            else '%d/%d %s' % (len(agents), r['agents'], agents), r['floor'], r['rejected'],
+            r['bag_lost'], 'n/a' if gap is None else '%.3g' % gap))
     return '\n'.join(out)
+
+
+def matrix_campaign(rows, duration_s):
+    """
+    Return the shipped matrix campaign with its rows and duration.
+
+    :param rows: keys of :data:`ROWS`, in the table's order.
+    :param duration_s: sim seconds per flight.
+    :returns: :class:`quad_campaign.campaign.Campaign`.
+    """
+    import dataclasses
+    from quad_bringup.scenario import share_file
+    from quad_campaign.campaign import load_campaign
+    c = load_campaign(share_file('quad_bench', 'campaigns', CAMPAIGN_FILE))
+    axis = dataclasses.replace(c.axes[0], spec=list(rows))
+    return dataclasses.replace(c, axes=(axis,) + c.axes[1:], duration_s=float(duration_s))
+
+
+def _fly_one_row(a):
+    """``--fly-row``: one row, its line written to ``<out>/line.json`` (a campaign run)."""
+    line = fly_row(a.fly_row, a.duration, a.out, a.figures, a.config)
+    tmp = os.path.join(a.out, 'line.json.tmp')
+    with open(tmp, 'w') as f:
+        json.dump(line, f, indent=1)
+    os.replace(tmp, os.path.join(a.out, 'line.json'))
+    return 0
 
 
 @closes_contexts_last
@@ -507,29 +658,43 @@ def main(argv=None):
     ap.add_argument('--figures', action='store_true',
                     help='draw each row\'s report figures (3 s a row; default: metrics, page '
                          'and table only)')
+    ap.add_argument('--workers', type=int, default=1,
+                    help='rows flown at once on the local cluster (default 1: one after the '
+                    'other, as the detection times are wall times)')
+    ap.add_argument('--scheduler', default=None, metavar='ADDRESS',
+                    help='a running Dask scheduler (default: a local cluster)')
+    ap.add_argument('--resume', action='store_true',
+                    help='go on in --out: the rows cached there are not flown again')
+    ap.add_argument('--fly-row', default=None, metavar='ROW', help=argparse.SUPPRESS)
+    ap.add_argument('--config', default=None, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
+    if a.fly_row is not None:
+        return _fly_one_row(a)
     rows = [r.strip() for r in a.rows.split(',') if r.strip()]
     unknown = [r for r in rows if r not in ROWS]
     if unknown:
         print('error: unknown rows %s (known: %s)' % (unknown, ', '.join(ROWS)),
               file=sys.stderr)
         return 2
+    from quad_campaign.cli import run_campaign
     out = a.out or os.path.join('runs', 'fault-matrix-' + time.strftime('%Y%m%d-%H%M%S'))
-    os.makedirs(out, exist_ok=True)
-    lines = []
+    campaign = matrix_campaign(rows, a.duration)
+    if a.figures:
+        print('note: --figures is for one row (--fly-row); the matrix\'s rows keep their '
+              'metrics and pages', file=sys.stderr)
     for row in rows:
         print('--- %s: %s' % (row, ROWS[row].what), flush=True)
-        lines.append(fly_row(row, a.duration, out, a.figures))
-        with open(os.path.join(out, 'fault_matrix.json'), 'w') as f:
-            json.dump(lines, f, indent=2)
-    table = format_table(lines)
+    table_rows, out = run_campaign(campaign.path, out, a.scheduler, a.workers, a.resume,
+                                   campaign=campaign)
+    with open(os.path.join(out, 'fault_matrix.json'), 'w') as f:
+        json.dump([r.get('detail') for r in table_rows], f, indent=2)
+    table = format_table(table_rows)
     with open(os.path.join(out, 'fault_matrix.md'), 'w') as f:
         f.write(table + '\n')
     print(table)
     print('matrix: %s' % os.path.join(out, 'fault_matrix.md'))
-    return 0 if all(ln['exit'] == ln['expected_exit']
-                    and (ln['completed'] or ln['fault'] == 'kill clock')
-                    and ln['floor'] is not False for ln in lines) else 1
+    return 0 if all(r['status'] == 'ok' and r['as_expected'] == 'yes'
+                    for r in table_rows) else 1
 
 
 if __name__ == '__main__':

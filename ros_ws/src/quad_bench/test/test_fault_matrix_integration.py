@@ -3,6 +3,8 @@
 import json
 import subprocess
 
+import pyarrow.parquet as pq
+
 import pytest
 
 from quad_bringup.procs import executable_path
@@ -15,7 +17,7 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
     The fault matrix's garbage and second-clock rows: nothing crashes, nothing is lost.
 
     Slow: two 7 s formation flights (19 processes each), garbage and a second clock, each
-    reported.
+    reported. The matrix is a campaign on Dask: its table holds one row per fault, in order.
     """
     out = tmp_path / 'matrix'
     r = subprocess.run([executable_path('quad_bench', 'fault_matrix'), '--rows',
@@ -24,6 +26,15 @@ def test_fault_matrix_garbage_and_a_second_clock_change_nothing(tmp_path):
     assert r.returncode in (0, 1), r.stdout[-3000:] + r.stderr[-3000:]
     assert '| garbage |' in r.stdout and '| second clock |' in r.stdout
     lines = json.loads((out / 'fault_matrix.json').read_text())
+    table = pq.read_table(str(out / 'results.parquet')).to_pylist()
+    assert [r['fault'] for r in table] == ['garbage', 'second clock'] == [
+        ln['fault'] for ln in lines]
+    for r, ln in zip(table, lines):
+        assert r['status'] == 'ok' and r['rejected'] == ln['rejected'] > 0
+        assert r['detected'] == ln['detected_after'] and r['completed'] == 'yes'
+        # (each row's run folder: its bag, metrics and page)
+        assert (out / 'runs' / ('run-%d' % r['run']) / ln['fault'].replace(' ', '_')
+                / 'metrics.json').exists()
     for ln in lines:
         # nobody crashed or hung, every message was rejected and counted, none lost
         assert ln['completed'] and ln['faults'] == [], ln['faults']

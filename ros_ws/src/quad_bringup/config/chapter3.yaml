@@ -18,8 +18,7 @@
 # ours (quad_control/config/adaptive.yaml documents each).
 /**/sim_node:
   ros__parameters:
-    mass_kg: 0.85
-    inertia_kgm2: [0.04856, 0.04856, 0.09801]
+    vehicle: thesis_ch3            # quad_core/vehicles: m = 0.85 kg, J as above
     initial_position_m: [99.5, 0.0, 0.0]
     initial_velocity_mps: [0.0, 5.0, 1.0]
     initial_yaw_rad: 3.0
@@ -28,6 +27,8 @@
     d1_bound_mps2: 0.05
     d2_bound_nm: 0.05
     disturbance_seed: 1
+    # (the rotors' limits raised above the vehicle file's 30 N and 2 N m: Theorem 3.1's law
+    # has no saturation of its own, and its flight is the law's, not the rotors')
     max_thrust_n: 100.0
     max_torque_nm: 20.0
 /**/controller_node:

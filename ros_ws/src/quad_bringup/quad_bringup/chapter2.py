@@ -25,7 +25,7 @@ from .graph import single_vehicle_graph
 from .domains import closes_contexts_last
 from .cli import add_physics_argument, add_run_arguments
 from .scenario import Scenario
-from .single import fly_graph, fly_offline
+from .single import fly_graph, fly_offline, native_overlay
 
 FLOORS = {'graph_error_after_20s_m': 0.02, 'offline_error_after_20s_m': 1e-3,
           'graph_vs_offline_m': 0.02}
@@ -78,6 +78,12 @@ def run_flight(scenario='chapter2', duration_s=60.0, rtf=1.0, run_dir=None, doma
     figures = ch2.plot(ch2.arrays(t, p, psi, thrust, obs.torques(), traj),
                        ch2.arrays(log['t'], log['p'], log['psi'], log['thrust'], log['torque'],
                                   traj), run_dir)
+    if physics == 'mujoco':
+        # (the overlay: the same scenario offline on the native model)
+        over = native_overlay(scenario, duration_s, log['t'], log['p'],
+                              np.array([traj.sample(x).p for x in log['t']]), run_dir)
+        compare['max_mujoco_vs_native_m'] = over['max_mujoco_vs_native_m']
+        figures.append(over['figure'])
     result = {'scenario': name, 'physics': physics or 'native', 'duration_s': duration_s,
               'graph': graph,
               'offline': offline, 'compare': compare, 'floors': FLOORS, 'passed': passed,

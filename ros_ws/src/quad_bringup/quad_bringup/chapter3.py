@@ -20,7 +20,6 @@ every disturbance profile, :func:`disturbance_metrics`) and the convergence maps
 
 import argparse
 import json
-import multiprocessing
 import os
 import sys
 import time
@@ -37,7 +36,7 @@ from .chapter3_scenario import (SCENARIO, STARTS, floors_for, floors_pass, lyapu
 from .graph import single_vehicle_graph
 from .domains import closes_contexts_last
 from .cli import add_physics_argument, add_run_arguments
-from .single import fly_graph, fly_offline
+from .single import fly_graph, fly_offline, native_overlay
 
 OFF_NOMINAL = {'mass': 1.0 / 1.2, 'inertia': 1.0 / 1.3}
 
@@ -56,25 +55,6 @@ def run_offline(kind, duration_s, start='flying', sim=None, controller=None):
     log, traj, wall = fly_offline(scenario_for(kind, start).with_params(sim, controller),
                                   duration_s)
     return arrays_from_offline(log), traj, wall
-
-
-def _fly_raw(job):
-    kind, duration_s, start = job
-    return fly_offline(scenario_for(kind, start), duration_s)[0]
-
-
-def fly_offline_many(jobs, processes=None):
-    """
-    Fly several chapter3 scenarios offline in parallel (one process per core).
-
-    :param jobs: list of (controller kind, sim seconds, start).
-    :param processes: worker processes (default: one per core).
-    :returns: the raw logs of :func:`quad_bringup.single.fly_offline` (with ``info``), in the
-        order of ``jobs``; :func:`arrays_from_offline` turns one into :func:`run_offline`'s
-        arrays.
-    """
-    with multiprocessing.Pool(processes or os.cpu_count()) as pool:
-        return pool.map(_fly_raw, jobs)
 
 
 def off_nominal_overrides():
@@ -268,6 +248,14 @@ def main(argv=None):
     result['passed'] = passed
     result['figures'] = plot(graph, offline, a.controller, run_dir,
                              floors_for(a.controller, a.start))
+    if a.physics == 'mujoco':
+        # (the overlay: the same scenario offline on the native model)
+        over = native_overlay(scenario_for(a.controller, a.start).with_params(sim),
+                              a.duration, offline['t'], offline['p'], offline['pd'], run_dir)
+        result['max_mujoco_vs_native_m'] = over['max_mujoco_vs_native_m']
+        result['figures'].append(over['figure'])
+        print('MuJoCo vs native (offline): max position difference %.3g m'
+              % over['max_mujoco_vs_native_m'])
     return _lyapunov_and_end(a, result, offline, run_dir, passed)
 
 

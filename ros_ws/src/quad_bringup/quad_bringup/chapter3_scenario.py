@@ -9,6 +9,7 @@ import numpy as np
 
 from quad_analysis.chapter3_report import lyapunov_parts, meets_floors, summary
 from quad_offline.lockstep import controller_from_params
+from quad_sim.params import sim_values
 
 from .scenario import node_params, Scenario, scenario_files, share_file
 
@@ -80,7 +81,7 @@ def truth():
 
     :returns: (mass_kg, inertia_kgm2 array).
     """
-    sp = node_params(scenario_files(SCENARIO), 'sim_node')
+    sp = sim_values(node_params(scenario_files(SCENARIO), 'sim_node'))
     return float(sp['mass_kg']), np.asarray(sp['inertia_kgm2'], dtype=float)
 
 
@@ -90,7 +91,7 @@ def sim_torque_limit():
 
     :returns: float.
     """
-    return float(node_params(scenario_files(SCENARIO), 'sim_node')['max_torque_nm'])
+    return float(sim_values(node_params(scenario_files(SCENARIO), 'sim_node'))['max_torque_nm'])
 
 
 def lyapunov(log, kind, start='flying'):
@@ -103,6 +104,7 @@ def lyapunov(log, kind, start='flying'):
     :returns: :func:`quad_analysis.chapter3_report.lyapunov_parts`.
     """
     sp, cp = scenario_for(kind, start).params()
+    sp = sim_values(sp)
     return lyapunov_parts(log, kind, controller_from_params(cp).params, sp['mass_kg'],
                           sp['inertia_kgm2'])
 

@@ -56,6 +56,21 @@ def add_run_arguments(parser, duration_s, rtf, rtf_auto=False):
     return parser
 
 
+def add_vehicle_argument(parser):
+    """
+    Add ``--vehicle NAME``: every vehicle's file (mass, inertia, limits), over the scenario's.
+
+    :param parser: argparse parser (changed).
+    :returns: the parser.
+    """
+    from quad_core.vehicles import vehicle_names
+    parser.add_argument('--vehicle', default=None, metavar='NAME',
+                        help='every vehicle\'s file, by name (%s) or path: its mass, inertia '
+                        'and limits, in the graph and its offline twin; default: the '
+                        'formation file\'s vehicle' % ', '.join(vehicle_names()))
+    return parser
+
+
 def add_physics_argument(parser):
     """
     Add ``--physics native|mujoco``: the simulators' engine, in the graph and the offline twin.

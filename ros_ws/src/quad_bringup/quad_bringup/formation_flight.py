@@ -30,7 +30,7 @@ from quad_topology.formation_config import gain_warnings
 from quad_topology.graphs import cut_off_intervals
 
 from .graph import LAYOUTS, formation_graph
-from .cli import add_physics_argument, add_run_arguments
+from .cli import add_physics_argument, add_run_arguments, add_vehicle_argument
 from .domains import closes_contexts_last, free_domain
 from .harness import Harness
 from .hosts import (PLAN_LOCKSTEP_WAIT_S, PLAN_RECEIVER_WAIT_S, PLAN_SUBSCRIBE_AHEAD_S,
@@ -91,6 +91,11 @@ class FlightOptions:
     figures: bool = True
     #: every simulator's physics engine (``native``, ``mujoco``), or None: the file's
     physics: str = None
+    #: every vehicle's file by name (``crazyflie2``, :mod:`quad_core.vehicles`), or None: the
+    #: formation file's
+    vehicle: str = None
+    #: render ``flight.mp4`` from the bag (:mod:`quad_analysis.video`)
+    video: bool = False
 
     @classmethod
     def from_args(cls, a, rtf_auto=None):
@@ -107,7 +112,8 @@ class FlightOptions:
                    view_port=a.port if a.view else None,
                    bag_limits={'max_bag_duration_s': a.max_bag_duration,
                                'max_bag_size_mb': a.max_bag_size},
-                   rtf_auto=rtf_auto, figures=not a.no_figures, physics=a.physics)
+                   rtf_auto=rtf_auto, figures=not a.no_figures, physics=a.physics,
+                   vehicle=a.vehicle, video=a.video)
 
     def graph(self, bag_dir):
         """
@@ -121,7 +127,7 @@ class FlightOptions:
                                markers=self.markers, view_port=self.view_port,
                                bag_limits=self.bag_limits,
                                extra_estimator_params=plan_estimator_params(self.plan),
-                               physics=self.physics)
+                               physics=self.physics, vehicle=self.vehicle)
 
     def check(self, run_dir):
         """
@@ -180,7 +186,8 @@ def run_formation_flight(opts, on_spin=None):
                                partial=bool(run.faults) or run.interrupted or not opts.lockstep,
                                faults=run.faults,
                                fell=vehicles_left(run.faults, graph),
-                               back=estimators_back(run.faults, graph), figures=opts.figures)
+                               back=estimators_back(run.faults, graph), figures=opts.figures,
+                               video=opts.video)
     _add_run_metrics(metrics, run, graph, opts)
     if plan is not None:
         metrics['hosts'] = {n.name: plan.host_of(n.name) for n in graph.nodes}
@@ -226,6 +233,7 @@ def _add_run_metrics(metrics, run, graph, opts):
     metrics['faults'] = sorted(run.faults + [
         {'t_s': d['t_s'], 'node': d['node'], 'what': 'diagnostics ERROR: ' + d['what'],
          'source': 'diagnostics'} for d in metrics['diagnostics'] if d['level'] == 'ERROR']
+        + collision_faults(metrics, graph)
         + ([] if opts.lockstep else load_faults(metrics, graph)),
         key=lambda f: f['t_s'] if f['t_s'] is not None else -1.0)
     if run.faults:
@@ -265,9 +273,13 @@ def _parser():
     ap.add_argument('--max-bag-size', type=float, default=0.0, metavar='MB',
                     help='a new MCAP file of the bag past MB megabytes (default 0: one file)')
     add_physics_argument(ap)
+    add_vehicle_argument(ap)
     ap.add_argument('--no-figures', action='store_true',
                     help='write metrics.json and report.html without drawing the figures '
                     '(faster; a campaign\'s graph runs)')
+    ap.add_argument('--video', action='store_true',
+                    help='also render flight.mp4 from the bag (MuJoCo offscreen, EGL or '
+                    'OSMesa: Debian libosmesa6), shown in report.html')
     add_run_arguments(ap, 20.0, 1.0, rtf_auto=True)
     return ap
 
@@ -550,6 +562,22 @@ def _agents_with(faults, graph, what, roles, first=True):
         if s.agent and s.role in roles and (not first or s.agent not in out):
             out[s.agent] = f['t_s'] if f['t_s'] is not None else 0.0
     return out
+
+
+def collision_faults(metrics, graph):
+    """
+    Return a fault per pair of vehicles that collided (their spheres met, in the bag).
+
+    :param metrics: :func:`quad_bringup.reports.formation_report`'s result (``collisions``).
+    :param graph: the graph description.
+    :returns: list of fault dicts (``source`` ``collision``, on the first one's simulator).
+    """
+    sims = {s.agent: s.name for s in graph.nodes if s.role in ('sim', 'agent')}
+    return [{'t_s': c['t_s'], 'node': sims.get(c['agents'][0], 'agent%d' % c['agents'][0]),
+             'what': 'collision of agents %d and %d (%.3f m apart, collision radius %g m)'
+             % (c['agents'][0], c['agents'][1], c['separation_m'],
+                metrics['collision_radius_m']), 'source': 'collision'}
+            for c in metrics.get('collisions', [])]
 
 
 def load_faults(metrics, graph):

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from quad_core import names
 from quad_control.factory import node_table
 from quad_core.config import ConfigError, check_values, node_params
-from quad_topology.formation_config import follower_controller_params
+from quad_topology.formation_config import follower_controller_params, with_vehicle
 from quad_sim.mujoco_engine import PHYSICS
 from quad_topology.graphs import out_neighbours
 
@@ -484,7 +484,8 @@ def _agent_nodes(cfg, i, lockstep, waits, extra_estimator_params):
                        'initial_position_m': _floats(cfg.p0[i - 1]),
                        'initial_yaw_rad': float(cfg.psi0[i - 1]),
                        'publish_rate_hz': rate, 'lockstep': bool(lockstep), **waits,
-                       **({'physics': v['physics']} if 'physics' in v else {})})
+                       **{k: v[k] for k in ('physics', 'vehicle', 'ground', 'ground_z_m')
+                          if k in v}})
     c = check_values(CONTROLLER_TABLE, follower_controller_params(cfg),
                      '%s [controller]' % cfg.path)
     c.update({'reference_source': 'topic', 'control_rate_hz': rate,
@@ -542,7 +543,7 @@ def _leader_node(cfg, lockstep, extra_estimator_params):
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
                     observed=True, extra_estimator_params=None, layout='per-node',
                     window_n=LOCKSTEP_WINDOW_N, markers=False, view_port=None,
-                    bag_limits=None, physics=None):
+                    bag_limits=None, physics=None, vehicle=None):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -568,12 +569,14 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
     :param physics: every simulator's engine (``native`` or ``mujoco``,
         :data:`quad_sim.mujoco_engine.PHYSICS`), over the file's ``vehicle.physics``; None:
         the file's (default native).
-    :returns: GraphSpec (``config['cfg']`` is the loaded formation file, ``physics`` applied:
-        the offline twin flies the same engine).
+    :param vehicle: every vehicle's file by name (:mod:`quad_core.vehicles`), over the
+        file's ``vehicle``; None: the file's.
+    :returns: GraphSpec (``config['cfg']`` is the loaded formation file, ``physics`` and
+        ``vehicle`` applied: the offline twin flies the same engine and vehicle).
     :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
     args = (cfg_path, duration_s, rtf, lockstep, bag_dir, observed)
-    rest = (layout, window_n, markers, view_port, bag_limits, physics)
+    rest = (layout, window_n, markers, view_port, bag_limits, physics, vehicle)
     graph = _formation_graph(*args, extra_estimator_params, *rest)
     if lockstep and extra_estimator_params is None and \
             len(graph.nodes) + 1 > LARGE_GRAPH_PROCESSES:
@@ -584,18 +587,25 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
 
 def _formation_graph(cfg_path, duration_s, rtf, lockstep, bag_dir, observed,
                      extra_estimator_params, layout, window_n, markers, view_port, bag_limits,
-                     physics):
+                     physics, vehicle):
     """Describe the formation graph (:func:`formation_graph`, its waits decided)."""
     if layout not in LAYOUTS:
         raise ConfigError('layout must be one of %s (got %r)' % (LAYOUTS, layout))
     cfg_path = os.path.abspath(cfg_path or share_file('quad_topology', 'config',
                                                       'formation.yaml'))
     cfg = formation_config(cfg_path)
+    if vehicle is not None:
+        cfg = with_vehicle(cfg, vehicle)
     if physics is not None:
         cfg = cfg.replace(vehicle=dict(cfg.vehicle, physics=physics))
     if cfg.vehicle.get('physics', 'native') not in PHYSICS:
         raise ConfigError('%s: vehicle.physics must be one of %s (got %r)'
                           % (cfg_path, ', '.join(PHYSICS), cfg.vehicle['physics']))
+    if cfg.vehicle.get('physics') == 'mujoco':
+        # (a world: the ground plane the report's ground_z_m names, in the twin as well)
+        from quad_analysis.formation_report import planned_ground_level
+        cfg = cfg.replace(vehicle=dict(cfg.vehicle, ground=True,
+                                       ground_z_m=planned_ground_level(cfg, duration_s)))
     n, rate = cfg.n, cfg.estimator_rate_hz
     wait = [names.LEADER_STATE, names.TOPOLOGY_GRAPHS] + [
         names.agent_topic(i, t) for i in range(1, n + 1)

@@ -28,15 +28,21 @@ def formation_report(bag_dir, out_dir, cfg, offline=True, partial=False, **kwarg
     :param bag_dir: bag directory.
     :param out_dir: folder for the figures.
     :param cfg: formation config (:func:`quad_bringup.scenario.formation_config`).
-    :param offline: also fly, compare and draw the offline run.
+    :param offline: also fly, compare and draw the offline run (and, for a run on MuJoCo,
+        the same file on the native model, overlaid: ``engines.png``).
     :param partial: a run with faults (:func:`quad_analysis.formation_report.read_bag`).
-    :param kwargs: ``faults``, ``fell``, ``back``, ``figures`` of
+    :param kwargs: ``faults``, ``fell``, ``back``, ``figures``, ``video`` of
         :func:`quad_analysis.formation_report.make_report`.
     :returns: its result.
     """
     g = read_bag(bag_dir, cfg.n, partial)
     off = run_formation(cfg, float(g['t'][-1])) if offline else None
-    return make_report(g, out_dir, cfg, off, **kwargs)
+    native = None
+    if offline and cfg.vehicle.get('physics') == 'mujoco':
+        # (the overlay: the same file on the native model, which has no ground)
+        v = {k: x for k, x in cfg.vehicle.items() if k not in ('physics', 'ground', 'ground_z_m')}
+        native = run_formation(cfg.replace(vehicle=v), float(g['t'][-1]))
+    return make_report(g, out_dir, cfg, off, native=native, **kwargs)
 
 
 def main(argv=None):
@@ -48,6 +54,8 @@ def main(argv=None):
                          'installed one)')
     ap.add_argument('--out', default=None, help='output folder (default: the bag\'s parent)')
     ap.add_argument('--no-offline', action='store_true', help='skip the offline reference')
+    ap.add_argument('--video', action='store_true',
+                    help='also render flight.mp4 (MuJoCo offscreen; Debian libosmesa6)')
     a = ap.parse_args(argv)
     bag = os.path.abspath(a.bag)
     beside = os.path.join(os.path.dirname(bag), 'formation.yaml')
@@ -59,7 +67,7 @@ def main(argv=None):
     except ConfigError as exc:
         print('error: %s' % exc, file=sys.stderr)
         return 2
-    res = formation_report(bag, out, cfg, offline=not a.no_offline)
+    res = formation_report(bag, out, cfg, offline=not a.no_offline, video=a.video)
     with open(os.path.join(out, 'report.json'), 'w') as f:
         json.dump(res, f, indent=2)
     print(format_metrics(res))

@@ -6,8 +6,13 @@ first, and its overrides), so the two runs use one configuration; the graph runs
 :class:`quad_bringup.harness.Harness`.
 """
 
+import os
 import time
 
+import numpy as np
+
+from quad_analysis.metrics import sample_at
+from quad_analysis.plotting import plot_engine_overlay
 from quad_core.trajectories import make_trajectory
 from quad_offline.lockstep import run_single
 
@@ -59,3 +64,25 @@ def fly_graph(scenario, duration_s, rtf, run_dir, domain_id=None, bag_dir=None, 
     with Harness(graph, run_dir, domain_id, obs, progress) as h:
         result = h.run()
     return obs, result, h, graph
+
+
+def native_overlay(scenario, duration_s, t, p, pd, run_dir):
+    """
+    Fly a scenario flown on MuJoCo again offline on the native model; overlay and compare.
+
+    :param scenario: the scenario (its ``physics`` is replaced by ``native``).
+    :param duration_s: sim seconds.
+    :param t: the MuJoCo run's times (s), (T,).
+    :param p: its positions, (T, 3).
+    :param pd: the reference positions at ``t``, (T, 3).
+    :param run_dir: where ``engines.png`` is written.
+    :returns: dict: ``max_mujoco_vs_native_m`` and ``figure`` (``engines.png``).
+    """
+    log, _, _ = fly_offline(Scenario.of(scenario).with_params(sim={'physics': 'native'}),
+                            duration_s)
+    pn = sample_at(log['t'], log['p'], t)
+    gap = np.linalg.norm(np.asarray(p) - pn, axis=1)
+    plot_engine_overlay(t, np.linalg.norm(np.asarray(p) - pd, axis=1),
+                        np.linalg.norm(pn - pd, axis=1), gap,
+                        os.path.join(run_dir, 'engines.png'))
+    return {'max_mujoco_vs_native_m': float(np.nanmax(gap)), 'figure': 'engines.png'}

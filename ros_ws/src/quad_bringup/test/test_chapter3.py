@@ -1,9 +1,13 @@
 """Chapter 3: scenario floors offline, Lyapunov checks, one short graph run per core."""
 
+from concurrent.futures import ProcessPoolExecutor
+
 import numpy as np
 import pytest
 
-from quad_bringup.chapter3 import fly_offline_many, run_graph, run_offline
+from quad_bringup.chapter3 import run_graph, run_offline
+from quad_bringup.chapter3_scenario import scenario_for
+from quad_bringup.single import fly_offline
 from quad_analysis.chapter3_report import arrays_from_offline, plot, plot_lyapunov, read_bag
 from quad_bringup.chapter3_scenario import floors_pass, lyapunov, scenario_summary, truth
 
@@ -21,8 +25,14 @@ def flights():
     flown once for every test that reads it, two at a time.
     """
     keys = [(k, s) for s in ('flying', 'rest') for k in KINDS]
-    logs = fly_offline_many([(k, 120.0, s) for k, s in keys], processes=2)
+    with ProcessPoolExecutor(2) as pool:
+        logs = list(pool.map(_fly_raw, keys))
     return dict(zip(keys, logs))
+
+
+def _fly_raw(key):
+    kind, start = key
+    return fly_offline(scenario_for(kind, start), 120.0)[0]
 
 
 @pytest.mark.slow

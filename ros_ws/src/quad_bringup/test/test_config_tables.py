@@ -21,7 +21,7 @@ TABLES = {'sim_node': SIM_PARAMS, 'sim_clock': CLOCK_PARAMS, 'controller_node': 
           'topology_node': TOPOLOGY_PARAMS, 'recorder': RECORDER_PARAMS}
 # the formation file and the host plans (test_hosts.py) are not parameter files
 PARAM_FILES = sorted(f for f in glob.glob(os.path.join(SRC, '*', 'config', '*.yaml'))
-                     if os.path.basename(f) != 'formation.yaml'
+                     if not os.path.basename(f).startswith('formation')
                      and not os.path.basename(f).startswith('hosts_'))
 
 
@@ -77,7 +77,8 @@ def test_section_matching_follows_rcl():
     files = [os.path.join(SRC, 'quad_sim', 'config', 'sim.yaml'),
              os.path.join(SRC, 'quad_bringup', 'config', 'chapter3.yaml')]
     p = node_params(files, 'sim_node')
-    assert p['mass_kg'] == 0.85 and p['physics_rate_hz'] == 1000.0      # later file wins
+    assert p['vehicle'] == 'thesis_ch3' and p['max_torque_nm'] == 20.0   # later file wins
+    assert p['physics_rate_hz'] == 1000.0
     assert 'rate_hz' not in p                                            # the clock's section
 
 
@@ -85,6 +86,11 @@ def test_offline_simulator_uses_the_table_defaults():
     sim = simulator_from_params({})
     d = {p.name: p.default for p in SIM_PARAMS}
     assert sim.vehicle.mass_kg == d['mass_kg'] and sim.dt_ns == 1_000_000
+    # the vehicle file gives the vehicle's defaults, an explicit value wins
+    cf = simulator_from_params({'vehicle': 'crazyflie2', 'max_thrust_n': 0.7}).vehicle
+    assert (cf.mass_kg, cf.max_thrust_n, cf.max_torque_nm) == (0.027, 0.7, 0.0075)
+    with pytest.raises(ConfigError, match="vehicle 'nope': no such vehicle"):
+        simulator_from_params({'vehicle': 'nope'})
     with pytest.raises(ConfigError, match='motor_cutoff_s'):
         simulator_from_params({'command_timeout_s': 2.0, 'motor_cutoff_s': 1.0})
 

@@ -16,7 +16,8 @@ def test_named_scenario_takes_its_own_files_and_overrides_win_over_them():
     assert cp == node_params(s.files, 'controller_node')
     t = s.with_params(sim={'mass_kg': 1.5}, controller={'controller': 'lqr'})
     sp2, cp2 = t.params()
-    assert sp2['mass_kg'] == 1.5 != sp['mass_kg'] and cp2['controller'] == 'lqr'
+    assert sp2['mass_kg'] == 1.5 and 'mass_kg' not in sp and cp2['controller'] == 'lqr'
+    assert sp['vehicle'] == sp2['vehicle'] == 'thesis_ch3'      # (its file gives the rest)
     assert s.params() == (sp, cp)                  # the original is left as it was
     u = t.with_params(controller={'controller': 'robust_adaptive'})
     assert u.controller == {'controller': 'robust_adaptive'} and u.sim == {'mass_kg': 1.5}

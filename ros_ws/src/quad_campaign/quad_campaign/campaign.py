@@ -20,7 +20,8 @@ A campaign is a scenario with a base configuration and axes over it::
     metrics: [formation_rms_m, settle_s]
     success: {formation_rms_m: 0.02}
     time_limit_s: 60             # optional: a run past it is a row with status timeout
-    runner: offline              # or graph: each run flown as a node graph in its own domain
+    runner: offline              # or graph: each run flown as a node graph in its own domain;
+                                 # or package.module:function, another package's runner
 
 Keys are dotted paths into the scenario's document: the formation file's keys for
 ``formation`` (``estimator.alpha1``, ``leader.information``), and ``sim_node.<parameter>`` or
@@ -50,7 +51,8 @@ SCENARIOS = ('formation', 'chapter2', 'chapter3')
 KEYS = ('name', 'scenario', 'base', 'set', 'duration_s', 'seed', 'repeat', 'axes', 'metrics',
         'success', 'runner', 'time_limit_s')
 #: ``offline``: the lock-step twin in the worker; ``graph``: the node graph, one flight per run
-#: (``formation_flight`` in its own ROS domain, :func:`quad_campaign.runners.execute`)
+#: (``formation_flight`` in its own ROS domain, :func:`quad_campaign.runners.execute`); or
+#: another package's runner, ``package.module:function`` (:func:`quad_campaign.runners.plugin`)
 RUNNERS = ('offline', 'graph')
 AXIS_KINDS = ('values', 'cases', 'uniform', 'generator')
 
@@ -144,8 +146,18 @@ def load_campaign(path):
     if scenario not in SCENARIOS:
         raise error("'scenario' must be one of %s (got %r)" % (', '.join(SCENARIOS), scenario))
     runner = doc.get('runner', 'offline')
-    if runner not in RUNNERS:
-        raise error("'runner' must be one of %s (got %r)" % (', '.join(RUNNERS), runner))
+    if isinstance(runner, str) and ':' in runner:
+        from .runners import plugin
+        try:
+            plugin(runner)
+        except ValueError as exc:
+            raise error("'runner': %s" % exc)
+        if scenario != 'formation':
+            raise error("'runner': %r flies formation campaigns (got scenario %r)"
+                        % (runner, scenario))
+    elif runner not in RUNNERS:
+        raise error("'runner' must be one of %s, or package.module:function (got %r)"
+                    % (', '.join(RUNNERS), runner))
     if runner == 'graph' and scenario != 'formation':
         raise error("'runner': graph flies formation campaigns (got scenario %r: its node "
                     "graph is scripts/fly_chapter2.sh or fly_chapter3.sh)" % scenario)

@@ -18,7 +18,7 @@ from quad_core.config import ConfigError
 from .campaign import expand, iter_runs, load_campaign, size
 from .engine import run_runs
 from .report import succeeded, write_report
-from .runners import METRICS, base_document, execute
+from .runners import base_document, execute, metrics_of
 from . import table
 
 
@@ -46,14 +46,16 @@ def run_campaign(path, out_dir=None, scheduler=None, workers=None, resume=False,
         raise ConfigError('%s holds a campaign already: --resume to go on there, or --out '
                           'another folder' % out_dir)
     os.makedirs(out_dir, exist_ok=True)
-    metric_names = list(campaign.metrics) or list(METRICS[campaign.scenario])
-    unknown = [m for m in metric_names if m not in METRICS[campaign.scenario]]
+    known = metrics_of(campaign)
+    metric_names = list(campaign.metrics) or list(known)
+    unknown = [m for m in metric_names if m not in known]
     if unknown:
-        raise ConfigError('%s: metrics: %r is not a %s metric (known: %s)' % (
-            path, unknown[0], campaign.scenario, ', '.join(METRICS[campaign.scenario])))
+        raise ConfigError('%s: metrics: %r is not a metric of %s (known: %s)' % (
+            path, unknown[0], campaign.runner if ':' in campaign.runner else campaign.scenario,
+            ', '.join(known)))
     # (the runs are made as the window takes them: the driver holds no campaign of documents)
     results = run_runs(iter_runs(campaign, base_document(campaign)), out_dir, scheduler,
-                       workers, progress, total=size(campaign))
+                       workers, progress, total=size(campaign), runner=campaign.runner)
     rows = table.rows(results, campaign, metric_names)
     del results
     table.write(rows, table.columns(campaign, metric_names), out_dir)
@@ -83,8 +85,11 @@ def main(argv=None):
             if not 0 <= a.only < len(runs):
                 raise ConfigError('--only: the campaign has runs 0-%d' % (len(runs) - 1))
             run = runs[a.only]
+            run_dir = os.path.join(a.out or os.path.join('runs', 'campaign-' + campaign.name),
+                                   'only', 'run-%d' % run.index)
             print(json.dumps({'run': run.index, 'values': run.values,
-                              'result': execute(run.spec)}, indent=1, default=str))
+                              'result': execute(run.spec, os.path.abspath(run_dir))},
+                             indent=1, default=str))
             return 0
         t0 = time.monotonic()
         rows, out = run_campaign(a.file, a.out, a.scheduler, a.workers, a.resume,

@@ -72,7 +72,19 @@ def _workers(client):
     return max(1, sum(client.nthreads().values()))
 
 
-def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=None):
+def run_dir(out_dir, index):
+    """
+    Return the folder a run may keep its files in (a plugin runner's: the fault matrix's bags).
+
+    :param out_dir: the campaign's folder.
+    :param index: the run's index.
+    :returns: str (absolute).
+    """
+    return os.path.abspath(os.path.join(out_dir, 'runs', 'run-%d' % index))
+
+
+def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=None,
+             runner=None):
     """
     Run every run not in the cache yet; return every run's result, in run order.
 
@@ -86,11 +98,12 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=N
     :param workers: worker processes of the local cluster.
     :param progress: print a progress bar (stderr).
     :param total: how many runs there are (for the bar; default ``len(runs)``).
+    :param runner: the campaign's runner (its code version: a plugin's package counts).
     :returns: list of dicts (:func:`quad_campaign.runners.execute`'s, with ``key``, ``run``
         (the index) and ``values`` added).
     """
     os.makedirs(os.path.join(out_dir, 'cache'), exist_ok=True)
-    code = code_version()
+    code = code_version(runner)
     out = []
     bar = _Progress(len(runs) if total is None else total, 0, progress)
     queue = iter(runs)
@@ -121,8 +134,8 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=N
                 from dask.distributed import as_completed
                 state['client'], state['cluster'] = make_client(scheduler, workers)
                 state['done'] = as_completed()
-            fut = state['client'].submit(execute, r.spec, key='run-%d-%s' % (r.index, k),
-                                         pure=False)
+            fut = state['client'].submit(execute, r.spec, run_dir(out_dir, r.index),
+                                         key='run-%d-%s' % (r.index, k), pure=False)
             futures[fut] = (r.index, r.values, k)
             state['done'].add(fut)
 
@@ -150,10 +163,16 @@ def run_runs(runs, out_dir, scheduler=None, workers=None, progress=True, total=N
 
 
 class _Progress:
-    """``[#####     ] 120/1000 runs, 3 failed, 41 s, about 300 s left`` on stderr."""
+    """
+    ``[#####     ] 120/1000 runs, 3 failed, 2 not finite, 41 s, about 300 s left`` on stderr.
+
+    Failed: a run that raised or ran out of time; not finite: a run with a metric that is not
+    (status ``nan``: for some studies an answer, a diverged flight).
+    """
 
     def __init__(self, total, done, show):
         self.total, self.done, self.failed, self.show = total, done, 0, show
+        self.nan = 0
         self.t0, self.start_done = time.monotonic(), done
         self._draw()
 
@@ -166,7 +185,8 @@ class _Progress:
     def update(self, res):
         """Count one finished run."""
         self.done += 1
-        self.failed += res.get('status') != 'ok'
+        self.failed += res.get('status') not in ('ok', 'nan')
+        self.nan += res.get('status') == 'nan'
         self._draw()
 
     def _draw(self):
@@ -175,9 +195,10 @@ class _Progress:
         wall = time.monotonic() - self.t0
         new = self.done - self.start_done
         left = (self.total - self.done) * wall / new if new else None
-        print('\r  [%-30s] %d/%d runs, %d failed, %.0f s%s   '
+        print('\r  [%-30s] %d/%d runs, %d failed%s, %.0f s%s   '
               % ('#' * int(30 * self.done / max(self.total, 1)), self.done, self.total,
-                 self.failed, wall, '' if left is None else ', about %.0f s left' % left),
+                 self.failed, ', %d not finite' % self.nan if self.nan else '', wall,
+                 '' if left is None else ', about %.0f s left' % left),
               end='', file=sys.stderr, flush=True)
 
     def end(self):

@@ -17,7 +17,7 @@ import yaml
 from quad_analysis.plotting import plt
 
 from .campaign import iter_runs
-from .runners import WORDS, base_document
+from .runners import base_document, is_plugin, words_of
 
 
 def wilson(k, n, z=1.96):
@@ -77,12 +77,13 @@ def replay_commands(campaign, run, out_dir):
     Return the commands that replay one run offline and fly it as a node graph.
 
     A formation's run: its formation file is written to ``worst/run_<k>.yaml``; the
-    single-vehicle scenarios replay through ``campaign.sh --only``.
+    single-vehicle scenarios and another package's runner replay through ``campaign.sh
+    --only``.
 
     :returns: (offline command, graph command or None).
     """
     only = './scripts/campaign.sh %s --only %d' % (campaign.path, run.index)
-    if campaign.scenario != 'formation':
+    if campaign.scenario != 'formation' or is_plugin(campaign.runner):
         return only, None
     path = os.path.join(out_dir, 'worst', 'run_%d.yaml' % run.index)
     os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -129,7 +130,8 @@ def write_report(campaign, table_rows, metric_names, out_dir, worst_n=5):
     :returns: the page's path.
     """
     # (the first metric that is a number: a word, as a map cell's class, has no box)
-    first = next((m for m in metric_names if m not in WORDS), None)
+    words = words_of(campaign)
+    first = next((m for m in metric_names if m not in words), None)
     parts = ['<!DOCTYPE html><html><head><meta charset="utf-8"><title>%s</title></head>'
              '<body><h1>Campaign %s</h1>' % ((html.escape(campaign.name),) * 2),
              '<p>%s, %d runs (%d ok), %g s each; file <code>%s</code></p>' % (

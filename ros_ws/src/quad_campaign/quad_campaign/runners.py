@@ -7,6 +7,12 @@ offline runner flies the lock-step twin in the worker; the graph runner (``runne
 flies the run as a node graph, ``formation_flight`` in a process of its own in a free ROS
 domain, and reads the same metrics from its bag (a lock-step graph equals the offline run, so
 both runners give the same table; ``graph_vs_offline_m`` says how far apart they were).
+
+A campaign may also name a runner of another package, ``package.module:function`` (the fault
+matrix's ``quad_bench.fault_matrix:fly_run``): a function ``(doc, duration_s, deadline,
+run_dir) -> metrics`` in a module that says which metrics it gives (``CAMPAIGN_METRICS``, name
+-> what it is; ``CAMPAIGN_WORDS``, those that are words). Its package's source is part of the
+runs' code version; ``run_dir`` is the folder it may keep the run's files in.
 """
 
 import hashlib
@@ -86,16 +92,61 @@ def base_document(campaign):
     return {'sim_node': {}, 'controller_node': {}}
 
 
-def code_version():
+def plugin(runner):
+    """
+    Return the function and metrics of a runner named ``package.module:function``.
+
+    :param runner: the campaign's ``runner``.
+    :returns: (function, metrics dict name -> description, words tuple).
+    :raises ValueError: when the module, the function or its ``CAMPAIGN_METRICS`` is missing.
+    """
+    module_name, _, function = runner.partition(':')
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise ValueError('runner %r: no module %r (%s)' % (runner, module_name, exc))
+    fn = getattr(module, function, None)
+    metrics = getattr(module, 'CAMPAIGN_METRICS', None)
+    if not callable(fn) or not isinstance(metrics, dict):
+        raise ValueError('runner %r: %s needs a function %r and a dict CAMPAIGN_METRICS'
+                         % (runner, module_name, function))
+    return fn, dict(metrics), tuple(getattr(module, 'CAMPAIGN_WORDS', ()))
+
+
+def is_plugin(runner):
+    """Return whether a campaign's ``runner`` names another package's function."""
+    return bool(runner) and ':' in runner
+
+
+def metrics_of(campaign):
+    """
+    Return the metrics a campaign's runs can keep (name -> what it is).
+
+    :param campaign: :class:`quad_campaign.campaign.Campaign`.
+    :returns: dict.
+    """
+    if is_plugin(campaign.runner):
+        return plugin(campaign.runner)[1]
+    return METRICS[campaign.scenario]
+
+
+def words_of(campaign):
+    """Return the metrics of a campaign's runs that are words, not numbers."""
+    return plugin(campaign.runner)[2] if is_plugin(campaign.runner) else WORDS
+
+
+def code_version(runner=None):
     """
     Return a hash of the source of every package that decides a run's numbers.
 
     A change to any of them makes every cached run stale.
 
+    :param runner: the campaign's runner (a plugin's package counts too).
     :returns: str (hex).
     """
     h = hashlib.sha256()
-    for name in CODE_PACKAGES:
+    extra = (runner.split('.')[0].split(':')[0],) if is_plugin(runner) else ()
+    for name in CODE_PACKAGES + tuple(p for p in extra if p not in CODE_PACKAGES):
         folder = os.path.dirname(importlib.import_module(name).__file__)
         for root, dirs, files in sorted(os.walk(folder)):
             dirs.sort()
@@ -144,7 +195,7 @@ def _formation_graph(doc, duration_s, deadline):
                 status = proc.wait(None if deadline is None
                                    else max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
-                _stop(proc)
+                stop_session(proc)
                 raise TimeLimitExceeded('the graph flight ran past the time limit')
         metrics_path = os.path.join(run_dir, 'metrics.json')
         if not os.path.exists(metrics_path):
@@ -163,7 +214,7 @@ def _formation_graph(doc, duration_s, deadline):
     return out
 
 
-def _stop(proc):
+def stop_session(proc):
     """End a graph flight: SIGTERM to its session (it stops its nodes), then SIGKILL."""
     for sig, wait_s in ((signal.SIGTERM, GRAPH_STOP_S), (signal.SIGKILL, 5.0)):
         try:
@@ -219,12 +270,13 @@ def _single(scenario, doc, duration_s, deadline):
     return out
 
 
-def execute(spec):
+def execute(spec, run_dir=None):
     """
     Fly one run (offline, or as a node graph) and return its metrics (never raises).
 
     :param spec: :attr:`quad_campaign.campaign.Run.spec` (its ``metrics``, when given, are the
         ones checked for finite values).
+    :param run_dir: a folder for the run's files (a plugin runner's; the others keep none).
     :returns: dict: ``status`` (``ok``, ``nan``: a metric not finite, ``error``, ``timeout``:
         past the campaign's ``time_limit_s``), ``error``
         (text or None), every metric of the scenario, ``wall_s``.
@@ -233,7 +285,9 @@ def execute(spec):
     limit = spec.get('time_limit_s')
     deadline = None if limit is None else t0 + limit
     try:
-        if spec['scenario'] == 'formation':
+        if is_plugin(spec.get('runner')):
+            out = plugin(spec['runner'])[0](spec['doc'], spec['duration_s'], deadline, run_dir)
+        elif spec['scenario'] == 'formation':
             fly = _formation_graph if spec.get('runner') == 'graph' else _formation
             out = fly(spec['doc'], spec['duration_s'], deadline)
         else:

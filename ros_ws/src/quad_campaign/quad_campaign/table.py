@@ -23,7 +23,8 @@ def rows(results, campaign, metric_names):
         ``values`` (:func:`quad_campaign.engine.run_runs`).
     :param campaign: :class:`quad_campaign.campaign.Campaign`.
     :param metric_names: the metric columns.
-    :returns: list of dicts (axis values that are lists are JSON text).
+    :returns: list of dicts (axis values that are lists are JSON text; a run's ``detail``,
+        what a runner keeps beside its metrics, is carried along but never written).
     """
     out = []
     for res in results:
@@ -33,6 +34,8 @@ def rows(results, campaign, metric_names):
             row[a.name] = json.dumps(v) if isinstance(v, (list, dict)) else v
         for m in metric_names:
             row[m] = res.get(m)
+        if res.get('detail') is not None:
+            row['detail'] = res['detail']
         out.append(row)
     return out
 

@@ -37,6 +37,8 @@ def _write(tmp_path, text, name='c.yaml'):
     ('wat: 1\n', "unknown key 'wat'"),
     ('time_limit_s: 0\n', "'time_limit_s' must be a number > 0"),
     ('runner: cloud\n', "'runner' must be one of offline, graph"),
+    ('runner: "nowhere_pkg.mod:fly"\n', "'runner': runner 'nowhere_pkg.mod:fly': no module"),
+    ('runner: "os.path:nope"\n', 'needs a function'),
     ('scenario: chapter2\nrunner: graph\n', "'runner': graph flies formation campaigns"),
 ])
 def test_a_bad_campaign_file_names_the_file_and_key(tmp_path, body, msg):
@@ -55,6 +57,47 @@ def test_the_runner_is_part_of_a_run_and_of_its_cache_key(tmp_path):
     assert 'runner' not in runs['offline'].spec
     assert runs['graph'].spec['runner'] == 'graph'
     assert runs['graph'].key('v') != runs['offline'].key('v')
+
+
+PLUGIN = '''
+"""A campaign runner of another package (a test's)."""
+CAMPAIGN_METRICS = {'agents': 'n', 'label': 'a word'}
+CAMPAIGN_WORDS = ('label',)
+
+
+def fly(doc, duration_s, deadline, run_dir):
+    """Return the document's size, and a detail."""
+    return {'agents': doc['n'] * duration_s, 'label': doc.get('label'),
+            'detail': {'run_dir': run_dir}}
+'''
+
+
+def test_another_packages_runner_flies_the_runs_and_its_code_is_versioned(
+        tmp_path, monkeypatch):
+    """A ``module:function`` runner: its metrics, its detail beside the table, its code hash."""
+    from quad_campaign import runners, table
+    (tmp_path / 'campaign_plugin_for_test.py').write_text(PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    path = _write(tmp_path, '''
+        runner: "campaign_plugin_for_test:fly"
+        duration_s: 2.0
+        axes: [{name: label, key: label, values: [a, b]}]
+        ''')
+    c = load_campaign(path)
+    assert runners.metrics_of(c) == {'agents': 'n', 'label': 'a word'}
+    assert runners.words_of(c) == ('label',)
+    run_a, run_b = expand(c, base_document(c))
+    res = runners.execute(run_b.spec, str(tmp_path / 'run-1'))
+    assert res['status'] == 'ok' and res['label'] == 'b'
+    assert res['agents'] == 2.0 * base_document(c)['n']
+    assert res['detail'] == {'run_dir': str(tmp_path / 'run-1')}
+    assert runners.code_version(c.runner) != runners.code_version()
+    rows = table.rows([dict(res, run=1, values=run_b.values)], c, ['agents', 'label'])
+    assert rows[0]['detail'] == res['detail']
+    names = table.columns(c, ['agents', 'label'])
+    table.write(rows, names, str(tmp_path))
+    assert 'detail' not in (tmp_path / 'results.csv').read_text()
+    assert 'detail' not in table.read(str(tmp_path / 'results.parquet'))[0]
 
 
 def test_every_shipped_campaign_loads_and_expands():

@@ -8,8 +8,8 @@
     control_rate_hz: 100.0
     reference_source: trajectory
     trajectory: chapter2
-    mass_kg: 3.5
-    inertia_kgm2: [0.13, 0.13, 0.13]
+    # mass_kg, inertia_kgm2 (the nominal model): the default vehicle file's,
+    # quad_core/vehicles/thesis_ch2.yaml (3.5 kg, diag(0.13, 0.13, 0.13) kg m^2)
     lqr:
       q_pos: 10.0
       q_vel: 1.0

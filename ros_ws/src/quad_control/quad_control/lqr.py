@@ -32,6 +32,7 @@ from scipy.linalg import solve_continuous_are
 
 from quad_core import kernels
 from quad_core.state import GRAVITY
+from quad_core.vehicles import DEFAULT_VEHICLE, load_vehicle
 
 from .base import ControlOutput, Controller
 
@@ -65,13 +66,17 @@ def lqr_gain(A, B, Q, R):
     return K, P
 
 
+#: the nominal model's default: the Chapter 2 vehicle's file (quad_core/vehicles)
+_DEFAULT_VEHICLE = load_vehicle(DEFAULT_VEHICLE)
+
+
 @dataclass
 class LqrParams:
     """
     Parameters of the Chapter 2 controller.
 
-    :param mass_kg: nominal mass used by the control law.
-    :param inertia_kgm2: nominal diagonal inertia.
+    :param mass_kg: nominal mass used by the control law (default: the Chapter 2 vehicle's).
+    :param inertia_kgm2: nominal diagonal inertia (default: the Chapter 2 vehicle's).
     :param q_pos: Q1 weight on each position error.
     :param q_vel: Q1 weight on each velocity error.
     :param r_pos: R1 weight on each virtual input.
@@ -85,8 +90,8 @@ class LqrParams:
         stiff position loop stays inside the vehicle's limits while the error is large.
     """
 
-    mass_kg: float = 3.5
-    inertia_kgm2: tuple = (0.13, 0.13, 0.13)
+    mass_kg: float = _DEFAULT_VEHICLE['mass_kg']
+    inertia_kgm2: tuple = _DEFAULT_VEHICLE['inertia_kgm2']
     q_pos: float = 10.0
     q_vel: float = 1.0
     r_pos: float = 1.0

@@ -1,10 +1,11 @@
 # Defaults of the simulator node (quad_sim/sim_node) and the clock (quad_sim/sim_clock).
-# The Chapter 2 vehicle: 3.5 kg, J = diag(0.13, 0.13, 0.13) kg m^2.
+# The vehicle: quad_core/vehicles/thesis_ch2.yaml, the Chapter 2 vehicle.
 /**/sim_node:
   ros__parameters:
     quad_id: 1
-    mass_kg: 3.5
-    inertia_kgm2: [0.13, 0.13, 0.13]
+    # mass_kg, inertia_kgm2, max_thrust_n, max_torque_nm: the vehicle file's unless given
+    # (quad_core/vehicles/thesis_ch2.yaml: 3.5 kg, diag(0.13, 0.13, 0.13) kg m^2, 200 N, 20 N m)
+    vehicle: thesis_ch2
     initial_position_m: [0.0, 0.0, 0.0]
     initial_velocity_mps: [0.0, 0.0, 0.0]
     initial_yaw_rad: 0.0
@@ -17,8 +18,6 @@
     disturbance_profile: white     # white | constant | sinusoid | step (at d1/d2 bounds)
     disturbance_frequency_hz: 0.05
     disturbance_step_time_s: 10.0
-    max_thrust_n: 200.0
-    max_torque_nm: 20.0
     command_timeout_s: 0.5
     motor_cutoff_s: 3.0
     failsafe_rate_damping: 5.0

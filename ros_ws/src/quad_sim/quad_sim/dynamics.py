@@ -24,6 +24,7 @@ import numpy as np
 from quad_core import kernels
 from quad_core.rotations import quat_to_rot
 from quad_core.state import GRAVITY, QuadState
+from quad_core.vehicles import DEFAULT_VEHICLE, load_vehicle
 
 from .mujoco_engine import PHYSICS, MujocoEngine
 
@@ -41,10 +42,14 @@ DISTURBANCE_PROFILES = ('white', 'constant', 'sinusoid', 'step')
 PHYSICS_RATE_HZ = 1000.0
 
 
+#: the default vehicle's numbers (quad_core/vehicles/thesis_ch2.yaml, their one home)
+_DEFAULT_VEHICLE = load_vehicle(DEFAULT_VEHICLE)
+
+
 @dataclass
 class VehicleParams:
     """
-    True physical parameters of one simulated vehicle.
+    True physical parameters of one simulated vehicle (defaults: the Chapter 2 vehicle's file).
 
     :param mass_kg: mass.
     :param inertia_kgm2: diagonal of the inertia matrix.
@@ -52,10 +57,10 @@ class VehicleParams:
     :param max_torque_nm: largest absolute body torque per axis; larger ones are clamped.
     """
 
-    mass_kg: float = 3.5
-    inertia_kgm2: tuple = (0.13, 0.13, 0.13)
-    max_thrust_n: float = 200.0
-    max_torque_nm: float = 20.0
+    mass_kg: float = _DEFAULT_VEHICLE['mass_kg']
+    inertia_kgm2: tuple = _DEFAULT_VEHICLE['inertia_kgm2']
+    max_thrust_n: float = _DEFAULT_VEHICLE['max_thrust_n']
+    max_torque_nm: float = _DEFAULT_VEHICLE['max_torque_nm']
 
 
 @dataclass
@@ -180,10 +185,15 @@ class QuadSimulator:
     :param disturbance: :class:`DisturbanceParams` (default: white noise).
     :param physics: ``native`` (:func:`rk4_step`) or ``mujoco``
         (:class:`quad_sim.mujoco_engine.MujocoEngine`: the same model in MuJoCo).
+    :param ground_z: with ``mujoco``, a ground plane on which the vehicle's centre rests at
+        this z (m; a vehicle that reaches it lands or crashes on it), or None; the native
+        model has no ground.
+    :param radius: the vehicle's collision radius (m) for the ground contact, or None.
     """
 
     def __init__(self, vehicle, initial, physics_rate_hz=PHYSICS_RATE_HZ, d1_bound=0.0,
-                 d2_bound=0.0, seed=0, failsafe=None, disturbance=None, physics='native'):
+                 d2_bound=0.0, seed=0, failsafe=None, disturbance=None, physics='native',
+                 ground_z=None, radius=None):
         self.vehicle = vehicle
         self.failsafe = failsafe or FailsafeParams()
         self.disturbance = disturbance or DisturbanceParams()
@@ -211,7 +221,7 @@ class QuadSimulator:
         self.physics = physics
         self.engine = None
         if physics == 'mujoco':
-            self.engine = MujocoEngine(self.mass, self.inertia, self.dt)
+            self.engine = MujocoEngine(self.mass, self.inertia, self.dt, ground_z, radius)
         elif physics not in PHYSICS:
             raise ValueError('physics must be one of %s (got %r)' % (', '.join(PHYSICS), physics))
 

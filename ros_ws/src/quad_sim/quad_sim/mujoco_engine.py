@@ -33,11 +33,11 @@ PHYSICS = ('native', 'mujoco')
 
 _MJCF = """<mujoco model="quadrotor">
   <option timestep="%(dt)r" integrator="RK4" gravity="0 0 %(g)r"/>
-  <worldbody>
+  <worldbody>%(ground)s
     <body name="vehicle">
       <freejoint name="free"/>
       <inertial pos="0 0 0" mass="%(mass)r" diaginertia="%(jx)r %(jy)r %(jz)r"/>
-      <site name="com"/>
+      <site name="com"/>%(shell)s
     </body>
   </worldbody>
   <actuator>
@@ -71,17 +71,34 @@ def physical_inertia(inertia):
     return tuple(j), True
 
 
-def mjcf(mass, inertia, dt):
+#: the contact sphere of a vehicle whose file gives no collision radius (m)
+POINT_CONTACT_RADIUS_M = 0.05
+
+
+def mjcf(mass, inertia, dt, ground_z=None, radius=None):
     """
     Return the vehicle's MJCF model.
+
+    Without a ground there is no geometry and no contact. With one, a plane lies so that the
+    vehicle's centre rests at ``ground_z`` when its contact sphere (``radius``, else
+    :data:`POINT_CONTACT_RADIUS_M`; no mass: the inertial is the vehicle's) touches it.
 
     :param mass: kg.
     :param inertia: diagonal (kg m^2), physical (:func:`physical_inertia`).
     :param dt: physics step (s).
+    :param ground_z: the ground's z (m), or None: no ground.
+    :param radius: the vehicle's collision radius (m), or None.
     :returns: str (XML).
     """
+    ground = shell = ''
+    if ground_z is not None:
+        r = float(radius or POINT_CONTACT_RADIUS_M)
+        ground = ('\n    <geom name="ground" type="plane" size="0 0 1" pos="0 0 %r"/>'
+                  % (float(ground_z) - r))
+        shell = '\n      <geom name="shell" type="sphere" size="%r" mass="0"/>' % r
     return _MJCF % {'dt': float(dt), 'g': -GRAVITY, 'mass': float(mass),
-                    'jx': float(inertia[0]), 'jy': float(inertia[1]), 'jz': float(inertia[2])}
+                    'jx': float(inertia[0]), 'jy': float(inertia[1]), 'jz': float(inertia[2]),
+                    'ground': ground, 'shell': shell}
 
 
 class MujocoEngine:
@@ -92,10 +109,13 @@ class MujocoEngine:
     :param inertia: diagonal (kg m^2); an unphysical one is made physical
         (:func:`physical_inertia`, :attr:`inertia` is what MuJoCo flies).
     :param dt: physics step (s).
+    :param ground_z: a ground plane's z (m; the vehicle's centre when it rests on it), or
+        None: no ground, no contact.
+    :param radius: the vehicle's collision radius (m), or None (:func:`mjcf`).
     :raises ImportError: naming the package when MuJoCo is not installed.
     """
 
-    def __init__(self, mass, inertia, dt):
+    def __init__(self, mass, inertia, dt, ground_z=None, radius=None):
         try:
             import mujoco
         except ImportError as exc:
@@ -104,7 +124,8 @@ class MujocoEngine:
         self._mj = mujoco
         self.mass = float(mass)
         self.inertia, self.inertia_changed = physical_inertia(inertia)
-        self.model = mujoco.MjModel.from_xml_string(mjcf(self.mass, self.inertia, dt))
+        self.model = mujoco.MjModel.from_xml_string(mjcf(self.mass, self.inertia, dt,
+                                                         ground_z, radius))
         self.data = mujoco.MjData(self.model)
         self._body = self.model.body('vehicle').id
 

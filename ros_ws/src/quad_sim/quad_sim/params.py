@@ -9,12 +9,16 @@ against them. The vehicle and failsafe defaults are those of the core's dataclas
 J = diag(0.13, 0.13, 0.13) kg m^2; :class:`~quad_sim.dynamics.FailsafeParams`).
 """
 
+import dataclasses
+
 from quad_core.config import ConfigError, Param, with_defaults
 from quad_core.rotations import euler_to_rot, rot_to_quat, yaw_quat
 from quad_core.state import QuadState
 from quad_core.receivers import START_PARAMS
 from quad_core.names import WORLD_FRAME
 from quad_core.ticks import LOCKSTEP_WAIT_S, MAX_TICK_JUMP_PARAM, START_WAIT_S
+from quad_core.vehicles import (DEFAULT_VEHICLE, SIM_KEYS, load_vehicle, vehicle_defaults,
+                                vehicle_names)
 
 from .dynamics import (DISTURBANCE_PROFILES, PHYSICS_RATE_HZ, DisturbanceParams, FailsafeParams,
                        QuadSimulator, VehicleParams)
@@ -24,6 +28,9 @@ _V, _F, _D = VehicleParams(), FailsafeParams(), DisturbanceParams()
 
 SIM_PARAMS = (
     Param('quad_id', 1, 'vehicle number, used in frame names', lo=0),
+    Param('vehicle', DEFAULT_VEHICLE, 'vehicle file, by name (%s) or path: the defaults of '
+          'mass_kg, inertia_kgm2, max_thrust_n and max_torque_nm (quad_core.vehicles)'
+          % ', '.join(vehicle_names())),
     Param('mass_kg', _V.mass_kg, 'true mass (kg)', lo=1e-3, hi=1e3),
     Param('inertia_kgm2', list(_V.inertia_kgm2), 'true diagonal inertia (kg m^2)', length=3,
           positive=True),
@@ -36,6 +43,11 @@ SIM_PARAMS = (
     Param('physics_rate_hz', PHYSICS_RATE_HZ, 'RK4 integration rate (Hz)', lo=1.0, hi=1e6),
     Param('physics', 'native', 'physics engine: native (the project\'s RK4) or mujoco (the same '
           'vehicle in MuJoCo, its RK4 at the same rate; quad_sim.mujoco_engine)'),
+    Param('ground', False, 'physics mujoco: a ground plane at ground_z_m (a vehicle that reaches '
+          'it lands or crashes on it; contact sphere: the vehicle file\'s collision radius); '
+          'the native model has no ground'),
+    Param('ground_z_m', 0.0, 'with ground: the z at which a vehicle resting on the ground has '
+          'its centre (m)'),
     Param('publish_rate_hz', 100.0, 'odometry rate in sim time (Hz)', lo=0.1, hi=1e5),
     Param('d1_bound_mps2', 0.0,
           'bound D1 of the uniform force disturbance per unit mass (m/s^2)', lo=0.0),
@@ -113,16 +125,53 @@ def initial_attitude(roll_pitch, yaw):
     return rot_to_quat(euler_to_rot(roll_pitch[0], roll_pitch[1], yaw))
 
 
+def sim_table(vehicle=DEFAULT_VEHICLE):
+    """
+    Return :data:`SIM_PARAMS` with one vehicle's numbers as the defaults of its vehicle keys.
+
+    :param vehicle: a vehicle's name or file (:mod:`quad_core.vehicles`).
+    :returns: tuple of :class:`quad_core.config.Param`.
+    :raises ConfigError: for an unknown vehicle or a malformed file.
+    """
+    numbers = vehicle_defaults(vehicle, SIM_KEYS)
+    return tuple(dataclasses.replace(p, default=vehicle if p.name == 'vehicle'
+                                     else numbers[p.name]) if p.name in numbers
+                 or p.name == 'vehicle' else p for p in SIM_PARAMS)
+
+
+def sim_values(values, where='sim_node parameters'):
+    """
+    Return every ``sim_node`` parameter: the given values over the vehicle file's and the table's.
+
+    :param values: dict of parameter values; ``vehicle`` names the file whose numbers are the
+        defaults of the vehicle keys (:func:`sim_table`).
+    :param where: names the source in error messages.
+    :returns: dict.
+    :raises ConfigError: naming the key.
+    """
+    vehicle = values.get('vehicle', DEFAULT_VEHICLE)
+    if not isinstance(vehicle, str):
+        raise ConfigError('%s: vehicle must be a vehicle\'s name or file (got %r)'
+                          % (where, vehicle))
+    try:
+        table = sim_table(vehicle)
+    except ConfigError as exc:
+        raise ConfigError('%s: %s' % (where, exc))
+    return with_defaults(table, values, where)
+
+
 def simulator_from_params(values, where='sim_node parameters'):
     """
     Build the simulator core from ``sim_node`` parameters (table defaults for the rest).
 
-    :param values: dict of parameter values (names of :data:`SIM_PARAMS`; others ignored).
+    :param values: dict of parameter values (names of :data:`SIM_PARAMS`; others ignored);
+        ``vehicle`` gives the defaults of the vehicle keys (:func:`sim_table`).
     :param where: names the source in error messages.
     :returns: :class:`quad_sim.dynamics.QuadSimulator`.
     :raises ConfigError: naming the key.
     """
-    p = with_defaults(SIM_PARAMS, values, where)
+    p = sim_values(values, where)
+    vehicle = p['vehicle']
     fs = FailsafeParams(p['command_timeout_s'], p['motor_cutoff_s'], p['failsafe_rate_damping'])
     if fs.motor_cutoff_s < fs.command_timeout_s:
         raise ConfigError('%s: motor_cutoff_s must be >= command_timeout_s' % where)
@@ -135,6 +184,8 @@ def simulator_from_params(values, where='sim_node parameters'):
             init, p['physics_rate_hz'], p['d1_bound_mps2'], p['d2_bound_nm'],
             p['disturbance_seed'], fs,
             DisturbanceParams(p['disturbance_profile'], p['disturbance_frequency_hz'],
-                              p['disturbance_step_time_s']), p['physics'])
+                              p['disturbance_step_time_s']), p['physics'],
+            ground_z=p['ground_z_m'] if p['ground'] else None,
+            radius=load_vehicle(vehicle)['collision_radius_m'])
     except (ValueError, ImportError) as exc:
         raise ConfigError('%s: %s' % (where, exc))

@@ -34,12 +34,12 @@ from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN, LateWindow
 from quad_core.liveness import Liveness, full_name
 from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
-from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
-                                  subscribe_clock, take_tick)
+from quad_core.node_utils import (ConfigError, declare_param, declare_table, held_publisher,
+                                  run_node, subscribe_clock, take_tick)
 from quad_core.qos import COMMAND_QOS, STATE_QOS
 from quad_core.ticks import TickFilter
 
-from .params import SIM_PARAMS, simulator_from_params
+from .params import SIM_PARAMS, sim_table, simulator_from_params
 
 
 class SimNode(Node):
@@ -47,7 +47,11 @@ class SimNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('sim_node', **kwargs)
-        p = declare_table(self, SIM_PARAMS)
+        # (the vehicle first: its file gives the defaults of the vehicle's numbers)
+        own = {q.name: q for q in SIM_PARAMS}
+        vehicle = declare_param(self, own['vehicle'])
+        p = declare_table(self, [q for q in sim_table(vehicle) if q.name != 'vehicle'])
+        p['vehicle'] = vehicle
         self.sim = simulator_from_params(p, 'parameters')
         self.lockstep = p['lockstep']
         self.lockstep_wait_s = p['lockstep_wait_s']
@@ -82,8 +86,8 @@ class SimNode(Node):
             'paused_s'))
         self.last_mode = None
         self.get_logger().info(
-            'quad%d: m=%.3f kg, J=%s, physics %s %.0f Hz, odom %.1f Hz, lockstep=%s'
-            % (p['quad_id'], p['mass_kg'], p['inertia_kgm2'], p['physics'],
+            'quad%d: vehicle %s, m=%.4g kg, J=%s, physics %s %.0f Hz, odom %.1f Hz, lockstep=%s'
+            % (p['quad_id'], p['vehicle'], p['mass_kg'], p['inertia_kgm2'], p['physics'],
                p['physics_rate_hz'], p['publish_rate_hz'], self.lockstep))
         if self.sim.engine is not None and self.sim.engine.inertia_changed:
             self.get_logger().warn(

@@ -97,3 +97,30 @@ def test_an_unphysical_inertia_is_made_physical_and_the_rest_is_refused():
     with pytest.raises(ConfigError) as e:
         simulator_from_params({'physics': 'bullet'})
     assert 'physics' in str(e.value)
+
+
+def test_a_vehicle_that_falls_lands_on_the_ground_plane_and_the_native_one_does_not():
+    """
+    With a ground at z = 0 MuJoCo stops a vehicle dropped from 2 m; no ground, no change.
+
+    Motors off from 2 m (a Crazyflie's sphere, 6.3 cm): after 3 s it rests with its centre at
+    the ground's z (within MuJoCo's contact softness, a few mm), not moving; without a ground
+    it falls as the native model does, 1/2 g t^2 below its start.
+    """
+    x0 = QuadState(p=[0.0, 0.0, 2.0]).to_vector()
+    steps = 3000
+    ground = MujocoEngine(0.027, (2.3951e-5, 2.3951e-5, 3.2347e-5), 1e-3, ground_z=0.0,
+                          radius=0.063)
+    free = MujocoEngine(0.027, (2.3951e-5, 2.3951e-5, 3.2347e-5), 1e-3)
+    landed = ground.step(x0, 0.0, np.zeros(3), np.zeros(3), np.zeros(3), steps)
+    fell = free.step(x0, 0.0, np.zeros(3), np.zeros(3), np.zeros(3), steps)
+    assert abs(landed[2]) < 0.005 and np.linalg.norm(landed[3:6]) < 0.01
+    native = rk4_step(x0, 1e-3, 0.0, np.zeros(3), 0.027, np.array([2.3951e-5, 2.3951e-5,
+                      3.2347e-5]), np.zeros(3), np.zeros(3), steps)
+    assert fell[2] == pytest.approx(2.0 - 0.5 * 9.81 * 3.0 ** 2, abs=1e-6)
+    assert np.max(np.abs(fell - native)) < 1e-9
+    # (the simulator's parameters: ground only under MuJoCo, the vehicle file's radius)
+    sim = simulator_from_params({'physics': 'mujoco', 'vehicle': 'crazyflie2', 'ground': True,
+                                 'ground_z_m': -1.0})
+    assert 'pos="0 0 -1.063"' in mjcf(0.027, (1, 1, 1), 1e-3, -1.0, 0.063)
+    assert sim.engine.model.ngeom == 2

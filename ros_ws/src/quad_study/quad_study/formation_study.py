@@ -13,7 +13,10 @@ information. It writes one row per formation, flight and agent (``study.csv``, `
 with the summary), a figure of each agent's formation RMS over [10, 20] s against its depth
 (``formation_study.png``), the drawn files (``formations/NNN.yaml``), and checks the floors.
 ``--rate HZ`` flies every file at that exchange (and control) rate instead of the default
-file's (``estimator.rate_hz``); ``--flights`` flies a subset of :data:`FLIGHTS`. The floors:
+file's (``estimator.rate_hz``); ``--flights`` flies a subset of :data:`FLIGHTS`. The flights
+run on Dask as a campaign (``share/quad_study/campaigns/formation_study.yaml``, runner
+:func:`fly_run`; its cache, table and report in ``<out>/campaign``: a study run again in the
+same folder flies only what it has not). The floors:
 
 * ``thesis_vs_extended``: no agent's thesis-information RMS above 2 times its
   extended-information RMS plus 1 cm;
@@ -25,9 +28,9 @@ import argparse
 import csv
 import json
 import math
-import multiprocessing
+import copy
+import functools
 import os
-import sys
 import tempfile
 
 import numpy as np
@@ -135,37 +138,91 @@ def fly(doc, flight, duration_s=20.0, rate_hz=None):
             for i, rms in enumerate(m['formation_error_rms_10_20s_m'])]
 
 
-def _job(args):
-    k, doc, flight, duration_s, rate_hz = args
-    return [dict(row, formation=k) for row in fly(doc, flight, duration_s, rate_hz)]
+#: what a campaign run of the study keeps (:func:`quad_campaign.runners.plugin`)
+CAMPAIGN_METRICS = {'worst_rms_m': 'the worst agent\'s formation RMS over [10, 20] s (m)',
+                    'n': 'agents'}
+#: the shipped campaign of the study (``share/quad_study/campaigns``)
+CAMPAIGN_FILE = 'formation_study.yaml'
+
+
+@functools.lru_cache(maxsize=4)
+def _drawn(count, seed):
+    return draw_formations(count, seed)
+
+
+def fly_run(doc, duration_s, deadline, run_dir):
+    """
+    Fly one formation of the study with one flight (the study campaign's runner).
+
+    :param doc: the campaign run's document: its ``study`` section names the draw
+        (``count``, ``seed``), the ``formation`` and the ``flight``, and ``rate_hz`` (or None).
+    :param duration_s: sim seconds.
+    :param deadline: unused (a study flight has no time limit).
+    :param run_dir: unused.
+    :returns: dict: ``worst_rms_m``, ``n`` and ``detail``, the flight's rows (one per agent).
+    """
+    st = doc['study']
+    k = int(st['formation'])
+    rows = [dict(row, formation=k) for row in fly(
+        copy.deepcopy(_drawn(int(st['count']), int(st['seed']))[k]), st['flight'], duration_s,
+        st.get('rate_hz'))]
+    return {'worst_rms_m': max(r['rms_m'] for r in rows), 'n': len(rows), 'detail': rows}
+
+
+def study_campaign(count, seed, duration_s=20.0, rate_hz=None, flights=None):
+    """
+    Return the study as a campaign: every formation times every flight.
+
+    :param count: formations.
+    :param seed: generator seed.
+    :param duration_s: sim seconds per flight.
+    :param rate_hz: exchange and control rate (default: each file's).
+    :param flights: the keys of :data:`FLIGHTS` to fly (default: all).
+    :returns: :class:`quad_campaign.campaign.Campaign`.
+    """
+    import dataclasses
+    from quad_campaign.campaign import load_campaign
+    c = load_campaign(share_file('quad_study', 'campaigns', CAMPAIGN_FILE))
+    formation, flight = c.axes
+    return dataclasses.replace(
+        c, settings={'study.count': int(count), 'study.seed': int(seed),
+                     'study.rate_hz': None if rate_hz is None else float(rate_hz)},
+        duration_s=float(duration_s),
+        axes=(dataclasses.replace(formation, spec=list(range(count))),
+              dataclasses.replace(flight, spec=list(flights or FLIGHTS))))
 
 
 def run_study(count, seed, duration_s=20.0, processes=None, progress=True, rate_hz=None,
-              flights=None):
+              flights=None, out_dir=None):
     """
-    Fly every formation of the study with every flight of :data:`FLIGHTS`.
+    Fly every formation of the study with every flight of :data:`FLIGHTS`, on Dask.
+
+    The study is a campaign (:func:`study_campaign`, run by
+    :func:`quad_campaign.cli.run_campaign`: a local cluster of ``processes`` workers, its
+    cache, table and report in ``out_dir``/campaign).
 
     :param count: formations.
     :param seed: generator seed.
     :param duration_s: sim seconds per flight.
     :param processes: worker processes (default: the machine's cores).
-    :param progress: print one line per flight.
+    :param progress: print the campaign's progress bar.
     :param rate_hz: exchange and control rate (default: each file's).
     :param flights: the keys of :data:`FLIGHTS` to fly (default: all).
+    :param out_dir: the study's folder (None: a temporary one).
     :returns: list of row dicts, sorted by formation, flight and agent.
+    :raises RuntimeError: when a flight failed.
     """
-    docs = draw_formations(count, seed)
-    flights = list(flights or FLIGHTS)
-    jobs = [(k, d, f, duration_s, rate_hz) for k, d in enumerate(docs) for f in flights]
-    rows = []
-    with multiprocessing.Pool(processes or os.cpu_count()) as pool:
-        for i, out in enumerate(pool.imap_unordered(_job, jobs), start=1):
-            rows.extend(out)
-            if progress:
-                print('\r[study] %d/%d flights' % (i, len(jobs)), end='', file=sys.stderr,
-                      flush=True)
-    if progress:
-        print(file=sys.stderr)
+    from quad_campaign.cli import run_campaign
+    campaign = study_campaign(count, seed, duration_s, rate_hz, flights)
+    with tempfile.TemporaryDirectory(prefix='quad-study-') as tmp:
+        folder = os.path.join(out_dir or tmp, 'campaign')
+        table, _ = run_campaign(campaign.path, folder, workers=processes, progress=progress,
+                                resume=True, campaign=campaign)
+    bad = [r for r in table if r['status'] != 'ok']
+    if bad:
+        raise RuntimeError('%d flight(s) failed, the first: run %d, %s'
+                           % (len(bad), bad[0]['run'], bad[0]['error']))
+    rows = [row for r in table for row in r['detail']]
     order = list(FLIGHTS)
     return sorted(rows, key=lambda r: (r['formation'], order.index(r['flight']), r['agent']))
 
@@ -322,7 +379,7 @@ def main(argv=None):
         ap.error('--flights: unknown %s (known: %s)'
                  % (', '.join(bad) or '(none given)', ', '.join(FLIGHTS)))
     rows = run_study(a.count, a.seed, a.duration, a.processes, rate_hz=a.rate,
-                     flights=flights)
+                     flights=flights, out_dir=a.out)
     summary = summarize(rows)
     write_study(rows, summary, a.out)
     docs = draw_formations(a.count, a.seed)

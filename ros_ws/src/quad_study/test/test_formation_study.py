@@ -3,7 +3,7 @@
 import numpy as np
 
 from quad_study.formation_study import (FLIGHTS, draw_formations, fly, format_summary,
-                                        summarize)
+                                        run_study, summarize)
 from quad_topology.graphs import check_graphs, depth
 
 
@@ -92,3 +92,20 @@ def test_a_rate_reaches_the_flown_file_and_a_subset_is_judged_on_what_it_flew(mo
             assert e.code == 2
         else:
             raise AssertionError(bad)
+
+
+def test_the_study_through_the_campaign_engine_gives_the_rows_its_flights_give(tmp_path):
+    """
+    ``run_study`` on Dask: the rows of each formation's own flight, in order; cached.
+
+    Slow: two 10.5 s offline flights on a local cluster of one worker.
+    """
+    rows = run_study(2, 3, duration_s=10.5, processes=1, progress=False, flights=['thesis'],
+                     out_dir=str(tmp_path))
+    docs = draw_formations(2, 3)
+    want = [dict(r, formation=k) for k, d in enumerate(docs) for r in fly(d, 'thesis', 10.5)]
+    assert rows == want
+    assert (tmp_path / 'campaign' / 'results.parquet').exists()
+    # (again in the same folder: nothing flies, the same rows)
+    assert run_study(2, 3, duration_s=10.5, processes=1, progress=False,
+                     flights=['thesis'], out_dir=str(tmp_path)) == rows

@@ -66,10 +66,10 @@ agents:
   offsets_m: [[1.5, 0.0, 0.0], [0.4635, 1.4266, 0.0], [-1.2135, 0.8817, 0.0],
               [-1.2135, -0.8817, 0.0], [0.4635, -1.4266, 0.0]]
 vehicle:             # not given by the thesis for Chapter 4: the Chapter 3 vehicle
-  mass_kg: 0.85
-  inertia_kgm2: [0.04856, 0.04856, 0.09801]
-  max_thrust_n: 30.0
-  max_torque_nm: 2.0
+  # a vehicle file by name (quad_core/vehicles: thesis_ch2, thesis_ch3, crazyflie2, iris), or
+  # a path; any of its numbers (mass_kg, inertia_kgm2, max_thrust_n, max_torque_nm,
+  # collision_radius_m) may be given here again and win; physics: native | mujoco
+  name: thesis_ch3
 # controller: optional, every follower's controller parameters (as the controller node's,
 # nested: lqr.q_pos -> lqr: {q_pos: ...}) over the formation defaults in code
 # (quad_topology/formation_config.py FOLLOWER_DEFAULTS: LQR weights stiffer than the Chapter 2

@@ -15,6 +15,7 @@ import numpy as np
 from quad_core.config import ConfigError, flatten, load_yaml
 from quad_core.names import BOUND_FOR_GAIN, LEADER_BOUND_NAMES
 from quad_core.trajectories import INFORMATION, make_trajectory
+from quad_core.vehicles import SIM_KEYS, vehicle_defaults
 from quad_core.errors import TopologyError
 
 from .graphs import check_graphs
@@ -110,8 +111,9 @@ class Formation:
     psi0: np.ndarray
     #: formation offsets from the leader, (n, 3) (m)
     offsets: np.ndarray
-    #: the vehicle: ``mass_kg``, ``inertia_kgm2``, ``max_thrust_n``, ``max_torque_nm``, and
-    #: ``physics`` when the file names the simulators' engine
+    #: the vehicle: ``mass_kg``, ``inertia_kgm2``, ``max_thrust_n``, ``max_torque_nm``,
+    #: ``collision_radius_m`` (None without a vehicle file), ``vehicle`` (the vehicle file's
+    #: name) and ``physics`` when the file names them (:func:`_vehicle`)
     vehicle: dict
     #: the file's ``controller`` section, flat ({} without it)
     controller: dict
@@ -198,13 +200,68 @@ def formation_from_doc(raw, path, allow_unreachable=False, gain_names=None):
         p0=d.matrix('agents.initial_position_m', n, 3),
         psi0=d.matrix('agents.initial_yaw_rad', n, None),
         offsets=d.matrix('agents.offsets_m', n, 3),
-        vehicle=dict({k: d.get('vehicle.' + k) for k in (
-            'mass_kg', 'inertia_kgm2', 'max_thrust_n', 'max_torque_nm')},
-            # (optional: the simulators' engine, native or mujoco)
-            **{k: str(v) for k, v in (d.doc.get('vehicle') or {}).items() if k == 'physics'}),
+        vehicle=_vehicle(d),
         controller=flatten(d.doc.get('controller') or {}),
         information=information,
         links=links_from_doc(d.doc.get('links'), n, d.error))
+
+
+#: the keys of a formation file's ``vehicle`` section besides a vehicle file's numbers
+VEHICLE_SECTION_KEYS = ('name', 'physics')
+
+
+def _vehicle(d):
+    """
+    Return the formation's vehicle: a vehicle file's numbers, the section's own over them.
+
+    ``vehicle: NAME`` or ``vehicle: {name: NAME, ...}`` takes the numbers of
+    ``quad_core/vehicles/NAME.yaml`` (any of them may be given again in the section, which
+    wins); without a name the section gives mass, inertia and limits itself (then no
+    collision radius). ``physics`` names the simulators' engine (optional).
+
+    :returns: dict: ``mass_kg``, ``inertia_kgm2``, ``max_thrust_n``, ``max_torque_nm``,
+        ``collision_radius_m`` (None without a vehicle file), and ``vehicle`` (the name) and
+        ``physics`` when given.
+    """
+    sec = d.doc.get('vehicle')
+    if isinstance(sec, str):
+        sec = {'name': sec}
+    if not isinstance(sec, dict):
+        raise d.error("'vehicle' must be a vehicle's name or a mapping (got %r)" % (sec,))
+    numbers = SIM_KEYS + ('collision_radius_m',)
+    unknown = sorted(set(sec) - set(numbers) - set(VEHICLE_SECTION_KEYS))
+    if unknown:
+        raise d.error('vehicle: unknown key %r (known: %s)'
+                      % (unknown[0], ', '.join(VEHICLE_SECTION_KEYS + numbers)))
+    out = {'collision_radius_m': None}
+    if sec.get('name'):
+        try:
+            out.update(vehicle_defaults(str(sec['name']), numbers), vehicle=str(sec['name']))
+        except ConfigError as exc:
+            raise d.error('vehicle.name: %s' % exc)
+    for k in numbers:
+        if k in sec:
+            out[k] = sec[k]
+        elif k not in out:
+            d.get('vehicle.' + k)           # (raises: missing key)
+    if 'physics' in sec:
+        out['physics'] = str(sec['physics'])
+    return out
+
+
+def with_vehicle(cfg, name):
+    """
+    Return a formation with another vehicle file's numbers (its ``physics`` kept).
+
+    :param cfg: :class:`Formation`.
+    :param name: a vehicle's name or file (:mod:`quad_core.vehicles`).
+    :returns: :class:`Formation`.
+    :raises ConfigError: for an unknown vehicle.
+    """
+    v = dict(vehicle_defaults(name, SIM_KEYS + ('collision_radius_m',)), vehicle=name)
+    if 'physics' in cfg.vehicle:
+        v['physics'] = cfg.vehicle['physics']
+    return cfg.replace(vehicle=v)
 
 
 def gain_warnings(cfg):
