@@ -629,12 +629,10 @@ def matrix_campaign(rows, duration_s):
     :param duration_s: sim seconds per flight.
     :returns: :class:`quad_campaign.campaign.Campaign`.
     """
-    import dataclasses
     from quad_bringup.scenario import share_file
-    from quad_campaign.campaign import load_campaign
+    from quad_campaign.campaign import load_campaign, with_axis_values
     c = load_campaign(share_file('quad_bench', 'campaigns', CAMPAIGN_FILE))
-    axis = dataclasses.replace(c.axes[0], spec=list(rows))
-    return dataclasses.replace(c, axes=(axis,) + c.axes[1:], duration_s=float(duration_s))
+    return with_axis_values(c, {'fault': rows}, duration_s=float(duration_s))
 
 
 def _fly_one_row(a):

@@ -21,12 +21,14 @@ import sys
 import tempfile
 import time
 
+import yaml
+
 from quad_analysis.formation_report import format_metrics
 from quad_analysis.html_report import write_report
 from quad_analysis.metrics import formation_floors, formation_floors_pass
-from quad_core.config import ConfigError
+from quad_core.config import ConfigError, load_yaml
 from quad_core.errors import StartTimeout
-from quad_topology.formation_config import gain_warnings
+from quad_topology.formation_config import flown_vehicle_section, gain_warnings
 from quad_topology.graphs import cut_off_intervals
 
 from .graph import LAYOUTS, formation_graph
@@ -146,6 +148,29 @@ class FlightOptions:
                               % self.rtf)
 
 
+def write_flown_file(src, dst, opts):
+    """
+    Keep the formation file that flies in the run folder, as it flies.
+
+    A copy; with ``--vehicle`` or ``--physics`` the file's YAML with its ``vehicle`` section as
+    they set it (:func:`quad_topology.formation_config.flown_vehicle_section`).
+
+    :param src: the formation file.
+    :param dst: the run folder's ``formation.yaml``.
+    :param opts: :class:`FlightOptions`.
+    """
+    if opts.vehicle is None and opts.physics is None:
+        shutil.copy(src, dst)
+        return
+    doc = load_yaml(src)
+    doc['vehicle'] = flown_vehicle_section(doc.get('vehicle'), opts.vehicle, opts.physics)
+    with open(dst, 'w') as f:
+        f.write('# %s, with --vehicle %s --physics %s (formation_flight)\n'
+                % (os.path.basename(src), opts.vehicle or '(the file\'s)',
+                   opts.physics or '(the file\'s)'))
+        yaml.safe_dump(doc, f, sort_keys=False)
+
+
 def run_formation_flight(opts, on_spin=None):
     """
     Fly the formation as a node graph, then report.
@@ -173,7 +198,7 @@ def run_formation_flight(opts, on_spin=None):
     for w in gain_warnings(cfg):
         print('WARNING: ' + w, flush=True)
     os.makedirs(run_dir, exist_ok=True)
-    shutil.copy(graph.config['path'], os.path.join(run_dir, 'formation.yaml'))
+    write_flown_file(graph.config['path'], os.path.join(run_dir, 'formation.yaml'), opts)
     with Harness(graph, run_dir, opts.domain_id, FormationObserver(cfg.n, cfg.offsets),
                  opts.progress, respawn=opts.respawn, plan=plan, host=opts.host) as h:
         run = h.run(on_spin=on_spin)

@@ -70,3 +70,25 @@ def test_offline_formation_floors():
     assert m['graph_switches'] == 20
     assert m['thrust_min_n'] > 0.0
     assert np.all(np.isfinite(log['p']))
+
+
+@pytest.mark.parametrize('vehicle, physics', [
+    ('crazyflie2', None), (None, 'mujoco'), ('crazyflie2', 'mujoco'), (None, None)])
+def test_the_run_folders_file_flies_what_the_command_line_chose(tmp_path, vehicle, physics):
+    """``--vehicle``/``--physics``: the run folder's formation.yaml loads to the graph's own."""
+    from quad_bringup.formation_flight import FlightOptions, write_flown_file
+    from quad_bringup.graph import formation_graph
+    opts = FlightOptions(config=CONFIG, vehicle=vehicle, physics=physics)
+    flown = str(tmp_path / 'formation.yaml')
+    write_flown_file(CONFIG, flown, opts)
+    graph = formation_graph(CONFIG, 1.0, 0.0, vehicle=vehicle, physics=physics)
+    again = formation_graph(flown, 1.0, 0.0)
+    assert again.config['cfg'].vehicle == graph.config['cfg'].vehicle
+    assert again.config['cfg'].vehicle.get('vehicle') == (vehicle or 'thesis_ch3')
+    assert again.config['cfg'].vehicle.get('physics', 'native') == (physics or 'native')
+    doc = _doc()
+    doc.pop('vehicle')
+    with open(flown) as f:
+        kept = yaml.safe_load(f)
+    kept.pop('vehicle')
+    assert kept == doc                      # (the rest of the file as given)

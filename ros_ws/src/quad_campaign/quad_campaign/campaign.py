@@ -300,6 +300,29 @@ def size(campaign):
     return n
 
 
+def with_axis_values(campaign, values, **changes):
+    """
+    Return a campaign with some axes' values replaced (the axes' order and kinds kept).
+
+    The one way a command narrows or widens a shipped campaign (the fault matrix's rows, the
+    formation study's formations and flights, the convergence maps' grid).
+
+    :param campaign: :class:`Campaign`.
+    :param values: dict of an axis's name to its new values (a grid's values, or the cases).
+    :param changes: other fields of the campaign to change (``duration_s``, ``settings``).
+    :returns: :class:`Campaign`.
+    :raises ConfigError: for a name that is not one of the campaign's axes.
+    """
+    names = [a.name for a in campaign.axes]
+    unknown = sorted(set(values) - set(names))
+    if unknown:
+        raise ConfigError('%s: no axis %s (its axes: %s)'
+                          % (campaign.path, ', '.join(unknown), ', '.join(names)))
+    axes = tuple(dataclasses.replace(a, spec=list(values[a.name])) if a.name in values else a
+                 for a in campaign.axes)
+    return dataclasses.replace(campaign, axes=axes, **changes)
+
+
 def iter_runs(campaign, base_doc):
     """
     Make a campaign's runs one after the other, in order.

@@ -28,7 +28,7 @@ import numpy as np
 
 from quad_core.config import ConfigError
 
-from .campaign import load_campaign
+from .campaign import load_campaign, with_axis_values
 from .cli import run_campaign
 
 #: the shipped campaign of each study
@@ -151,13 +151,10 @@ def maps_campaign(n=4, duration_s=120.0):
         raise ConfigError('--grid: at least 2 points per axis (got %d)' % n)
     c = load_campaign(shipped(MAPS_FILE))
     pos, att = maps.grid(n)
-    axes = {a.name: a for a in c.axes}
     roll = [maps.start_params(0.0, float(a))['initial_roll_pitch_rad'] for a in att]
     start = [maps.start_params(float(p), 0.0)['initial_position_m'] for p in pos]
-    new = (axes['controller'],
-           dataclasses.replace(axes['initial_roll_pitch_rad'], spec=roll),
-           dataclasses.replace(axes['initial_position_m'], spec=start))
-    return dataclasses.replace(c, axes=new, duration_s=float(duration_s))
+    return with_axis_values(c, {'initial_roll_pitch_rad': roll, 'initial_position_m': start},
+                            duration_s=float(duration_s))
 
 
 def map_rows(rows, n):

@@ -11,7 +11,7 @@ import textwrap
 
 import pytest
 
-from quad_campaign.campaign import expand, load_campaign
+from quad_campaign.campaign import expand, load_campaign, with_axis_values
 from quad_campaign.cli import main, run_campaign
 from quad_campaign.report import bound_violations, wilson
 from quad_campaign.runners import base_document
@@ -126,6 +126,22 @@ def test_the_expansion_is_seeded_grids_multiply_and_draws_differ(tmp_path):
     assert doc['estimator']['alpha1'] == a[4].values['alpha1']
     assert doc['leader']['information'] == 'extended' and doc['switching_period_s'] == 0.5
     assert a[0].key('v') != a[1].key('v') and a[0].key('v') == b[0].key('v')
+
+
+def test_a_command_replaces_an_axiss_values_and_keeps_the_others(tmp_path):
+    path = _write(tmp_path, '''
+        axes:
+          - {name: info, key: leader.information, values: [thesis, extended]}
+          - {name: period, key: switching_period_s, values: [0.5, 1.0]}
+        ''')
+    c = load_campaign(path)
+    d = with_axis_values(c, {'period': (2.0,)}, duration_s=3.0)
+    assert [a.spec for a in d.axes] == [['thesis', 'extended'], [2.0]]
+    assert d.duration_s == 3.0 and [a.key for a in d.axes] == [a.key for a in c.axes]
+    assert [r.values for r in expand(d, base_document(d))] == [
+        {'info': 'thesis', 'period': 2.0}, {'info': 'extended', 'period': 2.0}]
+    with pytest.raises(ConfigError, match="no axis periods .its axes: info, period"):
+        with_axis_values(c, {'periods': [1.0]})
 
 
 def test_a_run_that_fails_is_a_row_with_its_error_and_the_campaign_goes_on(tmp_path):

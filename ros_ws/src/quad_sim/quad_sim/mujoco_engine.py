@@ -6,11 +6,13 @@ the vehicle with MuJoCo (``mujoco`` on PyPI, package ``mujoco-core``) instead of
 RK4 (:func:`quad_sim.dynamics.rk4_step`): a free body with the vehicle's mass and diagonal
 inertia, its wrench applied in the body frame at the centre of mass through four actuators on
 a site there (thrust along body z, torque about body x, y, z), gravity along world -z, MuJoCo's
-RK4 at the simulator's physics step, no contact. The torque disturbance d2 (body frame) is
+RK4 at the simulator's physics step. The torque disturbance d2 (body frame) is
 added to the torque actuators, the force disturbance d1 (world frame, per unit mass) applied as
 ``xfrc_applied`` at the centre of mass. The state maps one to one: MuJoCo's free-joint
 ``qpos`` is position and quaternion (scalar first), ``qvel`` the world-frame linear and the
-body-frame angular velocity, the layout of the simulator's 13-vector.
+body-frame angular velocity, the layout of the simulator's 13-vector. With ``ground`` on, a
+plane and a contact sphere per vehicle (:func:`mjcf`) make a vehicle that reaches the ground
+land or crash on it instead of flying through; without it there is no geometry and no contact.
 
 Measured (``test_mujoco_engine.py``, the test's bound 1e-9): over 10 s of varied wrenches at
 1 kHz (hover, climbs, the thrust cut, torques that tilt the vehicle past 60 degrees), with

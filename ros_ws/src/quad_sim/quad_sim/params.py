@@ -133,10 +133,9 @@ def sim_table(vehicle=DEFAULT_VEHICLE):
     :returns: tuple of :class:`quad_core.config.Param`.
     :raises ConfigError: for an unknown vehicle or a malformed file.
     """
-    numbers = vehicle_defaults(vehicle, SIM_KEYS)
-    return tuple(dataclasses.replace(p, default=vehicle if p.name == 'vehicle'
-                                     else numbers[p.name]) if p.name in numbers
-                 or p.name == 'vehicle' else p for p in SIM_PARAMS)
+    defaults = dict(vehicle_defaults(vehicle, SIM_KEYS), vehicle=vehicle)
+    return tuple(dataclasses.replace(p, default=defaults[p.name]) if p.name in defaults else p
+                 for p in SIM_PARAMS)
 
 
 def sim_values(values, where='sim_node parameters'):

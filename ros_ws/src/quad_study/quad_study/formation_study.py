@@ -180,16 +180,13 @@ def study_campaign(count, seed, duration_s=20.0, rate_hz=None, flights=None):
     :param flights: the keys of :data:`FLIGHTS` to fly (default: all).
     :returns: :class:`quad_campaign.campaign.Campaign`.
     """
-    import dataclasses
-    from quad_campaign.campaign import load_campaign
+    from quad_campaign.campaign import load_campaign, with_axis_values
     c = load_campaign(share_file('quad_study', 'campaigns', CAMPAIGN_FILE))
-    formation, flight = c.axes
-    return dataclasses.replace(
-        c, settings={'study.count': int(count), 'study.seed': int(seed),
-                     'study.rate_hz': None if rate_hz is None else float(rate_hz)},
-        duration_s=float(duration_s),
-        axes=(dataclasses.replace(formation, spec=list(range(count))),
-              dataclasses.replace(flight, spec=list(flights or FLIGHTS))))
+    return with_axis_values(
+        c, {'formation': range(count), 'flight': flights or FLIGHTS},
+        settings={'study.count': int(count), 'study.seed': int(seed),
+                  'study.rate_hz': None if rate_hz is None else float(rate_hz)},
+        duration_s=float(duration_s))
 
 
 def run_study(count, seed, duration_s=20.0, processes=None, progress=True, rate_hz=None,

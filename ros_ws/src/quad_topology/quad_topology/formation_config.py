@@ -264,6 +264,29 @@ def with_vehicle(cfg, name):
     return cfg.replace(vehicle=v)
 
 
+def flown_vehicle_section(section, vehicle=None, physics=None):
+    """
+    Return a formation file's ``vehicle`` section as the command line's choices make it.
+
+    What :func:`with_vehicle` and a ``physics`` override fly, written as the file's section
+    (so a run folder's ``formation.yaml`` is what flew, and its report and replays fly it).
+
+    :param section: the file's ``vehicle`` section (a name or a mapping).
+    :param vehicle: the vehicle's name or file, or None: the section's.
+    :param physics: the engine, or None: the section's.
+    :returns: a mapping, or ``section`` itself when neither is given.
+    """
+    if vehicle is None and physics is None:
+        return section
+    out = {'name': section} if isinstance(section, str) else dict(section or {})
+    if vehicle is not None:
+        out = dict({'name': vehicle}, **({'physics': out['physics']} if 'physics' in out
+                                         else {}))
+    if physics is not None:
+        out['physics'] = physics
+    return out
+
+
 def gain_warnings(cfg):
     """
     Return warnings for gains that do not exceed the leader's declared bounds.
