@@ -5,6 +5,13 @@ The flight runs with ``view_port`` (the markers node and the live view node); a 
 the ``websockets`` package connects with the Foxglove WebSocket subprotocol, waits for the
 advertised channels, subscribes to the markers and one odometry, and must receive their CDR
 bytes with their ROS 2 schemas.
+
+foxglove-sdk 0.30.3 (the newest) can answer a subscribe sent right after a channel's advertise
+with the status ``Unknown channel ID: N`` when the machine is busy (its server has not yet
+taken in the channel it has just advertised to that client; reproduced outside ROS with 30
+channels and three busy processes: 1-2 of 30 subscriptions refused in 4 of 5 runs), and that
+subscription is then dead; so the client here, like any robust client, subscribes again when
+told so.
 """
 
 import json
@@ -14,6 +21,7 @@ import threading
 import time
 
 import pytest
+from websockets.exceptions import WebSocketException
 from websockets.sync.client import connect
 
 from quad_bringup.graph import formation_graph
@@ -48,10 +56,20 @@ def _client(port, want, out, deadline_s=90.0):
         except OSError as exc:          # not listening yet
             out['error'] = 'never connected: %s' % exc
             time.sleep(0.2)
+        except WebSocketException as exc:   # the server went away before the client had all
+            out['error'] = 'the session ended early: %r (got %s)' % (
+                exc, {t: len(f) for t, f in out.get('got', {}).items()})
+            return
+
+
+def _subscribe(ws, channels, subscribed, topics):
+    ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+        {'id': subscribed[t], 'channelId': channels[t]['id']} for t in topics]}))
 
 
 def _session(ws, want, out, end):
     channels, subscribed = {}, {}
+    out['channels'] = channels
     while time.monotonic() < end:
         try:
             frame = ws.recv(timeout=1.0)
@@ -66,9 +84,13 @@ def _session(ws, want, out, end):
                 for t in new:
                     subscribed[t] = len(subscribed) + 1
                 if new:
-                    ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
-                        {'id': subscribed[t], 'channelId': channels[t]['id']}
-                        for t in new]}))
+                    _subscribe(ws, channels, subscribed, new)
+            elif msg.get('op') == 'status' and msg.get('message', '').startswith(
+                    'Unknown channel ID'):    # the server's race (module docstring)
+                out['resubscribed'] = out.get('resubscribed', 0) + 1
+                cid = int(msg['message'].rsplit(':', 1)[1])
+                _subscribe(ws, channels, subscribed,
+                           [t for t in subscribed if channels[t]['id'] == cid])
         elif frame[0] == 1:             # message data: op, subscription id, log time
             sub, log_ns = struct.unpack_from('<IQ', frame, 1)
             topic = [t for t, i in subscribed.items() if i == sub][0]
@@ -76,7 +98,6 @@ def _session(ws, want, out, end):
             if all(len(out['got'].get(t, ())) >= 5 for t in want) and all(
                     t in channels for t in ADVERTISED):
                 break
-    out['channels'] = channels
 
 
 def test_a_websocket_client_sees_markers_and_odometry_live(domain_id, tmp_path):
@@ -98,6 +119,8 @@ def test_a_websocket_client_sees_markers_and_odometry_live(domain_id, tmp_path):
         run = h.run(timeout_s=120.0)
         client.join(timeout=30.0)
         log = h.log_text('live_view')
+    assert not client.is_alive(), ('the client never got all it wanted', {
+        t: len(f) for t, f in out.get('got', {}).items()}, log[-2000:])
     assert run.clock_status == 0 and 'error' not in out, (out.get('error'), log[-2000:])
     ch = out['channels']
     assert {'serverInfo', 'advertise'} <= out['ops']
