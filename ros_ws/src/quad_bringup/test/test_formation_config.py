@@ -92,3 +92,16 @@ def test_the_run_folders_file_flies_what_the_command_line_chose(tmp_path, vehicl
         kept = yaml.safe_load(f)
     kept.pop('vehicle')
     assert kept == doc                      # (the rest of the file as given)
+
+
+def test_the_flown_vehicle_section_keeps_the_engine_of_the_file_when_only_the_vehicle_changes():
+    """A new vehicle keeps the file's ``physics`` (as ``with_vehicle``), not its numbers."""
+    from quad_topology.formation_config import flown_vehicle_section as flown
+    assert flown('thesis_ch3') == 'thesis_ch3'
+    assert flown('thesis_ch3', vehicle='crazyflie2') == {'name': 'crazyflie2'}
+    section = {'name': 'thesis_ch3', 'physics': 'mujoco', 'mass_kg': 2.0}
+    assert flown(section, vehicle='crazyflie2') == {'name': 'crazyflie2', 'physics': 'mujoco'}
+    assert flown(section, physics='native') == dict(section, physics='native')
+    assert flown(section, 'crazyflie2', 'native') == {'name': 'crazyflie2', 'physics': 'native'}
+    assert flown(None, physics='mujoco') == {'physics': 'mujoco'}
+    assert section['physics'] == 'mujoco'       # the given section is not changed

@@ -48,8 +48,7 @@ class SimNode(Node):
     def __init__(self, **kwargs):
         super().__init__('sim_node', **kwargs)
         # (the vehicle first: its file gives the defaults of the vehicle's numbers)
-        own = {q.name: q for q in SIM_PARAMS}
-        vehicle = declare_param(self, own['vehicle'])
+        vehicle = declare_param(self, next(q for q in SIM_PARAMS if q.name == 'vehicle'))
         p = declare_table(self, [q for q in sim_table(vehicle) if q.name != 'vehicle'])
         p['vehicle'] = vehicle
         self.sim = simulator_from_params(p, 'parameters')

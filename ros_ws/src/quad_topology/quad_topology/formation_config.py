@@ -278,10 +278,9 @@ def flown_vehicle_section(section, vehicle=None, physics=None):
     """
     if vehicle is None and physics is None:
         return section
-    out = {'name': section} if isinstance(section, str) else dict(section or {})
-    if vehicle is not None:
-        out = dict({'name': vehicle}, **({'physics': out['physics']} if 'physics' in out
-                                         else {}))
+    old = {'name': section} if isinstance(section, str) else dict(section or {})
+    out = old if vehicle is None else {'name': vehicle}
+    physics = old.get('physics') if physics is None else physics    # kept, as with_vehicle
     if physics is not None:
         out['physics'] = physics
     return out
