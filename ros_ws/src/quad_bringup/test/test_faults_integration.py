@@ -217,6 +217,38 @@ def test_hung_estimator_is_waited_for_once_then_silent_until_it_continues(domain
     assert not np.isnan(log['est_p'][-1, 3]).any()
 
 
+def test_a_hung_simulator_holds_the_recorder_once_then_the_recorder_paces_the_clock_again(
+        domain_id, tmp_path):
+    """
+    A hung simulator's odometry holds /recorder/ack once; the others are acknowledged again.
+
+    The clock gives up on the recorder's acknowledgement once (the recorder waits for the hung
+    odometry), the recorder acknowledges the other agents' odometry once it lags by more than
+    ``ack_lag_s``, the clock waits for the recorder again from then on (so the graph does not
+    outrun it and the bag misses nothing of the others), and the odometry counts again once
+    the simulator is back.
+
+    Slow: a 6 s formation flight with a 5 s SIGSTOP (the clock's wait of 2 s for the hung node,
+    then up to 2 s more for its own odometry subscriptions, which it makes then).
+    """
+    h, run, sent, cfg = _fly(tmp_path, domain_id, 'sim4', signal.SIGSTOP, resume_after_s=5.0)
+    assert [(f['node'], f['what']) for f in run.faults] == [
+        ('sim4', 'stopped (SIGSTOP): hung'), ('sim4', 'continued (SIGCONT)')]
+    assert run.clock_status == 0
+    clock, recorder = h.log_text('clock'), h.log_text('recorder')
+    gave_up = clock.index('/recorder/ack missed a tick')
+    assert '/recorder/ack delivers again' in clock[gave_up:], clock[-3000:]
+    left_out = recorder.index("acknowledging without ['/quad4/odom']")
+    assert 'every ack topic acknowledged again' in recorder[left_out:], recorder[-3000:]
+    assert _late_ticks(h) <= 3, clock[-3000:]
+    log = read_bag(str(tmp_path / 'bag'), cfg.n, partial=True)
+    assert log['t'][-1] == pytest.approx(DURATION_S)
+    assert np.allclose(np.diff(log['t']), 0.01)        # no instant lost
+    others = [i for i in range(cfg.n) if i != 3]
+    assert log['flown'][:, others].all()                # the others' odometry at every one
+    assert log['flown'][-1, 3]                           # and the simulator's again at the end
+
+
 def _pids_of(domain_id, exe=None, ns=None):
     """
     Return the pids of this workspace's processes in our ROS domain.

@@ -14,7 +14,9 @@ Lock-step: the latest header stamp of each topic in ``ack_topics`` is read from 
 message (a std_msgs/Header opens the message: its stamp sits right after the 4-byte CDR
 encapsulation), and ``/recorder/ack`` (rosgraph_msgs/Clock) carries the oldest of them; a clock
 that waits for it cannot run ahead of the recorder, so the bag is complete however loaded the
-machine is.
+machine is. A topic that lags the newest of them by more than ``ack_lag_s`` of sim time (its
+node hung or died) is left out of the acknowledgement until it catches up, with a warning
+(:mod:`quad_recorder.ack` says why).
 
 Snapshots for cheap observers: each topic in ``snapshot_topics`` (header-stamped) is
 republished, serialized as received, on :func:`quad_core.names.snapshot_topic` (``/recorder/
@@ -50,6 +52,7 @@ from quad_core.node_utils import declare_table, held_publisher, make_executor, r
 from quad_core.receivers import START_PARAMS
 from quad_core.qos import LATCHED_QOS, STATE_QOS, STATUS_QOS
 
+from .ack import acknowledged
 from .bag import BagWriter, qos_dict
 from .tf import TF_TYPE, TfMaker
 
@@ -63,6 +66,9 @@ RECORDER_PARAMS = (
     Param('max_bag_size_mb', 0.0, 'megabytes per MCAP file, then a new file (0: one file)',
           lo=0.0),
     Param('ack_topics', [''], 'topics whose stamps /recorder/ack reports'),
+    Param('ack_lag_s', 0.3, 'sim seconds an ack topic may lag the newest of them before it is '
+          'left out of /recorder/ack until it catches up (a hung node; 0: never left out)',
+          lo=0.0),
     Param('snapshot_topics', [''], 'header-stamped topics republished under '
           '/recorder/snapshot at each multiple of snapshot_period_s'),
     Param('snapshot_period_s', 1.0, 'sim seconds between snapshots', lo=0.001),
@@ -93,6 +99,8 @@ class RecorderNode(Node):
         self.ack_topics = [t for t in p['ack_topics'] if t]
         self.latest = {t: -1 for t in self.ack_topics}
         self.acked = -1
+        self.ack_lag_ns = int(round(p['ack_lag_s'] * 1e9))
+        self.left_out = []
         self.ack_pub = held_publisher(self, ClockMsg, names.RECORDER_ACK, STATE_QOS, p)
         self.live = Liveness(self, on_change=self.discover)
         self.ack_msg = ClockMsg()
@@ -131,6 +139,8 @@ class RecorderNode(Node):
             cond.append((WARN, 'no publisher yet on %s' % missing))
         if self.not_acked:
             cond.append((WARN, 'publisher gone: %s' % self.not_acked))
+        if self.left_out:
+            cond.append((WARN, 'left out of the acknowledgement (lagging): %s' % self.left_out))
         return counters, cond
 
     def _flush(self):
@@ -186,7 +196,14 @@ class RecorderNode(Node):
     def _ack(self):
         if not self.latest:
             return
-        oldest = min(self.latest.values())
+        oldest, left_out = acknowledged(self.latest, self.ack_lag_ns)
+        if left_out != self.left_out:
+            if left_out:
+                self.get_logger().warn('acknowledging without %s (more than %.3f s behind)'
+                                       % (left_out, self.ack_lag_ns * 1e-9))
+            else:
+                self.get_logger().info('every ack topic acknowledged again')
+            self.left_out = left_out
         if oldest > self.acked:
             self.acked = oldest
             self.ack_msg.clock.sec = oldest // 1_000_000_000

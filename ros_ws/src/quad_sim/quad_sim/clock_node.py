@@ -14,10 +14,13 @@ and subscribes to the odometry itself from then on. With
 node still waits for its own inputs of each period (commands, references, neighbours'
 samples), so the results are the same, and the nodes of different agents overlap in time
 instead of taking turns. A topic that loses its last publisher (its node died: the
-supervisor's /graph/gone list, :mod:`quad_core.liveness`, says so at once), or an
-``ack_topics`` entry that misses one wait, is no longer waited for, with a warning; an
-odometry topic that misses one wait after it has stepped (a hung simulator) is silent, not
-waited for, until it delivers again (counted). So simulated results do not depend on machine
+supervisor's /graph/gone list, :mod:`quad_core.liveness`, says so at once) is no longer
+waited for, with a warning; an ``ack_topics`` entry that misses one wait, or an odometry topic
+that misses one after it has stepped (a hung simulator), is silent, not waited for, until it
+delivers a newer stamp (counted): a recorder whose acknowledgement was held by a hung node's
+topic acknowledges the others again (``ack_lag_s``, :mod:`quad_recorder.ack`), and is waited
+for again, so the graph never outruns it (the delegate's odometry is read by the clock from
+its first miss on). So simulated results do not depend on machine
 load: a slow node slows the clock instead of missing control periods.
 
 It starts once every topic in ``wait_for_topics`` has a publisher and its /clock publisher has
@@ -107,6 +110,9 @@ class ClockNode(Node):
 
     def _gone(self, topic):
         self.gone.add(topic)
+        self._take_over(topic)
+
+    def _take_over(self, topic):
         if topic == self.delegate:
             self.delegate = None
             self.get_logger().warn('%s no longer acknowledges the odometry: the clock reads %s '
@@ -186,8 +192,9 @@ class ClockNode(Node):
         """
         Give up waiting for the tick: say who did not acknowledge it, and stop waiting for them.
 
-        A node's acknowledgement topic that missed it is no longer waited for; an odometry
-        topic is silent (not waited for until it delivers again).
+        An acknowledgement topic that missed it, or an odometry topic, is silent (not waited for
+        until it delivers a newer stamp); the odometry the missing topic acknowledged on the
+        clock's behalf is read by the clock itself from now on.
         """
         log = self.get_logger()
         self.late_ticks += 1
@@ -201,8 +208,11 @@ class ClockNode(Node):
                     or topic in self.gone or topic in self.silent):
                 continue
             if topic in self.ack_topics:
-                self._gone(topic)
-                log.warn('%s missed a tick: no longer waited for' % topic)
+                self._take_over(topic)
+                self.silent.add(topic)
+                self.silent_n += 1
+                log.warn('%s missed a tick: not waited for until it acknowledges a newer one '
+                         '(%d silences so far)' % (topic, self.silent_n))
             elif self.acked[topic] > 0:
                 # (the run starts at tick 0; a simulator that has not stepped past it
                 # waits for its first command, up to its start_wait_s: not silent)
