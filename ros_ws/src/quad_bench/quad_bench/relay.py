@@ -10,7 +10,8 @@ the same lock-step dependencies, and no node computes anything. What that graph 
 transport's (DDS + rclpy) own limit on the machine.
 
 * ``sim``: on each /clock tick t, once the command for its previous odometry has arrived,
-  publishes ``odom`` stamped t (the first tick needs no command);
+  publishes ``odom`` stamped t (the first tick needs no command), and in the graph's pattern
+  each period up to the tick the same way (the graph's clock ticks every few periods);
 * ``controller``: once ``odom`` and ``reference`` of one stamp are both in, publishes
   ``cmd_wrench`` and ``attitude_error`` with that stamp;
 * ``estimator``: on each tick t, once every in-neighbour's sample of the previous tick is in
@@ -174,8 +175,18 @@ class AgentRelay(Node):
         return cb
 
     def on_tick(self, data):
-        """Queue a tick (raw /clock data, or its stamp in ns)."""
-        self.pending.append(data if isinstance(data, int) else header_stamp_ns(data))
+        """
+        Queue a tick (raw /clock data, or its stamp in ns).
+
+        The graph's pattern: every period up to the tick, as the nodes fly them (a clock of
+        several periods per tick, :data:`quad_bringup.graph.CLOCK_PERIODS_PER_TICK`); the
+        frozen one: the tick alone (its clock ticks every period).
+        """
+        t = data if isinstance(data, int) else header_stamp_ns(data)
+        queued = self.pending[-1] if self.pending else self.last
+        if self.pattern == 'graph' and queued is not None and t > queued:
+            self.pending.extend(range(queued + self.period_ns, t, self.period_ns))
+        self.pending.append(t)
         self.advance()
 
     def _publish(self, pub, msg, t_ns):

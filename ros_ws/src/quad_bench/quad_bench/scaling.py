@@ -127,23 +127,26 @@ def relay_graph(graph, pattern='graph'):
     return graph
 
 
-def deliveries_per_sim_s(subs, counts, duration_s, rate_hz, progress_period_s):
+def deliveries_per_sim_s(subs, counts, duration_s, rate_hz, progress_period_s, clock_hz=None):
     """
     Return the messages delivered per second of sim time: per topic, its rate x subscribers.
 
     :param subs: topic -> subscriber count (averaged over the flight).
     :param counts: topic -> messages in the bag (the recorded topics' rates).
     :param duration_s: sim seconds flown.
-    :param rate_hz: the tick rate (``/clock`` and the recorder's acknowledgement, not
-        recorded, run at it).
+    :param rate_hz: the control rate (the recorder's acknowledgement, not recorded, runs at
+        it).
     :param progress_period_s: the snapshots' period (sim s).
+    :param clock_hz: the ``/clock`` tick rate (not recorded; default ``rate_hz``).
     :returns: float.
     """
     total = 0.0
     for topic, n_subs in subs.items():
         if topic in counts:
             r = counts[topic] / duration_s
-        elif topic in (names.CLOCK, names.RECORDER_ACK):
+        elif topic == names.CLOCK:
+            r = rate_hz if clock_hz is None else clock_hz
+        elif topic == names.RECORDER_ACK:
             r = rate_hz
         elif topic.startswith(names.SNAPSHOT_PREFIX):
             r = 1.0 / progress_period_s
@@ -190,8 +193,10 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
         run = h.run(timeout_s=timeout_s, on_spin=on_spin)
     subs = {topic: sum(n) / len(n) for topic, n in seen.items()}
     rate = float(cfg.estimator_rate_hz)
+    clock = next(s for s in graph.nodes if s.role == 'clock')
     per_sim_s = deliveries_per_sim_s(subs, bag_topics(os.path.join(run_dir, 'bag')),
-                                     graph.duration_s, rate, obs.progress_period_s)
+                                     graph.duration_s, rate, obs.progress_period_s,
+                                     clock.params.get('rate_hz', rate))
     kinds = {}
     cpu = run.cpu_pct()
     for spec in graph.nodes:
@@ -244,8 +249,10 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
         for layout in layouts:
             for kind in _kinds(n, layout, relay):
                 run_dir = os.path.join(out, '%s-%s-%d' % (kind, layout, n))
+                # (the frozen yardstick keeps its clock of 2026-12-18: a tick per period)
                 graph = formation_graph(path, duration_s, 0.0,
-                                        bag_dir=os.path.join(run_dir, 'bag'), layout=layout)
+                                        bag_dir=os.path.join(run_dir, 'bag'), layout=layout,
+                                        periods_per_tick=1 if kind == FROZEN_KIND else None)
                 if kind != 'graph':
                     relay_graph(graph, 'frozen' if kind == FROZEN_KIND else 'graph')
                 row = {'agents': n, 'kind': kind, 'layout': layout}

@@ -48,6 +48,36 @@ LAYOUTS = ('per-node', 'per-agent')
 #: (``lockstep_window_n``); measured in the README's performance section
 LOCKSTEP_WINDOW_N = 10
 
+#: control periods per ``/clock`` tick of a lock-step formation graph: the clock publishes
+#: every 5th period (20 Hz of sim time at 100 Hz) and every node stepped by it (simulator,
+#: estimator, leader) flies each period up to the tick as its inputs arrive, as it does for
+#: ticks that come late, so every sample is the same (the graph still equals the offline run)
+#: while ``/clock`` (19 of the 5-agent graph's 66 deliveries per period) costs a fifth.
+#: Measured (2026-12-23, ``fly.sh --rtf 0 --duration 15``, alternating, 5 agents per-node):
+#: real-time factor 1.25, 1.20, 1.23, 1.23 against 0.89, 1.16, 0.95, 0.72 with every period
+#: (with the window of 10 ticks; with the window below, 2 ticks of 5 periods: 1.13 and 1.00
+#: against 0.92 and 0.91).
+#: A free-running graph keeps a tick per period (its simulators step on the ticks).
+CLOCK_PERIODS_PER_TICK = 5
+
+
+def clock_periods_per_tick(lockstep, periods=None):
+    """
+    Return the control periods per ``/clock`` tick of a formation graph.
+
+    :param lockstep: lock-step stepping (free-running: 1).
+    :param periods: the wanted value, or None for :data:`CLOCK_PERIODS_PER_TICK`.
+    :returns: int.
+    :raises ConfigError: for a value that is not an integer >= 1.
+    """
+    if not lockstep:
+        return 1
+    k = CLOCK_PERIODS_PER_TICK if periods is None else periods
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise ConfigError('clock_periods_per_tick must be an integer >= 1 (got %r)' % (k,))
+    return k
+
+
 #: free-running estimators subscribe to the next graph's in-neighbours this long before the
 #: switch (sim s), so that their samples are there at the switch
 FREE_RUNNING_SUBSCRIBE_AHEAD_S = 0.2
@@ -316,6 +346,21 @@ def start_timeout_s(processes):
     return max(START_TIMEOUT_S, START_TIMEOUT_S_PER_PROCESS * processes)
 
 
+def _whole_periods(rate_hz, k):
+    """
+    Return ``k``, or 1 when a tick of ``k`` periods would not fall on a period's instant.
+
+    The clock's tick is ``round(1e9 k / rate)`` ns; the nodes' period ``round(1e9 / rate)``:
+    at 100 Hz a tick of 5 periods is 50 ms exactly, at 30 Hz it would not be 5 periods, and
+    a node would fly to an instant between two periods. Also 1 where the tick rate would fall
+    below the clock's 1 Hz.
+    """
+    period_ns = int(round(1e9 / rate_hz))
+    if int(round(1e9 * k / rate_hz)) != k * period_ns or rate_hz / k < 1.0:
+        return 1
+    return k
+
+
 def _clock(odom_topics, duration_s, rtf, lockstep, wait, record, nodes, files=(), rate_hz=None,
            window_n=1, harness_ack=False):
     acks = ([names.RECORDER_ACK] if record else []) + ([names.HARNESS_ACK] if harness_ack
@@ -543,7 +588,7 @@ def _leader_node(cfg, lockstep, extra_estimator_params):
 def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_dir=None,
                     observed=True, extra_estimator_params=None, layout='per-node',
                     window_n=LOCKSTEP_WINDOW_N, markers=False, view_port=None,
-                    bag_limits=None, physics=None, vehicle=None):
+                    bag_limits=None, physics=None, vehicle=None, periods_per_tick=None):
     """
     Describe the Chapter 4 formation graph from a formation file.
 
@@ -559,7 +604,8 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         of more than :data:`LARGE_GRAPH_PROCESSES` processes, else
         none.
     :param layout: one of :data:`LAYOUTS`.
-    :param window_n: the clock's ``lockstep_window_n`` (ticks it may run ahead).
+    :param window_n: the periods the clock may run ahead (its ``lockstep_window_n`` with a
+        tick per period; with several, the ticks of as many periods or fewer).
     :param markers: add the markers node (``/formation/markers`` for RViz and Foxglove); the
         recorder keeps its arrays.
     :param view_port: add the live view (:mod:`quad_bringup.live_view`, a Foxglove WebSocket
@@ -571,12 +617,15 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
         the file's (default native).
     :param vehicle: every vehicle's file by name (:mod:`quad_core.vehicles`), over the
         file's ``vehicle``; None: the file's.
+    :param periods_per_tick: control periods per ``/clock`` tick in lock-step (None:
+        :data:`CLOCK_PERIODS_PER_TICK`; the benchmark's frozen relays fly 1).
     :returns: GraphSpec (``config['cfg']`` is the loaded formation file, ``physics`` and
         ``vehicle`` applied: the offline twin flies the same engine and vehicle).
     :raises quad_core.config.ConfigError: for a malformed formation file or layout.
     """
     args = (cfg_path, duration_s, rtf, lockstep, bag_dir, observed)
-    rest = (layout, window_n, markers, view_port, bag_limits, physics, vehicle)
+    rest = (layout, window_n, markers, view_port, bag_limits, physics, vehicle,
+            clock_periods_per_tick(lockstep, periods_per_tick))
     graph = _formation_graph(*args, extra_estimator_params, *rest)
     if lockstep and extra_estimator_params is None and \
             len(graph.nodes) + 1 > LARGE_GRAPH_PROCESSES:
@@ -587,7 +636,7 @@ def formation_graph(cfg_path=None, duration_s=20.0, rtf=1.0, lockstep=True, bag_
 
 def _formation_graph(cfg_path, duration_s, rtf, lockstep, bag_dir, observed,
                      extra_estimator_params, layout, window_n, markers, view_port, bag_limits,
-                     physics, vehicle):
+                     physics, vehicle, periods_per_tick):
     """Describe the formation graph (:func:`formation_graph`, its waits decided)."""
     if layout not in LAYOUTS:
         raise ConfigError('layout must be one of %s (got %r)' % (LAYOUTS, layout))
@@ -633,8 +682,12 @@ def _formation_graph(cfg_path, duration_s, rtf, lockstep, bag_dir, observed,
         wait.append(names.RECORDER_READY)
     if observed:
         wait.append(names.HARNESS_READY)
+    k = _whole_periods(rate, periods_per_tick)
+    # (the window in ticks of k periods: the clock runs at most as far ahead in sim time as
+    # with a tick per period; 500 ms ahead, with 10 ticks of 5, put a late joiner's first
+    # odometry and an interrupted flight's end that far behind the clock)
     nodes.append(_clock(odoms, duration_s, rtf, lockstep, wait, bool(bag_dir), nodes,
-                        rate_hz=rate, window_n=window_n))
+                        rate_hz=rate / k, window_n=1 + (int(window_n) - 1) // k))
     nodes[-1].params.update(waits)
     if lockstep:
         hold_first_samples(nodes, cfg.graphs[0])

@@ -210,3 +210,26 @@ def test_physics_reaches_the_single_vehicle_simulator_and_its_twin():
     sim, = [n for n in graph.nodes if n.role == 'sim']
     assert 'physics:=mujoco' in ' '.join(sim.argv(use_ros2=False))
     assert scenario.params()[0]['physics'] == 'mujoco'              # (the offline twin's)
+
+
+def test_the_lock_step_clock_ticks_every_few_periods_and_free_running_every_period():
+    """The clock's rate: 100 Hz / CLOCK_PERIODS_PER_TICK in lock-step, 100 Hz free-running."""
+    from quad_bringup.graph import CLOCK_PERIODS_PER_TICK, LOCKSTEP_WINDOW_N, _whole_periods
+
+    def clock_hz(**kw):
+        g = formation_graph(None, 1.0, kw.pop('rtf', 0.0), **kw)
+        return next(s for s in g.nodes if s.role == 'clock').params['rate_hz']
+    assert CLOCK_PERIODS_PER_TICK > 1
+    assert clock_hz() == 100.0 / CLOCK_PERIODS_PER_TICK
+    assert clock_hz(periods_per_tick=1) == 100.0
+    assert clock_hz(lockstep=False, rtf=1.0) == 100.0
+    with pytest.raises(ConfigError, match='clock_periods_per_tick must be an integer >= 1'):
+        formation_graph(None, 1.0, 0.0, periods_per_tick=0)
+    # a tick of k periods must fall on a period's instant, and the clock ticks at >= 1 Hz
+    assert _whole_periods(100.0, 5) == 5 and _whole_periods(30.0, 5) == 1
+    assert _whole_periods(2.0, 5) == 1
+    # the window: the clock runs at most as far ahead in sim time as with a tick per period
+    g = formation_graph(None, 1.0, 0.0)
+    clock = next(s for s in g.nodes if s.role == 'clock').params
+    assert clock['lockstep_window_n'] == 1 + (LOCKSTEP_WINDOW_N - 1) // CLOCK_PERIODS_PER_TICK
+    assert (clock['lockstep_window_n'] - 1) * CLOCK_PERIODS_PER_TICK <= LOCKSTEP_WINDOW_N - 1
