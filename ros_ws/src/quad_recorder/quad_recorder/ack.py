@@ -5,8 +5,9 @@ The recorder acknowledges the oldest of the newest stamps of its ``ack_topics``,
 that waits for it cannot run ahead of the recorder and the bag is complete. A topic that has
 stopped (a hung or dead node's) would hold that acknowledgement forever: the clock then gives
 up waiting for the recorder (one late tick), and from then on nothing keeps the graph from
-outrunning the recorder, whose backlog then overflows the writers' history (keep last 100:
-one second at 100 Hz) and loses samples from the bag without a word. So a topic whose newest
+outrunning the recorder, whose backlog can then overflow the writers' history (keep last
+100: one second at 100 Hz) and lose samples from the bag without a word (DDS does not report
+them as lost). So a topic whose newest
 stamp lags the newest of all by more than ``lag_ns`` is left out until it catches up, and the
 acknowledgement goes on with the topics that keep up (the clock waits for it again once it
 moves: :mod:`quad_sim.clock_node`).

@@ -19,9 +19,9 @@ waited for, with a warning; an ``ack_topics`` entry that misses one wait, or an 
 that misses one after it has stepped (a hung simulator), is silent, not waited for, until it
 delivers a newer stamp (counted): a recorder whose acknowledgement was held by a hung node's
 topic acknowledges the others again (``ack_lag_s``, :mod:`quad_recorder.ack`), and is waited
-for again, so the graph never outruns it (the delegate's odometry is read by the clock from
-its first miss on). So simulated results do not depend on machine
-load: a slow node slows the clock instead of missing control periods.
+for again, so the graph gets no further ahead of it than about that lag (the delegate's
+odometry is read by the clock from its first miss on). So simulated results do not depend on
+machine load: a slow node slows the clock instead of missing control periods.
 
 It starts once every topic in ``wait_for_topics`` has a publisher and its /clock publisher has
 matched ``clock_subscriptions_n`` subscriptions (so no node misses the first ticks, which
