@@ -7,10 +7,9 @@ stopped (a hung or dead node's) would hold that acknowledgement forever: the clo
 up waiting for the recorder (one late tick), and from then on nothing keeps the graph from
 outrunning the recorder, whose backlog can then overflow the writers' history (keep last
 100: one second at 100 Hz) and lose samples from the bag without a word (DDS does not report
-them as lost). So a topic whose newest
-stamp lags the newest of all by more than ``lag_ns`` is left out until it catches up, and the
-acknowledgement goes on with the topics that keep up (the clock waits for it again once it
-moves: :mod:`quad_sim.clock_node`).
+them as lost). So a topic whose newest stamp lags the newest of all by more than ``lag_ns`` is
+left out until it catches up, and the acknowledgement goes on with the topics that keep up
+(the clock waits for it again once it moves: :mod:`quad_sim.clock_node`).
 """
 
 

@@ -207,19 +207,17 @@ class ClockNode(Node):
             if (self.acked[topic] >= self.tick_ns - self.window_ns
                     or topic in self.gone or topic in self.silent):
                 continue
-            if topic in self.ack_topics:
-                self._take_over(topic)
-                self.silent.add(topic)
-                self.silent_n += 1
-                log.warn('%s missed a tick: not waited for until it acknowledges a newer one '
-                         '(%d silences so far)' % (topic, self.silent_n))
-            elif self.acked[topic] > 0:
+            ack = topic in self.ack_topics
+            if not ack and self.acked[topic] <= 0:
                 # (the run starts at tick 0; a simulator that has not stepped past it
                 # waits for its first command, up to its start_wait_s: not silent)
-                self.silent.add(topic)
-                self.silent_n += 1
-                log.warn('%s is silent: not waited for until it delivers again '
-                         '(%d silences so far)' % (topic, self.silent_n))
+                continue
+            if ack:
+                self._take_over(topic)
+            self.silent.add(topic)
+            self.silent_n += 1
+            log.warn('%s %s: not waited for until it delivers again (%d silences so far)'
+                     % (topic, 'missed a tick' if ack else 'is silent', self.silent_n))
 
     def spin(self, executor, stopped):
         """
