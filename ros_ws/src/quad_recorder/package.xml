@@ -16,6 +16,8 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
+  <test_depend>nav_msgs</test_depend>
+  <test_depend>python3-numpy</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

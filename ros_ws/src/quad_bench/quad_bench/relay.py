@@ -39,9 +39,10 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from quad_core import names
+from quad_core import cdr, names
 from quad_core.config import ConfigError, Param
-from quad_core.msgs import header_stamp_ns, ns_to_stamp, stamp_to_ns
+from quad_core.msgs import REFERENCE_JOINTS, REFERENCE_POINTS, header_stamp_ns, ns_to_stamp, \
+    stamp_to_ns
 from quad_core.node_utils import declare_table, run_node, subscribe_clock
 from quad_core.qos import (CLOCK_QOS, COMMAND_QOS, ESTIMATE_QOS, LATCHED_QOS, STATE_QOS,
                            STATUS_QOS)
@@ -117,6 +118,17 @@ class AgentRelay(Node):
         else:
             raise ConfigError('parameter mode must be sim, controller or estimator (got %r)'
                               % self.mode)
+        # the graph's shapes of its messages (every value 0)
+        body = names.body_frame(self.agent)
+        self.shapes = {
+            self.pub.topic_name: {
+                'sim': lambda: cdr.odometry_shape(names.WORLD_FRAME, body),
+                'controller': lambda: cdr.wrench_shape(body),
+                'estimator': lambda: cdr.joint_trajectory_shape(
+                    names.WORLD_FRAME, REFERENCE_JOINTS, REFERENCE_POINTS['extended']),
+            }[self.mode]()}
+        if self.mode == 'controller':
+            self.shapes[self.att_pub.topic_name] = cdr.vector3_stamped_shape(body)
 
     def _tick_subscription(self):
         """Subscribe to /clock as the pattern has it."""
@@ -190,6 +202,10 @@ class AgentRelay(Node):
         self.advance()
 
     def _publish(self, pub, msg, t_ns):
+        if self.pattern == 'graph':
+            # as the graph's nodes: the message's bytes, written by quad_core.cdr
+            pub.publish(self.shapes[pub.topic_name].pack(t_ns, ()))
+            return
         ns_to_stamp(t_ns, msg.header.stamp)
         pub.publish(msg)
 

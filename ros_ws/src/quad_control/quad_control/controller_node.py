@@ -39,7 +39,8 @@ from quad_core import names
 from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
-from quad_core.msgs import fill_labelled, fill_wrench, odometry_to_state, reference_from_msg
+from quad_core.msgs import (fill_labelled, odometry_to_state, reference_from_msg,
+                            vector3_stamped_bytes, wrench_bytes)
 from quad_core.node_utils import ConfigError, declare_param, held_publisher, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
 from quad_core.receivers import START_PARAMS
@@ -100,7 +101,6 @@ class ControllerNode(Node):
         self.pending = None
         self.pub = held_publisher(self, WrenchStamped, names.CMD_WRENCH, COMMAND_QOS, v)
         self.att_pub = self.create_publisher(Vector3Stamped, names.ATTITUDE_ERROR, STATUS_QOS)
-        self.att = Vector3Stamped()
         self.diag_pub = (self.create_publisher(Float64MultiArray,
                                                names.ADAPTIVE_DIAGNOSTICS,
                                                STATUS_QOS) if self.adaptive else None)
@@ -111,7 +111,6 @@ class ControllerNode(Node):
         # a steady timer that reads the ROS (sim) time: a timer on the ROS clock stalled the
         # events executor for seconds when another /clock publisher made that time leap
         self.create_timer(0.1, self.check_stale, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.cmd = WrenchStamped()
         self.next_ns = None
         self.last_odom_ns = None
         self.rejected = 0
@@ -262,15 +261,13 @@ class ControllerNode(Node):
                                    % (', '.join(out.limits) or 'none', t_ns * 1e-9,
                                       self.limit_steps))
             self.active_limits = out.limits
-        fill_wrench(self.cmd, t_ns, out.thrust, out.torque, self.frame)
-        self.pub.publish(self.cmd)
+        # (bytes: the messages serialized by quad_core.cdr, rclpy sends them as they are)
+        self.pub.publish(wrench_bytes(t_ns, out.thrust, out.torque, self.frame))
         self.published += 1
         self.published_ns = t_ns
         err = out.info.get('theta_err')
         if err is not None:
-            self.att.header = self.cmd.header
-            self.att.vector.x, self.att.vector.y, self.att.vector.z = (float(e) for e in err)
-            self.att_pub.publish(self.att)
+            self.att_pub.publish(vector3_stamped_bytes(t_ns, err, self.frame))
         if self.diag_pub is not None:
             self._publish_diagnostics(t_ns, out)
         base = t_ns - t_ns % self.period_ns

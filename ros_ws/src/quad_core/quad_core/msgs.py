@@ -104,6 +104,24 @@ def fill_odometry(msg, t_ns, state, frame_id, child_frame_id):
     return msg
 
 
+def odometry_bytes(t_ns, state, frame_id, child_frame_id):
+    """
+    Return the serialized nav_msgs/Odometry of a state: :func:`fill_odometry`'s message.
+
+    The bytes a publisher sends as they are (rclpy's ``publish(bytes)``), equal to
+    serialising the filled message (tested).
+
+    :param t_ns: stamp in ns.
+    :param state: QuadState.
+    :param frame_id: world frame name.
+    :param child_frame_id: body frame name.
+    :returns: bytes.
+    """
+    pos, qxyzw, vb, wb = state_to_wire(state)
+    return cdr.odometry_shape(frame_id, child_frame_id).pack(
+        t_ns, pos.tolist() + qxyzw.tolist() + vb.tolist() + wb.tolist())
+
+
 def odometry_to_state(msg):
     """
     Return (t_ns, QuadState) of a nav_msgs/Odometry; None if any field is not finite.
@@ -149,6 +167,32 @@ def fill_wrench(msg, t_ns, thrust, torque, frame_id):
     msg.wrench.torque.y = float(torque[1])
     msg.wrench.torque.z = float(torque[2])
     return msg
+
+
+def wrench_bytes(t_ns, thrust, torque, frame_id):
+    """
+    Return the serialized WrenchStamped command: :func:`fill_wrench`'s message.
+
+    :param t_ns: stamp in ns.
+    :param thrust: collective thrust (N).
+    :param torque: body torque (N m).
+    :param frame_id: body frame name.
+    :returns: bytes.
+    """
+    return cdr.wrench_shape(frame_id).pack(
+        t_ns, (0.0, 0.0, float(thrust), float(torque[0]), float(torque[1]), float(torque[2])))
+
+
+def vector3_stamped_bytes(t_ns, vector, frame_id):
+    """
+    Return a serialized geometry_msgs/Vector3Stamped.
+
+    :param t_ns: stamp in ns.
+    :param vector: x, y, z.
+    :param frame_id: header frame.
+    :returns: bytes.
+    """
+    return cdr.vector3_stamped_shape(frame_id).pack(t_ns, [float(e) for e in vector])
 
 
 def wrench_to_command(msg):
@@ -207,6 +251,36 @@ def fill_reference(msg, t_ns, ref, frame_id, information='extended'):
     return msg
 
 
+#: per encoding of :func:`fill_reference`, its points' lengths (positions, velocities,
+#: accelerations, effort)
+REFERENCE_POINTS = {'extended': ((4, 4, 4, 0), (4, 4, 0, 0)), 'thesis': ((4, 4, 0, 0),)}
+
+
+def reference_bytes(t_ns, ref, frame_id, information='extended'):
+    """
+    Return the serialized reference: :func:`fill_reference`'s message.
+
+    :param t_ns: stamp in ns.
+    :param ref: RefSample.
+    :param frame_id: world frame name.
+    :param information: ``extended`` or ``thesis`` (:func:`fill_reference`).
+    :returns: bytes.
+    """
+    vals = [float(ref.p[0]), float(ref.p[1]), float(ref.p[2]), float(ref.psi),
+            float(ref.v[0]), float(ref.v[1]), float(ref.v[2]), float(ref.psi_d1)]
+    if information != 'thesis':
+        vals += [float(ref.a[0]), float(ref.a[1]), float(ref.a[2]), float(ref.psi_d2),
+                 float(ref.j[0]), float(ref.j[1]), float(ref.j[2]), 0.0,
+                 float(ref.s[0]), float(ref.s[1]), float(ref.s[2]), 0.0]
+    return cdr.joint_trajectory_shape(frame_id, REFERENCE_JOINTS,
+                                      REFERENCE_POINTS[information]).pack(t_ns, vals)
+
+
+#: the references read in one step (:func:`quad_core.cdr.joint_trajectory`'s ``expect``)
+REFERENCE_EXPECT = (REFERENCE_JOINTS,
+                    tuple(tuple(k[:3] for k in points) for points in REFERENCE_POINTS.values()))
+
+
 def reference_from_msg(msg):
     """
     Return (t_ns, RefSample) of a reference JointTrajectory, or None if malformed.
@@ -221,36 +295,33 @@ def reference_from_msg(msg):
     """
     if isinstance(msg, (bytes, bytearray, memoryview)):
         try:
-            t_ns, joints, points = cdr.joint_trajectory(msg)
+            t_ns, joints, points = cdr.joint_trajectory(msg, REFERENCE_EXPECT)
         except cdr.CdrError:
             return None
     else:
         t_ns, joints = stamp_to_ns(msg.header.stamp), list(msg.joint_names)
         points = [(p.positions, p.velocities, p.accelerations) for p in msg.points[:2]]
-    if joints != REFERENCE_JOINTS or not points:
+    if joints != REFERENCE_JOINTS or not points or not len(points[0][0]):
         return None
-
-    def four(seq):
-        seq = list(seq)
-        if not seq:
-            return np.zeros(4)
-        if len(seq) != 4:
+    # orders 0-2 from points[0], 3-4 from points[1] (positions, velocities); an empty
+    # sequence is zeros, any other length than 4 malformed
+    seqs = points[0][:3] + (tuple(points[1][:2]) if len(points) > 1 else ((), ()))
+    flat = []
+    for seq in seqs:
+        if not len(seq):
+            flat.extend(_ZEROS4)
+        elif len(seq) == 4:
+            flat.extend(seq)
+        else:
             return None
-        return np.array(seq, dtype=float)
-    p0 = points[0]
-    rows = [four(p0[0]), four(p0[1]), four(p0[2])]
-    if len(points) > 1:
-        rows += [four(points[1][0]), four(points[1][1])]
-    else:
-        rows += [np.zeros(4), np.zeros(4)]
-    if any(r is None for r in rows) or not list(p0[0]):
-        return None
-    vals = np.array(rows)
-    if not np.all(np.isfinite(vals)):
+    if not all(map(math.isfinite, flat)):
         return None
     return t_ns, RefSample(
-        vals[0, :3].copy(), vals[1, :3].copy(), vals[2, :3].copy(), vals[3, :3].copy(),
-        vals[4, :3].copy(), float(vals[0, 3]), float(vals[1, 3]), float(vals[2, 3]))
+        np.array(flat[0:3]), np.array(flat[4:7]), np.array(flat[8:11]), np.array(flat[12:15]),
+        np.array(flat[16:19]), float(flat[3]), float(flat[7]), float(flat[11]))
+
+
+_ZEROS4 = (0.0, 0.0, 0.0, 0.0)
 
 
 def fill_labelled(msg, labels, values):

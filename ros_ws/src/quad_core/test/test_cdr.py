@@ -5,7 +5,7 @@ import pytest
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
-from trajectory_msgs.msg import JointTrajectory
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from quad_core import cdr
 from quad_core.msgs import (fill_odometry, fill_reference, fill_wrench, odometry_to_state,
@@ -82,3 +82,72 @@ def test_non_finite_values_are_rejected_from_bytes_too():
     assert odometry_to_state(serialize_message(fill_odometry(Odometry(), 1, s, 'w', 'b'))) is None
     assert cdr.header_stamp_ns(serialize_message(fill_odometry(Odometry(), 7_000_000_123, s,
                                                                'w', 'b'))) == 7_000_000_123
+
+
+def test_written_bytes_are_the_filled_message():
+    """The nodes' bytes (msgs.*_bytes) deserialise to the message the fill_* functions make."""
+    from geometry_msgs.msg import Vector3Stamped
+    from rclpy.serialization import deserialize_message
+    from quad_core.msgs import (ns_to_stamp, odometry_bytes, reference_bytes,
+                                vector3_stamped_bytes, wrench_bytes)
+    rng = np.random.default_rng(6)
+    for k in range(32):
+        t, s = int(rng.integers(0, 10 ** 12)), _state(rng)
+        frame, child = FRAMES[k % 4], FRAMES[(k // 4) % 4] + 'base_link'
+        assert deserialize_message(odometry_bytes(t, s, frame, child), Odometry) == \
+            fill_odometry(Odometry(), t, s, frame, child)
+        thrust, torque = rng.normal(), rng.normal(size=3)
+        assert deserialize_message(wrench_bytes(t, thrust, torque, frame), WrenchStamped) == \
+            fill_wrench(WrenchStamped(), t, thrust, torque, frame)
+        vec = Vector3Stamped()
+        ns_to_stamp(t, vec.header.stamp)
+        vec.header.frame_id = frame
+        vec.vector.x, vec.vector.y, vec.vector.z = torque.tolist()
+        assert deserialize_message(vector3_stamped_bytes(t, torque, frame),
+                                   Vector3Stamped) == vec
+        ref = RefSample(*rng.normal(size=(5, 3)), *rng.normal(size=3))
+        for information in ('extended', 'thesis'):
+            assert deserialize_message(reference_bytes(t, ref, frame, information),
+                                       JointTrajectory) == \
+                fill_reference(JointTrajectory(), t, ref, frame, information)
+
+
+def test_a_known_shape_is_read_in_one_step_to_the_same_values():
+    """The one-step read equals the field-by-field read, for ours and rclpy's bytes."""
+    from quad_core.msgs import REFERENCE_EXPECT, odometry_bytes, reference_bytes
+    rng = np.random.default_rng(7)
+    for k in range(32):
+        t, s = int(rng.integers(0, 10 ** 12)), _state(rng)
+        frame, child = FRAMES[k % 4], FRAMES[(k // 4) % 4] + 'base_link'
+        ours = odometry_bytes(t, s, frame, child)
+        theirs = serialize_message(fill_odometry(Odometry(), t, s, frame, child))
+        for data in (ours, theirs):
+            fast = cdr._odometry_fast(data)
+            assert fast is not None and fast == cdr.odometry(data)
+        ref = RefSample(*rng.normal(size=(5, 3)), *rng.normal(size=3))
+        for information in ('extended', 'thesis'):
+            ours = reference_bytes(t, ref, frame, information)
+            theirs = serialize_message(fill_reference(JointTrajectory(), t, ref, frame,
+                                                      information))
+            for data in (ours, theirs):
+                fast = cdr._joint_trajectory_fast(data, *REFERENCE_EXPECT)
+                assert fast is not None and fast == cdr.joint_trajectory(data)
+
+
+def test_another_shape_is_read_field_by_field():
+    """Bytes that differ from a known shape in a constant are not read by it."""
+    from quad_core.msgs import REFERENCE_EXPECT, reference_bytes
+    ref = RefSample(*np.ones((5, 3)), 1.0, 2.0, 3.0)
+    data = bytearray(reference_bytes(5, ref, 'world'))
+    assert cdr._joint_trajectory_fast(bytes(data), *REFERENCE_EXPECT) is not None
+    data[data.index(b'yaw')] = ord('r')                     # another joint: 'raw'
+    assert cdr._joint_trajectory_fast(bytes(data), *REFERENCE_EXPECT) is None
+    t_ns, joints, points = cdr.joint_trajectory(bytes(data), REFERENCE_EXPECT)
+    assert joints == ['x', 'y', 'z', 'raw'] and points[0][0] == (1.0, 1.0, 1.0, 1.0)
+    assert reference_from_msg(bytes(data)) is None
+    bad = JointTrajectory()
+    bad.joint_names = ['x', 'y', 'z', 'yaw']
+    bad.points = [JointTrajectoryPoint(positions=[1.0, 2.0, 3.0])]    # 3 positions
+    raw = serialize_message(bad)
+    assert cdr._joint_trajectory_fast(raw, *REFERENCE_EXPECT) is None
+    assert reference_from_msg(raw) is None and reference_from_msg(bad) is None

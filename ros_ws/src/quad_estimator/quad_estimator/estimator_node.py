@@ -31,7 +31,7 @@ from quad_core import names
 from quad_core.diagnostics import Diagnostics
 from quad_core.health import WARN
 from quad_core.liveness import Liveness
-from quad_core.msgs import fill_reference, labelled_values, reference_from_msg, stamp_to_ns
+from quad_core.msgs import labelled_values, reference_bytes, reference_from_msg, stamp_to_ns
 from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
                                   subscribe_clock, take_tick)
 from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
@@ -103,7 +103,6 @@ class EstimatorNode(Node):
             'rejected_samples', 'rejected_schedules', 'late_periods', 'left_out_periods',
             'rejected_ticks', 'caught_up_periods', 'unconfirmed_receivers'))
         self.graph = None
-        self.msg = JointTrajectory()
         self.get_logger().info('agent %d estimator at %.1f Hz x %d substeps, gains %s'
                                % (self.agent, rate, self.substeps, gains))
 
@@ -273,13 +272,12 @@ class EstimatorNode(Node):
         if not self.retry.is_canceled():
             self.retry.cancel()
         self.pending = False
-        fill_reference(self.msg, self.t_ns, self.core.estimate(), self.frame,
-                       self.information)
-        self.pub.publish(self.msg)
+        est = self.core.estimate()
+        self.pub.publish(reference_bytes(self.t_ns, est, self.frame, self.information))
         if self.published == 0:
             self.get_logger().info('first estimate, t=%.3f s: position %s m, yaw %.6f rad'
-                                   % (self.t_ns * 1e-9, list(self.msg.points[0].positions[:3]),
-                                      self.msg.points[0].positions[3]))
+                                   % (self.t_ns * 1e-9, [float(e) for e in est.p],
+                                      float(est.psi)))
         self.published += 1
         self.diagnostics.tick(self.t_ns)
         return True

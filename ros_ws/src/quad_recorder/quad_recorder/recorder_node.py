@@ -117,7 +117,7 @@ class RecorderNode(Node):
         self.tf = None
         self.tf_written = 0
         if p['tf_from_odometry']:
-            self.tf = TfMaker(self.bag.typestore)
+            self.tf = TfMaker()
             self.bag.add_topic(names.TF, TF_TYPE, [qos_dict(STATUS_QOS)])
         self.subs = {}
         self.received = {}

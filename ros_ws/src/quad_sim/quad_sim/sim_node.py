@@ -33,7 +33,7 @@ from quad_core.cdr import CdrError
 from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN, LateWindow
 from quad_core.liveness import Liveness, full_name
-from quad_core.msgs import fill_odometry, stamp_to_ns, wrench_to_command
+from quad_core.msgs import odometry_bytes, stamp_to_ns, wrench_to_command
 from quad_core.node_utils import (ConfigError, declare_param, declare_table, held_publisher,
                                   run_node, subscribe_clock, take_tick)
 from quad_core.qos import COMMAND_QOS, STATE_QOS
@@ -60,7 +60,6 @@ class SimNode(Node):
         self.pub_period_ns = int(round(1e9 / p['publish_rate_hz']))
         if self.pub_period_ns % self.sim.dt_ns:
             raise ConfigError('publish_rate_hz must divide physics_rate_hz')
-        self.odom_msg = Odometry()
         self.pub = held_publisher(self, Odometry, names.ODOM, STATE_QOS, p)
         self.cmd_sub = self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_command,
                                                 COMMAND_QOS, raw=True)   # quad_core.cdr
@@ -212,9 +211,9 @@ class SimNode(Node):
 
     def publish(self):
         """Publish the current state."""
-        fill_odometry(self.odom_msg, self.sim.t_ns, self.sim.state, self.world_frame,
-                      self.body_frame)
-        self.pub.publish(self.odom_msg)
+        # (bytes: the message serialized by quad_core.cdr, rclpy sends them as they are)
+        self.pub.publish(odometry_bytes(self.sim.t_ns, self.sim.state, self.world_frame,
+                                        self.body_frame))
         self.published += 1
         self.last_pub_ns = self.sim.t_ns
         self.diagnostics.tick(self.sim.t_ns)

@@ -21,7 +21,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from quad_core import names
 from quad_core.config import ConfigError, Param
-from quad_core.msgs import fill_labelled, fill_reference, stamp_to_ns
+from quad_core.msgs import fill_labelled, reference_bytes, stamp_to_ns
 from quad_core.diagnostics import Diagnostics
 from quad_core.liveness import Liveness
 from quad_core.node_utils import (declare_table, held_publisher, run_node, subscribe_clock,
@@ -76,7 +76,6 @@ class LeaderNode(Node):
         self.last_ns = None
         self.next_ns = self.until_ns = None
         self.published = 0
-        self.msg = JointTrajectory()
         self.lockstep = p['lockstep']
         self.receiver_fmt = p['receiver_node_format']
         self.schedule = None
@@ -145,9 +144,8 @@ class LeaderNode(Node):
                     if self.retry.is_canceled():
                         self.retry.reset()
                     return
-            fill_reference(self.msg, t_pub, self.traj.sample(t_pub * 1e-9), self.frame,
-                           self.information)
-            self.pub.publish(self.msg)
+            self.pub.publish(reference_bytes(t_pub, self.traj.sample(t_pub * 1e-9),
+                                             self.frame, self.information))
             self.last_ns = t_pub
             self.published += 1
             self.next_ns = t_pub + self.period_ns
