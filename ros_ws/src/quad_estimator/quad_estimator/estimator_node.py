@@ -67,6 +67,8 @@ class EstimatorNode(Node):
         self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
         self.published = 0
         self.subscribed_for = None
+        self._topics = {}
+        self._graphs = {}
         self.topic_fmt = p['estimate_topic_format']
         self.frame = p['world_frame_id']
         try:
@@ -186,7 +188,26 @@ class EstimatorNode(Node):
 
     # -- neighbours --------------------------------------------------------------------------
     def _topic(self, j):
-        return names.LEADER_STATE if j == 0 else self.topic_fmt.format(j)
+        topic = self._topics.get(j)
+        if topic is None:
+            topic = self._topics[j] = (names.LEADER_STATE if j == 0
+                                       else self.topic_fmt.format(j))
+        return topic
+
+    def _graph(self, g):
+        """
+        Return graph ``g``'s in-neighbours of this agent, (j, weight), and its receivers.
+
+        Computed once per graph: the schedule of a run does not change.
+
+        :returns: (list of (j, weight), list of full node names).
+        """
+        got = self._graphs.get(g)
+        if got is None:
+            a = self.schedule[1][g]
+            got = self._graphs[g] = (in_neighbours(a, self.agent), [
+                self.receiver_fmt.format(i) for i in out_neighbours(a, self.agent)])
+        return got
 
     def _set_neighbours(self, wanted, t_ns):
         for j in [j for j in self.subs if j not in wanted]:
@@ -211,9 +232,8 @@ class EstimatorNode(Node):
         g_next = graph_index(t_ns * 1e-9 + self.ahead_s, period, len(graphs))
         if (g, g_next) != self.subscribed_for:
             self.subscribed_for = (g, g_next)
-            self._set_neighbours(sorted({j for j, _ in in_neighbours(graphs[g], self.agent)} |
-                                        {j for j, _ in in_neighbours(graphs[g_next],
-                                                                     self.agent)}), t_ns)
+            self._set_neighbours(sorted({j for j, _ in self._graph(g)[0]} |
+                                        {j for j, _ in self._graph(g_next)[0]}), t_ns)
         return g
 
     def _sample_cb(self, j):
@@ -263,8 +283,7 @@ class EstimatorNode(Node):
         if self.lockstep and self.receiver_wait_s > 0.0:
             period, graphs = self.schedule
             g = graph_index(self.t_ns * 1e-9, period, len(graphs))
-            if not self.gate.ready(self.receiver_fmt.format(i)
-                                   for i in out_neighbours(graphs[g], self.agent)):
+            if not self.gate.ready(self._graph(g)[1]):
                 self.pending = True
                 if self.retry.is_canceled():
                     self.retry.reset()
@@ -303,7 +322,6 @@ class EstimatorNode(Node):
         """Step as far as the clock and the neighbours' samples allow."""
         if self.schedule is None or self.target_ns is None:
             return
-        period, graphs = self.schedule
         if self.t_ns is None:
             self.t_ns = self.target_ns - self.target_ns % self.period_ns
             self.first_ns = self.t_ns
@@ -313,7 +331,7 @@ class EstimatorNode(Node):
             return
         while self.t_ns <= self.target_ns:
             g = self._subscribe(self.t_ns)
-            nbrs = in_neighbours(graphs[g], self.agent)
+            nbrs = self._graph(g)[0]
             if g != self.graph:
                 self.get_logger().info('t=%.3f s: graph %d, in-neighbours %s'
                                        % (self.t_ns * 1e-9, g + 1, [j for j, _ in nbrs]))
@@ -324,8 +342,9 @@ class EstimatorNode(Node):
             t_s = self.t_ns * 1e-9
             used, ids, stamps = self._inputs(nbrs)
             self.core.step(self.period_ns * 1e-9, self.substeps, used, ids, t_s, stamps)
+            older = (self.t_ns - 1_000_000_000).__gt__     # (a stamp below that: dropped)
             for have in self.samples.values():
-                for s in [s for s in have if s < self.t_ns - 1_000_000_000]:
+                for s in list(filter(older, have)):
                     del have[s]
             self.t_ns += self.period_ns
             if not self._publish():

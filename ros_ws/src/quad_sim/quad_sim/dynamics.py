@@ -259,14 +259,17 @@ class QuadSimulator:
         if t_ns is not None and self.cmd_t_ns is not None and int(t_ns) < self.cmd_t_ns:
             self.stats.ignored_old += 1
             return False
-        if not (math.isfinite(thrust) and np.all(np.isfinite(tau)) and tau.shape == (3,)):
+        # (the three components as floats: numpy's calls cost more than the checks)
+        t3 = tau.tolist() if tau.shape == (3,) else None
+        if t3 is None or not (math.isfinite(thrust) and math.isfinite(t3[0])
+                              and math.isfinite(t3[1]) and math.isfinite(t3[2])):
             self.stats.rejected_nonfinite += 1
             return False
         if thrust < 0.0:
             thrust = 0.0
             self.stats.clamped_negative_thrust += 1
         lim_f, lim_t = self.vehicle.max_thrust_n, self.vehicle.max_torque_nm
-        if thrust > lim_f or np.any(np.abs(tau) > lim_t):
+        if thrust > lim_f or abs(t3[0]) > lim_t or abs(t3[1]) > lim_t or abs(t3[2]) > lim_t:
             thrust = min(thrust, lim_f)
             tau = np.clip(tau, -lim_t, lim_t)
             self.stats.clamped_limit += 1
