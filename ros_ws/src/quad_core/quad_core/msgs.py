@@ -51,7 +51,7 @@ def wire_to_state(pos, quat_xyzw, v_body, w_body):
     :returns: QuadState.
     """
     q = np.array([quat_xyzw[3], quat_xyzw[0], quat_xyzw[1], quat_xyzw[2]], dtype=float)
-    q /= np.linalg.norm(q)
+    q /= math.sqrt(q.dot(q))        # (what np.linalg.norm computes, without its checks)
     R = quat_to_rot(q)
     return QuadState(np.array(pos, dtype=float), R @ np.asarray(v_body, dtype=float), q,
                      np.array(w_body, dtype=float))

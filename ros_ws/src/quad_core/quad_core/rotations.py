@@ -86,7 +86,9 @@ def quat_to_rot(q):
     :param q: 4-vector, scalar first.
     :returns: 3x3 rotation matrix.
     """
-    w, x, y, z = q
+    # (as Python floats: the same double arithmetic as numpy's scalars, at a fraction of
+    # their cost)
+    w, x, y, z = q.tolist() if isinstance(q, np.ndarray) else q
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
