@@ -412,7 +412,16 @@ def _odometry_fast(data):
     return shape.unpack(data)
 
 
-def _joint_trajectory_fast(data, joint_names, candidates):
+def joint_trajectory_values(data, joint_names, candidates):
+    """
+    Read a serialized JointTrajectory of a known shape in one step.
+
+    :param data: bytes.
+    :param joint_names: the joint names it must have.
+    :param candidates: the point lengths it may have (:func:`joint_trajectory`'s ``expect``).
+    :returns: (stamp ns, the candidate it has, every sequence's values in order), or None
+        when it has none of those shapes (then read it with :func:`joint_trajectory`).
+    """
     if len(data) < 16 or data[0] != 0 or data[1] != 1:
         return None
     lengths = _string_lengths(data, 1)
@@ -429,9 +438,15 @@ def _joint_trajectory_fast(data, joint_names, candidates):
             return s
         shape = _shape(('trajectory-read', lengths[0], tuple(joint_names), points), build)
         got = shape.unpack(data)
-        if got is None:
-            continue
-        t_ns, vals = got
+        if got is not None:
+            return got[0], points, got[1]
+    return None
+
+
+def _joint_trajectory_fast(data, joint_names, candidates):
+    got = joint_trajectory_values(data, joint_names, candidates)
+    if got is not None:
+        t_ns, points, vals = got
         out, i = [], 0
         for k in points:
             seqs = []

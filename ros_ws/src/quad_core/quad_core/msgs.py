@@ -294,8 +294,12 @@ def reference_from_msg(msg):
     :returns: (int, RefSample) or None.
     """
     if isinstance(msg, (bytes, bytearray, memoryview)):
+        fast = cdr.joint_trajectory_values(msg, *REFERENCE_EXPECT)
+        if fast is not None:        # (one of fill_reference's shapes: read in one step)
+            t_ns, points, vals = fast
+            return _reference(t_ns, list(vals) if len(points) > 1 else list(vals) + _ZEROS12)
         try:
-            t_ns, joints, points = cdr.joint_trajectory(msg, REFERENCE_EXPECT)
+            t_ns, joints, points = cdr.joint_trajectory(msg)
         except cdr.CdrError:
             return None
     else:
@@ -314,6 +318,11 @@ def reference_from_msg(msg):
             flat.extend(seq)
         else:
             return None
+    return _reference(t_ns, flat)
+
+
+def _reference(t_ns, flat):
+    """Return (t_ns, RefSample) of the 20 values of a reference, or None if one is not finite."""
     if not all(map(math.isfinite, flat)):
         return None
     return t_ns, RefSample(
@@ -322,6 +331,7 @@ def reference_from_msg(msg):
 
 
 _ZEROS4 = (0.0, 0.0, 0.0, 0.0)
+_ZEROS12 = [0.0] * 12
 
 
 def fill_labelled(msg, labels, values):

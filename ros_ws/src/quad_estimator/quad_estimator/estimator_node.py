@@ -67,6 +67,7 @@ class EstimatorNode(Node):
         self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
         self.published = 0
         self.subscribed_for = None
+        self.subscribed_at = None
         self._topics = {}
         self._graphs = {}
         self.topic_fmt = p['estimate_topic_format']
@@ -227,9 +228,12 @@ class EstimatorNode(Node):
 
         :returns: the graph index at ``t_ns``.
         """
+        if t_ns == self.subscribed_at:
+            return self.subscribed_for[0]       # (held for this period already)
         period, graphs = self.schedule
         g = graph_index(t_ns * 1e-9, period, len(graphs))
         g_next = graph_index(t_ns * 1e-9 + self.ahead_s, period, len(graphs))
+        self.subscribed_at = t_ns
         if (g, g_next) != self.subscribed_for:
             self.subscribed_for = (g, g_next)
             self._set_neighbours(sorted({j for j, _ in self._graph(g)[0]} |

@@ -24,8 +24,10 @@ def acknowledged(latest, lag_ns):
     """
     if not latest:
         return -1, []
-    newest = max(latest.values())
-    if lag_ns <= 0:
-        return min(latest.values()), []
-    out = sorted(t for t, v in latest.items() if v < newest - lag_ns)
-    return min(v for v in latest.values() if v >= newest - lag_ns), out
+    stamps = latest.values()
+    oldest = min(stamps)
+    floor = max(stamps) - lag_ns
+    if lag_ns <= 0 or oldest >= floor:
+        return oldest, []           # (every topic keeps up: the common case, in one pass)
+    out = sorted(t for t, v in latest.items() if v < floor)
+    return min(v for v in stamps if v >= floor), out

@@ -260,7 +260,9 @@ class BagWriter:
         if self._flushed != self.count:
             w.flush()
             self._flushed = self.count
-            write_metadata(self.path, merge_metadata(self.closed + [w.info()]))
+            info = w.info()         # (fresh: one file's needs no merged copy)
+            write_metadata(self.path, merge_metadata(self.closed + [info]) if self.closed
+                           else info)
         held = (w.max_timestamp - w.min_timestamp) if sum(w.counts.values()) else 0
         if (self.max_duration_ns and held >= self.max_duration_ns) or (
                 self.max_size_b and w.storage.bio.tell() >= self.max_size_b):

@@ -79,6 +79,7 @@ class LeaderNode(Node):
         self.lockstep = p['lockstep']
         self.receiver_fmt = p['receiver_node_format']
         self.schedule = None
+        self.receivers = {}
         self.live = Liveness(self, on_change=self._pump)
         self.gate = ReceiverGate(self, self.pub.publisher, p['receiver_wait_s'],
                                  gone=lambda: self.live.gone)
@@ -130,7 +131,10 @@ class LeaderNode(Node):
             return None
         period, graphs = self.schedule
         g = graph_index(t_ns * 1e-9, period, len(graphs))
-        return [self.receiver_fmt.format(i) for i in out_neighbours(graphs[g], 0)]
+        if g not in self.receivers:     # (once per graph: the schedule does not change)
+            self.receivers[g] = [self.receiver_fmt.format(i)
+                                 for i in out_neighbours(graphs[g], 0)]
+        return self.receivers[g]
 
     def _pump(self):
         """Publish every instant up to the newest tick its receivers allow."""
