@@ -90,6 +90,7 @@ class EstimatorNode(Node):
         self.rejected_schedules = 0
         self.subs = {}
         self.samples = {}
+        self.newest = {}        # in-neighbour -> the newest stamp in samples (-1: none)
         self.target_ns = None
         self.t_ns = None
         self.wait_started = None
@@ -214,10 +215,12 @@ class EstimatorNode(Node):
         for j in [j for j in self.subs if j not in wanted]:
             self.destroy_subscription(self.subs.pop(j))
             self.samples.pop(j, None)
+            self.newest.pop(j, None)
             self.waits.dropped(j)
         for j in wanted:
             if j not in self.subs:
                 self.samples[j] = {}
+                self.newest[j] = -1
                 self.waits.subscribed(j, t_ns)
                 self.subs[j] = self.create_subscription(   # raw: quad_core.cdr reads it
                     JointTrajectory, self._topic(j), self._sample_cb(j), ESTIMATE_QOS, raw=True)
@@ -257,6 +260,8 @@ class EstimatorNode(Node):
                 return
             if j in self.samples:
                 self.samples[j][parsed[0]] = parsed[1]
+                if parsed[0] > self.newest[j]:
+                    self.newest[j] = parsed[0]
                 self.waits.sample(j, parsed[0])
                 if j in self.silent:
                     self.silent.discard(j)
@@ -347,9 +352,11 @@ class EstimatorNode(Node):
             used, ids, stamps = self._inputs(nbrs)
             self.core.step(self.period_ns * 1e-9, self.substeps, used, ids, t_s, stamps)
             older = (self.t_ns - 1_000_000_000).__gt__     # (a stamp below that: dropped)
-            for have in self.samples.values():
+            for j, have in self.samples.items():
                 for s in list(filter(older, have)):
                     del have[s]
+                if not have:
+                    self.newest[j] = -1     # (the newest goes last: none is left)
             self.t_ns += self.period_ns
             if not self._publish():
                 return
@@ -370,7 +377,7 @@ class EstimatorNode(Node):
         wanted = {j: self._taken_ns(j) for j, _ in nbrs}
         missing = [j for j, _ in nbrs if wanted[j] is not None
                    and wanted[j] not in self.samples[j]
-                   and max(self.samples[j], default=-1) < wanted[j]
+                   and self.newest[j] < wanted[j]
                    and j not in self.silent and not self.live.dead(self._topic(j))]
         if self.lockstep and self.ticks.behind(self.t_ns):
             # this node was stopped (SIGSTOP) while the others went on: its neighbours'
