@@ -150,18 +150,23 @@ class FlightRun:
             print('interrupted at t=%s s: stopping every node'
                   % ('-' if obs.t_ns is None else '%.2f' % (obs.t_ns * 1e-9)), flush=True)
         first = self.first
-        wall = time.monotonic() - first[0] if first else 0.0
+        end, end_t_ns = time.monotonic(), obs.t_ns
         harness_cpu = time.process_time() - first[2] if first else 0.0
-        sim = ((obs.t_ns or 0) - (first[1] if first else 0)) * 1e-9
         clock = h.procs['clock']
         if not h.interrupted:
             if clock.poll() is None or clock.poll() == 0:
-                # the clock finished (or the run timed out): its last samples are on the way
-                h.spin_until(lambda: obs.complete(end_ns), drain_s)
+                # the clock finished (or the run timed out): its last samples are on the way,
+                # and the run ends when they are seen (the sim time is the newest seen: a
+                # flight that ended before its last sample was seen would be counted short by
+                # up to a progress period, a fifth of a 5 s flight)
+                if h.spin_until(lambda: obs.complete(end_ns), drain_s):
+                    end, end_t_ns = time.monotonic(), obs.t_ns
             if clock.poll() is not None:
                 h.check()
                 # (its last tick may be 0.1 s unseen)
                 h.sup.clock_ended(clock.poll(), obs.t_ns, end_ns - 100_000_000)
+        wall = end - first[0] if first else 0.0
+        sim = ((end_t_ns or 0) - (first[1] if first else 0)) * 1e-9
         started = getattr(h, 'started_at', None)
         start_s = first[0] - started if first and started is not None else None
         return RunResult(wall, sim, clock.poll(), harness_cpu, self.cpu.used(),

@@ -250,7 +250,8 @@ class ControllerNode(Node):
                                     'vehicle failsafe takes over' % (t_ns * 1e-9, exc),
                                     throttle_duration_sec=1.0)
             return
-        if not (math.isfinite(out.thrust) and np.all(np.isfinite(out.torque))):
+        if not (math.isfinite(out.thrust)
+                and all(map(math.isfinite, np.asarray(out.torque, dtype=float).tolist()))):
             self.get_logger().error('controller produced a non-finite command; not sent',
                                     throttle_duration_sec=1.0)
             return

@@ -1,5 +1,5 @@
 """
-The fields the nodes read, straight from a message's serialized bytes (pure, no rclpy).
+The messages the nodes read and write, as their serialized bytes (pure, no rclpy).
 
 A subscription with ``raw=True`` hands its callback the CDR bytes of the message (XCDR1, as
 rmw_fastrtps writes it: a 4-byte encapsulation header, then the fields in order, each aligned
@@ -9,6 +9,14 @@ the node's own work on it (measured: Odometry 66 us, WrenchStamped 41 us, JointT
 numbers it needs with :mod:`struct` costs a few microseconds and gives the same float64
 values bit for bit. :mod:`quad_core.msgs` converts either form (its functions take a message
 or its bytes); a truncated or otherwise malformed buffer raises :class:`CdrError`.
+
+The other way, a :class:`Shape` writes a message of a fixed layout (its strings and sequence
+lengths) with one :mod:`struct` call, and a node publishes the bytes as they are (rclpy's
+``Publisher.publish(bytes)``); the same shape reads such a message back in one call, checking
+its constants, and any message of another shape is read field by field to the same values.
+Fast DDS leaves the padding between fields uninitialised where this module writes zeros, so
+the bytes can differ from rclpy's serialisation in the padding only: the tests compare the
+deserialised messages.
 """
 
 import operator
@@ -143,6 +151,9 @@ def wrench(data):
     :returns: (int, tuple of 6 floats).
     :raises CdrError: when malformed.
     """
+    fast = _one_string_fast(data, 'wrench-read', 6)
+    if fast is not None:
+        return fast
     r = Reader(data)
     t_ns = r.stamp_ns()
     r.string()
@@ -441,6 +452,17 @@ def joint_trajectory_values(data, joint_names, candidates):
         if got is not None:
             return got[0], points, got[1]
     return None
+
+
+def _one_string_fast(data, key, k):
+    """Read a header-stamped message of one string and ``k`` float64 values in one step."""
+    if len(data) < 16 or data[0] != 0 or data[1] != 1:
+        return None
+    lengths = _string_lengths(data, 1)
+    if lengths is None:
+        return None
+    return _shape((key, lengths[0]),
+                  lambda s: s.stamp().any_string(lengths[0]).f64(k)).unpack(data)
 
 
 def _joint_trajectory_fast(data, joint_names, candidates):

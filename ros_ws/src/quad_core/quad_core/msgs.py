@@ -140,7 +140,7 @@ def odometry_to_state(msg):
         tl, ta = msg.twist.twist.linear, msg.twist.twist.angular
         vals = (pp.x, pp.y, pp.z, po.x, po.y, po.z, po.w, tl.x, tl.y, tl.z, ta.x, ta.y, ta.z)
         t_ns = stamp_to_ns(msg.header.stamp)
-    if not all(math.isfinite(v) for v in vals):
+    if not all(map(math.isfinite, vals)):
         return None
     if abs(math.sqrt(vals[3] ** 2 + vals[4] ** 2 + vals[5] ** 2 + vals[6] ** 2) - 1.0) > 1e-3:
         return None
@@ -179,8 +179,8 @@ def wrench_bytes(t_ns, thrust, torque, frame_id):
     :param frame_id: body frame name.
     :returns: bytes.
     """
-    return cdr.wrench_shape(frame_id).pack(
-        t_ns, (0.0, 0.0, float(thrust), float(torque[0]), float(torque[1]), float(torque[2])))
+    t = torque.tolist() if isinstance(torque, np.ndarray) else [float(e) for e in torque]
+    return cdr.wrench_shape(frame_id).pack(t_ns, [0.0, 0.0, float(thrust)] + t)
 
 
 def vector3_stamped_bytes(t_ns, vector, frame_id):
@@ -192,7 +192,8 @@ def vector3_stamped_bytes(t_ns, vector, frame_id):
     :param frame_id: header frame.
     :returns: bytes.
     """
-    return cdr.vector3_stamped_shape(frame_id).pack(t_ns, [float(e) for e in vector])
+    v = vector.tolist() if isinstance(vector, np.ndarray) else [float(e) for e in vector]
+    return cdr.vector3_stamped_shape(frame_id).pack(t_ns, v)
 
 
 def wrench_to_command(msg):

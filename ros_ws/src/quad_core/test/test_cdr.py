@@ -151,3 +151,18 @@ def test_another_shape_is_read_field_by_field():
     raw = serialize_message(bad)
     assert cdr._joint_trajectory_fast(raw, *REFERENCE_EXPECT) is None
     assert reference_from_msg(raw) is None and reference_from_msg(bad) is None
+
+
+def test_a_wrench_is_read_in_one_step_to_the_same_values():
+    """The one-step read of a WrenchStamped equals the field-by-field read."""
+    from quad_core.msgs import wrench_bytes
+    rng = np.random.default_rng(8)
+    for k in range(16):
+        t, thrust, torque = int(rng.integers(0, 10 ** 12)), rng.normal(), rng.normal(size=3)
+        for data in (wrench_bytes(t, thrust, torque, FRAMES[k % 4]),
+                     serialize_message(fill_wrench(WrenchStamped(), t, thrust, torque,
+                                                   FRAMES[k % 4]))):
+            fast = cdr._one_string_fast(data, 'wrench-read', 6)
+            assert fast is not None and fast == cdr.wrench(data)
+            r = cdr.Reader(data)
+            assert fast == (r.stamp_ns(), (r.string(), r.f64(6))[1])
