@@ -156,7 +156,12 @@ class Garbage(Fault):
 
     def start(self, h, inj):
         inj.pubs = _garbage_publishers(h.node)
-        inj.until = inj.wall + 1.0
+        # its second begins once every new publisher has paired with its readers (up to
+        # MATCH_WAIT_S: a second of garbage from publishers still being discovered reached
+        # nobody once, the graph then flying faster than before, and nothing was rejected)
+        h.spin_until(lambda: all(pub.get_subscription_count() > 0 for pub, _ in inj.pubs),
+                     MATCH_WAIT_S)
+        inj.until = h.wall_s() + 1.0
 
     def again(self, h, inj):
         # at the topics' own rate: published at every spin of the harness it was a flood
@@ -205,6 +210,8 @@ class SecondGraph(Fault):
             inj.second = (inj.proc.returncode, None, (err.strip().splitlines() or [''])[-1])
 
 
+#: longest wall wait for the garbage publishers to pair with their readers (s)
+MATCH_WAIT_S = 5.0
 #: wall seconds between two rounds of garbage (the formation's topics run at 100 Hz)
 GARBAGE_PERIOD_S = 0.01
 #: the rows, in the matrix's order: name -> :class:`Fault`

@@ -62,7 +62,10 @@ RELAY_PARAMS = (
           '2026-12-18)'),
     Param('neighbours', [-1], 'estimator, frozen pattern: in-neighbours for the whole run (0 '
           'the leader, j agent j)'),
-    Param('agent_id', 1, 'estimator, graph pattern: the agent it stands in for', lo=1),
+    Param('agent_id', 1, 'the agent it stands in for (its body frame; estimator, graph '
+          'pattern: its in-neighbours)', lo=1),
+    Param('information', 'thesis', 'graph pattern: the estimate\'s encoding, thesis or '
+          'extended (quad_core.msgs.fill_reference)'),
     Param('subscribe_ahead_s', 0.0, 'estimator, graph pattern: sim time before a switch at '
           'which the next in-neighbours are subscribed (s)', lo=0.0),
     Param('rate_hz', 100.0, 'tick rate (Hz)', lo=1.0),
@@ -118,6 +121,9 @@ class AgentRelay(Node):
         else:
             raise ConfigError('parameter mode must be sim, controller or estimator (got %r)'
                               % self.mode)
+        if p['information'] not in REFERENCE_POINTS:
+            raise ConfigError('parameter information must be one of %s (got %r)'
+                              % (sorted(REFERENCE_POINTS), p['information']))
         # the graph's shapes of its messages (every value 0)
         body = names.body_frame(self.agent)
         self.shapes = {
@@ -125,7 +131,7 @@ class AgentRelay(Node):
                 'sim': lambda: cdr.odometry_shape(names.WORLD_FRAME, body),
                 'controller': lambda: cdr.wrench_shape(body),
                 'estimator': lambda: cdr.joint_trajectory_shape(
-                    names.WORLD_FRAME, REFERENCE_JOINTS, REFERENCE_POINTS['extended']),
+                    names.WORLD_FRAME, REFERENCE_JOINTS, REFERENCE_POINTS[p['information']]),
             }[self.mode]()}
         if self.mode == 'controller':
             self.shapes[self.att_pub.topic_name] = cdr.vector3_stamped_shape(body)

@@ -108,11 +108,13 @@ def relay_graph(graph, pattern='graph'):
     def relay(spec):
         mode = {'sim_node': 'sim', 'controller_node': 'controller',
                 'estimator_node': 'estimator'}[spec.executable]
-        params = {'mode': mode, 'rate_hz': float(cfg.estimator_rate_hz), 'pattern': pattern}
+        params = {'mode': mode, 'rate_hz': float(cfg.estimator_rate_hz), 'pattern': pattern,
+                  'agent_id': spec.agent or 1}
         if mode == 'estimator':
             i = spec.agent
             params['neighbours'] = [j for j in range(cfg.n + 1) if first[i - 1][j] > 0]
-            params.update(agent_id=i, subscribe_ahead_s=spec.params['subscribe_ahead_s'])
+            params.update(subscribe_ahead_s=spec.params['subscribe_ahead_s'],
+                          information=spec.params.get('information', 'thesis'))
         # (under the name of the node it stands in for: the leader's and the estimators'
         # first samples wait for /quadN/estimator_node, the recorder's for the simulators)
         return NodeSpec(spec.name, 'quad_bench', 'bench_agent_relay', role=spec.role,
