@@ -125,6 +125,21 @@ class StopEstimator(Fault):
         h.signal('estimator%d' % AGENT, signal.SIGCONT)
 
 
+def _pair(h, pubs):
+    """
+    Spin until each new publisher has paired with every reader of its topic (or MATCH_WAIT_S).
+
+    A fault's window begins then: messages from publishers still being discovered reach
+    nobody (on 2026-12-23, with the graph flying faster, a second clock's 2 s and a second
+    of garbage each went by once with nothing received and nothing rejected).
+
+    :param h: the harness.
+    :param pubs: rclpy publishers.
+    """
+    h.spin_until(lambda: all(p.get_subscription_count() >= max(
+        1, h.node.count_subscribers(p.topic_name)) for p in pubs), MATCH_WAIT_S)
+
+
 class SecondClock(Fault):
     """A second /clock publisher: ticks 100 s ahead and at 0, 20 Hz for 2 s."""
 
@@ -134,7 +149,8 @@ class SecondClock(Fault):
 
     def start(self, h, inj):
         inj.pubs = [h.node.create_publisher(ClockMsg, names.CLOCK, CLOCK_QOS)]
-        inj.until = inj.wall + 2.0
+        _pair(h, inj.pubs)
+        inj.until = h.wall_s() + 2.0
 
     def again(self, h, inj):
         # at 20 Hz, fixed stamps (the harness's own idea of the time follows /clock too)
@@ -156,11 +172,7 @@ class Garbage(Fault):
 
     def start(self, h, inj):
         inj.pubs = _garbage_publishers(h.node)
-        # its second begins once every new publisher has paired with its readers (up to
-        # MATCH_WAIT_S: a second of garbage from publishers still being discovered reached
-        # nobody once, the graph then flying faster than before, and nothing was rejected)
-        h.spin_until(lambda: all(pub.get_subscription_count() > 0 for pub, _ in inj.pubs),
-                     MATCH_WAIT_S)
+        _pair(h, [pub for pub, _ in inj.pubs])
         inj.until = h.wall_s() + 1.0
 
     def again(self, h, inj):
