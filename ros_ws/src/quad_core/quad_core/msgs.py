@@ -80,9 +80,28 @@ def ns_to_stamp(t_ns, stamp):
     return stamp
 
 
+def _floats(v):
+    """Return ``v`` (a numpy array or a sequence of numbers) as a list of Python floats."""
+    return v.tolist() if isinstance(v, np.ndarray) else [float(e) for e in v]
+
+
+def odometry_values(state):
+    """
+    Return the 13 values of a state's nav_msgs/Odometry, in the message's field order.
+
+    Position, orientation (x, y, z, w), body linear and angular velocity: the one home of
+    the encoding that :func:`fill_odometry` and :func:`odometry_bytes` share.
+
+    :param state: QuadState.
+    :returns: list of 13 floats.
+    """
+    pos, qxyzw, vb, wb = state_to_wire(state)
+    return pos.tolist() + qxyzw.tolist() + vb.tolist() + wb.tolist()
+
+
 def fill_odometry(msg, t_ns, state, frame_id, child_frame_id):
     """
-    Fill a nav_msgs/Odometry from a state.
+    Fill a nav_msgs/Odometry from a state (the values of :func:`odometry_values`).
 
     :param msg: Odometry to fill.
     :param t_ns: stamp in ns.
@@ -91,16 +110,16 @@ def fill_odometry(msg, t_ns, state, frame_id, child_frame_id):
     :param child_frame_id: body frame name.
     :returns: the message.
     """
-    pos, qxyzw, vb, wb = state_to_wire(state)
+    v = odometry_values(state)
     ns_to_stamp(t_ns, msg.header.stamp)
     msg.header.frame_id = frame_id
     msg.child_frame_id = child_frame_id
     pp, po = msg.pose.pose.position, msg.pose.pose.orientation
-    pp.x, pp.y, pp.z = float(pos[0]), float(pos[1]), float(pos[2])
-    po.x, po.y, po.z, po.w = (float(c) for c in qxyzw)
+    pp.x, pp.y, pp.z = v[0:3]
+    po.x, po.y, po.z, po.w = v[3:7]
     tl, ta = msg.twist.twist.linear, msg.twist.twist.angular
-    tl.x, tl.y, tl.z = float(vb[0]), float(vb[1]), float(vb[2])
-    ta.x, ta.y, ta.z = float(wb[0]), float(wb[1]), float(wb[2])
+    tl.x, tl.y, tl.z = v[7:10]
+    ta.x, ta.y, ta.z = v[10:13]
     return msg
 
 
@@ -117,9 +136,7 @@ def odometry_bytes(t_ns, state, frame_id, child_frame_id):
     :param child_frame_id: body frame name.
     :returns: bytes.
     """
-    pos, qxyzw, vb, wb = state_to_wire(state)
-    return cdr.odometry_shape(frame_id, child_frame_id).pack(
-        t_ns, pos.tolist() + qxyzw.tolist() + vb.tolist() + wb.tolist())
+    return cdr.odometry_shape(frame_id, child_frame_id).pack(t_ns, odometry_values(state))
 
 
 def odometry_to_state(msg):
@@ -147,9 +164,22 @@ def odometry_to_state(msg):
     return t_ns, wire_to_state(vals[0:3], vals[3:7], vals[7:10], vals[10:13])
 
 
+def wrench_values(thrust, torque):
+    """
+    Return the 6 values of a command's geometry_msgs/Wrench: force (0, 0, thrust), torque.
+
+    The one home of the encoding that :func:`fill_wrench` and :func:`wrench_bytes` share.
+
+    :param thrust: collective thrust (N).
+    :param torque: body torque (N m).
+    :returns: list of 6 floats.
+    """
+    return [0.0, 0.0, float(thrust)] + _floats(torque)
+
+
 def fill_wrench(msg, t_ns, thrust, torque, frame_id):
     """
-    Fill a geometry_msgs/WrenchStamped command.
+    Fill a geometry_msgs/WrenchStamped command (the values of :func:`wrench_values`).
 
     :param msg: WrenchStamped to fill.
     :param t_ns: stamp in ns (the time of the state the command was computed from).
@@ -158,14 +188,12 @@ def fill_wrench(msg, t_ns, thrust, torque, frame_id):
     :param frame_id: body frame name.
     :returns: the message.
     """
+    v = wrench_values(thrust, torque)
     ns_to_stamp(t_ns, msg.header.stamp)
     msg.header.frame_id = frame_id
-    msg.wrench.force.x = 0.0
-    msg.wrench.force.y = 0.0
-    msg.wrench.force.z = float(thrust)
-    msg.wrench.torque.x = float(torque[0])
-    msg.wrench.torque.y = float(torque[1])
-    msg.wrench.torque.z = float(torque[2])
+    f, m = msg.wrench.force, msg.wrench.torque
+    f.x, f.y, f.z = v[0:3]
+    m.x, m.y, m.z = v[3:6]
     return msg
 
 
@@ -179,8 +207,7 @@ def wrench_bytes(t_ns, thrust, torque, frame_id):
     :param frame_id: body frame name.
     :returns: bytes.
     """
-    t = torque.tolist() if isinstance(torque, np.ndarray) else [float(e) for e in torque]
-    return cdr.wrench_shape(frame_id).pack(t_ns, [0.0, 0.0, float(thrust)] + t)
+    return cdr.wrench_shape(frame_id).pack(t_ns, wrench_values(thrust, torque))
 
 
 def vector3_stamped_bytes(t_ns, vector, frame_id):
@@ -192,8 +219,7 @@ def vector3_stamped_bytes(t_ns, vector, frame_id):
     :param frame_id: header frame.
     :returns: bytes.
     """
-    v = vector.tolist() if isinstance(vector, np.ndarray) else [float(e) for e in vector]
-    return cdr.vector3_stamped_shape(frame_id).pack(t_ns, v)
+    return cdr.vector3_stamped_shape(frame_id).pack(t_ns, _floats(vector))
 
 
 def wrench_to_command(msg):
@@ -215,6 +241,32 @@ def wrench_to_command(msg):
 REFERENCE_JOINTS = ['x', 'y', 'z', 'yaw']
 
 
+#: per encoding of :func:`fill_reference`, its points' lengths (positions, velocities,
+#: accelerations, effort)
+REFERENCE_POINTS = {'extended': ((4, 4, 4, 0), (4, 4, 0, 0)), 'thesis': ((4, 4, 0, 0),)}
+
+
+def reference_values(ref, information='extended'):
+    """
+    Return a reference's values in :func:`fill_reference`'s order, point after point.
+
+    The one home of the encoding that :func:`fill_reference` and :func:`reference_bytes`
+    share: ``points[0]``'s positions (x, y, z, yaw) and velocities, then (``extended``) its
+    accelerations, ``points[1]``'s positions (jerk, yaw 0) and velocities (snap, yaw 0).
+
+    :param ref: RefSample.
+    :param information: ``extended`` or ``thesis`` (:func:`fill_reference`).
+    :returns: list of floats (:data:`REFERENCE_POINTS` gives the lengths).
+    """
+    vals = [float(ref.p[0]), float(ref.p[1]), float(ref.p[2]), float(ref.psi),
+            float(ref.v[0]), float(ref.v[1]), float(ref.v[2]), float(ref.psi_d1)]
+    if information != 'thesis':
+        vals += [float(ref.a[0]), float(ref.a[1]), float(ref.a[2]), float(ref.psi_d2),
+                 float(ref.j[0]), float(ref.j[1]), float(ref.j[2]), 0.0,
+                 float(ref.s[0]), float(ref.s[1]), float(ref.s[2]), 0.0]
+    return vals
+
+
 def fill_reference(msg, t_ns, ref, frame_id, information='extended'):
     """
     Fill a trajectory_msgs/JointTrajectory with a reference (a leader state or estimate).
@@ -223,7 +275,8 @@ def fill_reference(msg, t_ns, ref, frame_id, information='extended'):
     derivative orders 0-2 in ``positions``, ``velocities`` and ``accelerations``; ``points[1]``
     holds orders 3-4 (jerk and snap; the yaw entries are 0) in its ``positions`` and
     ``velocities``. Both points have ``time_from_start`` 0. The yaw is a plain float, so an
-    unwrapped angle survives past +-pi. Nothing is lost: every value is a float64.
+    unwrapped angle survives past +-pi. Nothing is lost: every value is a float64. The values
+    are :func:`reference_values`'.
 
     :param msg: JointTrajectory to fill.
     :param t_ns: stamp in ns.
@@ -235,26 +288,17 @@ def fill_reference(msg, t_ns, ref, frame_id, information='extended'):
     :returns: the message.
     """
     from trajectory_msgs.msg import JointTrajectoryPoint
+    vals = iter(reference_values(ref, information))
     ns_to_stamp(t_ns, msg.header.stamp)
     msg.header.frame_id = frame_id
     msg.joint_names = REFERENCE_JOINTS
-    p0, p1 = JointTrajectoryPoint(), JointTrajectoryPoint()
-    p0.positions = [float(ref.p[0]), float(ref.p[1]), float(ref.p[2]), float(ref.psi)]
-    p0.velocities = [float(ref.v[0]), float(ref.v[1]), float(ref.v[2]), float(ref.psi_d1)]
-    if information == 'thesis':
-        p0.accelerations = []
-        msg.points = [p0]
-        return msg
-    p0.accelerations = [float(ref.a[0]), float(ref.a[1]), float(ref.a[2]), float(ref.psi_d2)]
-    p1.positions = [float(ref.j[0]), float(ref.j[1]), float(ref.j[2]), 0.0]
-    p1.velocities = [float(ref.s[0]), float(ref.s[1]), float(ref.s[2]), 0.0]
-    msg.points = [p0, p1]
+    msg.points = []
+    for lengths in REFERENCE_POINTS[information]:
+        point = JointTrajectoryPoint()
+        for field, k in zip(('positions', 'velocities', 'accelerations', 'effort'), lengths):
+            setattr(point, field, [next(vals) for _ in range(k)])
+        msg.points.append(point)
     return msg
-
-
-#: per encoding of :func:`fill_reference`, its points' lengths (positions, velocities,
-#: accelerations, effort)
-REFERENCE_POINTS = {'extended': ((4, 4, 4, 0), (4, 4, 0, 0)), 'thesis': ((4, 4, 0, 0),)}
 
 
 def reference_bytes(t_ns, ref, frame_id, information='extended'):
@@ -267,14 +311,9 @@ def reference_bytes(t_ns, ref, frame_id, information='extended'):
     :param information: ``extended`` or ``thesis`` (:func:`fill_reference`).
     :returns: bytes.
     """
-    vals = [float(ref.p[0]), float(ref.p[1]), float(ref.p[2]), float(ref.psi),
-            float(ref.v[0]), float(ref.v[1]), float(ref.v[2]), float(ref.psi_d1)]
-    if information != 'thesis':
-        vals += [float(ref.a[0]), float(ref.a[1]), float(ref.a[2]), float(ref.psi_d2),
-                 float(ref.j[0]), float(ref.j[1]), float(ref.j[2]), 0.0,
-                 float(ref.s[0]), float(ref.s[1]), float(ref.s[2]), 0.0]
     return cdr.joint_trajectory_shape(frame_id, REFERENCE_JOINTS,
-                                      REFERENCE_POINTS[information]).pack(t_ns, vals)
+                                      REFERENCE_POINTS[information]).pack(
+        t_ns, reference_values(ref, information))
 
 
 #: the references read in one step (:func:`quad_core.cdr.joint_trajectory`'s ``expect``)
