@@ -92,6 +92,7 @@ class ControllerNode(Node):
         self.ros_time = TickFilter(declare_param(self, MAX_TICK_JUMP_PARAM) * 1e9)
         self.diagnostics = Diagnostics(self, self._health, warn_on=('rejected_inputs',))
         self.refs = {}
+        self.refs_in_order = True   # (the references kept came in the order of their stamps)
         self.published = 0
         self.published_ns = 0
         self.extrapolated = 0       # free-running: references brought to the state's time
@@ -171,9 +172,13 @@ class ControllerNode(Node):
             if self.ref_ns is not None and t_ns <= self.ref_ns:
                 return              # older than what is held
             ref = self.derive.update(t_ns * 1e-9, ref)
+        if self.refs_in_order and self.refs and t_ns not in self.refs \
+                and t_ns < self.ref_ns:
+            self.refs_in_order = False      # (from now on the oldest is looked for)
         self.refs[t_ns] = ref
         if len(self.refs) > 200:
-            del self.refs[min(self.refs)]
+            # the oldest stamp: the first one kept while they came in order
+            del self.refs[next(iter(self.refs)) if self.refs_in_order else min(self.refs)]
         self.ref_ns = t_ns if self.ref_ns is None else max(self.ref_ns, t_ns)
         self.hold = None
         if self.pending is not None and self.pending[0] in self.refs:

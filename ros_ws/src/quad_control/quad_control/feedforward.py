@@ -170,7 +170,7 @@ class KalmanDerivatives:
             self.t = t
         elif t != self.t:
             self.x = self.F @ self.x
-            self.x += np.outer(self.K, f - self.x[0])
+            self.x += self.K[:, None] * (f - self.x[0])     # (np.outer's products)
             self.y = self.Fy @ self.y
             self.y += self.Ky * (fy - self.y[0])
             self.t = t

@@ -180,7 +180,7 @@ class LqrTrackingController(Controller):
              + ref.s.tolist() + [float(ref.psi), float(ref.psi_d1), float(ref.psi_d2)])
         o = _kernel.law(s, r, self.k)
         flags = int(o[4])
-        limits = tuple(name for bit, name in _LIMIT_BITS if flags & bit)
+        limits = _LIMITS[flags]
         a = np.array(o[5:])
         return ControlOutput(o[0], np.array(o[1:4]), limits, {
             'e_p': a[0:3], 'theta_err': a[3:6], 'theta_d': a[6:9], 'alpha': a[9:12],
@@ -189,3 +189,5 @@ class LqrTrackingController(Controller):
 
 #: the bits of the ``flags`` output of the law and the names of the limits, in report order
 _LIMIT_BITS = ((1, 'virtual_input'), (2, 'thrust_min'), (4, 'tilt'), (8, 'thrust_max'))
+#: the names of the limits of each value of ``flags`` (the law's four bits)
+_LIMITS = tuple(tuple(name for bit, name in _LIMIT_BITS if flags & bit) for flags in range(16))

@@ -316,9 +316,11 @@ def reference_bytes(t_ns, ref, frame_id, information='extended'):
         t_ns, reference_values(ref, information))
 
 
-#: the references read in one step (:func:`quad_core.cdr.joint_trajectory`'s ``expect``)
+#: the references read in one step (:func:`quad_core.cdr.joint_trajectory`'s ``expect``),
+#: the thesis's shape first (the formation's default: a sample is tried against it first)
 REFERENCE_EXPECT = (REFERENCE_JOINTS,
-                    tuple(tuple(k[:3] for k in points) for points in REFERENCE_POINTS.values()))
+                    tuple(tuple(k[:3] for k in REFERENCE_POINTS[key])
+                          for key in ('thesis', 'extended')))
 
 
 def reference_from_msg(msg):

@@ -84,6 +84,7 @@ class EstimatorNode(Node):
         self.receiver_fmt = p['receiver_node_format']
         self.receiver_wait_s = p['receiver_wait_s']
         self.pending = False
+        self.waiting = None         # (t_ns, {j: stamp}) of the last wait (_wait_goes_on)
         self.waits = NeighbourWaits(self.wait_s, self.start_wait_s, self.receiver_wait_s)
         self.schedule = None
         self.schedule_text = None
@@ -267,8 +268,28 @@ class EstimatorNode(Node):
                     self.silent.discard(j)
                     self.get_logger().info('neighbour %d delivers again (t=%.3f s)'
                                            % (j, parsed[0] * 1e-9))
+                if self._wait_goes_on(j, parsed[0]):
+                    return
                 self.advance()
         return cb
+
+    def _wait_goes_on(self, j, t_ns):
+        """
+        Return whether the period waited for still misses another neighbour's sample.
+
+        The last wait (:meth:`_still_waiting`) left the in-neighbours it missed and the
+        stamp each one's sample must reach; a sample of ``j`` at ``t_ns`` crosses ``j`` off.
+        While another is missing, :meth:`advance` would wait on, so it is not called (the
+        wait's limit is still checked by the steady timer, the clock and liveness still call
+        it): one step per period instead of one try per sample.
+        """
+        w = self.waiting
+        if w is None or w[0] != self.t_ns:
+            return False
+        missing = w[1]
+        if j in missing and t_ns >= missing[j]:
+            del missing[j]
+        return bool(missing)
 
     # -- stepping ----------------------------------------------------------------------------
     def on_clock(self, msg):
@@ -329,6 +350,7 @@ class EstimatorNode(Node):
 
     def advance(self):
         """Step as far as the clock and the neighbours' samples allow."""
+        self.waiting = None
         if self.schedule is None or self.target_ns is None:
             return
         if self.t_ns is None:
@@ -397,6 +419,7 @@ class EstimatorNode(Node):
             # until its writer has paired with this subscription, :mod:`.waits`)
             limit = self.waits.limit_s(missing, self.t_ns == self.first_ns)
             if now - self.wait_started < limit:
+                self.waiting = (self.t_ns, {j: wanted[j] for j in missing})
                 return True
             self.late += 1
             self.silent.update(missing)

@@ -308,8 +308,8 @@ class LeaderEstimator:
         if self.rate_tau_s is not None and ids is not None:
             for j in [j for j in self.rates if j not in ids]:
                 del self.rates[j]
-            neighbours = [(w, self.rates.setdefault(j, NeighbourRate(self.rate_tau_s))
-                           .update(s, r)) for j, s, (w, r) in zip(ids, stamps, neighbours)]
+            neighbours = [(w, self._rate(j).update(s, r))
+                          for j, s, (w, r) in zip(ids, stamps, neighbours)]
         neighbours = [(w, r if s == t else predict(r, t - s))
                       for s, (w, r) in zip(stamps, neighbours)]
         if not self.extended:
@@ -335,6 +335,13 @@ class LeaderEstimator:
             psi_d1 = e.psi_d1 - h * g.beta2 * sr
             e = RefSample(p, v, a, j, s, float(psi), float(psi_d1), float(ya))
         self.est = e
+
+    def _rate(self, j):
+        """Return neighbour j's :class:`NeighbourRate`, started when j is new."""
+        rate = self.rates.get(j)
+        if rate is None:
+            rate = self.rates[j] = NeighbourRate(self.rate_tau_s)
+        return rate
 
     def _step_thesis(self, period, substeps, neighbours):
         """
