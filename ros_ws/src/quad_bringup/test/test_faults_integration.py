@@ -509,6 +509,12 @@ def test_a_second_graph_in_a_live_domain_is_refused(domain_id, tmp_path):
                             '--domain-id', str(domain_id)],
                            env=env, capture_output=True, text=True, timeout=60)
         probe = rclpy.create_node('probe', context=context)
+        # (the refused run's harness node is gone once its participant's leaving is
+        # discovered: on a loaded machine that can take longer than the refusal itself)
+        end = time.monotonic() + 10.0
+        while graph_users(probe) != ['/clock publisher /sim_clock', '/sim_clock'] \
+                and time.monotonic() < end:
+            time.sleep(0.1)
         assert graph_users(probe) == ['/clock publisher /sim_clock', '/sim_clock']
         assert free_domain(exclude=(domain_id,)) != domain_id
     finally:

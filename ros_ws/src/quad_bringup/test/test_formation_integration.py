@@ -353,8 +353,12 @@ def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
         params = estimator_params(cfg, i)
         nodes.append(NodeSpec('estimator%d' % i, 'quad_estimator', 'estimator_node',
                               role='estimator', namespace='/quad%d' % i, params=params))
+    # (3 s after the publishers are found: each estimator has its schedule, latched, before
+    # the first tick even on a loaded machine; one that got it later would start at a later
+    # tick than the offline run)
     nodes.append(NodeSpec('clock', 'quad_sim', 'sim_clock', role='clock', use_sim_time=False,
                           params={'lockstep': False, 'real_time_factor': 1.0, 'duration_s': 3.0,
+                                  'start_delay_s': 3.0,
                                   'wait_for_topics': ['/quad1/estimate', '/quad2/estimate',
                                                       names.LEADER_STATE, names.TOPOLOGY_GRAPHS,
                                                       names.HARNESS_READY]}))
@@ -377,7 +381,10 @@ def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
         msg.points = [pt]
         obs.bad.publish(msg)
         sent[0] += 1
-        if k == 100:        # another run's topology manager: 5 agents, another schedule
+        if k >= 100 and len(sent) == 2 and all(obs.got[i] for i in (1, 2)):
+            # another run's topology manager: 5 agents, another schedule (once both
+            # estimators fly theirs: before, one could take this one first)
+            sent.append('other')
             other = formation_config(None)
             pub = h.node.create_publisher(String, names.TOPOLOGY_GRAPHS, LATCHED_QOS)
             pub.publish(String(data=names.encode_schedule(5, 0.5, other.graphs)))
@@ -391,7 +398,12 @@ def test_non_neighbour_garbage_changes_nothing(domain_id, tmp_path):
         assert len(stamps) >= 290                                      # one period past the end
         idx = np.round(np.array(stamps) * 1e-7).astype(int)
         p = np.array([obs.got[i][s] for s in stamps])
-        assert np.abs(ref['est_p'][idx, i - 1] - p).max() < 1e-9
+        err = np.abs(ref['est_p'][idx, i - 1] - p).max(axis=1)
+        assert err.max() < 1e-9, (
+            'estimator %d: first stamps %s, first differing at %.3f s; %s' % (
+                i, stamps[:3], stamps[int(np.argmax(err > 1e-9))] * 1e-9,
+                [line for line in h.log_text('estimator%d' % i).splitlines()
+                 if 'first estimate' in line or 'late' in line or 'left out' in line][:5]))
         assert 'in-neighbours [3]' not in h.log_text('estimator%d' % i)
         assert 'rejected a schedule that replaces the one in force (1 so far)' in \
             h.log_text('estimator%d' % i)
