@@ -18,6 +18,11 @@ kind (percent of one core), message deliveries per second of wall time (each mes
 once per matched subscription), DDS participants (one per process in Jazzy, the harness
 included) and wall time to discovery (start of the processes to the first tick). Prints the
 table, writes ``benchmark.json`` and ``scaling.png`` in ``--out``.
+
+One pair of flights moves by more than the floors' margins on a machine whose speed drifts
+(the 16-agent relay flew 0.30 and 0.44 ten minutes apart, 2026-12-24): ``--repeat K`` flies
+K interleaved rounds per size and layout, every other one in reverse order, and adds the
+median of the rounds' graph / relay (:func:`run_scaling`).
 """
 
 import argparse
@@ -226,9 +231,16 @@ def fly(graph, run_dir, domain_id, timeout_s=900.0, offline=None):
             'discovery_wall_s': round(first_tick[0], 2) if first_tick else None}
 
 
-def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
+def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True, repeat=1):
     """
     Run the whole benchmark; return the result rows.
+
+    With ``repeat`` above 1, each size and layout flies ``repeat`` rounds of its kinds (graph,
+    relay, frozen), every other round in the reverse order (graph, relay, frozen, then frozen,
+    relay, graph: a drift of the machine's speed during the rounds weighs on both sides alike),
+    each round's graph / relay from that round's flights, and after the rounds one summary row
+    per kind (``round: 'median'``): the median real-time factor and the median of the rounds'
+    ratios (:func:`median_rows`).
 
     :param agents: numbers of agents.
     :param layouts: process layouts.
@@ -236,8 +248,11 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
     :param out: output folder.
     :param domain_id: ROS domain (each run uses it in turn).
     :param relay: also fly the relay stand-ins.
+    :param repeat: rounds per size and layout (>= 1).
     :returns: list of dicts.
     """
+    if repeat < 1:
+        raise ValueError('repeat must be at least 1 (got %r)' % (repeat,))
     rows = []
     os.makedirs(out, exist_ok=True)
     for n in agents:
@@ -249,24 +264,71 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True):
                      'real_time_factor': duration_s / (time.perf_counter() - t)})
         print(_line(rows[-1]), flush=True)
         for layout in layouts:
-            for kind in _kinds(n, layout, relay):
-                run_dir = os.path.join(out, '%s-%s-%d' % (kind, layout, n))
-                # (the frozen yardstick keeps its clock of 2026-12-18: a tick per period)
-                graph = formation_graph(path, duration_s, 0.0,
-                                        bag_dir=os.path.join(run_dir, 'bag'), layout=layout,
-                                        periods_per_tick=1 if kind == FROZEN_KIND else None)
-                if kind != 'graph':
-                    relay_graph(graph, 'frozen' if kind == FROZEN_KIND else 'graph')
-                row = {'agents': n, 'kind': kind, 'layout': layout}
-                row.update(fly(graph, run_dir, domain_id,
-                               offline=offline if kind == 'graph' else None))
-                if kind == 'graph':
-                    graph_row = row
-                else:
-                    row['graph_over_relay'] = graph_over_relay(graph_row, row)
-                rows.append(row)
-                print(_line(row), flush=True)
+            kinds = _kinds(n, layout, relay)
+            flown = []
+            for k in range(repeat):
+                got = {}
+                for kind in kinds if k % 2 == 0 else kinds[::-1]:
+                    run_dir = os.path.join(out, '%s-%s-%d%s' % (
+                        kind, layout, n, '' if repeat == 1 else '-r%d' % (k + 1)))
+                    # (the frozen yardstick keeps its clock of 2026-12-18: a tick per period)
+                    graph = formation_graph(path, duration_s, 0.0,
+                                            bag_dir=os.path.join(run_dir, 'bag'),
+                                            layout=layout,
+                                            periods_per_tick=1 if kind == FROZEN_KIND else None)
+                    if kind != 'graph':
+                        relay_graph(graph, 'frozen' if kind == FROZEN_KIND else 'graph')
+                    row = {'agents': n, 'kind': kind, 'layout': layout, 'round': k + 1}
+                    row.update(fly(graph, run_dir, domain_id,
+                                   offline=offline if kind == 'graph' else None))
+                    got[kind] = row
+                for kind in kinds[1:]:
+                    got[kind]['graph_over_relay'] = graph_over_relay(got['graph'], got[kind])
+                for kind in kinds:
+                    flown.append(got[kind])
+                    print(_line(got[kind]), flush=True)
+            rows.extend(flown)
+            if repeat > 1:
+                for row in median_rows(flown):
+                    rows.append(row)
+                    print(_median_line(row), flush=True)
     return rows
+
+
+def median_rows(flown):
+    """
+    Return one summary row per kind of the rounds ``flown`` (one size and layout).
+
+    :param flown: the flights' rows (``kind``, ``round``, ``real_time_factor``,
+        ``graph_over_relay`` for a stand-in).
+    :returns: list of dicts with ``round: 'median'``, the median ``real_time_factor`` of the
+        kind's completed flights, ``graph_over_relay`` the median of the rounds' ratios (None
+        when no round has one), ``ratios`` every round's ratio and ``rounds`` their number.
+    """
+    out = []
+    for kind in dict.fromkeys(r['kind'] for r in flown):
+        mine = [r for r in flown if r['kind'] == kind]
+        rtf = [r['real_time_factor'] for r in mine if r.get('completed')]
+        ratios = [r.get('graph_over_relay') for r in mine]
+        known = [x for x in ratios if x is not None]
+        out.append({'agents': mine[0]['agents'], 'kind': kind, 'layout': mine[0]['layout'],
+                    'round': 'median', 'rounds': len(mine),
+                    'completed_rounds': len(rtf),
+                    'real_time_factor': float(np.median(rtf)) if rtf else None,
+                    'ratios': ratios if kind != 'graph' else None,
+                    'graph_over_relay': (round(float(np.median(known)), 3) if known else None)
+                    if kind != 'graph' else None})
+    return out
+
+
+def _median_line(r):
+    rtf = r['real_time_factor']
+    ratio = r['graph_over_relay']
+    return '%-3d %-8s %-9s %6s %5s  median of %d rounds (%d complete)%s' % (
+        r['agents'], r['kind'], r['layout'], '-' if rtf is None else '%.2f' % rtf,
+        '-' if ratio is None else '%.2f' % ratio, r['rounds'], r['completed_rounds'],
+        '' if r['ratios'] is None else '; g/r of each: ' + ', '.join(
+            '-' if x is None else '%.2f' % x for x in r['ratios']))
 
 
 #: the row of the relays frozen at the graph's message pattern of 2026-12-18 (72 deliveries
@@ -329,6 +391,8 @@ def plot(rows, path):
     """
     from quad_analysis.plotting import plt
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    # (with rounds: the flights of the first round; the medians have no message counts)
+    rows = [r for r in rows if r.get('round', 1) == 1]
     keys = sorted({(r['kind'], r['layout']) for r in rows})
     for n, (kind, layout) in enumerate(keys):
         color = 'C%d' % n       # one colour per series in both panels
@@ -364,6 +428,9 @@ def main(argv=None):
     ap.add_argument('--layouts', default=','.join(LAYOUTS))
     ap.add_argument('--duration', type=float, default=10.0, help='sim seconds per flight')
     ap.add_argument('--no-relay', action='store_true', help='skip the relay stand-ins')
+    ap.add_argument('--repeat', type=int, default=1,
+                    help='rounds per size and layout, interleaved; g/r: the median of the '
+                    "rounds' ratios")
     ap.add_argument('--domain-id', type=int, default=77)
     ap.add_argument('--out', default=None,
                     help='output folder (default runs/benchmark-<time>)')
@@ -371,18 +438,23 @@ def main(argv=None):
     out = a.out or os.path.join('runs', 'benchmark-' + time.strftime('%Y%m%d-%H%M%S'))
     agents = [int(x) for x in a.agents.split(',') if x]
     layouts = [x for x in a.layouts.split(',') if x]
-    print('scaling benchmark: %s agents, layouts %s, %.0f s of sim time each; %s, %d cores'
-          % (agents, layouts, a.duration, time.strftime('%Y-%m-%d'), os.cpu_count()))
+    if a.repeat < 1:
+        ap.error('--repeat must be at least 1')
+    print('scaling benchmark: %s agents, layouts %s, %.0f s of sim time each%s; %s, %d cores'
+          % (agents, layouts, a.duration,
+             '' if a.repeat == 1 else ', %d interleaved rounds' % a.repeat,
+             time.strftime('%Y-%m-%d'), os.cpu_count()))
     print(HEADER)
-    rows = run_scaling(agents, layouts, a.duration, out, a.domain_id, relay=not a.no_relay)
+    rows = run_scaling(agents, layouts, a.duration, out, a.domain_id, relay=not a.no_relay,
+                       repeat=a.repeat)
     meta = {'date': time.strftime('%Y-%m-%d %H:%M'), 'cpus': os.cpu_count(),
-            'machine': ' '.join(os.uname()), 'duration_s': a.duration}
+            'machine': ' '.join(os.uname()), 'duration_s': a.duration, 'repeat': a.repeat}
     with open(os.path.join(out, 'benchmark.json'), 'w') as f:
         json.dump({'meta': meta, 'rows': rows}, f, indent=2)
     plot(rows, os.path.join(out, 'scaling.png'))
     print('\n' + HEADER)
     for r in rows:
-        print(_line(r))
+        print(_median_line(r) if r.get('round') == 'median' else _line(r))
     print('written: %s, %s' % (os.path.join(out, 'benchmark.json'),
                                os.path.join(out, 'scaling.png')))
     return 0
