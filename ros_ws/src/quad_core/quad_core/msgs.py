@@ -329,17 +329,34 @@ def reference_from_msg(msg):
 
     Accepts the encoding of :func:`fill_reference`; a message with only ``points[0]`` (no
     jerk and snap) is accepted with those set to 0, and missing velocities or accelerations
-    are taken as 0.
+    are taken as 0 (:func:`reference_values_from_msg`, then :func:`reference_sample`).
 
     :param msg: JointTrajectory, or its serialized bytes (a ``raw=True`` subscription's,
         :mod:`quad_core.cdr`).
     :returns: (int, RefSample) or None.
     """
+    got = reference_values_from_msg(msg)
+    return None if got is None else (got[0], reference_sample(got[1]))
+
+
+def reference_values_from_msg(msg):
+    """
+    Return (t_ns, values) of a reference JointTrajectory, or None if malformed or not finite.
+
+    The values are the 20 of :func:`reference_values` with ``extended`` (``points[0]``'s
+    positions, velocities and accelerations, ``points[1]``'s positions and velocities, four
+    each), whatever the message held: what it did not hold is 0.
+
+    :param msg: JointTrajectory, or its serialized bytes (a ``raw=True`` subscription's,
+        :mod:`quad_core.cdr`).
+    :returns: (int, list of 20 floats) or None.
+    """
     if isinstance(msg, (bytes, bytearray, memoryview)):
         fast = cdr.joint_trajectory_values(msg, *REFERENCE_EXPECT)
         if fast is not None:        # (one of fill_reference's shapes: read in one step)
             t_ns, points, vals = fast
-            return _reference(t_ns, list(vals) if len(points) > 1 else list(vals) + _ZEROS12)
+            flat = list(vals) if len(points) > 1 else list(vals) + _ZEROS12
+            return (t_ns, flat) if all(map(math.isfinite, flat)) else None
         try:
             t_ns, joints, points = cdr.joint_trajectory(msg)
         except cdr.CdrError:
@@ -357,17 +374,20 @@ def reference_from_msg(msg):
         if not len(seq):
             flat.extend(_ZEROS4)
         elif len(seq) == 4:
-            flat.extend(seq)
+            flat.extend(float(e) for e in seq)
         else:
             return None
-    return _reference(t_ns, flat)
+    return (t_ns, flat) if all(map(math.isfinite, flat)) else None
 
 
-def _reference(t_ns, flat):
-    """Return (t_ns, RefSample) of the 20 values of a reference, or None if one is not finite."""
-    if not all(map(math.isfinite, flat)):
-        return None
-    return t_ns, RefSample(
+def reference_sample(flat):
+    """
+    Return the RefSample of a reference's 20 values (:func:`reference_values`, ``extended``).
+
+    :param flat: the values (floats).
+    :returns: RefSample.
+    """
+    return RefSample(
         np.array(flat[0:3]), np.array(flat[4:7]), np.array(flat[8:11]), np.array(flat[12:15]),
         np.array(flat[16:19]), float(flat[3]), float(flat[7]), float(flat[11]))
 

@@ -31,7 +31,8 @@ from quad_core import names
 from quad_core.diagnostics import Diagnostics
 from quad_core.health import WARN
 from quad_core.liveness import Liveness
-from quad_core.msgs import labelled_values, reference_bytes, reference_from_msg, stamp_to_ns
+from quad_core.msgs import (labelled_values, reference_bytes, reference_values_from_msg,
+                            stamp_to_ns)
 from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
                                   subscribe_clock, take_tick)
 from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
@@ -246,7 +247,7 @@ class EstimatorNode(Node):
 
     def _sample_cb(self, j):
         def cb(msg):
-            parsed = reference_from_msg(msg)
+            parsed = reference_values_from_msg(msg)   # (the core takes the values)
             if parsed is None:
                 self.rejected += 1
                 self.get_logger().warn('rejected malformed sample from node %d (%d so far)'
@@ -321,7 +322,7 @@ class EstimatorNode(Node):
         if not self.retry.is_canceled():
             self.retry.cancel()
         self.pending = False
-        est = self.core.estimate()
+        est = self.core.est         # (read, not kept: no copy)
         self.pub.publish(reference_bytes(self.t_ns, est, self.frame, self.information))
         if self.published == 0:
             self.get_logger().info('first estimate, t=%.3f s: position %s m, yaw %.6f rad'

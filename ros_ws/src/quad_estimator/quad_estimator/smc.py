@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_core import kernels
+from quad_core.msgs import reference_sample, reference_values
 from quad_core.trajectories import INFORMATION, RefSample
 
 #: the kernel of (4.7) and (4.10) with the thesis's information (compiled when built)
@@ -187,6 +188,32 @@ def predict(ref, tau):
                      ref.psi_d1 + tau * ref.psi_d2, ref.psi_d2)
 
 
+def predict_values(f, tau):
+    """
+    Return :func:`predict` of a sample given by its 20 values, as its 20 values.
+
+    The values are :func:`quad_core.msgs.reference_values`' with ``extended`` (x, y, z and
+    yaw of each derivative order; the yaw entries of jerk and snap are 0). The same products
+    and sums as :func:`predict`'s, on floats: equal to the bit (tested).
+
+    :param f: the sample's values.
+    :param tau: seconds after the sample was taken.
+    :returns: list of 20 floats.
+    """
+    h = 0.5 * tau * tau
+    out = [f[i] + tau * f[i + 4] + h * f[i + 8] for i in range(3)]
+    out.append(f[3] + tau * f[7] + h * f[11])
+    out += [f[i + 4] + tau * f[i + 8] for i in range(3)]
+    out.append(f[7] + tau * f[11])
+    out += [f[i + 8] + tau * f[i + 12] for i in range(3)]
+    out.append(f[11])
+    out += [f[i + 12] + tau * f[i + 16] for i in range(3)]
+    out.append(0.0)
+    out += f[16:19]
+    out.append(0.0)
+    return out
+
+
 class NeighbourRate:
     """
     A neighbour's acceleration and yaw acceleration, estimated from its samples (no ROS).
@@ -216,21 +243,41 @@ class NeighbourRate:
         :param ref: RefSample (position, velocity, yaw, yaw rate used).
         :returns: RefSample with ``a`` and ``psi_d2`` estimated, ``j`` and ``s`` 0.
         """
-        z = np.zeros(3)
-        if self.prev is not None and t > self.prev[0]:
-            dt = t - self.prev[0]
-            a = (ref.v - self.prev[1]) / dt
-            w2 = (ref.psi_d1 - self.prev[2]) / dt
+        return reference_sample(self.update_values(t, reference_values(ref)))
+
+    def update_values(self, t, f):
+        """
+        :meth:`update` of a sample given by its 20 values (:func:`predict_values`).
+
+        Component by component, the differences, quotients and filter of floats.
+
+        :param t: time (s), one period after the previous call.
+        :param f: the sample's values (position, velocity, yaw, yaw rate used).
+        :returns: list of 20 floats: ``f``'s position, yaw, velocity and yaw rate, the
+            estimated acceleration and yaw acceleration, jerk and snap 0.
+        """
+        prev = self.prev
+        if prev is not None and t > prev[0]:
+            dt = t - prev[0]
+            pv = prev[1]
+            a = [(f[4] - pv[0]) / dt, (f[5] - pv[1]) / dt, (f[6] - pv[2]) / dt]
+            w2 = (f[7] - prev[2]) / dt
             if self.a is not None and self.tau_s > 0.0:
                 k = dt / (self.tau_s + dt)
-                a = self.a + k * (a - self.a)
+                old = self.a
+                a = [old[0] + k * (a[0] - old[0]), old[1] + k * (a[1] - old[1]),
+                     old[2] + k * (a[2] - old[2])]
                 w2 = self.psi_d2 + k * (w2 - self.psi_d2)
             self.a, self.psi_d2 = a, float(w2)
-        if self.prev is None or t > self.prev[0]:
-            self.prev = (t, np.array(ref.v, dtype=float), float(ref.psi_d1))
-        a = z if self.a is None else self.a.copy()
-        return RefSample(ref.p, ref.v, a, z.copy(), z.copy(), ref.psi, ref.psi_d1,
-                         self.psi_d2 if self.a is not None else 0.0)
+        if prev is None or t > prev[0]:
+            self.prev = (t, (float(f[4]), float(f[5]), float(f[6])), float(f[7]))
+        if self.a is None:
+            return list(f[0:8]) + _ZEROS12
+        return list(f[0:8]) + self.a + [self.psi_d2] + _ZEROS8
+
+
+_ZEROS8 = [0.0] * 8
+_ZEROS12 = [0.0] * 12
 
 
 class LeaderEstimator:
@@ -290,9 +337,12 @@ class LeaderEstimator:
 
         :param period: period in s.
         :param substeps: Euler steps in the period.
-        :param neighbours: list of (a_ij, RefSample) of the in-neighbours (the leader's state
-            for j = 0) at the period's start, or taken at ``stamps``. Empty: the estimate
-            coasts.
+        :param neighbours: list of (a_ij, sample) of the in-neighbours (the leader's state
+            for j = 0) at the period's start, or taken at ``stamps``; a sample is a RefSample
+            or the list of its 20 values (:func:`quad_core.msgs.reference_values`, as the
+            node reads them, :func:`quad_core.msgs.reference_values_from_msg`; with the
+            thesis's information the period is stepped on the values, the same arithmetic on
+            floats). Empty: the estimate coasts.
         :param ids: the neighbours' node numbers (j), parallel to ``neighbours``; with the
             thesis's information and ``neighbour_rate_tau_s`` set, each one's rates are
             estimated (:class:`NeighbourRate`, restarted when j becomes a neighbour again).
@@ -305,16 +355,22 @@ class LeaderEstimator:
         """
         if stamps is None:
             stamps = [t] * len(neighbours)
-        if self.rate_tau_s is not None and ids is not None:
-            for j in [j for j in self.rates if j not in ids]:
-                del self.rates[j]
-            neighbours = [(w, self._rate(j).update(s, r))
-                          for j, s, (w, r) in zip(ids, stamps, neighbours)]
+        if not self.extended:
+            # (the thesis's path on the samples' values: the same arithmetic on floats)
+            nb = [(w, r if isinstance(r, list) else reference_values(r))
+                  for w, r in neighbours]
+            if self.rate_tau_s is not None and ids is not None:
+                for j in [j for j in self.rates if j not in ids]:
+                    del self.rates[j]
+                nb = [(w, self._rate(j).update_values(s, f))
+                      for j, s, (w, f) in zip(ids, stamps, nb)]
+            self._step_thesis(period, substeps, [
+                (w, f if s == t else predict_values(f, t - s)) for s, (w, f) in zip(stamps, nb)])
+            return
+        neighbours = [(w, reference_sample(r) if isinstance(r, list) else r)
+                      for w, r in neighbours]
         neighbours = [(w, r if s == t else predict(r, t - s))
                       for s, (w, r) in zip(stamps, neighbours)]
-        if not self.extended:
-            self._step_thesis(period, substeps, neighbours)
-            return
         g, e = self.g, self.est
         h = period / substeps
         for k in range(substeps):
@@ -349,14 +405,15 @@ class LeaderEstimator:
 
         The same equations as the extended loop of :meth:`step` without its four feed-forward
         channels, in the kernel's plain double arithmetic.
+
+        :param neighbours: list of (a_ij, the sample's 20 values, :func:`predict_values`).
         """
         g, e = self.g, self.est
         h = period / substeps
         flat = []
-        for w, r in neighbours:
-            flat += (float(w), float(r.p[0]), float(r.p[1]), float(r.p[2]), float(r.v[0]),
-                     float(r.v[1]), float(r.v[2]), float(r.a[0]), float(r.a[1]),
-                     float(r.a[2]), float(r.psi), float(r.psi_d1), float(r.psi_d2))
+        for w, f in neighbours:
+            flat += (float(w), f[0], f[1], f[2], f[4], f[5], f[6], f[8], f[9], f[10], f[3],
+                     f[7], f[11])
         out = _kernel.step(flat, float(e.p[0]), float(e.p[1]), float(e.p[2]), float(e.v[0]),
                            float(e.v[1]), float(e.v[2]), float(e.psi), float(e.psi_d1), h,
                            int(substeps), g.alpha1, h * g.beta1, g.alpha2, h * g.beta2)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from quad_core import kernels
+from quad_core.msgs import reference_sample, reference_values
 from quad_core.trajectories import make_trajectory
 from quad_estimator import smc
 from quad_estimator.smc import EstimatorGains, LeaderEstimator
@@ -67,7 +68,7 @@ def test_thesis_kernel_is_built_and_equals_its_interpreted_source_to_the_bit():
             out = compiled.step(*args)
             assert out == source.step(*args)
             est.est = e
-            est._step_thesis(0.01, 10, nb)          # (the estimator runs the kernel)
+            est._step_thesis(0.01, 10, [(w, reference_values(r)) for w, r in nb])
             got = est.estimate()
             assert (*got.p, *got.v, got.psi, got.psi_d1) == out
     for kernel in (compiled, source):
@@ -103,3 +104,47 @@ def test_an_older_sample_enters_its_rate_at_its_own_time_and_is_extrapolated():
     assert np.abs(c.rates[0].a - acc).max() < 0.1 * np.abs(acc).max() + 0.05
     ref = LEADER.sample(50 * dt)
     assert np.abs(c.estimate().p - ref.p).max() < 2 * np.abs(a.estimate().p - ref.p).max() + 0.01
+
+
+def _random_sample(rng):
+    return smc.RefSample(*(rng.normal(size=(5, 3)) * 10.0 ** rng.integers(-3, 3, size=(5, 1))),
+                         *rng.normal(size=3))
+
+
+def test_the_values_forms_equal_the_array_forms_to_the_bit():
+    """
+    :func:`predict_values` and :meth:`NeighbourRate.update_values` on floats equal the
+    array arithmetic of :func:`predict` and of the rate filter (written out below as numpy
+    did it), on random samples, to the bit.
+    """
+    rng = np.random.default_rng(11)
+    for _ in range(2000):
+        r = _random_sample(rng)
+        tau = float(rng.uniform(-0.05, 0.05))
+        got = reference_sample(smc.predict_values(reference_values(r), tau))
+        want = smc.predict(r, tau)
+        for f in ('p', 'v', 'a', 'j', 's'):
+            assert np.array_equal(getattr(got, f), getattr(want, f)), f
+        assert (got.psi, got.psi_d1, got.psi_d2) == (want.psi, want.psi_d1, want.psi_d2)
+    for tau_s in (0.0, 0.02):
+        rate = smc.NeighbourRate(tau_s)
+        prev = a = None
+        w2 = 0.0
+        t = 0.0
+        for k in range(300):
+            t += 0.01 if k % 7 else 0.0         # (a repeated stamp: no new rate)
+            r = _random_sample(rng)
+            got = rate.update_values(t, reference_values(r))
+            if prev is not None and t > prev[0]:
+                dt = t - prev[0]
+                new_a, new_w2 = (r.v - prev[1]) / dt, (r.psi_d1 - prev[2]) / dt
+                if a is not None and tau_s > 0.0:
+                    gain = dt / (tau_s + dt)
+                    new_a, new_w2 = a + gain * (new_a - a), w2 + gain * (new_w2 - w2)
+                a, w2 = new_a, float(new_w2)
+            if prev is None or t > prev[0]:
+                prev = (t, r.v.copy(), float(r.psi_d1))
+            want = reference_values(smc.RefSample(
+                r.p, r.v, np.zeros(3) if a is None else a, np.zeros(3), np.zeros(3), r.psi,
+                r.psi_d1, 0.0 if a is None else w2))
+            assert got == want, k
