@@ -113,7 +113,9 @@ def _random_sample(rng):
 
 def test_the_values_forms_equal_the_array_forms_to_the_bit():
     """
-    :func:`predict_values` and :meth:`NeighbourRate.update_values` on floats equal the
+    The values forms of the extrapolation and the rate filter equal their array forms.
+
+    :func:`predict_values` and :meth:`NeighbourRate.update_values` on floats against the
     array arithmetic of :func:`predict` and of the rate filter (written out below as numpy
     did it), on random samples, to the bit.
     """
