@@ -282,11 +282,18 @@ def run_scaling(agents, layouts, duration_s, out, domain_id, relay=True, repeat=
                     row.update(fly(graph, run_dir, domain_id,
                                    offline=offline if kind == 'graph' else None))
                     got[kind] = row
-                for kind in kinds[1:]:
-                    got[kind]['graph_over_relay'] = graph_over_relay(got['graph'], got[kind])
-                for kind in kinds:
-                    flown.append(got[kind])
-                    print(_line(got[kind]), flush=True)
+                    # a row is printed once its ratio is known: a stand-in flown before the
+                    # round's graph (a reversed round) is printed with the graph
+                    if kind == 'graph':
+                        ready = list(got)
+                    else:
+                        ready = [kind] if 'graph' in got else []
+                    for done in ready:
+                        if done != 'graph':
+                            got[done]['graph_over_relay'] = graph_over_relay(got['graph'],
+                                                                             got[done])
+                        print(_line(got[done]), flush=True)
+                flown.extend(got[kind] for kind in kinds)
             rows.extend(flown)
             if repeat > 1:
                 for row in median_rows(flown):
