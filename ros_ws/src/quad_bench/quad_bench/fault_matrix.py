@@ -347,8 +347,10 @@ def bag_counts(bag_dir, n):
     :param bag_dir: bag folder.
     :param n: number of agents.
     :returns: (reports, stamps, end_ns): reports node name -> list of (t_ns, values dict)
-        from /diagnostics; stamps topic -> sorted distinct stamps of its valid messages;
-        end_ns the newest stamp in the bag.
+        from /diagnostics, in the order of their stamps (a bag is in the order of the
+        recorder's ROS time, which a second /clock moves back and forth: the newest report
+        was read before older ones); stamps topic -> sorted distinct stamps of its valid
+        messages; end_ns the newest stamp in the bag.
     """
     topics = [names.LEADER_STATE, names.DIAGNOSTICS] + [
         names.agent_topic(i, k) for i in range(1, n + 1)
@@ -370,6 +372,8 @@ def bag_counts(bag_dir, n):
                    else reference_from_msg)(m)
         if got is not None:
             stamps[topic].add(got[0])
+    for rep in reports.values():
+        rep.sort(key=lambda r: r[0])    # (stable: a node's reports of one stamp keep order)
     end = max((max(s) for s in stamps.values() if s), default=0)
     return reports, {k: sorted(v) for k, v in stamps.items()}, end
 

@@ -47,3 +47,29 @@ def test_a_rows_metrics_and_its_table_line():
     assert '| second clock | 1.00 sim | yes (1 (expected 0)) | n/a (the bag ends at t=20.00 s)' \
         in table
     assert '| garbage | timeout: past 600 s |' in table
+
+
+def test_the_newest_report_counts_whatever_order_the_bag_holds_them_in(monkeypatch):
+    """
+    Each node's reports are taken in the order of their stamps, not the bag's.
+
+    A second /clock moves the recorder's ROS time, by which the bag is ordered, back and forth:
+    a run's reports of 7 s and 6 s were read before its report of 5 s, and the matrix took
+    that one, before the fault, as the last (0 rejected, 2026-12-24).
+    """
+    from types import SimpleNamespace as Msg
+
+    def report(t_s, rejected):
+        # (a diagnostic_msgs/DiagnosticArray's fields that bag_counts reads)
+        return Msg(header=Msg(stamp=Msg(sec=t_s, nanosec=0)), status=[Msg(
+            name='/quad1/sim_node', values=[
+                Msg(key='rejected_ticks', value=str(rejected)),
+                Msg(key='odometry_published', value='1'),
+                Msg(key='odometry_newest_s', value='0.0')])])
+
+    bag = [('/diagnostics', 0, report(6, 22)), ('/diagnostics', 0, report(7, 24)),
+           ('/diagnostics', 0, report(5, 0))]
+    monkeypatch.setattr(fault_matrix, 'read_messages', lambda path, topics: iter(bag))
+    reports, stamps, end_ns = fault_matrix.bag_counts('bag', 1)
+    assert [t for t, _ in reports['/quad1/sim_node']] == [5e9, 6e9, 7e9]
+    assert fault_matrix.rejected_total(reports) == 24
