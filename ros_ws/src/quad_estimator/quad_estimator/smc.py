@@ -235,21 +235,12 @@ class NeighbourRate:
         self.a = None
         self.psi_d2 = 0.0
 
-    def update(self, t, ref):
+    def update_values(self, t, f):
         """
         Take the neighbour's sample of time ``t``; return it with the estimated rates.
 
-        :param t: time (s), one period after the previous call.
-        :param ref: RefSample (position, velocity, yaw, yaw rate used).
-        :returns: RefSample with ``a`` and ``psi_d2`` estimated, ``j`` and ``s`` 0.
-        """
-        return reference_sample(self.update_values(t, reference_values(ref)))
-
-    def update_values(self, t, f):
-        """
-        :meth:`update` of a sample given by its 20 values (:func:`predict_values`).
-
-        Component by component, the differences, quotients and filter of floats.
+        The sample is given by its 20 values (:func:`predict_values`); component by
+        component, the differences, quotients and filter of floats.
 
         :param t: time (s), one period after the previous call.
         :param f: the sample's values (position, velocity, yaw, yaw rate used).
