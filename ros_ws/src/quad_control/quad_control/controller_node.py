@@ -39,7 +39,8 @@ from quad_core import names
 from quad_core.diagnostics import Diagnostics
 from quad_core.health import ERROR, WARN
 from quad_core.liveness import Liveness
-from quad_core.msgs import (fill_labelled, odometry_to_state, reference_from_msg,
+from quad_core.msgs import (fill_labelled, odometry_to_state, odometry_to_values,
+                            reference_from_msg, reference_values_from_msg,
                             vector3_stamped_bytes, wrench_bytes)
 from quad_core.node_utils import ConfigError, declare_param, held_publisher, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
@@ -49,7 +50,8 @@ from quad_core.trajectories import RefSample, make_trajectory
 
 from .base import diagnostics_labels, diagnostics_values
 from .factory import CONTROLLERS, NODE_PARAMS, build_controller
-from .feedforward import make_reference_derivatives
+from .feedforward import KalmanDerivatives, make_reference_derivatives
+from .lqr import attitude_error_of, limits_of
 
 
 def make_core(node, kind):
@@ -86,6 +88,11 @@ class ControllerNode(Node):
         self.offset = np.array(v['formation_offset_m'])
         self.wait_ref = v['wait_for_reference']
         self._reference_input(v, rate)
+        # lock-step LQR on the reference topic: states and references kept as the floats
+        # the law takes (the same values as the arrays of the general path, to the bit)
+        self.floats = (kind == 'lqr' and self.trajectory is None and self.wait_ref
+                       and (self.derive is None or isinstance(self.derive, KalmanDerivatives)))
+        self.offset_floats = self.offset.tolist()
         self.live = Liveness(self, on_change=self._gone_changed)
         # the node's ROS time follows every /clock publisher (rclpy's time source): readings
         # of another clock's time are not taken for the staleness check
@@ -149,7 +156,7 @@ class ControllerNode(Node):
 
     def on_reference(self, msg):
         """Keep the newest valid reference messages (by stamp; ``msg``: its bytes)."""
-        parsed = reference_from_msg(msg)
+        parsed = (reference_values_from_msg if self.floats else reference_from_msg)(msg)
         if parsed is None:
             self.rejected += 1
             self.get_logger().warn('rejected malformed reference (%d so far)' % self.rejected,
@@ -165,7 +172,11 @@ class ControllerNode(Node):
                                    % (t_ns * 1e-9, now * 1e-9, self.rejected),
                                    throttle_duration_sec=1.0)
             return
-        ref.p = ref.p + self.offset
+        if self.floats:
+            off = self.offset_floats
+            ref[0:3] = [ref[0] + off[0], ref[1] + off[1], ref[2] + off[2]]
+        else:
+            ref.p = ref.p + self.offset
         if not self.wait_ref and self.derive is not None:
             # free-running: derive along the reference's own stream (consecutive stamps),
             # not at the state's instants, which need not meet the reference's
@@ -207,7 +218,8 @@ class ControllerNode(Node):
                                        'position' % ('gone' if gone else 'stale', t_ns * 1e-9))
                 z = np.zeros(3)
                 r = self.refs[self.ref_ns]
-                self.hold = RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0)
+                self.hold = (r[0:4] + [0.0] * 16 if self.floats else
+                             RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0))
             return self.hold
         if not self.wait_ref and self.ref_ns is not None:
             # free-running: the newest reference taken no later than the state (else the
@@ -224,7 +236,7 @@ class ControllerNode(Node):
 
     def on_odom(self, msg):
         """Compute and publish a command at each control instant (``msg``: its bytes)."""
-        parsed = odometry_to_state(msg)
+        parsed = (odometry_to_values if self.floats else odometry_to_state)(msg)
         if parsed is None:
             self.rejected += 1
             self.get_logger().warn('rejected non-finite odometry (%d so far)' % self.rejected,
@@ -246,38 +258,54 @@ class ControllerNode(Node):
             self.pending = (t_ns, state)
             return
         self.pending = None
-        if self.derive is not None and self.trajectory is None and self.wait_ref:
-            ref = self.derive.update(t_ns * 1e-9, ref)
         try:
-            out = self.controller.compute(t_ns * 1e-9, state, ref)
+            thrust, torque, limits, err, out = self._law(t_ns, state, ref)
         except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
             self.get_logger().error('controller failed at t=%.3f s (%s); no command sent, the '
                                     'vehicle failsafe takes over' % (t_ns * 1e-9, exc),
                                     throttle_duration_sec=1.0)
             return
-        if not (math.isfinite(out.thrust)
-                and all(map(math.isfinite, np.asarray(out.torque, dtype=float).tolist()))):
+        if not (math.isfinite(thrust) and all(map(math.isfinite, torque))):
             self.get_logger().error('controller produced a non-finite command; not sent',
                                     throttle_duration_sec=1.0)
             return
-        if out.limits:
+        if limits:
             self.limit_steps += 1
-        if out.limits != self.active_limits:
+        if limits != self.active_limits:
             self.get_logger().warn('limits active: %s (t=%.3f s, %d limited steps so far)'
-                                   % (', '.join(out.limits) or 'none', t_ns * 1e-9,
+                                   % (', '.join(limits) or 'none', t_ns * 1e-9,
                                       self.limit_steps))
-            self.active_limits = out.limits
+            self.active_limits = limits
         # (bytes: the messages serialized by quad_core.cdr, rclpy sends them as they are)
-        self.pub.publish(wrench_bytes(t_ns, out.thrust, out.torque, self.frame))
+        self.pub.publish(wrench_bytes(t_ns, thrust, torque, self.frame))
         self.published += 1
         self.published_ns = t_ns
-        err = out.info.get('theta_err')
         if err is not None:
             self.att_pub.publish(vector3_stamped_bytes(t_ns, err, self.frame))
         if self.diag_pub is not None:
             self._publish_diagnostics(t_ns, out)
         base = t_ns - t_ns % self.period_ns
         self.next_ns = base + self.period_ns
+
+    def _law(self, t_ns, state, ref):
+        """
+        Return the command for ``state`` and ``ref`` of ``t_ns``, the derivatives filter run.
+
+        :returns: (thrust, torque as 3 floats, active limits, attitude error or None, the
+            core's ControlOutput or None on the floats path).
+        """
+        derive = self.derive is not None and self.trajectory is None and self.wait_ref
+        if self.floats:
+            if derive:
+                ref = self.derive.update_values(t_ns * 1e-9, ref)
+            c = self.controller
+            o = c.law_values(state, c.law_reference(ref))
+            return o[0], o[1:4], limits_of(o), attitude_error_of(o), None
+        if derive:
+            ref = self.derive.update(t_ns * 1e-9, ref)
+        out = self.controller.compute(t_ns * 1e-9, state, ref)
+        return (out.thrust, np.asarray(out.torque, dtype=float).tolist(), out.limits,
+                out.info.get('theta_err'), out)
 
     def _publish_diagnostics(self, t_ns, out):
         if self.diag_labels is None:

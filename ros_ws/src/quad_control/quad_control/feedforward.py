@@ -158,8 +158,29 @@ class KalmanDerivatives:
         :param ref: RefSample (its ``a``, ``j``, ``s`` and ``psi_d2`` are ignored).
         :returns: RefSample with ``a``, ``j``, ``s`` and ``psi_d2`` from the filter.
         """
-        f = np.asarray(ref.v, dtype=float)
-        fy = float(ref.psi_d1)
+        self._step(t, np.asarray(ref.v, dtype=float), float(ref.psi_d1))
+        x = self.x
+        return RefSample(ref.p, ref.v, x[1].copy(), x[2].copy(), x[3].copy(), ref.psi,
+                         ref.psi_d1, float(self.y[1]))
+
+    def update_values(self, t, flat):
+        """
+        :meth:`update` on a reference's 20 values (:func:`quad_core.msgs.reference_values`).
+
+        The same filter step on the same floats, so every value equals :meth:`update`'s to
+        the bit (tested); for a node that keeps the values as read.
+
+        :param t: time (s).
+        :param flat: the reference's 20 values, ``extended`` order (its accelerations, jerk,
+            snap and yaw acceleration are ignored).
+        :returns: list of 20 floats: ``flat`` with those from the filter.
+        """
+        self._step(t, np.array(flat[4:7], dtype=float), float(flat[7]))
+        d = self.x[1:4].tolist()
+        return flat[0:8] + d[0] + [float(self.y[1])] + d[1] + [0.0] + d[2] + [0.0]
+
+    def _step(self, t, f, fy):
+        """Take the velocity ``f`` (3 floats, an array) and yaw rate ``fy`` of time ``t``."""
         if self.t is not None and t != self.t and \
                 abs(t - self.t - self.period_s) > 1e-6 * self.period_s:
             self.reset()
@@ -174,9 +195,6 @@ class KalmanDerivatives:
             self.y = self.Fy @ self.y
             self.y += self.Ky * (fy - self.y[0])
             self.t = t
-        x = self.x
-        return RefSample(ref.p, ref.v, x[1].copy(), x[2].copy(), x[3].copy(), ref.psi,
-                         ref.psi_d1, float(self.y[1]))
 
 
 def make_reference_derivatives(params, period_s):

@@ -178,9 +178,44 @@ class LqrTrackingController(Controller):
         s = (state.p.tolist() + state.v.tolist() + state.q.tolist() + state.w.tolist())
         r = (ref.p.tolist() + ref.v.tolist() + ref.a.tolist() + ref.j.tolist()
              + ref.s.tolist() + [float(ref.psi), float(ref.psi_d1), float(ref.psi_d2)])
-        o = _kernel.law(s, r, self.k)
-        flags = int(o[4])
-        limits = _LIMITS[flags]
+        return self.output(self.law_values(s, r))
+
+    def law_values(self, s, r):
+        """
+        Return the law's outputs on floats (:func:`quad_control.lqr_kernel.law`).
+
+        :meth:`compute` is this and :meth:`output`; a node that holds the state and the
+        reference as floats calls it directly.
+
+        :param s: the state's 13 floats ``[p, v, q, w]``
+            (:func:`quad_core.msgs.wire_to_values`).
+        :param r: the reference's 18 floats ``[p, v, a, j, s, psi, psi', psi'']``.
+        :returns: tuple: thrust, torque (3), the limit flags (:func:`limits_of`), then the 18
+            values of :meth:`compute`'s ``info`` in its order.
+        """
+        return _kernel.law(s, r, self.k)
+
+    @staticmethod
+    def law_reference(flat):
+        """
+        Return :meth:`law_values`'s reference floats from a reference's 20 values.
+
+        :param flat: the values in :func:`quad_core.msgs.reference_values`'s ``extended``
+            order (x, y, z, yaw of each order).
+        :returns: list of 18 floats, the order :meth:`compute` builds from a RefSample.
+        """
+        return (flat[0:3] + flat[4:7] + flat[8:11] + flat[12:15] + flat[16:19]
+                + [flat[3], flat[7], flat[11]])
+
+    @staticmethod
+    def output(o):
+        """
+        Return the :class:`~quad_control.base.ControlOutput` of :meth:`law_values`'s outputs.
+
+        :param o: the outputs.
+        :returns: ControlOutput.
+        """
+        limits = limits_of(o)
         a = np.array(o[5:])
         return ControlOutput(o[0], np.array(o[1:4]), limits, {
             'e_p': a[0:3], 'theta_err': a[3:6], 'theta_d': a[6:9], 'alpha': a[9:12],
@@ -191,3 +226,23 @@ class LqrTrackingController(Controller):
 _LIMIT_BITS = ((1, 'virtual_input'), (2, 'thrust_min'), (4, 'tilt'), (8, 'thrust_max'))
 #: the names of the limits of each value of ``flags`` (the law's four bits)
 _LIMITS = tuple(tuple(name for bit, name in _LIMIT_BITS if flags & bit) for flags in range(16))
+
+
+def limits_of(o):
+    """
+    Return the limits active in outputs ``o`` of :meth:`LqrTrackingController.law_values`.
+
+    :param o: the law's outputs (``o[4]``: its flags).
+    :returns: tuple of names, in report order.
+    """
+    return _LIMITS[int(o[4])]
+
+
+def attitude_error_of(o):
+    """
+    Return the attitude error of the law's outputs ``o`` (``info['theta_err']``, 3 floats).
+
+    :param o: the outputs of :meth:`LqrTrackingController.law_values`.
+    :returns: tuple of 3 floats.
+    """
+    return o[8:11]

@@ -112,3 +112,22 @@ def test_the_parameters_choose_the_filter():
                       KalmanDerivatives)
     with pytest.raises(ValueError, match="given, fit, kalman"):
         make_reference_derivatives(dict(p, reference_derivatives='magic'), H)
+
+
+def test_kalman_on_values_equals_on_samples_to_the_bit():
+    """update_values (the LQR node's floats) and update: the same derivatives, restarts too."""
+    from quad_core.msgs import reference_values
+    rng = np.random.default_rng(8)
+    a, b = _kalman(), _kalman()
+    t = 0.0
+    for k in range(1500):
+        t = t + H if k % 400 != 399 else t + 3 * H      # (a gap restarts the filter)
+        ref = RefSample(rng.normal(size=3), rng.normal(size=3), rng.normal(size=3),
+                        rng.normal(size=3), rng.normal(size=3), float(rng.normal()),
+                        float(rng.normal()), float(rng.normal()))
+        flat = reference_values(ref)
+        got = b.update_values(t, flat)
+        want = reference_values(a.update(t, ref))
+        assert got == want and all(isinstance(e, float) for e in got)
+        if k % 5 == 0:                                  # (the same stamp again: no step)
+            assert b.update_values(t, flat) == reference_values(a.update(t, ref))

@@ -98,6 +98,30 @@ def test_law_kernel_is_built_and_equals_its_interpreted_source_to_the_bit():
         assert any(f & bit for f in limited), bit
 
 
+def test_law_on_floats_is_compute_to_the_bit():
+    """law_values on law_reference (the LQR node's floats path) and compute: one command."""
+    from quad_core.msgs import reference_values
+    from quad_core.state import QuadState
+    from quad_core.trajectories import RefSample
+    from quad_control.lqr import attitude_error_of, limits_of
+    rng = np.random.default_rng(12)
+    c = LqrTrackingController(LqrParams(q_pos=100.0, q_att=1e4, max_virtual_accel_mps2=6.0,
+                                        thrust_min_n=20.0, thrust_max_n=45.0))
+    for _ in range(1000):
+        q = rng.normal(size=4)
+        q = 0.3 * q / np.linalg.norm(q) + np.array([1.0, 0.0, 0.0, 0.0])
+        st = QuadState(rng.normal(size=3), rng.normal(size=3), q / np.linalg.norm(q),
+                       rng.normal(size=3))
+        ref = RefSample(*(rng.normal(size=3) * 3.0 for _ in range(5)),
+                        float(rng.uniform(-7.0, 7.0)), float(rng.normal()), float(rng.normal()))
+        out = c.compute(0.0, st, ref)
+        o = c.law_values(np.concatenate([st.p, st.v, st.q, st.w]).tolist(),
+                         c.law_reference(reference_values(ref)))
+        assert o[0] == out.thrust and list(o[1:4]) == out.torque.tolist()
+        assert limits_of(o) == out.limits
+        assert list(attitude_error_of(o)) == out.info['theta_err'].tolist()
+
+
 def test_closed_form_inverse_of_w():
     for phi, theta in ((0.3, -0.4), (-1.0, 1.2), (2.0, 0.1)):
         sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)

@@ -50,11 +50,33 @@ def wire_to_state(pos, quat_xyzw, v_body, w_body):
     :param w_body: angular velocity in the body frame.
     :returns: QuadState.
     """
+    q, v = _attitude_and_velocity(quat_xyzw, v_body)
+    return QuadState(np.array(pos, dtype=float), v, q, np.array(w_body, dtype=float))
+
+
+def wire_to_values(pos, quat_xyzw, v_body, w_body):
+    """
+    Return :func:`wire_to_state`'s state as its 13 floats: ``[p, v, q, w]`` (QuadState's order).
+
+    The same operations (the attitude renormalised, the velocity rotated to the world by the
+    same matrix product), so each value equals the state's to the bit; for a node that hands
+    the values on (the LQR law takes floats) without building the state's arrays.
+
+    :param pos: position.
+    :param quat_xyzw: orientation as x, y, z, w.
+    :param v_body: linear velocity in the body frame.
+    :param w_body: angular velocity in the body frame.
+    :returns: list of 13 floats.
+    """
+    q, v = _attitude_and_velocity(quat_xyzw, v_body)
+    return [float(e) for e in pos] + v.tolist() + q.tolist() + [float(e) for e in w_body]
+
+
+def _attitude_and_velocity(quat_xyzw, v_body):
+    """Return the renormalised quaternion (w, x, y, z) and the world velocity, as arrays."""
     q = np.array([quat_xyzw[3], quat_xyzw[0], quat_xyzw[1], quat_xyzw[2]], dtype=float)
     q /= math.sqrt(q.dot(q))        # (what np.linalg.norm computes, without its checks)
-    R = quat_to_rot(q)
-    return QuadState(np.array(pos, dtype=float), R @ np.asarray(v_body, dtype=float), q,
-                     np.array(w_body, dtype=float))
+    return q, quat_to_rot(q) @ np.asarray(v_body, dtype=float)
 
 
 def stamp_to_ns(stamp):
@@ -147,6 +169,23 @@ def odometry_to_state(msg):
         :mod:`quad_core.cdr`; None if they do not parse).
     :returns: (int, QuadState) or None.
     """
+    return _odometry(msg, wire_to_state)
+
+
+def odometry_to_values(msg):
+    """
+    Return (t_ns, the state's 13 floats) of a nav_msgs/Odometry, or None.
+
+    The checks of :func:`odometry_to_state`, the values of :func:`wire_to_values`.
+
+    :param msg: Odometry, or its serialized bytes.
+    :returns: (int, list of 13 floats: :func:`wire_to_values`) or None.
+    """
+    return _odometry(msg, wire_to_values)
+
+
+def _odometry(msg, convert):
+    """Return (t_ns, ``convert`` of the wire values) of an Odometry, or None (checked)."""
     if isinstance(msg, (bytes, bytearray, memoryview)):
         try:
             t_ns, vals = cdr.odometry(msg)
@@ -161,7 +200,7 @@ def odometry_to_state(msg):
         return None
     if abs(math.sqrt(vals[3] ** 2 + vals[4] ** 2 + vals[5] ** 2 + vals[6] ** 2) - 1.0) > 1e-3:
         return None
-    return t_ns, wire_to_state(vals[0:3], vals[3:7], vals[7:10], vals[10:13])
+    return t_ns, convert(vals[0:3], vals[3:7], vals[7:10], vals[10:13])
 
 
 def wrench_values(thrust, torque):

@@ -9,7 +9,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from quad_core import cdr
 from quad_core.msgs import (fill_odometry, fill_reference, fill_wrench, odometry_to_state,
-                            reference_from_msg, wrench_to_command)
+                            odometry_to_values, reference_from_msg, wrench_to_command)
 from quad_core.state import QuadState
 from quad_core.trajectories import RefSample
 from quad_core.rotations import euler_to_rot, rot_to_quat
@@ -35,6 +35,26 @@ def test_odometry_from_bytes_equals_from_the_message():
         t2, s2 = odometry_to_state(serialize_message(msg))
         assert t1 == t2
         assert _same((s1.p, s1.v, s1.q, s1.w), (s2.p, s2.v, s2.q, s2.w))
+
+
+def test_odometry_values_are_the_states_to_the_bit():
+    """The floats path (the LQR node's) gives the state's values, and rejects what it rejects."""
+    rng = np.random.default_rng(5)
+    for k in range(2000):
+        s = _state(rng)
+        if k % 7 == 3:
+            s.q = s.q * (1.0 + rng.uniform(-2e-3, 2e-3))     # near the unit-norm check's edge
+        if k % 11 == 5:
+            s.v[k % 3] = (np.nan, np.inf, -np.inf)[k % 3]
+        msg = serialize_message(fill_odometry(Odometry(), int(rng.integers(0, 10 ** 12)), s,
+                                              FRAMES[k % 4], 'base_link'))
+        a, b = odometry_to_state(msg), odometry_to_values(msg)
+        if a is None:
+            assert b is None
+            continue
+        assert b[0] == a[0] and all(isinstance(e, float) for e in b[1])
+        assert b[1] == np.concatenate([a[1].p, a[1].v, a[1].q, a[1].w]).tolist()
+    assert odometry_to_values(b'\x00\x01\x00\x00' + bytes(20)) is None
 
 
 def test_wrench_from_bytes_equals_from_the_message():
