@@ -23,7 +23,9 @@ transport's (DDS + rclpy) own limit on the machine.
   /clock subscription (:func:`quad_core.node_utils.subscribe_clock`), and an estimator takes
   the switching schedule from ``/topology/graphs`` and holds, like the estimator node, the
   subscriptions of the current graph's in-neighbours and, ``subscribe_ahead_s`` before a
-  switch, the next one's; it waits for the current graph's.
+  switch, the next one's; it waits for the current graph's. Each relay publishes its
+  ``/diagnostics`` once per second of sim time, as the node does
+  (:class:`quad_core.diagnostics.Diagnostics`, ticked with the stamps it publishes).
 * ``frozen``: the pattern of 2026-12-18, kept as a fixed yardstick (72 deliveries per tick at
   5 agents one process per node): a stepped relay has rclpy's time source's /clock
   subscription beside its own, and an estimator the in-neighbours of the first graph
@@ -41,6 +43,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from quad_core import cdr, names
 from quad_core.config import ConfigError, Param
+from quad_core.diagnostics import Diagnostics
 from quad_core.msgs import REFERENCE_JOINTS, REFERENCE_POINTS, header_stamp_ns, ns_to_stamp, \
     stamp_to_ns
 from quad_core.node_utils import declare_table, run_node, subscribe_clock
@@ -135,6 +138,10 @@ class AgentRelay(Node):
             }[self.mode]()}
         if self.mode == 'controller':
             self.shapes[self.att_pub.topic_name] = cdr.vector3_stamped_shape(body)
+        self.published = 0
+        self.diagnostics = (Diagnostics(self, lambda: ({'published': self.published,
+                                                        'missed_waits': self.missed}, []))
+                            if self.pattern == 'graph' else None)
 
     def _tick_subscription(self):
         """Subscribe to /clock as the pattern has it."""
@@ -211,6 +218,8 @@ class AgentRelay(Node):
         if self.pattern == 'graph':
             # as the graph's nodes: the message's bytes, written by quad_core.cdr
             pub.publish(self.shapes[pub.topic_name].pack(t_ns, ()))
+            self.published += 1
+            self.diagnostics.tick(t_ns)
             return
         ns_to_stamp(t_ns, msg.header.stamp)
         pub.publish(msg)

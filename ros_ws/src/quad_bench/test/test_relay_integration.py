@@ -15,11 +15,13 @@ def test_the_relays_reproduce_the_graphs_message_pattern(tmp_path, domain_id):
 
     The relays stand in for every simulator, controller and estimator with the same
     subscriptions (one /clock subscription in a stepped node, the estimators' schedule with its
-    subscriptions ahead of a switch): the deliveries per tick are the graph's (averaged
-    subscriber counts, so within 3 %), and each relay process completes without a fault.
+    subscriptions ahead of a switch, its /diagnostics once per second): the deliveries per tick
+    are the graph's (averaged subscriber counts, so within 3 %), every recorded topic holds as
+    many messages, and each relay process completes without a fault.
     """
     from quad_bench.scaling import fly, relay_graph
     from quad_bringup.graph import formation_graph
+    from quad_recorder.bag import bag_topics
     path = scaling_config(5, str(tmp_path / 'f5.yaml'))
     rows = {}
     for kind in ('graph', 'relay'):
@@ -31,3 +33,9 @@ def test_the_relays_reproduce_the_graphs_message_pattern(tmp_path, domain_id):
         assert rows[kind]['completed'], (kind, rows[kind]['faults'])
     g, r = rows['graph']['deliveries_per_tick'], rows['relay']['deliveries_per_tick']
     assert abs(g - r) <= 0.03 * g, (g, r)
+    # every recorded topic carried as many messages (the estimators' last sample aside: the
+    # node's estimate of the final tick), the nodes' /diagnostics among them
+    counts = {kind: bag_topics(str(tmp_path / kind / 'bag')) for kind in rows}
+    differ = {t: (n, counts['relay'].get(t)) for t, n in counts['graph'].items()
+              if abs(n - counts['relay'].get(t, 0)) > 1}
+    assert set(counts['graph']) == set(counts['relay']) and not differ, differ
