@@ -93,6 +93,9 @@ class ControllerNode(Node):
         self.floats = (kind == 'lqr' and self.trajectory is None and self.wait_ref
                        and (self.derive is None or isinstance(self.derive, KalmanDerivatives)))
         self.offset_floats = self.offset.tolist()
+        # lock-step on the reference topic: each command's reference is derived at its state
+        self.derive_at_command = (self.derive is not None and self.trajectory is None
+                                  and self.wait_ref)
         self.live = Liveness(self, on_change=self._gone_changed)
         # the node's ROS time follows every /clock publisher (rclpy's time source): readings
         # of another clock's time are not taken for the staleness check
@@ -216,10 +219,12 @@ class ControllerNode(Node):
             if self.hold is None:
                 self.get_logger().warn('reference %s at t=%.3f s: holding at its last '
                                        'position' % ('gone' if gone else 'stale', t_ns * 1e-9))
-                z = np.zeros(3)
                 r = self.refs[self.ref_ns]
-                self.hold = (r[0:4] + [0.0] * 16 if self.floats else
-                             RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0))
+                if self.floats:
+                    self.hold = r[0:4] + [0.0] * 16
+                else:
+                    z = np.zeros(3)
+                    self.hold = RefSample(r.p.copy(), z, z, z, z, r.psi, 0.0, 0.0)
             return self.hold
         if not self.wait_ref and self.ref_ns is not None:
             # free-running: the newest reference taken no later than the state (else the
@@ -294,14 +299,13 @@ class ControllerNode(Node):
         :returns: (thrust, torque as 3 floats, active limits, attitude error or None, the
             core's ControlOutput or None on the floats path).
         """
-        derive = self.derive is not None and self.trajectory is None and self.wait_ref
         if self.floats:
-            if derive:
+            if self.derive_at_command:
                 ref = self.derive.update_values(t_ns * 1e-9, ref)
             c = self.controller
             o = c.law_values(state, c.law_reference(ref))
             return o[0], o[1:4], limits_of(o), attitude_error_of(o), None
-        if derive:
+        if self.derive_at_command:
             ref = self.derive.update(t_ns * 1e-9, ref)
         out = self.controller.compute(t_ns * 1e-9, state, ref)
         return (out.thrust, np.asarray(out.torque, dtype=float).tolist(), out.limits,
