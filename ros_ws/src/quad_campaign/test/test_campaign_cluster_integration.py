@@ -4,7 +4,8 @@ A campaign on a real Dask cluster: a scheduler and two workers, each its own pro
 The campaign goes through ``campaign --scheduler`` (as a user runs it); one worker is killed
 (SIGKILL, with its nanny) in the middle; the table equals the local cluster's byte for byte,
 every run once. Everything runs on loopback; every process the test starts is ended by its
-PID, also on failure.
+PID (SIGTERM, then SIGKILL after 10 s), also on failure, and the semaphores the killed ones
+leave in ``/dev/shm`` are removed.
 """
 
 import os
@@ -17,6 +18,7 @@ import time
 
 import pytest
 
+from quad_bringup import shm
 from quad_bringup.procs import executable_path
 from quad_campaign import table
 from quad_campaign.cli import run_campaign
@@ -47,9 +49,28 @@ def _dask(*args, log):
 def _end(procs):
     for p in procs:
         if p.poll() is None:
-            os.killpg(p.pid, signal.SIGKILL)
+            os.killpg(p.pid, signal.SIGTERM)
+    deadline = time.monotonic() + 10
     for p in procs:
-        p.wait(timeout=30)
+        try:
+            p.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait(timeout=30)
+
+
+def _semaphores():
+    """Return the Python multiprocessing semaphores in /dev/shm (``sem.mp-*``)."""
+    return {n for n in os.listdir(shm.SHM_DIR) if n.startswith('sem.mp-')}
+
+
+def _remove_semaphores_left(before):
+    """Remove the semaphores made since ``before`` that no live process holds (the killed)."""
+    used = shm.in_use()
+    for name in _semaphores() - before:
+        path = os.path.join(shm.SHM_DIR, name)
+        if path not in used:
+            os.unlink(path)
 
 
 def test_a_campaign_on_a_scheduler_with_a_worker_killed_equals_the_local_run(tmp_path):
@@ -64,6 +85,7 @@ def test_a_campaign_on_a_scheduler_with_a_worker_killed_equals_the_local_run(tmp
     address = 'tcp://127.0.0.1:%d' % _free_port()
     log = open(tmp_path / 'dask.log', 'w')
     procs = []
+    semaphores = _semaphores()
     try:
         procs.append(_dask('scheduler', '--host', '127.0.0.1', '--port',
                            address.rsplit(':', 1)[1], '--no-dashboard', log=log))
@@ -90,6 +112,8 @@ def test_a_campaign_on_a_scheduler_with_a_worker_killed_equals_the_local_run(tmp
     finally:
         _end(procs)
         log.close()
+        # (a process killed by SIGKILL removes none of its semaphores)
+        _remove_semaphores_left(semaphores)
     remote = table.read(str(out / 'results.parquet'))
     assert [r['run'] for r in remote] == list(range(6))         # none lost, none twice
     assert remote == local
