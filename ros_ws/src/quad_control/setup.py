@@ -17,8 +17,9 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    # the Chapter 2 law's kernel, compiled (it runs interpreted where it is not)
-    ext_modules=extensions(PACKAGE, ['lqr_kernel']),
+    # the Chapter 2 law's and the reference filter's kernels, compiled (they run interpreted
+    # where they are not)
+    ext_modules=extensions(PACKAGE, ['lqr_kernel', 'kalman_kernel']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

@@ -12,8 +12,9 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    # the jets, compiled (a C type other kernels cimport: jets.pxd installed with them)
-    ext_modules=extensions(PACKAGE, ['jets']),
+    # the jets and numpy's BLAS pointers, compiled (C declarations other kernels cimport:
+    # the .pxd files installed with them), the odometry's wire conversion
+    ext_modules=extensions(PACKAGE, ['jets', 'blas', 'wire_kernel']),
     package_data={PACKAGE: ['*.pxd', 'vehicles/*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),

@@ -24,7 +24,11 @@ from collections import deque
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from quad_core import kernels
 from quad_core.trajectories import RefSample
+
+#: the filter's per-sample arithmetic (compiled when built)
+_kalman = kernels.load('quad_control.kalman_kernel')
 
 #: the ways a follower obtains its reference's acceleration, jerk and snap
 #: (``reference_derivatives``): given with the reference, a polynomial fit, a Kalman filter
@@ -142,13 +146,13 @@ class KalmanDerivatives:
                                       float(velocity_noise_mps) ** 2)
         self.Fy, self.Ky = _steady_gain(2, self.period_s, float(yaw_jerk_psd),
                                         float(yaw_rate_noise_radps) ** 2)
+        # (the per-sample arithmetic: quad_control.kalman_kernel, compiled when built)
+        self.filter = _kalman.Filter(self.F, self.K, self.Fy, self.Ky)
         self.reset()
 
     def reset(self):
         """Forget the state: the next sample starts it."""
         self.t = None
-        self.x = None           # (4, 3): v, a, j, s per axis
-        self.y = None           # (2,): yaw rate, yaw acceleration
 
     def update(self, t, ref):
         """
@@ -158,10 +162,10 @@ class KalmanDerivatives:
         :param ref: RefSample (its ``a``, ``j``, ``s`` and ``psi_d2`` are ignored).
         :returns: RefSample with ``a``, ``j``, ``s`` and ``psi_d2`` from the filter.
         """
-        self._step(t, np.asarray(ref.v, dtype=float), float(ref.psi_d1))
-        x = self.x
-        return RefSample(ref.p, ref.v, x[1].copy(), x[2].copy(), x[3].copy(), ref.psi,
-                         ref.psi_d1, float(self.y[1]))
+        v = np.asarray(ref.v, dtype=float).tolist()
+        d = self._step(t, v[0], v[1], v[2], float(ref.psi_d1))
+        return RefSample(ref.p, ref.v, np.array(d[0:3]), np.array(d[3:6]), np.array(d[6:9]),
+                         ref.psi, ref.psi_d1, d[9])
 
     def update_values(self, t, flat):
         """
@@ -175,26 +179,25 @@ class KalmanDerivatives:
             snap and yaw acceleration are ignored).
         :returns: list of 20 floats: ``flat`` with those from the filter.
         """
-        self._step(t, np.array(flat[4:7], dtype=float), float(flat[7]))
-        d = self.x[1:4].tolist()
-        return flat[0:8] + d[0] + [float(self.y[1])] + d[1] + [0.0] + d[2] + [0.0]
+        d = self._step(t, float(flat[4]), float(flat[5]), float(flat[6]), float(flat[7]))
+        return flat[0:8] + d[0:3] + [d[9]] + d[3:6] + [0.0] + d[6:9] + [0.0]
 
-    def _step(self, t, f, fy):
-        """Take the velocity ``f`` (3 floats, an array) and yaw rate ``fy`` of time ``t``."""
+    def _step(self, t, f0, f1, f2, fy):
+        """
+        Take the velocity ``(f0, f1, f2)`` and yaw rate ``fy`` of time ``t``.
+
+        :returns: the 10 derived floats (:meth:`quad_control.kalman_kernel.Filter.derived`).
+        """
         if self.t is not None and t != self.t and \
                 abs(t - self.t - self.period_s) > 1e-6 * self.period_s:
             self.reset()
         if self.t is None:
-            self.x = np.zeros((4, 3))
-            self.x[0] = f
-            self.y = np.array([fy, 0.0])
+            self.filter.start(f0, f1, f2, fy)
             self.t = t
         elif t != self.t:
-            self.x = self.F @ self.x
-            self.x += self.K[:, None] * (f - self.x[0])     # (np.outer's products)
-            self.y = self.Fy @ self.y
-            self.y += self.Ky * (fy - self.y[0])
+            self.filter.step(f0, f1, f2, fy)
             self.t = t
+        return self.filter.derived()
 
 
 def make_reference_derivatives(params, period_s):

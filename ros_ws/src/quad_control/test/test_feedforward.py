@@ -131,3 +131,24 @@ def test_kalman_on_values_equals_on_samples_to_the_bit():
         assert got == want and all(isinstance(e, float) for e in got)
         if k % 5 == 0:                                  # (the same stamp again: no step)
             assert b.update_values(t, flat) == reference_values(a.update(t, ref))
+
+
+def test_the_filter_kernel_compiled_equals_its_interpreted_source_to_the_bit():
+    """The filter's step on C doubles (numpy's BLAS for its products) and as numpy code."""
+    import os
+
+    from quad_core import kernels
+    c = kernels.load('quad_control.kalman_kernel', 'compiled')
+    p = kernels.load('quad_control.kalman_kernel', 'python')
+    assert not p.COMPILED
+    assert c.COMPILED or os.environ.get(kernels.ENV) == 'python', \
+        'quad_control.kalman_kernel was not compiled (colcon build)'
+    k = _kalman()
+    fc, fp = (m.Filter(k.F, k.K, k.Fy, k.Ky) for m in (c, p))
+    rng = np.random.default_rng(9)
+    for n in range(3000):
+        f = rng.normal(size=4).tolist()
+        for filt in (fc, fp):
+            (filt.start if n % 700 == 0 else filt.step)(*f)
+        got, want = fc.derived(), fp.derived()
+        assert got == want and len(got) == 10 and all(isinstance(e, float) for e in got)

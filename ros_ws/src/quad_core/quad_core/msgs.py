@@ -22,9 +22,13 @@ import numpy as np
 
 from . import cdr
 from .cdr import header_stamp_ns  # noqa: F401 (the nodes' import)
+from .kernels import load
 from .rotations import quat_to_rot
 from .state import QuadState
 from .trajectories import RefSample
+
+#: the odometry's attitude and world velocity (compiled when built)
+_wire = load('quad_core.wire_kernel')
 
 
 def state_to_wire(state):
@@ -68,15 +72,14 @@ def wire_to_values(pos, quat_xyzw, v_body, w_body):
     :param w_body: angular velocity in the body frame.
     :returns: list of 13 floats.
     """
-    q, v = _attitude_and_velocity(quat_xyzw, v_body)
-    return [float(e) for e in pos] + v.tolist() + q.tolist() + [float(e) for e in w_body]
+    o = _wire.attitude_and_velocity(*quat_xyzw, *v_body)
+    return [float(e) for e in pos] + list(o[4:7]) + list(o[0:4]) + [float(e) for e in w_body]
 
 
 def _attitude_and_velocity(quat_xyzw, v_body):
     """Return the renormalised quaternion (w, x, y, z) and the world velocity, as arrays."""
-    q = np.array([quat_xyzw[3], quat_xyzw[0], quat_xyzw[1], quat_xyzw[2]], dtype=float)
-    q /= math.sqrt(q.dot(q))        # (what np.linalg.norm computes, without its checks)
-    return q, quat_to_rot(q) @ np.asarray(v_body, dtype=float)
+    o = _wire.attitude_and_velocity(*quat_xyzw, *v_body)
+    return np.array(o[0:4]), np.array(o[4:7])
 
 
 def stamp_to_ns(stamp):

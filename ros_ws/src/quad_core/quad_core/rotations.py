@@ -15,6 +15,11 @@ import math
 
 import numpy as np
 
+from quad_core import kernels
+
+#: the rotation matrix's entries (compiled when built)
+_wire = kernels.load('quad_core.wire_kernel')
+
 E3 = np.array([0.0, 0.0, 1.0])
 
 
@@ -86,13 +91,9 @@ def quat_to_rot(q):
     :param q: 4-vector, scalar first.
     :returns: 3x3 rotation matrix.
     """
-    # (as Python floats: the same double arithmetic as numpy's scalars, at a fraction of
-    # their cost)
+    # (the entries as Python floats: quad_core.wire_kernel, compiled when built)
     w, x, y, z = q.tolist() if isinstance(q, np.ndarray) else q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return np.array(_wire.rotation(w, x, y, z)).reshape(3, 3)
 
 
 def rot_to_quat(R, prev=None):

@@ -127,3 +127,38 @@ def test_jets_compiled_equal_their_interpreted_source_to_the_bit():
                   m.atan2(a, w), m.atan2(a, 2.0), a.apply(0.1, 0.2, 0.3)]
             out.append([(r.v, r.d1, r.d2) for r in rs])
         assert out[0] == out[1]
+
+
+def test_the_wire_kernel_compiled_equals_numpy_to_the_bit():
+    """
+    The odometry's conversion and numpy's BLAS through the pointers: numpy's numbers.
+
+    The compiled kernel finds numpy's own BLAS functions (quad_core.blas) and calls them on C
+    doubles; the interpreted source is the numpy code. Both on random quaternions (not quite
+    unit, as read off a wire) and velocities: the same seven floats; the rotation matrix's
+    entries the thesis's formula.
+    """
+    import os
+
+    from quad_core import kernels
+    blas = kernels.load('quad_core.blas', 'compiled')
+    c = kernels.load('quad_core.wire_kernel', 'compiled')
+    p = kernels.load('quad_core.wire_kernel', 'python')
+    assert not p.COMPILED
+    if os.environ.get(kernels.ENV) != 'python':
+        assert c.COMPILED and blas.COMPILED, 'quad_core.wire_kernel, quad_core.blas not built'
+        assert blas.READY and blas.agrees(seed=3, trials=2000), \
+            "numpy's ILP64 BLAS functions not found, or not numpy's products"
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        q = rng.normal(size=4)
+        q = q / np.linalg.norm(q) * (1.0 + 1e-4 * rng.normal())
+        v = rng.normal(size=3) * 10.0 ** rng.integers(-3, 2)
+        args = q.tolist() + v.tolist()
+        got, want = c.attitude_and_velocity(*args), p.attitude_and_velocity(*args)
+        assert got == want and all(isinstance(e, float) for e in got)
+        w, x, y, z = q.tolist()
+        assert c.rotation(w, x, y, z) == p.rotation(w, x, y, z) == (
+            1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+            2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+            2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y))
