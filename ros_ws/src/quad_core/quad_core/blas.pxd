@@ -18,4 +18,5 @@ cdef public bint ready
 
 cdef double dot(int n, double *x, double *y) noexcept
 cdef void gemv(int m, int n, double *a, double *x, double *y) noexcept
+cdef void gemv_t(int m, int n, double *a, double *x, double *y) noexcept
 cdef void gemm(int m, int n, int k, double *a, double *b, double *c) noexcept

@@ -25,7 +25,7 @@ _NAMES = ('ddot', 'dgemv', 'dgemm')
 #: prefixes and suffix of those names (numpy >= 2: scipy-openblas)
 _PREFIXES = ('scipy_cblas_', 'cblas_')
 _SUFFIX = '64_'
-_ROW_MAJOR, _NO_TRANS = 101, 111
+_ROW_MAJOR, _NO_TRANS, _TRANS = 101, 111, 112
 
 
 def _libraries():
@@ -80,6 +80,14 @@ def gemv(m: cython.int, n: cython.int, a: cython.p_double, x: cython.p_double,
 
 @cython.cfunc
 @cython.exceptval(check=False)
+def gemv_t(m: cython.int, n: cython.int, a: cython.p_double, x: cython.p_double,
+           y: cython.p_double) -> cython.void:
+    """Set ``y = A^T x`` for the ``m`` x ``n`` row-major ``A`` (numpy's ``A.T @ x``)."""
+    _dgemv(_ROW_MAJOR, _TRANS, m, n, 1.0, a, n, x, 1, 0.0, y, 1)
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
 def gemm(m: cython.int, n: cython.int, k: cython.int, a: cython.p_double, b: cython.p_double,
          c: cython.p_double) -> cython.void:
     """Set ``C = A B`` (row-major, ``A`` m x k, ``B`` k x n; numpy's ``A @ B``)."""
@@ -90,8 +98,8 @@ def agrees(seed=0, trials=200):
     """
     Return whether the pointers give numpy's products on random inputs, bit for bit.
 
-    The sizes of the message paths: a dot of 4, ``A x`` of 3 x 3 and 2 x 2, ``A B`` of
-    4 x 4 by 4 x 3. Interpreted, or without the pointers: False.
+    The sizes of the message paths: a dot of 4, ``A x`` of 3 x 3 and 2 x 2, ``A^T x`` of
+    3 x 3, ``A B`` of 4 x 4 by 4 x 3. Interpreted, or without the pointers: False.
     """
     if not ready:
         return False
@@ -104,7 +112,8 @@ def agrees(seed=0, trials=200):
         for n in (3, 2):
             a = np.ascontiguousarray(rng.standard_normal((n, n)))
             v = np.ascontiguousarray(rng.standard_normal(n))
-            if not np.array_equal(_call_gemv(a, v), a @ v):
+            if not np.array_equal(_call_gemv(a, v), a @ v) or \
+                    not np.array_equal(_call_gemv(a, v, True), a.T @ v):
                 return False
         a = np.ascontiguousarray(rng.standard_normal((4, 4)))
         b = np.ascontiguousarray(rng.standard_normal((4, 3)))
@@ -120,14 +129,14 @@ def _call_dot(x, y):
     return dot(xv.shape[0], cython.address(xv[0]), cython.address(yv[0]))
 
 
-def _call_gemv(a, x):
-    """Return :func:`gemv` of a 2-D and a 1-D array (for :func:`agrees`)."""
-    out = np.empty(a.shape[0])
+def _call_gemv(a, x, transposed=False):
+    """Return :func:`gemv` (or :func:`gemv_t`) of a 2-D and a 1-D array (for :func:`agrees`)."""
+    out = np.empty(a.shape[1] if transposed else a.shape[0])
     av: cython.double[:, ::1] = a
     xv: cython.double[::1] = x
     ov: cython.double[::1] = out
-    gemv(av.shape[0], av.shape[1], cython.address(av[0, 0]), cython.address(xv[0]),
-         cython.address(ov[0]))
+    (gemv_t if transposed else gemv)(av.shape[0], av.shape[1], cython.address(av[0, 0]),
+                                     cython.address(xv[0]), cython.address(ov[0]))
     return out
 
 

@@ -5,8 +5,9 @@ A kernel is one Python module written in Cython's pure-Python mode (``quad_sim.r
 ``quad_estimator.smc_kernel``, ``quad_control.lqr_kernel``, ``quad_control.kalman_kernel``,
 ``quad_core.wire_kernel``, and ``quad_core.jets``, whose ``Jet`` the law's kernel uses as a C
 type through ``jets.pxd``, and ``quad_core.blas``, numpy's own BLAS functions for the kernels
-whose products must be numpy's to the bit): the single source of its equations. ``colcon build`` compiles it into a C extension when Cython is installed (each
-package's ``setup.py``, built with ``-ffp-contract=off``); the same file runs interpreted
+whose products must be numpy's to the bit): the single source of its equations. ``colcon
+build`` compiles it into a C extension when Cython is installed (each package's
+``setup.py``, built with ``-ffp-contract=off``); the same file runs interpreted
 where it was not built, or when asked for. Both forms do the same IEEE double operations in
 the same order, so they give the same numbers to the bit (each kernel's test checks it on
 random inputs); compiled is some ten to forty times faster.

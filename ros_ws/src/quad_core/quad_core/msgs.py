@@ -23,7 +23,6 @@ import numpy as np
 from . import cdr
 from .cdr import header_stamp_ns  # noqa: F401 (the nodes' import)
 from .kernels import load
-from .rotations import quat_to_rot
 from .state import QuadState
 from .trajectories import RefSample
 
@@ -38,10 +37,8 @@ def state_to_wire(state):
     :param state: QuadState.
     :returns: (position, quaternion xyzw, body linear velocity, body angular velocity).
     """
-    R = quat_to_rot(state.q)
-    q = state.q
-    return (np.array(state.p, dtype=float), np.array([q[1], q[2], q[3], q[0]]),
-            R.T @ state.v, np.array(state.w, dtype=float))
+    v = odometry_values(state)
+    return np.array(v[0:3]), np.array(v[3:7]), np.array(v[7:10]), np.array(v[10:13])
 
 
 def wire_to_state(pos, quat_xyzw, v_body, w_body):
@@ -114,14 +111,20 @@ def odometry_values(state):
     """
     Return the 13 values of a state's nav_msgs/Odometry, in the message's field order.
 
-    Position, orientation (x, y, z, w), body linear and angular velocity: the one home of
-    the encoding that :func:`fill_odometry` and :func:`odometry_bytes` share.
+    Position, orientation (x, y, z, w), body linear and angular velocity (the world velocity
+    rotated by ``R(q)^T``, :func:`quad_core.wire_kernel.body_velocity`): the one home of the
+    encoding that :func:`state_to_wire`, :func:`fill_odometry` and :func:`odometry_bytes`
+    share.
 
-    :param state: QuadState.
+    :param state: QuadState, or its 13 floats ``[p, v, q, w]`` (``QuadState.to_vector``).
     :returns: list of 13 floats.
     """
-    pos, qxyzw, vb, wb = state_to_wire(state)
-    return pos.tolist() + qxyzw.tolist() + vb.tolist() + wb.tolist()
+    if isinstance(state, QuadState):
+        x = _floats(state.p) + _floats(state.v) + _floats(state.q) + _floats(state.w)
+    else:
+        x = _floats(state)
+    vb = _wire.body_velocity(x[6], x[7], x[8], x[9], x[3], x[4], x[5])
+    return x[0:3] + [x[7], x[8], x[9], x[6]] + list(vb) + x[10:13]
 
 
 def fill_odometry(msg, t_ns, state, frame_id, child_frame_id):
@@ -156,7 +159,7 @@ def odometry_bytes(t_ns, state, frame_id, child_frame_id):
     serialising the filled message (tested).
 
     :param t_ns: stamp in ns.
-    :param state: QuadState.
+    :param state: QuadState, or its 13 floats (:func:`odometry_values`).
     :param frame_id: world frame name.
     :param child_frame_id: body frame name.
     :returns: bytes.

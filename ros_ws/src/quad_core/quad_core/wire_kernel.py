@@ -2,10 +2,11 @@
 """
 A unit quaternion's rotation matrix and the odometry's wire conversion: the kernel (no rclpy).
 
-The single source of :func:`quad_core.rotations.quat_to_rot`'s entries and of the attitude and
-world velocity that :func:`quad_core.msgs.wire_to_state` makes of a message's orientation and
-body velocity, in Cython's pure-Python mode (:mod:`quad_core.kernels`). Compiled, on C doubles,
-the dot product and the matrix-vector product by the same BLAS functions numpy calls
+The single source of :func:`quad_core.rotations.quat_to_rot`'s entries, of the body velocity
+that :func:`quad_core.msgs.odometry_values` writes of a state, and of the attitude and world
+velocity that :func:`quad_core.msgs.wire_to_state` makes of a message's orientation and body
+velocity, in Cython's pure-Python mode (:mod:`quad_core.kernels`). Compiled, on C doubles,
+the dot product and the matrix-vector products by the same BLAS functions numpy calls
 (:mod:`quad_core.blas`, when it found them): the same numbers to the bit as the interpreted
 form, numpy's (tested on random inputs).
 """
@@ -67,3 +68,24 @@ def attitude_and_velocity(qx: cython.double, qy: cython.double, qz: cython.doubl
     w, x, y, z = qa.tolist()
     R = np.array(rotation(w, x, y, z)).reshape(3, 3)
     return (w, x, y, z) + tuple((R @ np.array([vx, vy, vz])).tolist())
+
+
+def body_velocity(w: cython.double, x: cython.double, y: cython.double, z: cython.double,
+                  vx: cython.double, vy: cython.double, vz: cython.double):
+    """
+    Return the world velocity ``(vx, vy, vz)`` in the body frame of unit quaternion (w, x, y, z).
+
+    :returns: tuple of 3 floats, ``R(q)^T v``.
+    """
+    e = rotation(w, x, y, z)
+    if cython.compiled and blas.ready:
+        r = cython.declare(cython.double[9])
+        v = cython.declare(cython.double[3])
+        o = cython.declare(cython.double[3])
+        i: cython.int
+        for i in range(9):
+            r[i] = e[i]
+        v[0], v[1], v[2] = vx, vy, vz
+        blas.gemv_t(3, 3, r, v, o)
+        return (o[0], o[1], o[2])
+    return tuple((np.array(e).reshape(3, 3).T @ np.array([vx, vy, vz])).tolist())

@@ -135,8 +135,8 @@ def test_the_wire_kernel_compiled_equals_numpy_to_the_bit():
 
     The compiled kernel finds numpy's own BLAS functions (quad_core.blas) and calls them on C
     doubles; the interpreted source is the numpy code. Both on random quaternions (not quite
-    unit, as read off a wire) and velocities: the same seven floats; the rotation matrix's
-    entries the thesis's formula.
+    unit, as read off a wire) and velocities: the same seven floats, the same body velocity
+    (``R^T v`` in numpy); the rotation matrix's entries the thesis's formula.
     """
     import os
 
@@ -158,6 +158,9 @@ def test_the_wire_kernel_compiled_equals_numpy_to_the_bit():
         got, want = c.attitude_and_velocity(*args), p.attitude_and_velocity(*args)
         assert got == want and all(isinstance(e, float) for e in got)
         w, x, y, z = q.tolist()
+        body = c.body_velocity(w, x, y, z, *v.tolist())
+        assert body == p.body_velocity(w, x, y, z, *v.tolist()) == tuple(
+            (quat_to_rot(q).T @ v).tolist())
         assert c.rotation(w, x, y, z) == p.rotation(w, x, y, z) == (
             1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
             2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),

@@ -212,7 +212,8 @@ class SimNode(Node):
     def publish(self):
         """Publish the current state."""
         # (bytes: the message serialized by quad_core.cdr, rclpy sends them as they are)
-        self.pub.publish(odometry_bytes(self.sim.t_ns, self.sim.state, self.world_frame,
+        # (of the state's 13 floats: no copy of it as a QuadState)
+        self.pub.publish(odometry_bytes(self.sim.t_ns, self.sim.x, self.world_frame,
                                         self.body_frame))
         self.published += 1
         self.last_pub_ns = self.sim.t_ns
