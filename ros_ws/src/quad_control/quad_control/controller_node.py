@@ -28,7 +28,6 @@ import math
 
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
@@ -42,7 +41,7 @@ from quad_core.liveness import Liveness
 from quad_core.msgs import (fill_labelled, odometry_to_state, odometry_to_values,
                             reference_from_msg, reference_values_from_msg,
                             vector3_stamped_bytes, wrench_bytes)
-from quad_core.node_utils import ConfigError, declare_param, held_publisher, run_node
+from quad_core.node_utils import ConfigError, declare_param, held_publisher, QuietTimer, run_node
 from quad_core.qos import COMMAND_QOS, ESTIMATE_QOS, STATE_QOS, STATUS_QOS
 from quad_core.receivers import START_PARAMS
 from quad_core.ticks import MAX_TICK_JUMP_PARAM, TickFilter
@@ -120,8 +119,9 @@ class ControllerNode(Node):
         # (raw: the callbacks read the few fields they need from the bytes, quad_core.cdr)
         self.create_subscription(Odometry, names.ODOM, self.on_odom, STATE_QOS, raw=True)
         # a steady timer that reads the ROS (sim) time: a timer on the ROS clock stalled the
-        # events executor for seconds when another /clock publisher made that time leap
-        self.create_timer(0.1, self.check_stale, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # events executor for seconds when another /clock publisher made that time leap; it
+        # fires once the odometry has stopped for 0.1 s of wall time (each state pokes it)
+        self.quiet = QuietTimer(self, 0.1, self.check_stale)
         self.next_ns = None
         self.last_odom_ns = None
         self.rejected = 0
@@ -248,6 +248,8 @@ class ControllerNode(Node):
                                    throttle_duration_sec=1.0)
             return
         t_ns, state = parsed
+        self.quiet.poke()
+        self.ros_time.follow(t_ns)      # (the staleness check reads the ROS time rarely)
         self.last_odom_ns = t_ns
         if self.stale:
             self.get_logger().info('odometry back at t=%.3f s' % (t_ns * 1e-9))

@@ -141,6 +141,31 @@ def subscribe_clock(node, callback):
     return own
 
 
+class QuietTimer:
+    """
+    A steady timer that fires only once ``period_s`` of wall time has passed without a poke.
+
+    For the waits a node releases on its own (a lock-step wait that times out, an input gone
+    stale): every message callback re-checks them and calls :meth:`poke`, so while messages
+    come the timer never wakes the executor; once they stop it fires every ``period_s``, as
+    the periodic timer it replaces did. (A wake-up of rclpy's executor costs about 0.15 ms of
+    CPU in an idle node; the 20 a second of each simulator and estimator and 10 of each
+    controller were a third of the 16-agent graph's CPU at idle, 2026-12-24.)
+
+    :param node: the rclpy node.
+    :param period_s: quiet wall time before it fires, then its period (s).
+    :param callback: called with no argument.
+    """
+
+    def __init__(self, node, period_s, callback):
+        self.timer = node.create_timer(period_s, callback,
+                                       clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def poke(self):
+        """Start the quiet period again (a message came)."""
+        self.timer.reset()
+
+
 def take_tick(node, ticks, t_ns):
     """
     Return whether a node takes a /clock tick; warn (throttled) when another clock's is refused.

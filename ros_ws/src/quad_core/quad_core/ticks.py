@@ -90,6 +90,21 @@ class TickFilter:
         self.last_ns = t_ns
         return True
 
+    def follow(self, t_ns):
+        """
+        Move the newest tick up to ``t_ns``, a time of this clock read elsewhere; count nothing.
+
+        For a node that reads its ROS time rarely (only once its messages stop,
+        :class:`quad_core.node_utils.QuietTimer`): the stamps of its own graph's messages keep
+        the filter at this clock's time, so the first reading after a long flight is not a
+        leap. An older ``t_ns`` changes nothing.
+
+        :param t_ns: a stamp (ns) of a message of the same run.
+        """
+        if self.last_ns is None or t_ns > self.last_ns:
+            self.last_ns = t_ns
+            self.leap_ns = None
+
     def far_ahead(self, t_ns):
         """
         Return whether a stamp is more than ``max_jump_ns`` ahead of this clock.

@@ -33,8 +33,8 @@ from quad_core.health import WARN
 from quad_core.liveness import Liveness
 from quad_core.msgs import (labelled_values, reference_bytes, reference_values_from_msg,
                             stamp_to_ns)
-from quad_core.node_utils import (ConfigError, declare_table, held_publisher, run_node,
-                                  subscribe_clock, take_tick)
+from quad_core.node_utils import (ConfigError, declare_table, held_publisher, QuietTimer,
+                                  run_node, subscribe_clock, take_tick)
 from quad_core.qos import ESTIMATE_QOS, LATCHED_QOS
 from quad_core.receivers import ReceiverGate
 from quad_core.ticks import TickFilter
@@ -146,7 +146,8 @@ class EstimatorNode(Node):
         self.create_subscription(Float64MultiArray, names.LEADER_BOUNDS, self.on_bounds,
                                  LATCHED_QOS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(0.05, self.advance, clock=steady)   # releases lock-step waits
+        # releases lock-step waits once the messages stop (each callback checks them)
+        self.quiet = QuietTimer(self, 0.05, self.advance)
         # while a sample waits for its receivers to subscribe (ReceiverGate), every 2 ms
         self.retry = self.create_timer(0.002, self.advance, clock=steady)
         self.retry.cancel()
@@ -271,6 +272,7 @@ class EstimatorNode(Node):
                                            % (j, parsed[0] * 1e-9))
                 if self._wait_goes_on(j, parsed[0]):
                     return
+                self.quiet.poke()   # (advance checks the wait: no need of the timer)
                 self.advance()
         return cb
 
@@ -299,6 +301,7 @@ class EstimatorNode(Node):
         if not take_tick(self, self.ticks, t_ns):
             return
         self.target_ns = t_ns if self.target_ns is None else max(self.target_ns, t_ns)
+        self.quiet.poke()
         self.advance()
 
     def _publish(self):

@@ -25,7 +25,6 @@ import time
 
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from quad_core import names
@@ -35,7 +34,7 @@ from quad_core.health import ERROR, WARN, LateWindow
 from quad_core.liveness import Liveness, full_name
 from quad_core.msgs import odometry_bytes, stamp_to_ns, wrench_to_command
 from quad_core.node_utils import (ConfigError, declare_param, declare_table, held_publisher,
-                                  run_node, subscribe_clock, take_tick)
+                                  QuietTimer, run_node, subscribe_clock, take_tick)
 from quad_core.qos import COMMAND_QOS, STATE_QOS
 from quad_core.ticks import TickFilter
 
@@ -64,8 +63,8 @@ class SimNode(Node):
         self.cmd_sub = self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_command,
                                                 COMMAND_QOS, raw=True)   # quad_core.cdr
         subscribe_clock(self, self.on_clock)
-        self.create_timer(0.05, self.advance,  # releases lock-step waits
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # releases lock-step waits once the messages stop (each callback checks them)
+        self.quiet = QuietTimer(self, 0.05, self.advance)
         self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
         self.target_ns = None
         self.last_pub_ns = None
@@ -114,6 +113,7 @@ class SimNode(Node):
             self.get_logger().warn('negative thrust clamped to 0 (%d so far)'
                                    % self.sim.stats.clamped_negative_thrust,
                                    throttle_duration_sec=1.0)
+        self.quiet.poke()           # (advance checks the wait: no need of the timer)
         self.advance()
 
     def on_clock(self, msg):
@@ -128,6 +128,7 @@ class SimNode(Node):
             self.sim.t_ns = t_ns
             self.publish()
         self.target_ns = t_ns if self.target_ns is None else max(self.target_ns, t_ns)
+        self.quiet.poke()
         self.advance()
 
     def _pause(self, t_ns):
