@@ -120,8 +120,8 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, names.ODOM, self.on_odom, STATE_QOS, raw=True)
         # a steady timer that reads the ROS (sim) time: a timer on the ROS clock stalled the
         # events executor for seconds when another /clock publisher made that time leap; it
-        # fires once the odometry has stopped for 0.1 s of wall time (each state pokes it)
-        self.quiet = QuietTimer(self, 0.1, self.check_stale)
+        # fires once the odometry has stopped for 0.25 s of wall time (each state pokes it)
+        self.quiet = QuietTimer(self, QuietTimer.MAX_S, self.check_stale)
         self.next_ns = None
         self.last_odom_ns = None
         self.rejected = 0

@@ -143,23 +143,36 @@ def subscribe_clock(node, callback):
 
 class QuietTimer:
     """
-    A steady timer that fires only once ``period_s`` of wall time has passed without a poke.
+    A steady timer that fires only once its period of wall time has passed without a poke.
 
     For the waits a node releases on its own (a lock-step wait that times out, an input gone
     stale): every message callback re-checks them and calls :meth:`poke`, so while messages
-    come the timer never wakes the executor; once they stop it fires every ``period_s``, as
-    the periodic timer it replaces did. (A wake-up of rclpy's executor costs about 0.15 ms of
+    come the timer never wakes the executor; once they stop it fires periodically, as the
+    periodic timer it replaces did. (A wake-up of rclpy's executor costs about 0.15 ms of
     CPU in an idle node; the 20 a second of each simulator and estimator and 10 of each
-    controller were a third of the 16-agent graph's CPU at idle, 2026-12-24.)
+    controller were a third of the 16-agent graph's agents' CPU at idle, 2026-12-24.)
+
+    The period of a timer that releases a wait of ``wait_s``: an eighth of it, at most
+    :data:`MAX_S` (a lock-step wait of 2 s released within 2.25 s), at least :data:`MIN_S`;
+    long enough that a 16- or 32-agent graph's messages (one a period, 50-170 ms of wall time
+    apart at its real-time factor) keep it from firing.
 
     :param node: the rclpy node.
-    :param period_s: quiet wall time before it fires, then its period (s).
+    :param period_s: its period (wall s; :meth:`period_for` a wait).
     :param callback: called with no argument.
     """
+
+    #: the longest and shortest period (wall s)
+    MAX_S, MIN_S = 0.25, 0.01
 
     def __init__(self, node, period_s, callback):
         self.timer = node.create_timer(period_s, callback,
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @classmethod
+    def period_for(cls, wait_s):
+        """Return the period (s) of the timer that releases a wait of ``wait_s`` (s)."""
+        return min(cls.MAX_S, max(cls.MIN_S, wait_s / 8.0))
 
     def poke(self):
         """Start the quiet period again (a message came)."""

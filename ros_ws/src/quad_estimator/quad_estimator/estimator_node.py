@@ -147,7 +147,7 @@ class EstimatorNode(Node):
                                  LATCHED_QOS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         # releases lock-step waits once the messages stop (each callback checks them)
-        self.quiet = QuietTimer(self, 0.05, self.advance)
+        self.quiet = QuietTimer(self, QuietTimer.period_for(self.wait_s), self.advance)
         # while a sample waits for its receivers to subscribe (ReceiverGate), every 2 ms
         self.retry = self.create_timer(0.002, self.advance, clock=steady)
         self.retry.cancel()

@@ -64,7 +64,7 @@ class SimNode(Node):
                                                 COMMAND_QOS, raw=True)   # quad_core.cdr
         subscribe_clock(self, self.on_clock)
         # releases lock-step waits once the messages stop (each callback checks them)
-        self.quiet = QuietTimer(self, 0.05, self.advance)
+        self.quiet = QuietTimer(self, QuietTimer.period_for(self.lockstep_wait_s), self.advance)
         self.ticks = TickFilter(p['max_tick_jump_s'] * 1e9)
         self.target_ns = None
         self.last_pub_ns = None
