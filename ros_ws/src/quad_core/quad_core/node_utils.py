@@ -147,13 +147,20 @@ class QuietTimer:
 
     For the waits a node releases on its own (a lock-step wait that times out, an input gone
     stale): every message callback re-checks them and calls :meth:`poke`, so while messages
-    come the timer never wakes the executor; once they stop it fires periodically, as the
-    periodic timer it replaces did. (A wake-up of rclpy's executor costs about 0.15 ms of
-    CPU in an idle node; the 20 a second of each simulator and estimator and 10 of each
-    controller were a third of the 16-agent graph's agents' CPU at idle, 2026-12-24.)
+    come the callback is never called; once they stop it is called every period, as by the
+    periodic timer it replaces. (A wake-up of rclpy's executor costs about 0.15 ms of CPU in
+    an idle node; the 20 a second of each simulator and estimator and 10 of each controller
+    were a third of the 16-agent graph's agents' CPU at idle, 2026-12-24.)
+
+    A poke only sets a flag: the rcl timer ticks every half period, and the callback is
+    called at the second tick in a row that found no poke since the one before, so between
+    one and one and a half periods after the last poke, then every period. (Resetting the rcl
+    timer at each poke cost 17-19 us of CPU and two context switches here under rclpy's
+    ``EventsExecutor``, whose timers thread wakes at every reset: at 16 agents, four or five
+    resets per agent and tick.)
 
     The period of a timer that releases a wait of ``wait_s``: an eighth of it, at most
-    :data:`MAX_S` (a lock-step wait of 2 s released within 2.25 s), at least :data:`MIN_S`;
+    :data:`MAX_S` (a lock-step wait of 2 s released within 2.4 s), at least :data:`MIN_S`;
     long enough that a 16- or 32-agent graph's messages (one a period, 50-170 ms of wall time
     apart at its real-time factor) keep it from firing.
 
@@ -166,7 +173,10 @@ class QuietTimer:
     MAX_S, MIN_S = 0.25, 0.01
 
     def __init__(self, node, period_s, callback):
-        self.timer = node.create_timer(period_s, callback,
+        self.callback = callback
+        self.poked = False
+        self.quiet = 0          # ticks in a row that found no poke
+        self.timer = node.create_timer(period_s / 2.0, self._tick,
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     @classmethod
@@ -176,7 +186,17 @@ class QuietTimer:
 
     def poke(self):
         """Start the quiet period again (a message came)."""
-        self.timer.reset()
+        self.poked = True
+
+    def _tick(self):
+        if self.poked:
+            self.poked = False
+            self.quiet = 0
+            return
+        self.quiet += 1
+        if self.quiet >= 2:
+            self.quiet = 0
+            self.callback()
 
 
 def take_tick(node, ticks, t_ns):

@@ -93,6 +93,7 @@ class EstimatorNode(Node):
         self.subs = {}
         self.samples = {}
         self.newest = {}        # in-neighbour -> the newest stamp in samples (-1: none)
+        self.unsorted = set()   # in-neighbours whose samples are not in stamp order
         self.target_ns = None
         self.t_ns = None
         self.wait_started = None
@@ -219,6 +220,7 @@ class EstimatorNode(Node):
             self.destroy_subscription(self.subs.pop(j))
             self.samples.pop(j, None)
             self.newest.pop(j, None)
+            self.unsorted.discard(j)
             self.waits.dropped(j)
         for j in wanted:
             if j not in self.subs:
@@ -261,10 +263,7 @@ class EstimatorNode(Node):
                                        'far)' % (j, parsed[0] * 1e-9, self.ticks.last_ns * 1e-9,
                                                  self.rejected), throttle_duration_sec=1.0)
                 return
-            if j in self.samples:
-                self.samples[j][parsed[0]] = parsed[1]
-                if parsed[0] > self.newest[j]:
-                    self.newest[j] = parsed[0]
+            if self._keep(j, parsed[0], parsed[1]):
                 self.waits.sample(j, parsed[0])
                 if j in self.silent:
                     self.silent.discard(j)
@@ -377,15 +376,49 @@ class EstimatorNode(Node):
             t_s = self.t_ns * 1e-9
             used, ids, stamps = self._inputs(nbrs)
             self.core.step(self.period_ns * 1e-9, self.substeps, used, ids, t_s, stamps)
-            older = (self.t_ns - 1_000_000_000).__gt__     # (a stamp below that: dropped)
-            for j, have in self.samples.items():
-                for s in list(filter(older, have)):
-                    del have[s]
-                if not have:
-                    self.newest[j] = -1     # (the newest goes last: none is left)
+            self._prune(self.t_ns - 1_000_000_000)
             self.t_ns += self.period_ns
             if not self._publish():
                 return
+
+    def _keep(self, j, t_ns, values):
+        """
+        Keep in-neighbour j's sample of ``t_ns`` (while j is subscribed).
+
+        :returns: bool, False when j is not an in-neighbour held now.
+        """
+        have = self.samples.get(j)
+        if have is None:
+            return False
+        if t_ns > self.newest[j]:
+            self.newest[j] = t_ns
+        elif t_ns not in have:
+            self.unsorted.add(j)    # (not in stamp order: pruned by a full scan)
+        have[t_ns] = values
+        return True
+
+    def _prune(self, cutoff_ns):
+        """
+        Drop the neighbours' samples stamped before ``cutoff_ns``.
+
+        A neighbour's samples are kept in the order they came (a dict), which is stamp order
+        unless one came late (then it is in :attr:`unsorted`): the oldest are then the first,
+        and dropping them stops at the first one kept, instead of scanning a second of samples
+        every period.
+        """
+        for j, have in self.samples.items():
+            if j in self.unsorted:
+                for s in [s for s in have if s < cutoff_ns]:
+                    del have[s]
+            else:
+                while have:
+                    s = next(iter(have))
+                    if s >= cutoff_ns:
+                        break
+                    del have[s]
+            if not have:
+                self.newest[j] = -1     # (the newest goes last: none is left)
+                self.unsorted.discard(j)
 
     def _still_waiting(self, nbrs):
         """

@@ -92,3 +92,40 @@ def test_samples_in_any_order_step_each_period_once_equal_to_the_core(node):
     ours, theirs = node.core.estimate(), core.estimate()
     assert ours.p.tolist() == theirs.p.tolist() and ours.v.tolist() == theirs.v.tolist()
     assert (ours.psi, ours.psi_d1) == (theirs.psi, theirs.psi_d1)
+
+
+def test_samples_dropped_after_a_second_in_any_order_of_arrival():
+    """
+    Samples older than a second go, whether they came in stamp order or late.
+
+    Dropping them from the front (in stamp order) or by a full scan (after one came late)
+    leaves what the rule "every stamp below the cutoff goes" leaves, and the newest stamp as
+    the newest kept (-1 when none is).
+    """
+    rng = random.Random(7)
+
+    class Held:
+        samples, newest, unsorted = {}, {}, set()
+        _keep, _prune = EstimatorNode._keep, EstimatorNode._prune
+    held = Held()
+    ref = {}
+    for j in (0, 1, 3):
+        held.samples[j], held.newest[j], ref[j] = {}, -1, {}
+    late = 0
+    for k in range(3000):
+        t = k * PERIOD_NS
+        for j in (0, 1, 3):
+            # mostly in order; now and then a late one (up to 1.5 s old), a repeat, a gap
+            if rng.random() < 0.1:
+                continue
+            s = t if rng.random() > 0.05 else max(0, t - rng.randrange(1, 150) * PERIOD_NS)
+            late += s < t
+            assert held._keep(j, s, (j, s))
+            ref[j][s] = (j, s)
+        cutoff = t - 1_000_000_000
+        held._prune(cutoff)
+        for j in ref:
+            ref[j] = {s: v for s, v in ref[j].items() if s >= cutoff}
+            assert held.samples[j] == ref[j]
+            assert held.newest[j] == (max(ref[j]) if ref[j] else -1)
+    assert late > 300 and not held._keep(2, 0, ())
