@@ -404,12 +404,14 @@ class EstimatorNode(Node):
         A neighbour's samples are kept in the order they came (a dict), which is stamp order
         unless one came late (then it is in :attr:`unsorted`): the oldest are then the first,
         and dropping them stops at the first one kept, instead of scanning a second of samples
-        every period.
+        every period. After a late one, the samples kept are put back in stamp order, once.
         """
         for j, have in self.samples.items():
             if j in self.unsorted:
-                for s in [s for s in have if s < cutoff_ns]:
-                    del have[s]
+                kept = sorted((s, v) for s, v in have.items() if s >= cutoff_ns)
+                have.clear()
+                have.update(kept)
+                self.unsorted.discard(j)
             else:
                 while have:
                     s = next(iter(have))

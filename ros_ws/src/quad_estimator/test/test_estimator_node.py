@@ -99,8 +99,8 @@ def test_samples_dropped_after_a_second_in_any_order_of_arrival():
     Samples older than a second go, whether they came in stamp order or late.
 
     Dropping them from the front (in stamp order) or by a full scan (after one came late)
-    leaves what the rule "every stamp below the cutoff goes" leaves, and the newest stamp as
-    the newest kept (-1 when none is).
+    leaves what the rule "every stamp below the cutoff goes" leaves, the newest stamp as the
+    newest kept (-1 when none is), and the samples back in stamp order.
     """
     rng = random.Random(7)
 
@@ -126,6 +126,7 @@ def test_samples_dropped_after_a_second_in_any_order_of_arrival():
         held._prune(cutoff)
         for j in ref:
             ref[j] = {s: v for s, v in ref[j].items() if s >= cutoff}
-            assert held.samples[j] == ref[j]
+            assert held.samples[j] == ref[j] and list(held.samples[j]) == sorted(ref[j])
             assert held.newest[j] == (max(ref[j]) if ref[j] else -1)
+        assert not held.unsorted    # (back in stamp order after each late one)
     assert late > 300 and not held._keep(2, 0, ())
