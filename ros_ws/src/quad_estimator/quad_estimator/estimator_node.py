@@ -420,7 +420,6 @@ class EstimatorNode(Node):
                     del have[s]
             if not have:
                 self.newest[j] = -1     # (the newest goes last: none is left)
-                self.unsorted.discard(j)
 
     def _still_waiting(self, nbrs):
         """
