@@ -185,14 +185,48 @@ def free_domain(exclude=(), wait_s=0.5):
     raise DomainInUse('no free ROS domain in %d-%d' % (ids[0], ids[-1]))
 
 
-def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S, hang_status=1):
+#: before the harness's own context is torn down, the longest wait (wall s) for its graph's
+#: processes to leave the domain: Fast DDS 2.14 can deadlock when an entity is destroyed while
+#: its event thread serves a timer that needs a lock the destroying thread holds (removing a
+#: participant that left, whose lease ran out, a heartbeat to its readers; eProsima/Fast-DDS
+#: issues 6193 and 6502: ``ResourceEvent::unregister_timer`` waits for that thread); every
+#: hang seen here came while graph processes were leaving. A process that exits cleanly leaves
+#: at once; a killed one when its lease (Fast DDS's default, 20 s) runs out.
+LEAVE_WAIT_S = 22.0
+
+
+def wait_left(node, node_names, timeout_s=LEAVE_WAIT_S):
+    """
+    Wait until none of the nodes ``node_names`` is in ``node``'s domain any more.
+
+    (rmw's discovery threads keep the graph up to date: no spinning needed.)
+
+    :param node: an rclpy node in the domain.
+    :param node_names: full ROS node names.
+    :param timeout_s: longest wait (wall s).
+    :returns: sorted list of the names still there at the end (empty: all gone).
+    """
+    wanted = set(node_names)
+    end = time.monotonic() + max(timeout_s, 0.0)
+    while True:
+        seen = {full_name(ns, n) for n, ns in node.get_node_names_and_namespaces()}
+        there = wanted & seen
+        if not there or time.monotonic() >= end:
+            return sorted(there)
+        time.sleep(0.02)
+
+
+def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S, hang_status=1,
+                  leave=(), leave_wait_s=LEAVE_WAIT_S):
     """
     Shut down an executor, destroy its node and shut the context down, within a deadline.
 
-    The executor first: it holds the node and the context, and an executor left alive kept
-    the node's DDS participant (and its threads) after a run, so that a later harness in the
-    same process and domain saw '/harness' as a graph already running. Past ``deadline_s``
-    the process writes every thread's traceback to stderr and ends with ``hang_status``
+    First the graph's nodes ``leave`` are given time to leave the domain (:func:`wait_left`,
+    at most ``leave_wait_s`` and half the deadline; :data:`LEAVE_WAIT_S` says why). Then the
+    executor: it holds the node and the context, and an executor left alive kept the node's
+    DDS participant (and its threads) after a run, so that a later harness in the same
+    process and domain saw '/harness' as a graph already running. Past ``deadline_s`` the
+    process writes every thread's traceback to stderr and ends with ``hang_status``
     (:func:`exit_later`: a C thread, it acts whatever the blocked call holds, the GIL
     included; see :data:`TEARDOWN_HANG_S`).
 
@@ -201,13 +235,25 @@ def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S, hang_stat
     :param context: rclpy Context or None.
     :param deadline_s: longest wall time (s).
     :param hang_status: the process's exit status should the teardown hang.
+    :param leave: full names of the nodes to wait for (the harness's graph).
+    :param leave_wait_s: longest wait for them (s).
+    :returns: sorted list of the nodes of ``leave`` still in the domain at the teardown.
     """
     deadline_s = max(deadline_s, 0.1)
     sys.stdout.flush()
     sys.stderr.flush()
     faulthandler.dump_traceback_later(deadline_s, exit=False)
     timer = exit_later(deadline_s + HANG_EXIT_AFTER_DUMP_S, hang_status)
+    left = []
     try:
+        if node is not None and leave:
+            t0 = time.monotonic()
+            left = wait_left(node, leave, min(leave_wait_s, deadline_s / 2))
+            if left:
+                print('[teardown] %d node(s) of the graph still in the domain after %.1f s, '
+                      'the teardown goes on: %s' % (len(left), time.monotonic() - t0,
+                                                    ' '.join(left[:4])), file=sys.stderr)
+                sys.stderr.flush()
         if executor is not None:
             if node is not None:
                 executor.remove_node(node)
@@ -219,6 +265,7 @@ def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S, hang_stat
     finally:
         faulthandler.cancel_dump_traceback_later()
         timer.cancel()
+    return left
 
 
 #: after the traceback of a hung teardown, the process ends this much later (s: the dump is
@@ -230,7 +277,7 @@ HANG_EXIT_AFTER_DUMP_S = 0.3
 _pending = None
 
 
-def close_soon(executor, node, context):
+def close_soon(executor, node, context, leave=()):
     """
     Close a context now, or at the end of the entry point when it asked for that.
 
@@ -242,22 +289,26 @@ def close_soon(executor, node, context):
     :param executor: rclpy executor or None.
     :param node: rclpy node or None.
     :param context: rclpy Context or None.
+    :param leave: the graph's node names, for :func:`close_context`.
+    :returns: what :func:`close_context` returns, or None when the teardown was left for later.
     """
     if _pending is None:
-        close_context(executor, node, context)
-    else:
-        _pending.append((executor, node, context))
+        return close_context(executor, node, context, leave=leave)
+    _pending.append((executor, node, context, leave))
+    return None
 
 
-def close_pending(status=1, deadline_s=TEARDOWN_HANG_S):
+def close_pending(status=1, deadline_s=TEARDOWN_HANG_S, leave_wait_s=LEAVE_WAIT_S):
     """
     Close the teardowns :func:`close_soon` left, each within ``deadline_s``.
 
     :param status: the exit status should one of them hang.
     :param deadline_s: longest wall time of each (s).
+    :param leave_wait_s: longest wait of each for its graph to leave the domain (s).
     """
     while _pending:
-        close_context(*_pending.pop(0), deadline_s=deadline_s, hang_status=status)
+        executor, node, context, leave = _pending.pop(0)
+        close_context(executor, node, context, deadline_s, status, leave, leave_wait_s)
 
 
 def closes_contexts_last(main):
@@ -282,7 +333,8 @@ def closes_contexts_last(main):
         finally:
             code = status if isinstance(status, int) else (0 if status is None else 1)
             try:
-                close_pending(code, ENTRY_POINT_TEARDOWN_S)
+                # (no wait for the graph to leave: a hang costs nothing of the output now)
+                close_pending(code, ENTRY_POINT_TEARDOWN_S, leave_wait_s=0.0)
             finally:
                 _pending = outer
     return run

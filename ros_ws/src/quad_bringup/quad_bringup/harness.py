@@ -137,6 +137,9 @@ class Harness:
         self._run_start, self._next_remote = None, 0.0
         self.interrupted = self.ready = False
         self.context = self.node = self.executor = self.shm_removed = None
+        #: the graph's nodes still in the domain when its context's teardown began (None:
+        #: the teardown left for the end of the entry point, quad_bringup.domains.close_soon)
+        self.left_behind = None
         self.signals = StopSignals()
 
     # -- lifecycle -----------------------------------------------------------------------------
@@ -228,6 +231,14 @@ class Harness:
                 self.procs[spec.name] = Process(spec.argv(), self.env,
                                                 os.path.join(self.log_dir, spec.name + '.log'))
 
+    def started_node_names(self):
+        """
+        Return the full ROS names of the nodes of the processes this harness started.
+
+        :returns: list of str.
+        """
+        return [r for s in self.graph.nodes if s.name in self.procs for r in s.ros_names()]
+
     def missing_nodes(self):
         """
         Return the graph's ROS nodes (with their hosts) not in the domain's graph yet.
@@ -257,11 +268,14 @@ class Harness:
         if self.discovery_server is not None:
             stop_all([self.discovery_server], waits)
             self.discovery_server = None
+        # (the teardown once its processes have left the domain: domains.LEAVE_WAIT_S)
+        leave = self.started_node_names() if self.node is not None else ()
         if self.interrupted:
-            close_context(self.executor, self.node, self.context,
-                          self.signals.left(SHUTDOWN_S), hang_status=INTERRUPTED_STATUS)
+            self.left_behind = close_context(self.executor, self.node, self.context,
+                                             self.signals.left(SHUTDOWN_S),
+                                             INTERRUPTED_STATUS, leave)
         else:
-            close_soon(self.executor, self.node, self.context)
+            self.left_behind = close_soon(self.executor, self.node, self.context, leave)
         self.executor = self.node = self.context = None
         return status
 

@@ -112,6 +112,7 @@ def test_bad_commands_are_rejected_and_counted(domain_id, tmp_path):
         while pilot.latest() < end:
             pilot.send(hover)
             h.spin_until(lambda: False, 0.02)
+    assert h.left_behind == []          # its context torn down once its processes had left
     log = h.log_text('sim')
     assert 'rejected non-finite command (2 so far)' in log, log
     assert 'negative thrust clamped to 0 (1 so far)' in log, log
