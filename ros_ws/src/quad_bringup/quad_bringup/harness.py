@@ -268,13 +268,14 @@ class Harness:
         if self.discovery_server is not None:
             stop_all([self.discovery_server], waits)
             self.discovery_server = None
-        # (the teardown once its processes have left the domain: domains.LEAVE_WAIT_S)
-        leave = self.started_node_names() if self.node is not None else ()
         if self.interrupted:
+            # (no wait for the processes to leave the domain: the user waits; a hang ends the
+            # process with INTERRUPTED_STATUS within SHUTDOWN_S all the same)
             self.left_behind = close_context(self.executor, self.node, self.context,
-                                             self.signals.left(SHUTDOWN_S),
-                                             INTERRUPTED_STATUS, leave)
+                                             self.signals.left(SHUTDOWN_S), INTERRUPTED_STATUS)
         else:
+            # (the teardown once its processes have left the domain: domains.LEAVE_WAIT_S)
+            leave = self.started_node_names() if self.node is not None else ()
             self.left_behind = close_soon(self.executor, self.node, self.context, leave)
         self.executor = self.node = self.context = None
         return status
