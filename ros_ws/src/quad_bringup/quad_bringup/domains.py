@@ -248,7 +248,11 @@ def close_context(executor, node, context, deadline_s=TEARDOWN_HANG_S, hang_stat
     try:
         if node is not None and leave:
             t0 = time.monotonic()
-            left = wait_left(node, leave, min(leave_wait_s, deadline_s / 2))
+            try:
+                left = wait_left(node, leave, min(leave_wait_s, deadline_s / 2))
+            except Exception as exc:        # (a context no longer valid: tear down all the same)
+                print('[teardown] could not read the graph (%s), the teardown goes on' % exc,
+                      file=sys.stderr)
             if left:
                 print('[teardown] %d node(s) of the graph still in the domain after %.1f s, '
                       'the teardown goes on: %s' % (len(left), time.monotonic() - t0,

@@ -139,3 +139,18 @@ def test_the_teardown_waits_until_the_graphs_processes_have_left(domain_id, tmp_
             proc.kill()
             proc.wait()
         domains.close_context(None, node, context)
+
+
+def test_a_graph_that_cannot_be_read_does_not_stop_the_teardown():
+    class Node:
+        destroyed = False
+
+        def get_node_names_and_namespaces(self):
+            raise RuntimeError('context is not valid')
+
+        def destroy_node(self):
+            self.destroyed = True
+
+    node = Node()
+    assert domains.close_context(None, node, None, leave=['/quad1/sim_node']) == []
+    assert node.destroyed
