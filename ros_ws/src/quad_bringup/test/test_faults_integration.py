@@ -39,18 +39,23 @@ pytestmark = pytest.mark.integration
 
 DURATION_S = 6.0
 FAULT_AT_NS = 2_000_000_000
+RESUME_AT_S = 3.5        # a stopped node's SIGCONT: sim time, after the graph flew on without it
 #: the shared flight of two deaths: vehicle 2's motors stop 3 s after its last command and it
 #: falls about 1 m to the ground; the harness sends the kill when it sees 2 s on /clock, and on
 #: a loaded machine the graph may be half a second further by then (6 s missed the ground once)
 TWO_DEATHS_S = 7.5
 
 
-def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None,
+def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_at_s=None,
          duration_s=DURATION_S):
     """
     Fly with ``victim`` signalled at 2 s; return (harness, run, wall times of the signals).
 
     :param victim: a node name, or a tuple of names all signalled at once.
+    :param resume_at_s: sim time (s) at which the victims get SIGCONT, None for never. Sim time,
+        not wall time: the graph gets there only after it has given up waiting for the stopped
+        node and flown on without it, however fast the machine (a SIGCONT 4 s of wall time
+        after the stop came after the end of the flight on a fast machine, 2026-12-24).
     """
     victims = (victim,) if isinstance(victim, str) else tuple(victim)
     graph = formation_graph(None, duration_s, 0.0, bag_dir=str(tmp_path / 'bag'))
@@ -64,7 +69,8 @@ def _fly(tmp_path, domain_id, victim, sig=signal.SIGKILL, resume_after_s=None,
             for v in victims:
                 h.signal(v, sig)
             sent.append(now - h._run_start)
-        elif resume_after_s and len(sent) == 1 and now - h._run_start > sent[0] + resume_after_s:
+        elif (resume_at_s is not None and len(sent) == 1
+              and (obs.t_ns or 0) >= resume_at_s * 1e9):
             for v in victims:
                 h.signal(v, signal.SIGCONT)
             sent.append(now - h._run_start)
@@ -193,10 +199,11 @@ def test_hung_estimator_is_waited_for_once_then_silent_until_it_continues(domain
     """
     A stopped estimator is waited for once, then silent until it is continued.
 
-    Slow: a 6 s formation flight with a 4 s SIGSTOP, and the lock-step wait for the hung node.
+    Slow: a 6 s formation flight with a SIGSTOP from 2 s to 3.5 s of sim time, and the
+    lock-step wait for the hung node.
     """
     h, run, sent, cfg = _fly(tmp_path, domain_id, 'estimator4', signal.SIGSTOP,
-                             resume_after_s=4.0)
+                             resume_at_s=RESUME_AT_S)
     assert len(sent) == 2
     whats = [(f['node'], f['what']) for f in run.faults]
     assert whats == [('estimator4', 'stopped (SIGSTOP): hung'),
@@ -228,10 +235,11 @@ def test_a_hung_simulator_holds_the_recorder_once_then_the_recorder_paces_the_cl
     outrun it and the bag misses nothing of the others), and the odometry counts again once
     the simulator is back.
 
-    Slow: a 6 s formation flight with a 5 s SIGSTOP (the clock's wait of 2 s for the hung node,
-    then up to 2 s more for its own odometry subscriptions, which it makes then).
+    Slow: a 6 s formation flight with a SIGSTOP from 2 s to 3.5 s of sim time (the clock's wait
+    of 2 s for the hung node, then up to 2 s more for its own odometry subscriptions, which it
+    makes then).
     """
-    h, run, sent, cfg = _fly(tmp_path, domain_id, 'sim4', signal.SIGSTOP, resume_after_s=5.0)
+    h, run, sent, cfg = _fly(tmp_path, domain_id, 'sim4', signal.SIGSTOP, resume_at_s=RESUME_AT_S)
     assert [(f['node'], f['what']) for f in run.faults] == [
         ('sim4', 'stopped (SIGSTOP): hung'), ('sim4', 'continued (SIGCONT)')]
     assert run.clock_status == 0
