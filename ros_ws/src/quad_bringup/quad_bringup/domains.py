@@ -17,7 +17,7 @@ import rclpy
 from quad_core import names
 from quad_core.config import ConfigError
 from quad_core.errors import DomainInUse
-from quad_core.liveness import full_name
+from quad_core.liveness import full_name, node_names_in_domain
 
 from .procs import OWN_PROFILE_NAMES, PROFILES_ENV, harness_profile_path
 
@@ -209,8 +209,7 @@ def wait_left(node, node_names, timeout_s=LEAVE_WAIT_S):
     wanted = set(node_names)
     end = time.monotonic() + max(timeout_s, 0.0)
     while True:
-        seen = {full_name(ns, n) for n, ns in node.get_node_names_and_namespaces()}
-        there = wanted & seen
+        there = wanted & node_names_in_domain(node)
         if not there or time.monotonic() >= end:
             return sorted(there)
         time.sleep(0.02)

@@ -61,7 +61,7 @@ from std_msgs.msg import Empty, String
 
 from quad_core import names
 from quad_core.errors import StartTimeout
-from quad_core.liveness import encode_gone, full_name
+from quad_core.liveness import encode_gone, node_names_in_domain
 from quad_core.node_utils import make_executor
 from quad_core.qos import LATCHED_QOS, STATUS_QOS
 
@@ -245,8 +245,7 @@ class Harness:
 
         :returns: list of (full name, host).
         """
-        seen = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
-        return missing_nodes(self.graph, self.plan, seen)
+        return missing_nodes(self.graph, self.plan, node_names_in_domain(self.node))
 
     def stop(self, timeout_s=5.0):
         """
@@ -275,8 +274,8 @@ class Harness:
                                              self.signals.left(SHUTDOWN_S), INTERRUPTED_STATUS)
         else:
             # (the teardown once its processes have left the domain: domains.LEAVE_WAIT_S)
-            leave = self.started_node_names() if self.node is not None else ()
-            self.left_behind = close_soon(self.executor, self.node, self.context, leave)
+            self.left_behind = close_soon(self.executor, self.node, self.context,
+                                          self.started_node_names())
         self.executor = self.node = self.context = None
         return status
 

@@ -7,6 +7,7 @@ a C call that holds the GIL (as rclpy's ``Publisher.destroy`` did); an entry poi
 and a harness of the same process (or a fork) closes the earlier ones first.
 """
 
+import signal
 import subprocess
 import sys
 import time
@@ -131,7 +132,7 @@ def test_the_teardown_waits_until_the_graphs_processes_have_left(domain_id, tmp_
             time.sleep(0.05)
         assert proc.poll() is None
         assert domains.wait_left(node, ['/t/leaver', '/t/other'], 0.3) == ['/t/leaver']
-        proc.send_signal(2)
+        proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=20) == 0
         assert domains.wait_left(node, ['/t/leaver'], 15.0) == []       # left cleanly: at once
     finally:

@@ -31,6 +31,16 @@ def full_name(namespace, name):
     return namespace.rstrip('/') + '/' + name
 
 
+def node_names_in_domain(node):
+    """
+    Return the full names of the nodes ``node`` sees in its domain (itself included).
+
+    :param node: an rclpy node.
+    :returns: set of str.
+    """
+    return {full_name(ns, n) for n, ns in node.get_node_names_and_namespaces()}
+
+
 def encode_gone(full_names):
     """
     Return the /graph/gone text of a set of full node names.

@@ -17,7 +17,7 @@ node is not in the graph (this run has no such agent, or it is gone) is not wait
 import time
 
 from .config import Param
-from .liveness import full_name
+from .liveness import full_name, node_names_in_domain
 
 #: a sample held longer than this (wall s) is logged, with what it waited for
 SLOW_WAIT_S = 0.5
@@ -107,7 +107,7 @@ class ReceiverGate:
         if missing and not self.wait_absent:
             # a receiver that is not in the graph at all (not started in this run) is not
             # waited for (nor confirmed: it is looked for again next time)
-            nodes = {full_name(ns, n) for n, ns in self.node.get_node_names_and_namespaces()}
+            nodes = node_names_in_domain(self.node)
             need -= missing - nodes
             missing &= nodes
             if not need:
